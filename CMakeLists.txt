@@ -1,0 +1,46 @@
+## ifed-heart: immersed finite element / finite difference heart simulator on deal.II 9.4
+CMAKE_MINIMUM_REQUIRED(VERSION 3.13.4)
+
+FIND_PACKAGE(deal.II 9.4.0 REQUIRED
+  HINTS ${DEAL_II_DIR} ../ ../../ $ENV{DEAL_II_DIR} /usr/share/cmake/deal.II)
+
+# Release by default: tests do real nonlinear solves and debug is ~20x slower.
+IF(NOT CMAKE_BUILD_TYPE)
+  SET(CMAKE_BUILD_TYPE "Release" CACHE STRING "Debug or Release")
+ENDIF()
+DEAL_II_INITIALIZE_CACHED_VARIABLES()
+
+FIND_PROGRAM(CCACHE_PROGRAM ccache)
+IF(CCACHE_PROGRAM)
+  SET(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+ENDIF()
+
+PROJECT(ifed-heart CXX)
+
+IF(NOT DEAL_II_WITH_TRILINOS OR NOT DEAL_II_WITH_MPI OR NOT DEAL_II_WITH_METIS)
+  MESSAGE(FATAL_ERROR "ifed-heart needs deal.II with MPI, Trilinos and METIS (Debian's libdeal.ii-dev has them).")
+ENDIF()
+
+FILE(GLOB_RECURSE IFED_LIB_SOURCES
+  ${CMAKE_SOURCE_DIR}/source/base/*.cc
+  ${CMAKE_SOURCE_DIR}/source/structure/*.cc
+  ${CMAKE_SOURCE_DIR}/source/scene/*.cc)
+
+ADD_LIBRARY(ifed-lib SHARED ${IFED_LIB_SOURCES})
+TARGET_INCLUDE_DIRECTORIES(ifed-lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
+TARGET_COMPILE_DEFINITIONS(ifed-lib PUBLIC IFED_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+DEAL_II_SETUP_TARGET(ifed-lib)
+
+ADD_EXECUTABLE(ifed ${CMAKE_SOURCE_DIR}/source/app/ifed.cc)
+TARGET_LINK_LIBRARIES(ifed ifed-lib)
+DEAL_II_SETUP_TARGET(ifed)
+
+ADD_EXECUTABLE(ifed-test ${CMAKE_SOURCE_DIR}/source/app/ifed_test.cc)
+TARGET_LINK_LIBRARIES(ifed-test ifed-lib)
+DEAL_II_SETUP_TARGET(ifed-test)
+
+# Tests (deal.II style): ctest in the build directory.
+# Root (as in CI) needs these flags for Open MPI.
+SET(DEAL_II_MPIEXEC_PREFLAGS "--allow-run-as-root;--oversubscribe")
+ENABLE_TESTING()
+ADD_SUBDIRECTORY(tests)

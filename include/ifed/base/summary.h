@@ -1,0 +1,86 @@
+// ifed-heart: summary.json, CSV time series and the verification report.
+#ifndef ifed_base_summary_h
+#define ifed_base_summary_h
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ifed
+{
+  /**
+   * The flat JSON object of a run's key results. Keys are snake_case and end
+   * in their unit where they have one. Insertion order is kept.
+   */
+  class Summary
+  {
+  public:
+    void
+    set(const std::string &key, const double value);
+    void
+    set(const std::string &key, const std::string &value);
+
+    bool
+    has(const std::string &key) const;
+    double
+    get(const std::string &key) const;
+
+    /** Write <directory>/summary.json atomically (temporary name, rename). */
+    void
+    write(const std::string &directory) const;
+
+  private:
+    std::vector<std::pair<std::string, std::string>> entries; // key, JSON text
+    std::map<std::string, double>                    numbers;
+  };
+
+  /** A CSV time series with a header line, rewritten atomically on flush. */
+  class CsvSeries
+  {
+  public:
+    CsvSeries() = default;
+    CsvSeries(const std::string &path, const std::vector<std::string> &columns);
+    void
+    add_row(const std::vector<double> &values);
+    void
+    flush() const;
+
+  private:
+    std::string                      path;
+    std::vector<std::string>         columns;
+    std::vector<std::vector<double>> rows;
+  };
+
+  /** Write @p text to @p path through a temporary file and a rename. */
+  void
+  write_file_atomically(const std::string &path, const std::string &text);
+
+  /**
+   * Verification checks of a scene: "key: reference: tolerance" entries,
+   * separated by ';'. Each compares summary[key] with the reference.
+   */
+  struct Check
+  {
+    std::string key;
+    double      reference;
+    double      tolerance;
+  };
+
+  std::vector<Check>
+  parse_checks(const std::string &text, const std::string &parameter_name);
+
+  /**
+   * Evaluate the checks. Returns the report text: one deterministic line per
+   * check ("check <key>: PASS" or "FAIL ..."), and sets @p all_passed.
+   * Measured values are in the log and in summary.json, not in this text,
+   * so that the report does not depend on round-off.
+   */
+  std::string
+  evaluate_checks(const std::vector<Check> &checks,
+                  const Summary            &summary,
+                  bool                     &all_passed,
+                  std::string              &log_text);
+} // namespace ifed
+
+#endif

@@ -1,0 +1,149 @@
+// ifed-heart: quasi-static Newton-Krylov solver for the heart-wall mechanics.
+#ifndef ifed_structure_quasi_static_solver_h
+#define ifed_structure_quasi_static_solver_h
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/timer.h>
+
+#include <deal.II/distributed/fully_distributed_tria.h>
+
+#include <deal.II/dofs/dof_handler.h>
+
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping.h>
+
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <ifed/base/summary.h>
+#include <ifed/structure/fibres.h>
+#include <ifed/structure/material.h>
+#include <ifed/structure/structure_parameters.h>
+
+#include <memory>
+#include <vector>
+
+namespace ifed
+{
+  namespace structure
+  {
+    /** Results of one recorded load level. */
+    struct LoadLevelResult
+    {
+      double              load;
+      double              cavity_volume; ///< m^3, NaN without a cavity
+      std::vector<Point<3>> probe_positions; ///< deformed, m
+    };
+
+    /**
+     * Quasi-static finite-strain elasticity on tetrahedra (P1 or P2,
+     * isoparametric curved P2 geometry on the Land ellipsoid), distributed
+     * with parallel::fullydistributed::Triangulation partitioned by METIS.
+     * Loads (follower pressure, active tension, active strain, prestrain)
+     * scale with a load factor in [0, 1]; Newton with line search per load
+     * step; the step is halved when Newton fails.
+     */
+    class QuasiStaticSolver
+    {
+    public:
+      QuasiStaticSolver(const StructureParameters &parameters,
+                        const MPI_Comm             comm,
+                        ConditionalOStream        &log);
+      ~QuasiStaticSolver();
+
+      /** Build mesh, DoFs, fibres. */
+      void
+      setup();
+
+      /** Solve through all load levels. */
+      void
+      run();
+
+      /** Key results and costs. */
+      void
+      fill_summary(Summary &summary) const;
+
+      const std::vector<LoadLevelResult> &
+      get_results() const
+      {
+        return results;
+      }
+
+      /** Cavity volume at the current state (m^3). */
+      double
+      cavity_volume() const;
+
+      /** Deformed positions of the probes at the current state (m). */
+      std::vector<Point<3>>
+      probe_positions() const;
+
+    private:
+      struct StepStats
+      {
+        unsigned int newton_iterations = 0;
+        unsigned int linear_iterations = 0;
+        double       residual          = 0;
+      };
+
+      void
+      setup_geometry();
+      void
+      setup_system();
+      /** Assemble the residual (and the tangent if @p with_matrix). */
+      void
+      assemble(const TrilinosWrappers::MPI::Vector &u_ghosted,
+               const double                         load,
+               const bool                           with_matrix);
+      double
+      residual_norm(const TrilinosWrappers::MPI::Vector &u_owned,
+                    const double                         load);
+      unsigned int
+      solve_linear(TrilinosWrappers::MPI::Vector &du);
+      /** Newton at load @p load from the current state; false on failure. */
+      bool
+      newton(const double load, StepStats &stats);
+      void
+      record_level(const double load);
+      void
+      write_output(const double load, const unsigned int index);
+
+      const StructureParameters parameters;
+      const MPI_Comm            comm;
+      ConditionalOStream       &log;
+
+      parallel::fullydistributed::Triangulation<3> tria;
+      std::unique_ptr<FESystem<3>>                 fe;
+      DoFHandler<3>                                dof_handler;
+      std::unique_ptr<Mapping<3>>                  mapping;
+      TrilinosWrappers::MPI::Vector                position; ///< P2 geometry
+      IndexSet                                     owned, relevant;
+      AffineConstraints<double>                    constraints;
+      TrilinosWrappers::SparseMatrix               matrix;
+      TrilinosWrappers::MPI::Vector                rhs;
+      TrilinosWrappers::MPI::Vector                solution; ///< ghosted
+      std::map<unsigned int, Material>             materials;
+      FibreField                                   fibres;
+      double                                       active_gamma_f = 0;
+      double                                       reference_residual = 0;
+      double                                       reference_volume = 0;
+
+      std::vector<LoadLevelResult> results;
+      CsvSeries                    step_series;
+      CsvSeries                    level_series;
+      unsigned int                 n_load_steps      = 0;
+      unsigned int                 n_cuts            = 0;
+      unsigned int                 total_newton      = 0;
+      unsigned int                 total_linear      = 0;
+      unsigned int                 max_linear_newton = 0;
+      double                       assembly_seconds  = 0;
+      unsigned int                 n_assemblies      = 0;
+      double                       solve_seconds     = 0;
+      double                       setup_seconds     = 0;
+      std::vector<std::pair<double, std::string>> pvd_records;
+    };
+  } // namespace structure
+} // namespace ifed
+
+#endif

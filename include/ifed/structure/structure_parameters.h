@@ -1,0 +1,111 @@
+// ifed-heart: the parameters of the structure component (subsection Structure).
+#ifndef ifed_structure_structure_parameters_h
+#define ifed_structure_structure_parameters_h
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+
+#include <ifed/structure/material.h>
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ifed
+{
+  namespace structure
+  {
+    using namespace dealii;
+
+    struct Probe
+    {
+      std::string name;
+      Point<3>    position; ///< reference position, m
+    };
+
+    /** Everything the quasi-static structure solver needs, in SI units. */
+    struct StructureParameters
+    {
+      // Mesh
+      std::string           mesh_source = "beam"; ///< beam|lv_ellipsoid|file
+      std::string           mesh_file;            ///< resolved path (.msh or .geo)
+      double                gmsh_mesh_size = 2.0; ///< in mesh length units
+      std::array<double, 3> beam_size{{10, 1, 1}};
+      std::array<unsigned int, 3> beam_subdivisions{{10, 1, 1}};
+      unsigned int          global_refinements = 0;
+      double                length_unit = 1e-3; ///< metres per mesh unit
+      std::string           length_unit_name = "mm";
+
+      // Discretisation
+      unsigned int degree            = 1;
+      unsigned int quadrature_points = 0; ///< QGaussSimplex order, 0: degree+1
+      bool         curved_geometry   = true; ///< P2: project boundary nodes
+
+      // Materials, by material id
+      std::map<unsigned int, MaterialParameters> materials;
+
+      // Fibres
+      std::string  fibre_rule = "constant"; ///< constant|land_ellipsoid|laplace_transmural
+      Tensor<1, 3> fibre_direction;
+      Tensor<1, 3> sheet_direction;
+      double       helix_endo = 90; ///< degrees
+      double       helix_epi  = -90;
+      unsigned int endo_id    = 1;
+      unsigned int epi_id     = 2;
+      Tensor<1, 3> long_axis;
+      std::string  fibre_file; ///< write the per-cell frames here if not empty
+
+      // Boundary conditions
+      std::map<unsigned int, std::array<bool, 3>> dirichlet;
+      std::map<unsigned int, double>              pressure; ///< Pa at load 1
+      std::map<unsigned int, double>              springs;  ///< Pa/m
+      double pressure_unit = 1e3; ///< Pa per unit of the pressure values
+      std::string pressure_unit_name = "kPa";
+
+      // Active contraction
+      double active_tension     = 0;  ///< Pa at load 1
+      double active_strain_time = -1; ///< s; < 0: no active strain
+
+      // Nonlinear solver
+      std::vector<double> load_levels{1.0};
+      unsigned int        initial_load_steps = 10;
+      double              minimum_load_step  = 1e-4;
+      unsigned int        max_newton         = 25;
+      double              residual_tolerance = 1e-9;
+      bool                line_search        = true;
+      std::string         linear_solver      = "amg"; ///< amg|direct
+      double              linear_tolerance   = 1e-8;
+      unsigned int        max_linear         = 2000;
+
+      // Measurements
+      std::vector<Probe> probes;
+      int                cavity_id   = -1;
+      double             cavity_base = 0; ///< z of the base plane, m
+      bool               klotz       = false;
+
+      // Output
+      bool        write_vtu = true;
+      std::string output_directory;
+
+      /** Declare subsection "Structure" for the given material ids. */
+      static void
+      declare_parameters(ParameterHandler                &prm,
+                         const std::vector<unsigned int> &material_ids);
+
+      /**
+       * Read subsection "Structure". Relative file names are resolved
+       * against @p input_directory (the .prm file's folder).
+       */
+      void
+      parse_parameters(ParameterHandler  &prm,
+                       const std::string &input_directory);
+
+      /** The "Material ids" entry, read before the full declaration. */
+      static std::vector<unsigned int>
+      material_ids_from(ParameterHandler &prm);
+    };
+  } // namespace structure
+} // namespace ifed
+
+#endif

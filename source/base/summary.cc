@@ -1,0 +1,214 @@
+// ifed-heart: summary.json, CSV series and checks.
+#include <ifed/base/exceptions.h>
+#include <ifed/base/summary.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+namespace ifed
+{
+  namespace
+  {
+    std::string
+    json_number(const double v)
+    {
+      if (!std::isfinite(v))
+        return "null";
+      std::ostringstream s;
+      s << std::setprecision(std::numeric_limits<double>::max_digits10) << v;
+      return s.str();
+    }
+
+    std::string
+    trim(const std::string &s)
+    {
+      const auto b = s.find_first_not_of(" \t\n");
+      if (b == std::string::npos)
+        return "";
+      const auto e = s.find_last_not_of(" \t\n");
+      return s.substr(b, e - b + 1);
+    }
+  } // namespace
+
+  void
+  write_file_atomically(const std::string &path, const std::string &text)
+  {
+    const std::string tmp = path + ".tmp";
+    {
+      std::ofstream out(tmp);
+      require(static_cast<bool>(out), "cannot write file <" + tmp + ">");
+      out << text;
+      out.close();
+      require(static_cast<bool>(out), "writing file <" + tmp + "> failed");
+    }
+    require(std::rename(tmp.c_str(), path.c_str()) == 0,
+            "cannot rename <" + tmp + "> to <" + path + ">");
+  }
+
+  void
+  Summary::set(const std::string &key, const double value)
+  {
+    numbers[key] = value;
+    for (auto &e : entries)
+      if (e.first == key)
+        {
+          e.second = json_number(value);
+          return;
+        }
+    entries.emplace_back(key, json_number(value));
+  }
+
+  void
+  Summary::set(const std::string &key, const std::string &value)
+  {
+    std::string quoted = "\"";
+    for (const char c : value)
+      {
+        if (c == '"' || c == '\\')
+          quoted += '\\';
+        if (c == '\n')
+          {
+            quoted += "\\n";
+            continue;
+          }
+        quoted += c;
+      }
+    quoted += "\"";
+    for (auto &e : entries)
+      if (e.first == key)
+        {
+          e.second = quoted;
+          return;
+        }
+    entries.emplace_back(key, quoted);
+  }
+
+  bool
+  Summary::has(const std::string &key) const
+  {
+    return numbers.count(key) > 0;
+  }
+
+  double
+  Summary::get(const std::string &key) const
+  {
+    const auto it = numbers.find(key);
+    require(it != numbers.end(), "summary has no number <" + key + ">");
+    return it->second;
+  }
+
+  void
+  Summary::write(const std::string &directory) const
+  {
+    std::ostringstream s;
+    s << "{\n";
+    for (unsigned int i = 0; i < entries.size(); ++i)
+      s << "  \"" << entries[i].first << "\": " << entries[i].second
+        << (i + 1 < entries.size() ? ",\n" : "\n");
+    s << "}\n";
+    write_file_atomically(directory + "/summary.json", s.str());
+  }
+
+  CsvSeries::CsvSeries(const std::string              &path,
+                       const std::vector<std::string> &columns)
+    : path(path)
+    , columns(columns)
+  {}
+
+  void
+  CsvSeries::add_row(const std::vector<double> &values)
+  {
+    rows.push_back(values);
+  }
+
+  void
+  CsvSeries::flush() const
+  {
+    if (path.empty())
+      return;
+    std::ostringstream s;
+    for (unsigned int i = 0; i < columns.size(); ++i)
+      s << columns[i] << (i + 1 < columns.size() ? "," : "\n");
+    s << std::setprecision(12);
+    for (const auto &r : rows)
+      for (unsigned int i = 0; i < r.size(); ++i)
+        s << r[i] << (i + 1 < r.size() ? "," : "\n");
+    write_file_atomically(path, s.str());
+  }
+
+  std::vector<Check>
+  parse_checks(const std::string &text, const std::string &parameter_name)
+  {
+    std::vector<Check> checks;
+    std::istringstream all(text);
+    std::string        item;
+    while (std::getline(all, item, ';'))
+      {
+        item = trim(item);
+        if (item.empty())
+          continue;
+        std::vector<std::string> parts;
+        std::istringstream       in(item);
+        std::string              part;
+        while (std::getline(in, part, ':'))
+          parts.push_back(trim(part));
+        require(parts.size() == 3,
+                parameter_name + ": <" + item +
+                  "> is not of the form 'key: reference: tolerance'");
+        Check c;
+        c.key = parts[0];
+        try
+          {
+            std::size_t n1 = 0, n2 = 0;
+            c.reference    = std::stod(parts[1], &n1);
+            c.tolerance    = std::stod(parts[2], &n2);
+            require(n1 == parts[1].size() && n2 == parts[2].size(), "");
+          }
+        catch (...)
+          {
+            throw InputError(parameter_name + ": <" + item +
+                             ">: reference and tolerance must be numbers");
+          }
+        require(c.tolerance > 0,
+                parameter_name + ": tolerance of <" + c.key + "> must be > 0");
+        checks.push_back(c);
+      }
+    return checks;
+  }
+
+  std::string
+  evaluate_checks(const std::vector<Check> &checks,
+                  const Summary            &summary,
+                  bool                     &all_passed,
+                  std::string              &log_text)
+  {
+    std::ostringstream report, log;
+    all_passed = true;
+    for (const auto &c : checks)
+      {
+        if (!summary.has(c.key))
+          {
+            report << "check " << c.key << ": FAIL (not in summary)\n";
+            all_passed = false;
+            continue;
+          }
+        const double v    = summary.get(c.key);
+        const bool   pass = std::isfinite(v) &&
+                          std::abs(v - c.reference) <= c.tolerance;
+        all_passed = all_passed && pass;
+        report << "check " << c.key << ": " << (pass ? "PASS" : "FAIL")
+               << " (reference " << c.reference << " +- " << c.tolerance
+               << ")\n";
+        log << std::setprecision(8) << "check " << c.key << " = " << v
+            << " (reference " << c.reference << " +- " << c.tolerance
+            << ", error " << v - c.reference << "): "
+            << (pass ? "PASS" : "FAIL") << "\n";
+      }
+    log_text = log.str();
+    return report.str();
+  }
+} // namespace ifed

@@ -1,0 +1,295 @@
+// ifed-heart: fibre rules.
+#include <deal.II/base/quadrature_lib.h>
+
+#include <deal.II/dofs/dof_tools.h>
+
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <deal.II/numerics/vector_tools.h>
+
+#include <ifed/base/exceptions.h>
+#include <ifed/base/summary.h>
+#include <ifed/base/units.h>
+#include <ifed/structure/fibres.h>
+
+#include <sstream>
+
+namespace ifed
+{
+  namespace structure
+  {
+    namespace
+    {
+      constexpr double pi = 3.14159265358979323846;
+
+      Tensor<1, 3>
+      unit(const Tensor<1, 3> &v)
+      {
+        const double n = v.norm();
+        return n > 0 ? v / n : v;
+      }
+
+      FibreFrame
+      complete_frame(const Tensor<1, 3> &f, const Tensor<1, 3> &s_guess)
+      {
+        FibreFrame fr;
+        fr.f = unit(f);
+        fr.s = unit(s_guess - (s_guess * fr.f) * fr.f);
+        fr.n = cross_product_3d(fr.f, fr.s);
+        return fr;
+      }
+
+      /** phi: 0 on the endocardium, 1 on the epicardium, harmonic. */
+      void
+      solve_transmural_laplace(const StructureParameters     &p,
+                               const DoFHandler<3>           &dof_any,
+                               const Mapping<3>              &mapping,
+                               const MPI_Comm                 comm,
+                               DoFHandler<3>                 &dof,
+                               TrilinosWrappers::MPI::Vector &phi_ghosted)
+      {
+        const FE_SimplexP<3> fe(1);
+        dof.reinit(dof_any.get_triangulation());
+        dof.distribute_dofs(fe);
+        const IndexSet owned = dof.locally_owned_dofs();
+        IndexSet       relevant;
+        DoFTools::extract_locally_relevant_dofs(dof, relevant);
+
+        AffineConstraints<double> constraints(relevant);
+        VectorTools::interpolate_boundary_values(
+          mapping, dof, p.endo_id, Functions::ConstantFunction<3>(0.0),
+          constraints);
+        VectorTools::interpolate_boundary_values(
+          mapping, dof, p.epi_id, Functions::ConstantFunction<3>(1.0),
+          constraints);
+        constraints.close();
+
+        TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
+        DoFTools::make_sparsity_pattern(
+          dof, sp, constraints, false, Utilities::MPI::this_mpi_process(comm));
+        sp.compress();
+        TrilinosWrappers::SparseMatrix A;
+        A.reinit(sp);
+        TrilinosWrappers::MPI::Vector rhs(owned, comm), x(owned, comm);
+
+        const QGaussSimplex<3> quad(2);
+        FEValues<3> fev(mapping, fe, quad, update_gradients | update_JxW_values);
+        FullMatrix<double> cm(fe.n_dofs_per_cell(), fe.n_dofs_per_cell());
+        Vector<double>     cr(fe.n_dofs_per_cell());
+        std::vector<types::global_dof_index> ind(fe.n_dofs_per_cell());
+        for (const auto &cell : dof.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fev.reinit(cell);
+              cm = 0;
+              cr = 0;
+              for (unsigned int q = 0; q < quad.size(); ++q)
+                for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+                  for (unsigned int j = 0; j < fe.n_dofs_per_cell(); ++j)
+                    cm(i, j) += fev.shape_grad(i, q) * fev.shape_grad(j, q) *
+                                fev.JxW(q);
+              cell->get_dof_indices(ind);
+              constraints.distribute_local_to_global(cm, cr, ind, A, rhs);
+            }
+        A.compress(VectorOperation::add);
+        rhs.compress(VectorOperation::add);
+
+        TrilinosWrappers::PreconditionAMG amg;
+        amg.initialize(A);
+        SolverControl control(1000, 1e-12 * rhs.l2_norm());
+        SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+        cg.solve(A, x, rhs, amg);
+        constraints.distribute(x);
+        phi_ghosted.reinit(owned, relevant, comm);
+        phi_ghosted = x;
+      }
+    } // namespace
+
+    FibreFrame
+    land_ellipsoid_frame(const Point<3> &x_m,
+                         const double    helix_endo,
+                         const double    helix_epi)
+    {
+      const Point<3> x(x_m / units::mm);
+      const double   rho = std::sqrt(x[0] * x[0] + x[1] * x[1]);
+      const double   z   = x[2];
+      auto g = [&](const double t) {
+        const double rs = 7 + 3 * t, rl = 17 + 3 * t;
+        return rho * rho / (rs * rs) + z * z / (rl * rl) - 1.0;
+      };
+      // g decreases in t; bisection on an interval a little wider than [0,1]
+      // so that points of a polyhedral mesh just outside the wall still get
+      // a coordinate, then clamp.
+      double lo = -0.5, hi = 1.5;
+      for (unsigned int it = 0; it < 100; ++it)
+        {
+          const double mid = 0.5 * (lo + hi);
+          (g(mid) > 0 ? lo : hi) = mid;
+        }
+      const double t  = std::min(1.0, std::max(0.0, 0.5 * (lo + hi)));
+      const double rs = 7 + 3 * t, rl = 17 + 3 * t;
+      const double cu = std::max(-1.0, std::min(1.0, z / rl));
+      const double u  = -std::acos(cu); // u in [-pi, 0]
+      const double su = std::sin(u);
+      const double v  = std::atan2(-x[1], -x[0]); // sin u <= 0
+      Tensor<1, 3> eu, ev, normal;
+      eu[0] = rs * cu * std::cos(v);
+      eu[1] = rs * cu * std::sin(v);
+      eu[2] = -rl * su;
+      ev[0] = -std::sin(v) * (su < 0 ? -1.0 : 1.0);
+      ev[1] = std::cos(v) * (su < 0 ? -1.0 : 1.0);
+      ev[2] = 0;
+      eu     = unit(eu);
+      normal = unit(Tensor<1, 3>({x[0] / (rs * rs), x[1] / (rs * rs), z / (rl * rl)}));
+      const double alpha =
+        (helix_endo + (helix_epi - helix_endo) * t) * pi / 180.0;
+      return complete_frame(std::sin(alpha) * eu + std::cos(alpha) * ev,
+                            normal);
+    }
+
+    void
+    FibreField::compute(const StructureParameters &p,
+                        const DoFHandler<3>       &dof_handler,
+                        const Mapping<3>          &mapping,
+                        const Quadrature<3>       &quadrature,
+                        const MPI_Comm             comm)
+    {
+      const auto &tria = dof_handler.get_triangulation();
+      frames.assign(tria.n_active_cells(), {});
+
+      DoFHandler<3>                 phi_dof;
+      TrilinosWrappers::MPI::Vector phi;
+      if (p.fibre_rule == "laplace_transmural")
+        solve_transmural_laplace(p, dof_handler, mapping, comm, phi_dof, phi);
+
+      const FE_SimplexP<3> fe1(1);
+      FEValues<3>          fev(mapping,
+                      fe1,
+                      quadrature,
+                      update_quadrature_points | update_values |
+                        update_gradients);
+      std::vector<double>       phi_q(quadrature.size());
+      std::vector<Tensor<1, 3>> grad_q(quadrature.size());
+      double                    lo = 1e300, hi = -1e300;
+
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            auto &fr = frames[cell->active_cell_index()];
+            fr.resize(quadrature.size());
+            if (p.fibre_rule == "laplace_transmural")
+              {
+                const typename DoFHandler<3>::active_cell_iterator pc(
+                  &tria, cell->level(), cell->index(), &phi_dof);
+                fev.reinit(pc);
+                fev.get_function_values(phi, phi_q);
+                fev.get_function_gradients(phi, grad_q);
+              }
+            else
+              fev.reinit(typename Triangulation<3>::cell_iterator(cell));
+
+            for (unsigned int q = 0; q < quadrature.size(); ++q)
+              {
+                if (p.fibre_rule == "constant")
+                  fr[q] = complete_frame(p.fibre_direction, p.sheet_direction);
+                else if (p.fibre_rule == "land_ellipsoid")
+                  fr[q] = land_ellipsoid_frame(fev.quadrature_point(q),
+                                               p.helix_endo,
+                                               p.helix_epi);
+                else
+                  {
+                    const Tensor<1, 3> et = unit(grad_q[q]);
+                    require(grad_q[q].norm() > 0,
+                            "Structure/Fibres: the transmural Laplace field "
+                            "has a zero gradient; are the endo- and "
+                            "epicardium boundary ids right?");
+                    const Tensor<1, 3> el =
+                      unit(p.long_axis - (p.long_axis * et) * et);
+                    const Tensor<1, 3> ec = cross_product_3d(el, et);
+                    const double       alpha =
+                      (p.helix_endo + (p.helix_epi - p.helix_endo) * phi_q[q]) *
+                      pi / 180.0;
+                    fr[q] = complete_frame(std::cos(alpha) * ec +
+                                             std::sin(alpha) * el,
+                                           et);
+                    lo = std::min(lo, phi_q[q]);
+                    hi = std::max(hi, phi_q[q]);
+                  }
+              }
+          }
+      if (p.fibre_rule == "laplace_transmural")
+        {
+          phi_min = Utilities::MPI::min(lo, comm);
+          phi_max = Utilities::MPI::max(hi, comm);
+        }
+    }
+
+    double
+    FibreField::orthonormality_error(const MPI_Comm comm) const
+    {
+      double e = 0;
+      for (const auto &cell_frames : frames)
+        for (const auto &fr : cell_frames)
+          {
+            e = std::max({e,
+                          std::abs(fr.f.norm() - 1),
+                          std::abs(fr.s.norm() - 1),
+                          std::abs(fr.n.norm() - 1),
+                          std::abs(fr.f * fr.s),
+                          std::abs(fr.f * fr.n),
+                          std::abs(fr.s * fr.n)});
+            e = std::max(e,
+                         std::abs(determinant(Tensor<2, 3>(
+                                    {{fr.f[0], fr.f[1], fr.f[2]},
+                                     {fr.s[0], fr.s[1], fr.s[2]},
+                                     {fr.n[0], fr.n[1], fr.n[2]}})) -
+                                  1.0));
+          }
+      return Utilities::MPI::max(e, comm);
+    }
+
+    void
+    FibreField::write_csv(const std::string   &path,
+                          const DoFHandler<3> &dof_handler,
+                          const MPI_Comm       comm) const
+    {
+      std::ostringstream s;
+      s.precision(10);
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            FibreFrame avg{};
+            for (const auto &fr : frames[cell->active_cell_index()])
+              {
+                avg.f += fr.f;
+                avg.s += fr.s;
+                avg.n += fr.n;
+              }
+            const Point<3> c = cell->center();
+            s << c[0] << ',' << c[1] << ',' << c[2];
+            for (const auto &v : {avg.f, avg.s, avg.n})
+              {
+                const Tensor<1, 3> w = unit(v);
+                s << ',' << w[0] << ',' << w[1] << ',' << w[2];
+              }
+            s << '\n';
+          }
+      const auto all = Utilities::MPI::gather(comm, s.str(), 0);
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        {
+          std::string text = "x_m,y_m,z_m,fx,fy,fz,sx,sy,sz,nx,ny,nz\n";
+          for (const auto &t : all)
+            text += t;
+          write_file_atomically(path, text);
+        }
+    }
+  } // namespace structure
+} // namespace ifed

@@ -1,0 +1,598 @@
+// ifed-heart: tissue laws, evaluated once as a templated energy and
+// differentiated twice by Sacado forward-mode AD.
+#include <ifed/base/exceptions.h>
+#include <ifed/base/units.h>
+#include <ifed/structure/material.h>
+
+#include <Sacado.hpp>
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace ifed
+{
+  namespace structure
+  {
+    namespace
+    {
+      using AD1 = Sacado::Fad::SFad<double, 9>;
+      using AD2 = Sacado::Fad::SFad<AD1, 9>;
+
+      inline double
+      value_of(const double x)
+      {
+        return x;
+      }
+      inline double
+      value_of(const AD1 &x)
+      {
+        return x.val();
+      }
+      inline double
+      value_of(const AD2 &x)
+      {
+        return x.val().val();
+      }
+
+      template <typename N>
+      using Mat3 = std::array<std::array<N, 3>, 3>;
+
+      /** a . C b for C symmetric-ish, a and b plain vectors. */
+      template <typename N>
+      N
+      quad(const Mat3<N> &C, const Tensor<1, 3> &a, const Tensor<1, 3> &b)
+      {
+        N r = 0.0;
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            r += a[i] * C[i][j] * b[j];
+        return r;
+      }
+
+      /**
+       * The total energy density. F is the full deformation gradient.
+       */
+      template <typename N>
+      N
+      energy_density(const MaterialParameters &m,
+                     const Mat3<N>            &F,
+                     const FibreFrame         &fr,
+                     const double              gamma_f,
+                     const double              active_tension)
+      {
+        using std::exp;
+        using std::log;
+        using std::pow;
+
+        const N J = F[0][0] * (F[1][1] * F[2][2] - F[1][2] * F[2][1]) -
+                    F[0][1] * (F[1][0] * F[2][2] - F[1][2] * F[2][0]) +
+                    F[0][2] * (F[1][0] * F[2][1] - F[1][1] * F[2][0]);
+        const double Jv = value_of(J);
+        if (!(Jv > 0.0) || !std::isfinite(Jv))
+          throw NonPhysicalDeformation(
+            "non-physical deformation: det F = " + std::to_string(Jv));
+
+        // Total right Cauchy-Green tensor, for the active-stress term.
+        Mat3<N> C;
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            {
+              C[i][j] = 0.0;
+              for (unsigned int k = 0; k < 3; ++k)
+                C[i][j] += F[k][i] * F[k][j];
+            }
+
+        // Elastic right Cauchy-Green tensor C_E = F_A^{-T} C F_A^{-1} with
+        // F_A^{-1} = (1+gf)^{-1} f(x)f + (1+gs)^{-1} (I - f(x)f), det F_A = 1.
+        Mat3<N> CE = C;
+        if (gamma_f != 0.0)
+          {
+            const double gs = active_strain_gamma_s(gamma_f);
+            double       Ainv[3][3];
+            for (unsigned int i = 0; i < 3; ++i)
+              for (unsigned int j = 0; j < 3; ++j)
+                Ainv[i][j] = (1.0 / (1.0 + gamma_f) - 1.0 / (1.0 + gs)) *
+                               fr.f[i] * fr.f[j] +
+                             (i == j ? 1.0 / (1.0 + gs) : 0.0);
+            for (unsigned int i = 0; i < 3; ++i)
+              for (unsigned int j = 0; j < 3; ++j)
+                {
+                  CE[i][j] = 0.0;
+                  for (unsigned int k = 0; k < 3; ++k)
+                    for (unsigned int l = 0; l < 3; ++l)
+                      CE[i][j] += Ainv[k][i] * C[k][l] * Ainv[l][j];
+                }
+          }
+
+        const N J23   = pow(J, -2.0 / 3.0);
+        const N I1bar = J23 * (CE[0][0] + CE[1][1] + CE[2][2]);
+
+        N W = 0.0;
+        switch (m.law)
+          {
+            case Law::neo_hookean:
+              W = 0.5 * m.a * (I1bar - 3.0);
+              break;
+
+            case Law::guccione:
+              {
+                // Isochoric Green-Lagrange strain in the (f, s, n) frame.
+                Mat3<N> Cbar;
+                for (unsigned int i = 0; i < 3; ++i)
+                  for (unsigned int j = 0; j < 3; ++j)
+                    Cbar[i][j] = J23 * CE[i][j];
+                const N Eff = 0.5 * (quad(Cbar, fr.f, fr.f) - 1.0);
+                const N Ess = 0.5 * (quad(Cbar, fr.s, fr.s) - 1.0);
+                const N Enn = 0.5 * (quad(Cbar, fr.n, fr.n) - 1.0);
+                const N Efs = 0.5 * quad(Cbar, fr.f, fr.s);
+                const N Efn = 0.5 * quad(Cbar, fr.f, fr.n);
+                const N Esn = 0.5 * quad(Cbar, fr.s, fr.n);
+                const N Q   = m.b_f * Eff * Eff +
+                            m.b_t * (Ess * Ess + Enn * Enn + 2.0 * Esn * Esn) +
+                            2.0 * m.b_fs * (Efs * Efs + Efn * Efn);
+                W = 0.5 * m.a * (exp(Q) - 1.0);
+                break;
+              }
+
+            case Law::holzapfel_ogden:
+            case Law::augustin:
+              {
+                W = m.a / (2.0 * m.b) * (exp(m.b * (I1bar - 3.0)) - 1.0);
+                auto family = [&](const Tensor<1, 3> &e,
+                                  const double        ai,
+                                  const double        bi,
+                                  const double        kappa) -> N {
+                  N I4 = quad(CE, e, e);
+                  if (m.tension_only && value_of(I4) < 1.0)
+                    I4 = 1.0;
+                  const N E = kappa * I1bar + (1.0 - 3.0 * kappa) * I4 - 1.0;
+                  return ai / (2.0 * bi) * (exp(bi * E * E) - 1.0);
+                };
+                W += family(fr.f, m.a_f, m.b_f, m.kappa_f);
+                if (m.law == Law::holzapfel_ogden)
+                  {
+                    W += family(fr.s, m.a_s, m.b_s, m.kappa_s);
+                    const N I8 = quad(CE, fr.f, fr.s);
+                    W += m.a_fs / (2.0 * m.b_fs) *
+                         (exp(m.b_fs * I8 * I8) - 1.0);
+                  }
+                break;
+              }
+
+            case Law::hgo_murdock:
+              {
+                W = m.a * (exp(m.b * (I1bar - 3.0)) - 1.0);
+                for (const double sign : {1.0, -1.0})
+                  {
+                    const Tensor<1, 3> e = std::cos(m.theta_f) * fr.f +
+                                           sign * std::sin(m.theta_f) * fr.s;
+                    N I4 = quad(CE, e, e);
+                    if (m.tension_only && value_of(I4) < 1.0)
+                      I4 = 1.0;
+                    W += m.a_f / (2.0 * m.b_f) *
+                         (exp(m.b_f * (I4 - 1.0) * (I4 - 1.0)) - 1.0);
+                  }
+                break;
+              }
+
+            case Law::chordae:
+              {
+                N I4 = quad(CE, fr.f, fr.f);
+                if (m.tension_only && value_of(I4) < 1.0)
+                  I4 = 1.0;
+                W = 0.5 * m.a * (I1bar - 3.0) +
+                    m.a_f / 3.0 * (I4 - 1.0) * (I4 - 1.0) * (I4 - 1.0);
+                break;
+              }
+          }
+
+        // Volumetric energy U(J) = beta (J ln J - J + 1).
+        W += m.beta * (J * log(J) - J + 1.0);
+
+        // Active stress S_a = T_a f0 (x) f0  <=>  W_a = T_a/2 (I4f - 1),
+        // with the total (not elastic) I4f, as in Land et al. 2015.
+        if (active_tension != 0.0)
+          W += 0.5 * active_tension * (quad(C, fr.f, fr.f) - 1.0);
+
+        if (!std::isfinite(value_of(W)))
+          throw NonPhysicalDeformation("non-finite strain energy");
+        return W;
+      }
+
+      struct Preset
+      {
+        Law         law;
+        double      a, b, a_f, b_f, kappa_f, theta_f, a_s, b_s, kappa_s, a_fs,
+          b_fs, b_t;
+        bool        tension_only;
+        double      gamma_prestrain;
+        const char *activation;
+        const char *doc;
+      };
+
+      // The paper's parameter table (stiffnesses in kPa) plus the Land et al.
+      // 2015 benchmark materials.
+      const std::map<std::string, Preset> &
+      presets()
+      {
+        static const std::map<std::string, Preset> table = {
+          {"ventricles",
+           {Law::holzapfel_ogden, 0.4, 6.55, 3.05, 29.05, 0.08, 0, 1.25, 36.65,
+            0.09, 0.15, 6.28, 0, false, 0, "ventricles",
+            "Holzapfel-Ogden, Gueltekin 2016 (ventricles, papillary muscles)"}},
+          {"atria",
+           {Law::augustin, 2.92, 5.6, 11.84, 17.95, 0.17, 0, 0, 0, 0, 0, 0, 0,
+            false, 0, "atria", "Augustin 2019 (atria)"}},
+          {"aortic_valve",
+           {Law::hgo_murdock, 0.172, 25.24, 10.2, 384.6, 0, 0.1055, 0, 0, 0, 0,
+            0, 0, true, 0, "none", "HGO, Pham 2017 fit (aortic valve)"}},
+          {"mitral_anterior",
+           {Law::hgo_murdock, 0.398, 14.91, 11.1, 104.9, 0, 0.7746, 0, 0, 0, 0,
+            0, 0, true, 0, "none", "HGO (anterior mitral leaflet)"}},
+          {"mitral_posterior",
+           {Law::hgo_murdock, 0.24, 15.63, 2.462, 84.1, 0, 0.0, 0, 0, 0, 0, 0,
+            0, true, 0, "none", "HGO (posterior mitral leaflet)"}},
+          {"pulmonary_valve",
+           {Law::hgo_murdock, 0.2135, 11.14, 0.9634, 49.66, 0, 0.0001, 0, 0, 0,
+            0, 0, 0, true, 0, "none", "HGO (pulmonary valve)"}},
+          {"tricuspid_valve",
+           {Law::hgo_murdock, 0.1502, 15.23, 0.3157, 40.73, 0, 0.0058, 0, 0, 0,
+            0, 0, 0, true, 0, "none", "HGO (tricuspid valve)"}},
+          {"chordae_mitral_anterior_basal",
+           {Law::chordae, 5.718e3, 0, 2.26e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
+            0.15, "none", "cubic chordae law (mitral anterior basal)"}},
+          {"chordae_mitral_anterior_marginal",
+           {Law::chordae, 1.619e4, 0, 1.679e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
+            0.15, "none", "cubic chordae law (mitral anterior marginal)"}},
+          {"chordae_mitral_anterior_strut",
+           {Law::chordae, 1.0e3, 0, 2.652e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
+            0.15, "none", "cubic chordae law (mitral anterior strut)"}},
+          {"chordae_mitral_posterior_basal",
+           {Law::chordae, 4.796e3, 0, 1.904e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
+            0.15, "none", "cubic chordae law (mitral posterior basal)"}},
+          {"chordae_mitral_posterior_marginal",
+           {Law::chordae, 1.105e4, 0, 3.177e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
+            0.15, "none", "cubic chordae law (mitral posterior marginal)"}},
+          {"chordae_tricuspid",
+           {Law::chordae, 4.091e4, 0, 1.66e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
+            0.0, "none", "cubic chordae law (tricuspid, Lim 1980)"}},
+          {"aorta",
+           {Law::neo_hookean, 120, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
+            "none", "neo-Hookean (aorta)"}},
+          {"vena_cava",
+           {Law::neo_hookean, 143, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
+            "none", "neo-Hookean (vena cavae)"}},
+          {"pulmonary_artery",
+           {Law::neo_hookean, 100, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
+            "none", "neo-Hookean (pulmonary artery)"}},
+          {"pulmonary_veins",
+           {Law::neo_hookean, 143, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
+            "none", "neo-Hookean (pulmonary veins)"}},
+          {"land_transversely_isotropic",
+           {Law::guccione, 2.0, 0, 0, 8.0, 0, 0, 0, 0, 0, 0, 4.0, 2.0, false, 0,
+            "none",
+            "Guccione C=2 kPa, b_f=8, b_t=2, b_fs=4 (Land 2015 problems 1, 3)"}},
+          {"land_isotropic",
+           {Law::guccione, 10.0, 0, 0, 1.0, 0, 0, 0, 0, 0, 0, 1.0, 1.0, false,
+            0, "none", "Guccione C=10 kPa, b_f=b_t=b_fs=1 (Land 2015 problem 2)"}},
+        };
+        return table;
+      }
+
+      const std::map<std::string, Law> &
+      law_names()
+      {
+        static const std::map<std::string, Law> names = {
+          {"neo_hookean", Law::neo_hookean},
+          {"guccione", Law::guccione},
+          {"holzapfel_ogden", Law::holzapfel_ogden},
+          {"augustin", Law::augustin},
+          {"hgo_murdock", Law::hgo_murdock},
+          {"chordae", Law::chordae}};
+        return names;
+      }
+
+      std::string
+      joined_keys(const std::vector<std::string> &keys)
+      {
+        std::string s;
+        for (const auto &k : keys)
+          s += (s.empty() ? "" : "|") + k;
+        return s;
+      }
+    } // namespace
+
+    double
+    MaterialParameters::shear_modulus() const
+    {
+      switch (law)
+        {
+          case Law::neo_hookean:
+          case Law::chordae:
+          case Law::holzapfel_ogden:
+          case Law::augustin:
+            return a;
+          case Law::hgo_murdock:
+            return 2.0 * a * b;
+          case Law::guccione:
+            return 0.5 * a * b_t;
+        }
+      return a;
+    }
+
+    Material::Material(const MaterialParameters &parameters)
+      : parameters(parameters)
+    {}
+
+    std::vector<std::string>
+    Material::preset_names()
+    {
+      std::vector<std::string> names;
+      for (const auto &p : presets())
+        names.push_back(p.first);
+      return names;
+    }
+
+    void
+    Material::apply_preset(const std::string &name, MaterialParameters &p)
+    {
+      const auto it = presets().find(name);
+      require(it != presets().end(),
+              "unknown material preset <" + name + ">; allowed: none|" +
+                joined_keys(preset_names()));
+      const Preset &q = it->second;
+      p.law           = q.law;
+      for (const auto &l : law_names())
+        if (l.second == q.law)
+          p.law_name = l.first;
+      p.preset            = name;
+      p.a                 = q.a * units::kPa;
+      p.b                 = q.b;
+      p.a_f               = q.a_f * units::kPa;
+      p.b_f               = q.b_f;
+      p.kappa_f           = q.kappa_f;
+      p.theta_f           = q.theta_f;
+      p.a_s               = q.a_s * units::kPa;
+      p.b_s               = q.b_s;
+      p.kappa_s           = q.kappa_s;
+      p.a_fs              = q.a_fs * units::kPa;
+      p.b_fs              = q.b_fs;
+      p.b_t               = q.b_t;
+      p.tension_only      = q.tension_only;
+      p.prestrain_gamma_f = q.gamma_prestrain;
+      p.activation        = q.activation;
+    }
+
+    void
+    Material::declare_parameters(ParameterHandler &prm)
+    {
+      std::vector<std::string> preset_list = preset_names();
+      prm.declare_entry(
+        "Preset",
+        "none",
+        Patterns::Selection("none|" + joined_keys(preset_list)),
+        "A named row of the paper's parameter table (or a Land 2015 "
+        "benchmark material). It sets the law and every constant; any "
+        "constant below that is not empty overrides it.");
+      std::vector<std::string> laws;
+      for (const auto &l : law_names())
+        laws.push_back(l.first);
+      prm.declare_entry("Law",
+                        "",
+                        Patterns::Anything(),
+                        "Strain-energy law, one of " + joined_keys(laws) +
+                          ". Empty: the preset's law.");
+      const char *constants[][2] = {
+        {"a", "isotropic stiffness a (Guccione: C), kPa"},
+        {"b", "isotropic exponent b, dimensionless"},
+        {"a_f", "fibre stiffness a_f, kPa"},
+        {"b_f", "fibre exponent b_f (Guccione: b_f), dimensionless"},
+        {"kappa_f", "fibre dispersion kappa_f in [0, 1/3]"},
+        {"theta_f", "HGO fibre family angle theta_f, rad"},
+        {"a_s", "sheet stiffness a_s, kPa"},
+        {"b_s", "sheet exponent b_s"},
+        {"kappa_s", "sheet dispersion kappa_s in [0, 1/3]"},
+        {"a_fs", "fibre-sheet stiffness a_fs, kPa"},
+        {"b_fs", "fibre-sheet exponent b_fs (Guccione: b_fs)"},
+        {"b_t", "Guccione transverse exponent b_t"}};
+      for (const auto &c : constants)
+        prm.declare_entry(c[0],
+                          "",
+                          Patterns::Anything(),
+                          std::string(c[1]) +
+                            ". Empty: the preset's value (0 without preset).");
+      prm.declare_entry("Beta",
+                        "4.0e4",
+                        Patterns::Double(),
+                        "Bulk modulus beta of U(J) = beta (J ln J - J + 1), "
+                        "kPa. Must be > 0.");
+      prm.declare_entry("Fibres tension only",
+                        "",
+                        Patterns::Anything(),
+                        "true: fibre families bear load only when stretched "
+                        "(I4* = max(I4, 1)). Empty: the preset's choice "
+                        "(true for valves and chordae, false otherwise).");
+      prm.declare_entry("Prestrain gamma_f",
+                        "",
+                        Patterns::Anything(),
+                        "Constant active-strain-like fibre strain gamma_f of "
+                        "this material (chordae prestrain, paper: 0.15 "
+                        "stretches the fibre by 15 %). Empty: the preset's.");
+      prm.declare_entry(
+        "Activation",
+        "",
+        Patterns::Anything(),
+        "Active contraction waveform of this material: none|ventricles|atria. "
+        "Empty: the preset's (ventricles and atria presets contract).");
+    }
+
+    MaterialParameters
+    Material::parse_parameters(ParameterHandler &prm, const std::string &where)
+    {
+      MaterialParameters p;
+      const std::string  preset = prm.get("Preset");
+      if (preset != "none")
+        apply_preset(preset, p);
+
+      const std::string law = prm.get("Law");
+      if (!law.empty())
+        {
+          const auto it = law_names().find(law);
+          std::vector<std::string> laws;
+          for (const auto &l : law_names())
+            laws.push_back(l.first);
+          require(it != law_names().end(),
+                  where + "/Law: unknown law <" + law +
+                    ">; allowed: " + joined_keys(laws));
+          p.law      = it->second;
+          p.law_name = law;
+        }
+      require(preset != "none" || !law.empty(),
+              where + ": neither <Preset> nor <Law> is set; set one of them");
+
+      auto read_double = [&](const std::string &key,
+                             double            &target,
+                             const double       scale) {
+        const std::string v = prm.get(key);
+        if (v.empty())
+          return;
+        std::istringstream in(v);
+        double             x;
+        in >> x;
+        require(!in.fail() && in.eof() && std::isfinite(x),
+                where + "/" + key + ": <" + v + "> is not a number");
+        target = x * scale;
+      };
+      read_double("a", p.a, units::kPa);
+      read_double("b", p.b, 1);
+      read_double("a_f", p.a_f, units::kPa);
+      read_double("b_f", p.b_f, 1);
+      read_double("kappa_f", p.kappa_f, 1);
+      read_double("theta_f", p.theta_f, 1);
+      read_double("a_s", p.a_s, units::kPa);
+      read_double("b_s", p.b_s, 1);
+      read_double("kappa_s", p.kappa_s, 1);
+      read_double("a_fs", p.a_fs, units::kPa);
+      read_double("b_fs", p.b_fs, 1);
+      read_double("b_t", p.b_t, 1);
+      read_double("Prestrain gamma_f", p.prestrain_gamma_f, 1);
+      p.beta = prm.get_double("Beta") * units::kPa;
+
+      const std::string t = prm.get("Fibres tension only");
+      if (!t.empty())
+        {
+          require(t == "true" || t == "false",
+                  where + "/Fibres tension only: <" + t +
+                    "> is not true|false");
+          p.tension_only = (t == "true");
+        }
+      const std::string act = prm.get("Activation");
+      if (!act.empty())
+        {
+          require(act == "none" || act == "ventricles" || act == "atria",
+                  where + "/Activation: <" + act +
+                    "> is not one of none|ventricles|atria");
+          p.activation = act;
+        }
+
+      // Physical admissibility: each law's stiffness and exponent must be
+      // positive where the law divides by or exponentiates with them.
+      auto positive = [&](const double v, const char *name) {
+        require(v > 0.0,
+                where + "/" + name + " = " + std::to_string(v) +
+                  ": must be > 0 for law " + p.law_name);
+      };
+      positive(p.a, "a");
+      positive(p.beta, "Beta");
+      switch (p.law)
+        {
+          case Law::guccione:
+            positive(p.b_f, "b_f");
+            positive(p.b_t, "b_t");
+            positive(p.b_fs, "b_fs");
+            break;
+          case Law::holzapfel_ogden:
+            positive(p.b_s, "b_s");
+            positive(p.b_fs, "b_fs");
+            require(p.a_s >= 0 && p.a_fs >= 0,
+                    where + ": a_s and a_fs must be >= 0");
+            require(p.kappa_s >= 0 && p.kappa_s <= 1.0 / 3.0,
+                    where + "/kappa_s must lie in [0, 1/3]");
+            [[fallthrough]];
+          case Law::augustin:
+            positive(p.b, "b");
+            positive(p.b_f, "b_f");
+            require(p.a_f >= 0, where + "/a_f must be >= 0");
+            require(p.kappa_f >= 0 && p.kappa_f <= 1.0 / 3.0,
+                    where + "/kappa_f must lie in [0, 1/3]");
+            break;
+          case Law::hgo_murdock:
+            positive(p.b, "b");
+            positive(p.b_f, "b_f");
+            require(p.a_f >= 0, where + "/a_f must be >= 0");
+            break;
+          case Law::chordae:
+            require(p.a_f >= 0, where + "/a_f must be >= 0");
+            break;
+          case Law::neo_hookean:
+            break;
+        }
+      require(p.prestrain_gamma_f > -1.0,
+              where + "/Prestrain gamma_f must be > -1");
+      return p;
+    }
+
+    double
+    Material::energy(const Tensor<2, 3> &F,
+                     const FibreFrame   &frame,
+                     const double        gamma_f,
+                     const double        active_tension) const
+    {
+      Mat3<double> Fm;
+      for (unsigned int i = 0; i < 3; ++i)
+        for (unsigned int j = 0; j < 3; ++j)
+          Fm[i][j] = F[i][j];
+      return energy_density(parameters, Fm, frame, gamma_f, active_tension);
+    }
+
+    Tensor<2, 3>
+    Material::stress(const Tensor<2, 3> &F,
+                     const FibreFrame   &frame,
+                     const double        gamma_f,
+                     const double        active_tension) const
+    {
+      Mat3<AD1> Fm;
+      for (unsigned int k = 0; k < 9; ++k)
+        Fm[k / 3][k % 3] = AD1(9, k, F[k / 3][k % 3]);
+      const AD1 W =
+        energy_density(parameters, Fm, frame, gamma_f, active_tension);
+      Tensor<2, 3> P;
+      for (unsigned int k = 0; k < 9; ++k)
+        P[k / 3][k % 3] = W.dx(k);
+      return P;
+    }
+
+    void
+    Material::stress_and_tangent(const Tensor<2, 3> &F,
+                                 const FibreFrame   &frame,
+                                 const double        gamma_f,
+                                 const double        active_tension,
+                                 Tensor<2, 3>       &P,
+                                 Tensor<4, 3>       &A) const
+    {
+      Mat3<AD2> Fm;
+      for (unsigned int k = 0; k < 9; ++k)
+        Fm[k / 3][k % 3] = AD2(9, k, AD1(9, k, F[k / 3][k % 3]));
+      const AD2 W =
+        energy_density(parameters, Fm, frame, gamma_f, active_tension);
+      for (unsigned int k = 0; k < 9; ++k)
+        {
+          P[k / 3][k % 3] = W.dx(k).val();
+          for (unsigned int l = 0; l < 9; ++l)
+            A[k / 3][k % 3][l / 3][l % 3] = W.dx(k).dx(l);
+        }
+    }
+  } // namespace structure
+} // namespace ifed

@@ -1,0 +1,505 @@
+// ifed-heart: declaration and parsing of subsection Structure.
+#include <deal.II/base/utilities.h>
+
+#include <ifed/base/exceptions.h>
+#include <ifed/base/units.h>
+#include <ifed/structure/structure_parameters.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace ifed
+{
+  namespace structure
+  {
+    namespace
+    {
+      std::string
+      trim(const std::string &s)
+      {
+        const auto b = s.find_first_not_of(" \t");
+        if (b == std::string::npos)
+          return "";
+        const auto e = s.find_last_not_of(" \t");
+        return s.substr(b, e - b + 1);
+      }
+
+      /** Split "a: b; c: d" into pairs. */
+      std::vector<std::pair<std::string, std::string>>
+      split_map(const std::string &text, const std::string &where)
+      {
+        std::vector<std::pair<std::string, std::string>> out;
+        std::istringstream                               all(text);
+        std::string                                      item;
+        while (std::getline(all, item, ';'))
+          {
+            item = trim(item);
+            if (item.empty())
+              continue;
+            const auto colon = item.find(':');
+            require(colon != std::string::npos,
+                    where + ": <" + item + "> is not of the form 'key: value'");
+            out.emplace_back(trim(item.substr(0, colon)),
+                             trim(item.substr(colon + 1)));
+          }
+        return out;
+      }
+
+      unsigned int
+      to_id(const std::string &s, const std::string &where)
+      {
+        try
+          {
+            std::size_t n  = 0;
+            const int   id = std::stoi(s, &n);
+            require(n == s.size() && id >= 0 && id < 255, "");
+            return static_cast<unsigned int>(id);
+          }
+        catch (...)
+          {
+            throw InputError(where + ": <" + s +
+                             "> is not a boundary/material id in [0, 254]");
+          }
+      }
+
+      double
+      to_double(const std::string &s, const std::string &where)
+      {
+        try
+          {
+            std::size_t  n = 0;
+            const double v = std::stod(s, &n);
+            require(n == s.size() && std::isfinite(v), "");
+            return v;
+          }
+        catch (...)
+          {
+            throw InputError(where + ": <" + s + "> is not a number");
+          }
+      }
+
+      Tensor<1, 3>
+      to_vector(const std::string &s, const std::string &where)
+      {
+        const auto parts = Utilities::split_string_list(s, ',');
+        require(parts.size() == 3,
+                where + ": <" + s + "> must have three components x, y, z");
+        Tensor<1, 3> v;
+        for (unsigned int d = 0; d < 3; ++d)
+          v[d] = to_double(trim(parts[d]), where);
+        return v;
+      }
+
+      std::string
+      resolve(const std::string &file, const std::string &input_directory)
+      {
+        if (file.empty() || file[0] == '/')
+          return file;
+        if (std::ifstream(file).good())
+          return file;
+        return input_directory + "/" + file;
+      }
+    } // namespace
+
+    namespace
+    {
+      /** Material ids, read inside subsection Structure. */
+      std::vector<unsigned int>
+      material_ids_from_current(ParameterHandler &prm)
+      {
+        prm.enter_subsection("Materials");
+        const std::string s = prm.get("Material ids");
+        prm.leave_subsection();
+        std::vector<unsigned int> ids;
+        for (const auto &item : Utilities::split_string_list(s, ','))
+          ids.push_back(to_id(item, "Structure/Materials/Material ids"));
+        require(!ids.empty(), "Structure/Materials/Material ids is empty");
+        return ids;
+      }
+    } // namespace
+
+    std::vector<unsigned int>
+    StructureParameters::material_ids_from(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Structure");
+      const auto ids = material_ids_from_current(prm);
+      prm.leave_subsection();
+      return ids;
+    }
+
+    void
+    StructureParameters::declare_parameters(
+      ParameterHandler                &prm,
+      const std::vector<unsigned int> &material_ids)
+    {
+      prm.enter_subsection("Structure");
+      {
+        prm.enter_subsection("Mesh");
+        prm.declare_entry("Source",
+                          "beam",
+                          Patterns::Selection("beam|lv_ellipsoid|file"),
+                          "beam: the Land 2015 problem-1 box, hexahedra split "
+                          "into 5 tetrahedra each; lv_ellipsoid: the Land "
+                          "2015 truncated ellipsoid meshed by gmsh from "
+                          "mesh/lv_ellipsoid.geo; file: the gmsh file <File>.");
+        prm.declare_entry("File",
+                          "",
+                          Patterns::Anything(),
+                          "gmsh mesh (.msh v2.2 or v4.1) or geometry (.geo, "
+                          "meshed by gmsh with <Mesh size>); relative to the "
+                          "parameter file's folder. Physical volume tags are "
+                          "material ids, physical surface tags boundary ids.");
+        prm.declare_entry("Mesh size",
+                          "2",
+                          Patterns::Double(0),
+                          "gmsh element size for .geo geometries and "
+                          "lv_ellipsoid, in <Length unit>.");
+        prm.declare_entry("Beam size",
+                          "10, 1, 1",
+                          Patterns::List(Patterns::Double(0), 3, 3),
+                          "Beam extent in x, y, z, in <Length unit>. Boundary "
+                          "ids: x=0: 1, x=L: 2, y=0: 3, y=W: 4, z=0: 5, z=H: 6.");
+        prm.declare_entry("Beam subdivisions",
+                          "10, 1, 1",
+                          Patterns::List(Patterns::Integer(1), 3, 3),
+                          "Hexahedra per direction before splitting.");
+        prm.declare_entry("Global refinements",
+                          "0",
+                          Patterns::Integer(0, 6),
+                          "Uniform refinements (each splits a tet into 8).");
+        prm.declare_entry("Length unit",
+                          "mm",
+                          Patterns::Selection("mm|m"),
+                          "Unit of mesh coordinates and of every length "
+                          "parameter of the structure.");
+        prm.leave_subsection();
+
+        prm.declare_entry("Element degree",
+                          "1",
+                          Patterns::Integer(1, 2),
+                          "Polynomial degree of the displacement (P1 or P2 "
+                          "FE_SimplexP).");
+        prm.declare_entry("Quadrature order",
+                          "0",
+                          Patterns::Integer(0, 4),
+                          "QGaussSimplex order (1..4); 0: degree + 1.");
+        prm.declare_entry("Curved geometry",
+                          "true",
+                          Patterns::Bool(),
+                          "P2 on lv_ellipsoid: move the mid-edge nodes of the "
+                          "endo- and epicardium onto the exact ellipsoids "
+                          "(isoparametric position field).");
+
+        prm.enter_subsection("Materials");
+        prm.declare_entry("Material ids",
+                          "0",
+                          Patterns::Anything(),
+                          "Comma-separated material ids of the mesh; each "
+                          "needs a subsection 'Material <id>'.");
+        prm.leave_subsection();
+        for (const unsigned int id : material_ids)
+          {
+            prm.enter_subsection("Material " + std::to_string(id));
+            Material::declare_parameters(prm);
+            prm.leave_subsection();
+          }
+
+        prm.enter_subsection("Fibres");
+        prm.declare_entry(
+          "Rule",
+          "constant",
+          Patterns::Selection("constant|land_ellipsoid|laplace_transmural"),
+          "constant: <Fibre direction>, <Sheet direction>; land_ellipsoid: "
+          "the analytic rule of Land 2015 problem 3 (f = sin a e_u + cos a "
+          "e_v, a linear in the ellipsoidal transmural coordinate); "
+          "laplace_transmural: a Laplace solve phi = 0 on the endocardium, 1 "
+          "on the epicardium, helix angle linear in phi.");
+        prm.declare_entry("Fibre direction", "1, 0, 0", Patterns::Anything(),
+                          "Constant fibre direction (normalised).");
+        prm.declare_entry("Sheet direction", "0, 1, 0", Patterns::Anything(),
+                          "Constant sheet direction (orthogonalised).");
+        prm.declare_entry("Helix angle endocardium", "90", Patterns::Double(-90, 90),
+                          "Helix angle at the endocardium, degrees.");
+        prm.declare_entry("Helix angle epicardium", "-90", Patterns::Double(-90, 90),
+                          "Helix angle at the epicardium, degrees.");
+        prm.declare_entry("Endocardium boundary id", "1", Patterns::Integer(0, 254),
+                          "Boundary id of the endocardium.");
+        prm.declare_entry("Epicardium boundary id", "2", Patterns::Integer(0, 254),
+                          "Boundary id of the epicardium.");
+        prm.declare_entry("Long axis", "0, 0, 1", Patterns::Anything(),
+                          "Apex-to-base direction for laplace_transmural.");
+        prm.declare_entry("Output file", "", Patterns::Anything(),
+                          "Write the per-cell fibre frames (cell centre, f, s, "
+                          "n) as CSV into the output directory under this name.");
+        prm.leave_subsection();
+
+        prm.enter_subsection("Boundary conditions");
+        prm.declare_entry("Dirichlet",
+                          "",
+                          Patterns::Anything(),
+                          "Fixed displacement components per boundary id, e.g. "
+                          "'1: xyz; 3: z'.");
+        prm.declare_entry("Pressure",
+                          "",
+                          Patterns::Anything(),
+                          "Follower pressure per boundary id at full load, in "
+                          "<Pressure unit>, e.g. '1: 10'. It pushes against "
+                          "the outward normal of the solid.");
+        prm.declare_entry("Pressure unit", "kPa", Patterns::Selection("kPa|mmHg|Pa"),
+                          "Unit of the Pressure values.");
+        prm.declare_entry("Normal springs",
+                          "",
+                          Patterns::Anything(),
+                          "Normal spring stiffness per boundary id, kPa/mm, "
+                          "e.g. '2: 1.0' (the quasi-static pericardium).");
+        prm.leave_subsection();
+
+        prm.enter_subsection("Active contraction");
+        prm.declare_entry("Active tension",
+                          "0",
+                          Patterns::Double(0),
+                          "T_a of the active stress S_a = T_a f0 (x) f0 at full "
+                          "load, kPa (Land 2015 problem 3).");
+        prm.declare_entry("Active strain time",
+                          "-1",
+                          Patterns::Double(),
+                          "If >= 0: materials with an Activation waveform "
+                          "contract with the active strain gamma_f(t) of the "
+                          "paper at this time (s), ramped with the load.");
+        prm.leave_subsection();
+
+        prm.enter_subsection("Nonlinear solver");
+        prm.declare_entry("Load levels",
+                          "1",
+                          Patterns::List(Patterns::Double(0, 1)),
+                          "Increasing load factors in (0, 1] at which results "
+                          "are recorded; the last must be 1.");
+        prm.declare_entry("Initial load steps",
+                          "10",
+                          Patterns::Integer(1),
+                          "The first load increment is 1/<this>; it grows "
+                          "after easy steps and is halved when Newton fails.");
+        prm.declare_entry("Minimum load step",
+                          "1e-4",
+                          Patterns::Double(0),
+                          "The run stops with a message when the load "
+                          "increment would fall below this.");
+        prm.declare_entry("Maximum Newton iterations", "25", Patterns::Integer(1),
+                          "Per load step.");
+        prm.declare_entry("Residual tolerance",
+                          "1e-9",
+                          Patterns::Double(0),
+                          "Newton stops when the residual norm falls below "
+                          "this times the reference residual (that of the "
+                          "full external load).");
+        prm.declare_entry("Line search", "true", Patterns::Bool(),
+                          "Backtracking on the residual norm.");
+        prm.declare_entry("Linear solver",
+                          "amg",
+                          Patterns::Selection("amg|direct"),
+                          "amg: GMRES with Trilinos ML and the rigid-body "
+                          "near-null space; direct: Amesos KLU.");
+        prm.declare_entry("Linear tolerance", "1e-8", Patterns::Double(0),
+                          "Relative tolerance of the Krylov solve.");
+        prm.declare_entry("Maximum linear iterations", "2000",
+                          Patterns::Integer(1), "Krylov iteration limit.");
+        prm.leave_subsection();
+
+        prm.enter_subsection("Measurements");
+        prm.declare_entry("Probes",
+                          "",
+                          Patterns::Anything(),
+                          "Named reference points whose deformed position is "
+                          "reported, 'name: x, y, z; ...' in <Length unit>. "
+                          "Summary keys <name>_x_mm, <name>_y_mm, <name>_z_mm.");
+        prm.declare_entry("Cavity boundary id",
+                          "-1",
+                          Patterns::Integer(-1, 254),
+                          "Boundary id of the surface enclosing a cavity "
+                          "(endocardium) with the base plane; -1: none.");
+        prm.declare_entry("Cavity base z",
+                          "5",
+                          Patterns::Double(),
+                          "z of the plane that caps the cavity, <Length unit>.");
+        prm.declare_entry("Klotz",
+                          "false",
+                          Patterns::Bool(),
+                          "Compare the pressure-volume curve at the load "
+                          "levels with Klotz et al. 2006 (needs the cavity and "
+                          "a 30 mmHg level).");
+        prm.leave_subsection();
+
+        prm.declare_entry("Write VTU", "true", Patterns::Bool(),
+                          "Write the displacement at each load level as "
+                          "VTU/PVTU with a PVD record.");
+      }
+      prm.leave_subsection();
+    }
+
+    void
+    StructureParameters::parse_parameters(ParameterHandler  &prm,
+                                          const std::string &input_directory)
+    {
+      prm.enter_subsection("Structure");
+      {
+        prm.enter_subsection("Mesh");
+        mesh_source      = prm.get("Source");
+        mesh_file        = resolve(prm.get("File"), input_directory);
+        gmsh_mesh_size   = prm.get_double("Mesh size");
+        length_unit_name = prm.get("Length unit");
+        length_unit      = (length_unit_name == "mm" ? units::mm : 1.0);
+        {
+          const auto s = Utilities::split_string_list(prm.get("Beam size"));
+          const auto n =
+            Utilities::split_string_list(prm.get("Beam subdivisions"));
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              beam_size[d]         = std::stod(s[d]);
+              beam_subdivisions[d] = std::stoi(n[d]);
+            }
+        }
+        global_refinements = prm.get_integer("Global refinements");
+        if (mesh_source == "lv_ellipsoid" && mesh_file.empty())
+          mesh_file = std::string(IFED_SOURCE_DIR) + "/mesh/lv_ellipsoid.geo";
+        if (mesh_source != "beam")
+          {
+            require(!mesh_file.empty(),
+                    "Structure/Mesh/File: empty, but Source = " + mesh_source +
+                      " needs a gmsh .msh or .geo file");
+            require(std::ifstream(mesh_file).good(),
+                    "Structure/Mesh/File: cannot open mesh file <" +
+                      mesh_file + ">");
+          }
+        prm.leave_subsection();
+
+        degree            = prm.get_integer("Element degree");
+        quadrature_points = prm.get_integer("Quadrature order");
+        if (quadrature_points == 0)
+          quadrature_points = degree + 1;
+        curved_geometry = prm.get_bool("Curved geometry");
+
+        for (const unsigned int id : material_ids_from_current(prm))
+          {
+            const std::string name = "Material " + std::to_string(id);
+            prm.enter_subsection(name);
+            materials[id] =
+              Material::parse_parameters(prm, "Structure/" + name);
+            prm.leave_subsection();
+          }
+
+        prm.enter_subsection("Fibres");
+        fibre_rule      = prm.get("Rule");
+        fibre_direction = to_vector(prm.get("Fibre direction"),
+                                    "Structure/Fibres/Fibre direction");
+        sheet_direction = to_vector(prm.get("Sheet direction"),
+                                    "Structure/Fibres/Sheet direction");
+        require(fibre_direction.norm() > 0,
+                "Structure/Fibres/Fibre direction must not be zero");
+        fibre_direction /= fibre_direction.norm();
+        sheet_direction -= (sheet_direction * fibre_direction) * fibre_direction;
+        require(sheet_direction.norm() > 1e-12,
+                "Structure/Fibres/Sheet direction must not be parallel to the "
+                "fibre direction");
+        sheet_direction /= sheet_direction.norm();
+        helix_endo = prm.get_double("Helix angle endocardium");
+        helix_epi  = prm.get_double("Helix angle epicardium");
+        endo_id    = prm.get_integer("Endocardium boundary id");
+        epi_id     = prm.get_integer("Epicardium boundary id");
+        long_axis =
+          to_vector(prm.get("Long axis"), "Structure/Fibres/Long axis");
+        require(long_axis.norm() > 0, "Structure/Fibres/Long axis is zero");
+        long_axis /= long_axis.norm();
+        fibre_file = prm.get("Output file");
+        prm.leave_subsection();
+
+        prm.enter_subsection("Boundary conditions");
+        {
+          const std::string pu = prm.get("Pressure unit");
+          pressure_unit_name   = pu;
+          pressure_unit =
+            (pu == "kPa" ? units::kPa : (pu == "mmHg" ? units::mmHg : 1.0));
+          const std::string where = "Structure/Boundary conditions/";
+          for (const auto &kv :
+               split_map(prm.get("Dirichlet"), where + "Dirichlet"))
+            {
+              std::array<bool, 3> mask{{false, false, false}};
+              for (const char c : kv.second)
+                {
+                  require(c == 'x' || c == 'y' || c == 'z',
+                          where + "Dirichlet: components <" + kv.second +
+                            "> must be letters of xyz");
+                  mask[c - 'x'] = true;
+                }
+              dirichlet[to_id(kv.first, where + "Dirichlet")] = mask;
+            }
+          for (const auto &kv :
+               split_map(prm.get("Pressure"), where + "Pressure"))
+            pressure[to_id(kv.first, where + "Pressure")] =
+              to_double(kv.second, where + "Pressure") * pressure_unit;
+          for (const auto &kv :
+               split_map(prm.get("Normal springs"), where + "Normal springs"))
+            {
+              const double k = to_double(kv.second, where + "Normal springs");
+              require(k >= 0, where + "Normal springs: stiffness must be >= 0");
+              springs[to_id(kv.first, where + "Normal springs")] =
+                k * units::kPa / units::mm;
+            }
+        }
+        prm.leave_subsection();
+
+        prm.enter_subsection("Active contraction");
+        active_tension     = prm.get_double("Active tension") * units::kPa;
+        active_strain_time = prm.get_double("Active strain time");
+        prm.leave_subsection();
+
+        prm.enter_subsection("Nonlinear solver");
+        load_levels.clear();
+        for (const auto &s : Utilities::split_string_list(prm.get("Load levels")))
+          load_levels.push_back(std::stod(s));
+        require(!load_levels.empty(),
+                "Structure/Nonlinear solver/Load levels is empty");
+        for (unsigned int i = 0; i < load_levels.size(); ++i)
+          require(load_levels[i] > 0 &&
+                    (i == 0 || load_levels[i] > load_levels[i - 1]),
+                  "Structure/Nonlinear solver/Load levels must increase "
+                  "strictly within (0, 1]");
+        require(std::abs(load_levels.back() - 1.0) < 1e-14,
+                "Structure/Nonlinear solver/Load levels: the last level "
+                "must be 1");
+        initial_load_steps = prm.get_integer("Initial load steps");
+        minimum_load_step  = prm.get_double("Minimum load step");
+        max_newton         = prm.get_integer("Maximum Newton iterations");
+        residual_tolerance = prm.get_double("Residual tolerance");
+        line_search        = prm.get_bool("Line search");
+        linear_solver      = prm.get("Linear solver");
+        linear_tolerance   = prm.get_double("Linear tolerance");
+        max_linear         = prm.get_integer("Maximum linear iterations");
+        prm.leave_subsection();
+
+        prm.enter_subsection("Measurements");
+        for (const auto &kv :
+             split_map(prm.get("Probes"), "Structure/Measurements/Probes"))
+          {
+            Probe p;
+            p.name = kv.first;
+            const Tensor<1, 3> x =
+              to_vector(kv.second, "Structure/Measurements/Probes");
+            p.position = Point<3>(x * length_unit);
+            probes.push_back(p);
+          }
+        cavity_id   = prm.get_integer("Cavity boundary id");
+        cavity_base = prm.get_double("Cavity base z") * length_unit;
+        klotz       = prm.get_bool("Klotz");
+        require(!klotz || cavity_id >= 0,
+                "Structure/Measurements/Klotz = true needs a Cavity boundary "
+                "id");
+        prm.leave_subsection();
+
+        write_vtu = prm.get_bool("Write VTU");
+      }
+      prm.leave_subsection();
+
+      require(!materials.empty(), "Structure: no material is defined");
+    }
+  } // namespace structure
+} // namespace ifed

@@ -1,0 +1,179 @@
+// Every tissue law: P against central differences of W, the tangent against
+// central differences of P, zero stress in the reference state,
+// objectivity, and (for the fibre laws) tension-only behaviour.
+#include <ifed/structure/material.h>
+
+#include "../tests.h"
+
+using namespace dealii;
+using namespace ifed::structure;
+
+namespace
+{
+  Tensor<2, 3>
+  random_F(const double amplitude)
+  {
+    Tensor<2, 3> F;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        F[i][j] = (i == j ? 1.0 : 0.0) +
+                  amplitude * ifed_tests::random_value(-1, 1);
+    return F;
+  }
+
+  FibreFrame
+  random_frame()
+  {
+    Tensor<1, 3> a, b;
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        a[d] = ifed_tests::random_value(-1, 1);
+        b[d] = ifed_tests::random_value(-1, 1);
+      }
+    FibreFrame fr;
+    fr.f = a / a.norm();
+    fr.s = b - (b * fr.f) * fr.f;
+    fr.s /= fr.s.norm();
+    fr.n = cross_product_3d(fr.f, fr.s);
+    return fr;
+  }
+
+  Tensor<2, 3>
+  rotation(const double angle, Tensor<1, 3> axis)
+  {
+    axis /= axis.norm();
+    Tensor<2, 3> Q;
+    const double c = std::cos(angle), s = std::sin(angle);
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        {
+          Q[i][j] = (i == j ? c : 0.0) + (1 - c) * axis[i] * axis[j];
+          for (unsigned int k = 0; k < 3; ++k)
+            {
+              const int eps = (i == j || j == k || i == k) ?
+                                0 :
+                                (((j - i + 3) % 3 == 1) ? 1 : -1);
+              Q[i][j] -= s * eps * axis[k];
+            }
+        }
+    return Q;
+  }
+} // namespace
+
+int
+main()
+{
+  ifed_tests::initlog();
+  // Relative tolerances of the finite-difference checks: central
+  // differences with step h = 1e-6 (relative to |F| ~ 1) have truncation
+  // error O(h^2 W''') ~ 1e-10 and round-off O(eps W / h) ~ 1e-10 relative to
+  // the stresses here; 1e-6 leaves four orders of margin and still catches
+  // any wrong term (which gives O(1) relative errors).
+  const double h = 1e-6, tol = 1e-6;
+
+  for (const std::string &preset : Material::preset_names())
+    {
+      MaterialParameters p;
+      Material::apply_preset(preset, p);
+      p.prestrain_gamma_f = 0; // zero stress in the reference state
+      const Material mat(p);
+
+      double err_P = 0, err_A = 0, err_zero = 0, err_obj = 0;
+      for (unsigned int trial = 0; trial < 5; ++trial)
+        {
+          const Tensor<2, 3> F     = random_F(0.15);
+          const FibreFrame   frame = random_frame();
+          // Exercise active strain and active stress as well.
+          const double gamma_f = (trial % 2 == 0) ? -0.1 : 0.0;
+          const double Ta      = (trial == 3) ? 5e3 : 0.0;
+
+          Tensor<2, 3> P;
+          Tensor<4, 3> A;
+          mat.stress_and_tangent(F, frame, gamma_f, Ta, P, A);
+          const Tensor<2, 3> P1 = mat.stress(F, frame, gamma_f, Ta);
+          err_P = std::max(err_P, (P - P1).norm() / P.norm());
+          for (unsigned int i = 0; i < 3; ++i)
+            for (unsigned int j = 0; j < 3; ++j)
+              {
+                Tensor<2, 3> Fp = F, Fm = F;
+                Fp[i][j] += h;
+                Fm[i][j] -= h;
+                const double dW = (mat.energy(Fp, frame, gamma_f, Ta) -
+                                   mat.energy(Fm, frame, gamma_f, Ta)) /
+                                  (2 * h);
+                err_P = std::max(err_P, std::abs(dW - P[i][j]) / P.norm());
+                const Tensor<2, 3> dP = (mat.stress(Fp, frame, gamma_f, Ta) -
+                                         mat.stress(Fm, frame, gamma_f, Ta)) /
+                                        (2 * h);
+                double norm_A = 0;
+                for (unsigned int k = 0; k < 3; ++k)
+                  for (unsigned int l = 0; l < 3; ++l)
+                    norm_A = std::max(norm_A, std::abs(A[k][l][i][j]));
+                for (unsigned int k = 0; k < 3; ++k)
+                  for (unsigned int l = 0; l < 3; ++l)
+                    err_A = std::max(err_A,
+                                     std::abs(dP[k][l] - A[k][l][i][j]) /
+                                       norm_A);
+              }
+
+          // Objectivity: W(QF) = W(F) and P(QF) = Q P(F).
+          Tensor<1, 3> axis;
+          for (unsigned int d = 0; d < 3; ++d)
+            axis[d] = ifed_tests::random_value(-1, 1);
+          const Tensor<2, 3> Q = rotation(ifed_tests::random_value(0, 3), axis);
+          const double       W = mat.energy(F, frame, gamma_f, Ta);
+          err_obj =
+            std::max(err_obj,
+                     std::abs(mat.energy(Q * F, frame, gamma_f, Ta) - W) /
+                       std::max(std::abs(W), 1.0));
+          err_obj = std::max(err_obj,
+                             (mat.stress(Q * F, frame, gamma_f, Ta) - Q * P)
+                                 .norm() /
+                               P.norm());
+        }
+      // Reference state: P(I) = 0 (no active strain, no prestrain).
+      const Tensor<2, 3> I = unit_symmetric_tensor<3>();
+      err_zero             = mat.stress(I, random_frame(), 0, 0).norm() /
+                 mat.get_parameters().shear_modulus();
+
+      deallog << preset << " (" << p.law_name << "): dW/dF "
+              << (err_P < tol ? "ok" : "FAILED") << ", dP/dF "
+              << (err_A < tol ? "ok" : "FAILED") << ", P(I) = 0 "
+              << (err_zero < 1e-12 ? "ok" : "FAILED") << ", objectivity "
+              << (err_obj < 1e-12 ? "ok" : "FAILED") << std::endl;
+      if (err_P >= tol || err_A >= tol || err_zero >= 1e-12 || err_obj >= 1e-12)
+        deallog << "  errors: " << err_P << ' ' << err_A << ' ' << err_zero
+                << ' ' << err_obj << std::endl;
+    }
+
+  // Tension only: with every fibre family compressed (stretch 0.9 along
+  // f and s, volume kept), the fibre laws store exactly the energy of their
+  // isotropic part (a_f = 0), whereas stretched fibres store more.
+  for (const std::string preset :
+       {"aortic_valve", "mitral_anterior", "chordae_tricuspid"})
+    {
+      MaterialParameters p;
+      Material::apply_preset(preset, p);
+      p.prestrain_gamma_f = 0;
+      MaterialParameters iso = p;
+      iso.a_f                = 0;
+      FibreFrame fr;
+      fr.f = Tensor<1, 3>({1, 0, 0});
+      fr.s = Tensor<1, 3>({0, 1, 0});
+      fr.n = Tensor<1, 3>({0, 0, 1});
+      Tensor<2, 3> Fc, Ft;
+      Fc[0][0] = Fc[1][1] = 0.9;
+      Fc[2][2]            = 1 / 0.81;
+      Ft[0][0] = Ft[1][1] = 1.1;
+      Ft[2][2]            = 1 / 1.21;
+      const double Wc  = Material(p).energy(Fc, fr, 0, 0);
+      const double Wci = Material(iso).energy(Fc, fr, 0, 0);
+      const double Wt  = Material(p).energy(Ft, fr, 0, 0);
+      const double Wti = Material(iso).energy(Ft, fr, 0, 0);
+      deallog << preset << ": compressed fibres carry no load "
+              << (std::abs(Wc - Wci) <= 1e-14 * Wci ? "ok" : "FAILED")
+              << ", stretched fibres do " << (Wt > 1.01 * Wti ? "ok" : "FAILED")
+              << std::endl;
+    }
+  return 0;
+}
