@@ -200,9 +200,12 @@ namespace ifed
         const bool   pass = std::isfinite(v) &&
                           std::abs(v - c.reference) <= c.tolerance;
         all_passed = all_passed && pass;
-        report << "check " << c.key << ": " << (pass ? "PASS" : "FAIL")
-               << " (reference " << c.reference << " +- " << c.tolerance
-               << ")\n";
+        // The value is printed too, so that the golden file of a test pins
+        // it (numdiff: 1e-6 absolute or 1e-8 relative), which checks that 1
+        // and 2 MPI ranks give the same answer.
+        report << "check " << c.key << " = " << std::setprecision(10) << v
+               << ": " << (pass ? "PASS" : "FAIL") << " (reference "
+               << c.reference << " +- " << c.tolerance << ")\n";
         log << std::setprecision(8) << "check " << c.key << " = " << v
             << " (reference " << c.reference << " +- " << c.tolerance
             << ", error " << v - c.reference << "): "

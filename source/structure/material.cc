@@ -501,11 +501,10 @@ namespace ifed
       // positive where the law divides by or exponentiates with them.
       auto positive = [&](const double v, const char *name) {
         require(v > 0.0,
-                where + "/" + name + " = " + std::to_string(v) +
-                  ": must be > 0 for law " + p.law_name);
+                where + "/" + name + ": must be > 0 for law " + p.law_name);
       };
-      positive(p.a, "a");
-      positive(p.beta, "Beta");
+      positive(p.a, "a (kPa)");
+      positive(p.beta, "Beta (kPa)");
       switch (p.law)
         {
           case Law::guccione:
