@@ -169,30 +169,53 @@ namespace ifed
                          parameters.mesh_source == "lv_ellipsoid";
       TrilinosWrappers::MPI::Vector        x(owned, comm);
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
-      for (const auto &cell : dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            fev.reinit(cell);
-            cell->get_dof_indices(ind);
-            for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
+      // Two passes over owned and ghost cells (every cell that shares an
+      // owned DoF): the straight positions first, then the projected ones of
+      // the nodes on curved faces, so that a node on a curved face is not
+      // reset by a cell that only touches it through an edge.
+      for (const bool project : {false, true})
+        {
+          if (project && !curve)
+            break;
+          for (const auto &cell : dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned() || cell->is_ghost())
               {
-                const unsigned int c = fe->system_to_component_index(i).first;
-                Point<3>           X = fev.quadrature_point(i);
-                if (curve)
-                  for (const auto f : cell->face_indices())
-                    if (cell->face(f)->at_boundary() &&
-                        fe->has_support_on_face(i, f))
+                fev.reinit(cell);
+                cell->get_dof_indices(ind);
+                for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
+                  {
+                    if (!owned.is_element(ind[i]))
+                      continue;
+                    const unsigned int c =
+                      fe->system_to_component_index(i).first;
+                    Point<3> X = fev.quadrature_point(i);
+                    if (!project)
                       {
+                        x[ind[i]] = X[c];
+                        continue;
+                      }
+                    for (const auto f : cell->face_indices())
+                      {
+                        if (!cell->face(f)->at_boundary())
+                          continue;
+                        // Is node i on face f? (FiniteElement::
+                        // has_support_on_face() is not reliable for
+                        // FESystem(FE_SimplexP) in 9.4.1: test geometrically.)
+                        const auto         face = cell->face(f);
+                        const Tensor<1, 3> nrm  = cross_product_3d(
+                          face->vertex(1) - face->vertex(0),
+                          face->vertex(2) - face->vertex(0));
+                        if (std::abs(nrm * (X - face->vertex(0))) >
+                            1e-8 * nrm.norm() * face->diameter())
+                          continue;
                         const unsigned int id = cell->face(f)->boundary_id();
                         if (id != parameters.endo_id && id != parameters.epi_id)
                           continue;
-                        const double a =
-                          (id == parameters.endo_id ? 7.0 : 10.0) * units::mm;
-                        const double cz =
-                          (id == parameters.endo_id ? 17.0 : 20.0) * units::mm;
+                        const bool   endo = (id == parameters.endo_id);
+                        const double a    = (endo ? 7.0 : 10.0) * units::mm;
+                        const double cz   = (endo ? 17.0 : 20.0) * units::mm;
                         const double rho2 = X[0] * X[0] + X[1] * X[1];
-                        if (std::abs(X[2] - parameters.cavity_base) <
-                            1e-9 * cz)
+                        if (std::abs(X[2] - parameters.cavity_base) < 1e-9 * cz)
                           {
                             // On the base ring: stay in the base plane.
                             const double target =
@@ -204,11 +227,12 @@ namespace ifed
                         else
                           X *= 1.0 / std::sqrt(rho2 / (a * a) +
                                                X[2] * X[2] / (cz * cz));
+                        x[ind[i]] = X[c];
+                        break;
                       }
-                if (owned.is_element(ind[i]))
-                  x[ind[i]] = X[c];
+                  }
               }
-          }
+        }
       x.compress(VectorOperation::insert);
       position.reinit(owned, relevant, comm);
       position = x;
