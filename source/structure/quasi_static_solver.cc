@@ -130,7 +130,9 @@ namespace ifed
 
       log << "Structure: " << tria.n_global_active_cells() << " tetrahedra, P"
           << parameters.degree << ", " << dof_handler.n_dofs() << " DoFs on "
-          << Utilities::MPI::n_mpi_processes(comm) << " rank(s)"
+          << Utilities::MPI::n_mpi_processes(comm) << " rank(s), "
+          << QGaussSimplex<3>(parameters.quadrature_points).size()
+          << " quadrature points per cell"
           << (parameters.degree == 2 && parameters.curved_geometry &&
                   parameters.mesh_source == "lv_ellipsoid" ?
                 ", curved P2 geometry" :
@@ -465,7 +467,10 @@ namespace ifed
       if (parameters.linear_solver == "direct")
         {
           SolverControl                  control(1, 0);
-          TrilinosWrappers::SolverDirect direct(control);
+          TrilinosWrappers::SolverDirect direct(
+            control,
+            TrilinosWrappers::SolverDirect::AdditionalData(
+              false, "Amesos_Mumps"));
           direct.solve(matrix, du, rhs);
           its = 1;
         }
@@ -639,6 +644,18 @@ namespace ifed
             return false;
           u = trial;
           r = r_trial;
+          // Round-off floor: with a large Beta the residual cannot fall much
+          // below eps * Beta * |grad u| relative to a small load, so a step
+          // that moves the solution by less than the displacement tolerance
+          // (relative to |u|) also ends the iteration.
+          const double du_norm = alpha * du.l2_norm();
+          if (alpha == 1.0 &&
+              du_norm <= parameters.displacement_tolerance * u.l2_norm())
+            {
+              solution       = u;
+              stats.residual = r;
+              return true;
+            }
           if (getenv("IFED_DEBUG"))
             log << "    newton " << it << " alpha " << alpha << " residual "
                 << r / reference_residual << "\n";
@@ -846,6 +863,8 @@ namespace ifed
                                        double(stats.linear_iterations),
                                        stats.residual / reference_residual,
                                        step_timer.wall_time()});
+                  if (Utilities::MPI::this_mpi_process(comm) == 0)
+                    step_series.flush();
                   if (stats.newton_iterations <= 5)
                     dl = std::min(1.5 * dl, 1.0);
                 }

@@ -182,7 +182,7 @@ namespace ifed
         prm.declare_entry("Quadrature order",
                           "0",
                           Patterns::Integer(0, 4),
-                          "QGaussSimplex order (1..4); 0: degree + 1.");
+                          "QGaussSimplex order 1..4 (the log prints the number of points); 0: the element degree.");
         prm.declare_entry("Curved geometry",
                           "true",
                           Patterns::Bool(),
@@ -292,13 +292,20 @@ namespace ifed
                           "Newton stops when the residual norm falls below "
                           "this times the reference residual (that of the "
                           "full external load).");
+        prm.declare_entry("Displacement tolerance",
+                          "1e-10",
+                          Patterns::Double(0),
+                          "Newton also stops when a full step changes the "
+                          "displacement by less than this times its norm "
+                          "(the residual has a round-off floor when Beta is "
+                          "large against the load).");
         prm.declare_entry("Line search", "true", Patterns::Bool(),
                           "Backtracking on the residual norm.");
         prm.declare_entry("Linear solver",
                           "amg",
                           Patterns::Selection("amg|direct"),
                           "amg: GMRES with Trilinos ML and the rigid-body "
-                          "near-null space; direct: Amesos KLU.");
+                          "near-null space; direct: MUMPS (through Amesos), parallel.");
         prm.declare_entry("Linear tolerance", "1e-8", Patterns::Double(0),
                           "Relative tolerance of the Krylov solve.");
         prm.declare_entry("Maximum linear iterations", "2000",
@@ -374,8 +381,12 @@ namespace ifed
 
         degree            = prm.get_integer("Element degree");
         quadrature_points = prm.get_integer("Quadrature order");
+        // Default: QGaussSimplex(degree): 1 point for P1 (F is constant on a
+        // straight tet, so the energy is integrated exactly), 6 points for
+        // P2 (exact for the quadratic integrand of the linearised
+        // stiffness).
         if (quadrature_points == 0)
-          quadrature_points = degree + 1;
+          quadrature_points = degree;
         curved_geometry = prm.get_bool("Curved geometry");
 
         for (const unsigned int id : material_ids_from_current(prm))
@@ -470,6 +481,7 @@ namespace ifed
         minimum_load_step  = prm.get_double("Minimum load step");
         max_newton         = prm.get_integer("Maximum Newton iterations");
         residual_tolerance = prm.get_double("Residual tolerance");
+        displacement_tolerance = prm.get_double("Displacement tolerance");
         line_search        = prm.get_bool("Line search");
         linear_solver      = prm.get("Linear solver");
         linear_tolerance   = prm.get_double("Linear tolerance");

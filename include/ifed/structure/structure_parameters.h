@@ -73,6 +73,7 @@ namespace ifed
       double              minimum_load_step  = 1e-4;
       unsigned int        max_newton         = 25;
       double              residual_tolerance = 1e-9;
+      double              displacement_tolerance = 1e-10;
       bool                line_search        = true;
       std::string         linear_solver      = "amg"; ///< amg|direct
       double              linear_tolerance   = 1e-8;

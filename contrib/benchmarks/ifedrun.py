@@ -1,0 +1,58 @@
+"""Run ifed scenes with parameter overrides and collect summary.json.
+
+Used by the study and benchmark scripts in this folder. A run is a base
+scene plus overrides written as a small .prm that includes the base and sets
+entries afterwards (later 'set' lines win).
+"""
+import json
+import os
+import subprocess
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+BUILD = os.environ.get("IFED_BUILD", os.path.join(ROOT, "build"))
+IFED = os.path.join(BUILD, "ifed")
+WORK = os.environ.get("IFED_STUDY_DIR", os.path.join(BUILD, "studies"))
+
+
+def _prm_text(base, overrides, outdir):
+    """overrides: {"Structure/Mesh/Mesh size": "1.5", ...}"""
+    lines = ["include %s" % os.path.join(ROOT, "parameters", base),
+             "set Output directory = %s" % outdir,
+             "set Overwrite output = true"]
+    for key, value in overrides.items():
+        parts = key.split("/")
+        for p in parts[:-1]:
+            lines.append("subsection %s" % p)
+        lines.append("set %s = %s" % (parts[-1], value))
+        lines.extend(["end"] * (len(parts) - 1))
+    return "\n".join(lines) + "\n"
+
+
+def run(base, overrides, name, ranks=1, timeout=3600):
+    """Run one case; returns (summary dict, wall seconds, log text)."""
+    os.makedirs(WORK, exist_ok=True)
+    outdir = os.path.join(WORK, name)
+    prm = os.path.join(WORK, name + ".prm")
+    with open(prm, "w") as f:
+        f.write(_prm_text(base, overrides, outdir))
+    cmd = [IFED, prm]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks), "--allow-run-as-root",
+               "--oversubscribe"] + cmd
+    t0 = time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    wall = time.time() - t0
+    summary = {}
+    path = os.path.join(outdir, "summary.json")
+    if os.path.exists(path):
+        with open(path) as f:
+            summary = json.load(f)
+    summary["_returncode"] = p.returncode
+    summary["_stderr"] = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
+    return summary, wall, p.stdout
+
+
+def max_rss_kb(pid_usage=None):
+    import resource
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss

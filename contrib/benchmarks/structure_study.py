@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""Verification and cost studies of the structure solver.
+
+Usage (from the repository root, after building in build/):
+  python3 contrib/benchmarks/structure_study.py beam      # Land P1, P1/P2 mesh sequence
+  python3 contrib/benchmarks/structure_study.py lv        # Land P2 and P3, P2 mesh sequence
+  python3 contrib/benchmarks/structure_study.py beta      # Beta from 1e2 to 1e6 times mu, P1 vs P2
+  python3 contrib/benchmarks/structure_study.py extremes  # stiff chordae, 30 mmHg, T_a = 120 kPa
+  python3 contrib/benchmarks/structure_study.py klotz     # Klotz EDPVR
+  python3 contrib/benchmarks/structure_study.py perf      # assembly rate, Newton+solve time, 1 and 2 ranks
+Each prints a Markdown table and writes it to doc/tables/<study>.md, with
+the command line that produced it. Error columns are against the published
+reference values named in the table header.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+import ifedrun  # noqa: E402
+
+DOC = os.path.join(ifedrun.ROOT, "doc", "tables")
+
+
+def write(study, header, rows, notes=""):
+    os.makedirs(DOC, exist_ok=True)
+    text = "<!-- produced by: python3 contrib/benchmarks/structure_study.py %s -->\n" % study
+    text += notes + "\n" if notes else ""
+    text += "| " + " | ".join(header) + " |\n"
+    text += "|" + "---|" * len(header) + "\n"
+    for r in rows:
+        text += "| " + " | ".join(str(x) for x in r) + " |\n"
+    print(text)
+    with open(os.path.join(DOC, study + ".md"), "w") as f:
+        f.write(text)
+
+
+def fmt(x, digits=4):
+    if isinstance(x, (int,)) or x is None:
+        return str(x)
+    try:
+        return ("%." + str(digits) + "g") % x
+    except TypeError:
+        return str(x)
+
+
+def status(s):
+    rc = s.get("_returncode")
+    if rc == 0:
+        return "ok, checks pass"
+    if rc == 2:
+        return "ok, checks fail"
+    return "stopped: " + s.get("_stderr", "")[:160]
+
+
+def beam():
+    ref = 4.17
+    rows = []
+    for degree in (1, 2):
+        for refinements in (0, 1, 2, 3) if degree == 1 else (0, 1, 2):
+            s, wall, _ = ifedrun.run(
+                "land_beam.prm",
+                {"Structure/Element degree": degree,
+                 "Structure/Mesh/Global refinements": refinements,
+                 "Structure/Nonlinear solver/Linear solver": "direct",
+                 "Structure/Write VTU": "false"},
+                "beam_p%d_r%d" % (degree, refinements))
+            z = s.get("tip_z_mm", float("nan"))
+            rows.append(["P%d" % degree, refinements, fmt(s.get("structure_cells")),
+                         fmt(s.get("structure_dofs")), fmt(z, 6), fmt(z - ref, 3),
+                         fmt(s.get("newton_iterations")), fmt(wall, 3), status(s)])
+    write("beam", ["element", "refinements", "tets", "DoFs", "tip z (mm)",
+                   "z - 4.17", "Newton its", "wall (s)", "status"], rows,
+          "Land et al. 2015 problem 1 (Beta = 100 kPa = 50 C); reference: the codes of Land et al. converge to about 4.17 mm.")
+
+
+def lv():
+    rows = []
+    for scene, refs in (("land_lv_passive.prm", (-26.5, -28.2)),
+                        ("land_lv_active.prm", (-12.5, -15.5))):
+        for h in (4, 2, 1.5):
+            s, wall, _ = ifedrun.run(
+                scene, {"Structure/Mesh/Mesh size": h, "Structure/Write VTU": "false"},
+                "%s_h%s" % (scene[:-4], h), ranks=2)
+            ze, zp = s.get("endo_apex_z_mm", float("nan")), s.get("epi_apex_z_mm", float("nan"))
+            rows.append([scene, h, fmt(s.get("structure_cells")), fmt(s.get("structure_dofs")),
+                         fmt(ze, 5), fmt(ze - refs[0], 3), fmt(zp, 5), fmt(zp - refs[1], 3),
+                         fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
+                         fmt(wall, 3), status(s)])
+    write("lv", ["scene", "gmsh h (mm)", "tets", "DoFs (P2)", "endo apex z", "error",
+                 "epi apex z", "error", "cavity V (mL)", "Newton its", "wall 2 ranks (s)",
+                 "status"], rows,
+          "Land 2015 problems 2 (references -26.5 / -28.2 mm) and 3 (-12.5 / -15.5 mm); P2, curved geometry, Beta = 1000 kPa.")
+
+
+def beta():
+    rows = []
+    # land_isotropic: mu = C b_t / 2 = 5 kPa.
+    mu = 5.0
+    for factor in (1e2, 1e3, 1e4, 1e5, 1e6):
+        for degree in (1, 2):
+            s, wall, _ = ifedrun.run(
+                "land_lv_passive.prm",
+                {"Structure/Element degree": degree,
+                 "Structure/Material 0/Beta": factor * mu,
+                 "Structure/Mesh/Mesh size": 2,
+                 "Structure/Write VTU": "false"},
+                "beta_%g_p%d" % (factor, degree), ranks=2)
+            rows.append(["%g" % factor, "P%d" % degree, fmt(s.get("endo_apex_z_mm"), 5),
+                         fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
+                         fmt(s.get("load_step_cuts")), fmt(wall, 3), status(s)])
+    write("beta", ["Beta / mu", "element", "endo apex z (mm)", "cavity V (mL)",
+                   "Newton its", "step cuts", "wall 2 ranks (s)", "status"], rows,
+          "Land problem 2 geometry (h = 2 mm) at 10 kPa; mu = 5 kPa. P1 locks as Beta grows: the apex moves less.")
+
+
+def extremes():
+    rows = []
+    cases = [
+        ("klotz_lv.prm", {}, "HO ventricles, 30 mmHg, Beta = 1000 kPa"),
+        ("klotz_lv.prm", {"Structure/Material 0/Beta": 4.0e4}, "HO ventricles, 30 mmHg, Beta = 4e4 kPa (paper)"),
+        ("land_lv_active.prm", {"Structure/Active contraction/Active tension": 120},
+         "Land P3 with T_a = 120 kPa"),
+        ("land_beam.prm", {"Structure/Material 0/Preset": "chordae_mitral_posterior_marginal",
+                           "Structure/Boundary conditions/Pressure": "5: 400",
+                           "Structure/Material 0/Beta": 4.0e4,
+                           "Structure/Material 0/Prestrain gamma_f": 0},
+         "stiffest chordae (a_f = 3.177e5 kPa) beam, 400 kPa"),
+    ]
+    for i, (scene, ov, what) in enumerate(cases):
+        ov = dict(ov)
+        ov["Structure/Write VTU"] = "false"
+        s, wall, _ = ifedrun.run(scene, ov, "extreme_%d" % i, ranks=2)
+        rows.append([what, fmt(s.get("load_steps")), fmt(s.get("load_step_cuts")),
+                     fmt(s.get("newton_iterations")), fmt(wall, 3), status(s)])
+    write("extremes", ["case", "load steps", "step cuts", "Newton its", "wall 2 ranks (s)",
+                       "status"], rows)
+
+
+def klotz():
+    s, wall, _ = ifedrun.run("klotz_lv.prm", {"Structure/Write VTU": "false"}, "klotz", ranks=2)
+    rows = []
+    for p in (5, 10, 15, 20, 25, 30):
+        rows.append([p, fmt(s.get("volume_at_%d_mmhg_ml" % p), 5)])
+    write("klotz", ["pressure (mmHg)", "volume (mL)"], rows,
+          "V0 = %s mL; RMSE against Klotz (5..30 mmHg) = %s mmHg, (5..25 mmHg) = %s mmHg; wall %s s on 2 ranks; status %s" % (
+              fmt(s.get("cavity_volume_reference_ml"), 5), fmt(s.get("klotz_rmse_mmhg"), 3),
+              fmt(s.get("klotz_rmse_5_25_mmhg"), 3), fmt(wall, 3), status(s)))
+
+
+def perf():
+    rows = []
+    for degree, h in ((1, 2), (1, 1.5), (1, 1), (2, 4), (2, 2), (2, 1.5)):
+        for solver in ("amg", "direct"):
+            for ranks in (1, 2):
+                s, wall, _ = ifedrun.run(
+                    "land_lv_passive.prm",
+                    {"Structure/Element degree": degree,
+                     "Structure/Mesh/Mesh size": h,
+                     "Structure/Material 0/Beta": 100,
+                     "Structure/Nonlinear solver/Linear solver": solver,
+                     "Structure/Nonlinear solver/Load levels": 0.2,
+                     "Structure/Nonlinear solver/Initial load steps": 1,
+                     "Structure/Boundary conditions/Pressure": "1: 2",
+                     "Structure/Write VTU": "false"},
+                    "perf_p%d_h%s_%s_np%d" % (degree, h, solver, ranks), ranks=ranks)
+                n = max(1, s.get("newton_iterations", 1))
+                rows.append(["P%d" % degree, h, fmt(s.get("structure_dofs")), solver, ranks,
+                             fmt(s.get("assembly_cells_per_second"), 3),
+                             fmt(s.get("assembly_seconds", 0) / n, 3),
+                             fmt(s.get("linear_solve_seconds", 0) / n, 3),
+                             fmt(s.get("linear_iterations_per_newton"), 3),
+                             fmt(wall, 3), status(s)])
+    write("perf", ["element", "gmsh h", "DoFs", "solver", "ranks", "assembly cells/s",
+                   "assembly s / Newton", "solve s / Newton", "linear its / Newton",
+                   "wall (s)", "status"], rows,
+          "Land LV geometry, Guccione C = 10 kPa, Beta = 100 kPa, one load step to 2 kPa.")
+
+
+if __name__ == "__main__":
+    study = sys.argv[1] if len(sys.argv) > 1 else "beam"
+    {"beam": beam, "lv": lv, "beta": beta, "extremes": extremes, "klotz": klotz,
+     "perf": perf}[study]()
