@@ -102,15 +102,16 @@ def beta():
                 "land_lv_passive.prm",
                 {"Structure/Element degree": degree,
                  "Structure/Material 0/Beta": factor * mu,
-                 "Structure/Mesh/Mesh size": 2,
+                 "Structure/Mesh/Mesh size": 4,
+                 "Structure/Nonlinear solver/Minimum load step": 1e-3,
                  "Structure/Write VTU": "false"},
-                "beta_%g_p%d" % (factor, degree), ranks=2)
-            rows.append(["%g" % factor, "P%d" % degree, fmt(s.get("endo_apex_z_mm"), 5),
+                "beta_%g_p%d" % (factor, degree), ranks=1, timeout=900)
+            rows.append(["%g" % factor, "P%d" % degree, fmt(s.get("structure_dofs")), fmt(s.get("endo_apex_z_mm"), 5),
                          fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
                          fmt(s.get("load_step_cuts")), fmt(wall, 3), status(s)])
-    write("beta", ["Beta / mu", "element", "endo apex z (mm)", "cavity V (mL)",
+    write("beta", ["Beta / mu", "element", "DoFs", "endo apex z (mm)", "cavity V (mL)",
                    "Newton its", "step cuts", "wall 2 ranks (s)", "status"], rows,
-          "Land problem 2 geometry (h = 2 mm) at 10 kPa; mu = 5 kPa. P1 locks as Beta grows: the apex moves less.")
+          "Land problem 2 (h = 4 mm gmsh mesh, 1 rank) at 10 kPa; mu = 5 kPa. References: endo apex -26.5 mm (incompressible).")
 
 
 def extremes():
@@ -149,7 +150,7 @@ def klotz():
 
 def perf():
     rows = []
-    for degree, h in ((1, 2), (1, 1.5), (1, 1), (2, 4), (2, 2), (2, 1.5)):
+    for degree, h in ((1, 2), (1, 1), (2, 4), (2, 2)):
         for solver in ("amg", "direct"):
             for ranks in (1, 2):
                 s, wall, _ = ifedrun.run(
@@ -162,7 +163,8 @@ def perf():
                      "Structure/Nonlinear solver/Initial load steps": 1,
                      "Structure/Boundary conditions/Pressure": "1: 2",
                      "Structure/Write VTU": "false"},
-                    "perf_p%d_h%s_%s_np%d" % (degree, h, solver, ranks), ranks=ranks)
+                    "perf_p%d_h%s_%s_np%d" % (degree, h, solver, ranks), ranks=ranks,
+                    timeout=600)
                 n = max(1, s.get("newton_iterations", 1))
                 rows.append(["P%d" % degree, h, fmt(s.get("structure_dofs")), solver, ranks,
                              fmt(s.get("assembly_cells_per_second"), 3),
