@@ -116,24 +116,27 @@ def beta():
 
 def extremes():
     rows = []
+    coarse = {"Structure/Mesh/Mesh size": 4}
     cases = [
-        ("klotz_lv.prm", {}, "HO ventricles, 30 mmHg, Beta = 1000 kPa"),
-        ("klotz_lv.prm", {"Structure/Material 0/Beta": 4.0e4}, "HO ventricles, 30 mmHg, Beta = 4e4 kPa (paper)"),
-        ("land_lv_active.prm", {"Structure/Active contraction/Active tension": 120},
-         "Land P3 with T_a = 120 kPa"),
+        ("klotz_lv.prm", dict(coarse), "HO ventricles to 30 mmHg, Beta = 1000 kPa (h = 4)"),
+        ("klotz_lv.prm", dict(coarse, **{"Structure/Material 0/Beta": 4.0e4}),
+         "HO ventricles to 30 mmHg, Beta = 4e4 kPa, the paper's value (h = 4)"),
+        ("land_lv_active.prm", dict(coarse, **{"Structure/Active contraction/Active tension": 120}),
+         "Land P3 with T_a = 120 kPa (h = 4)"),
         ("land_beam.prm", {"Structure/Material 0/Preset": "chordae_mitral_posterior_marginal",
                            "Structure/Boundary conditions/Pressure": "5: 400",
                            "Structure/Material 0/Beta": 4.0e4,
-                           "Structure/Material 0/Prestrain gamma_f": 0},
-         "stiffest chordae (a_f = 3.177e5 kPa) beam, 400 kPa"),
+                           "Structure/Material 0/Prestrain gamma_f": 0,
+                           "Structure/Nonlinear solver/Linear solver": "direct"},
+         "stiffest chordae (a_f = 3.177e5 kPa, Beta = 4e4 kPa) as the beam, 400 kPa"),
     ]
     for i, (scene, ov, what) in enumerate(cases):
         ov = dict(ov)
         ov["Structure/Write VTU"] = "false"
-        s, wall, _ = ifedrun.run(scene, ov, "extreme_%d" % i, ranks=2)
+        s, wall, _ = ifedrun.run(scene, ov, "extreme_%d" % i, ranks=1, timeout=600)
         rows.append([what, fmt(s.get("load_steps")), fmt(s.get("load_step_cuts")),
                      fmt(s.get("newton_iterations")), fmt(wall, 3), status(s)])
-    write("extremes", ["case", "load steps", "step cuts", "Newton its", "wall 2 ranks (s)",
+    write("extremes", ["case", "load steps", "step cuts", "Newton its", "wall 1 rank (s)",
                        "status"], rows)
 
 

@@ -256,18 +256,6 @@ namespace ifed
             constraints, mask);
         }
       constraints.close();
-      if (getenv("IFED_DEBUG"))
-        {
-          std::map<unsigned int, unsigned int> count;
-          for (const auto &cell : tria.active_cell_iterators())
-            for (const auto f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                ++count[cell->face(f)->boundary_id()];
-          for (const auto &c : count)
-            log << "boundary id " << c.first << ": " << c.second << " faces\n";
-          log << "constraints: " << constraints.n_constraints() << "\n";
-        }
-
       TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
       DoFTools::make_sparsity_pattern(dof_handler,
                                       sp,
@@ -570,34 +558,6 @@ namespace ifed
             if (Utilities::MPI::max(failed, comm) > 0)
               return false;
           }
-          if (getenv("IFED_FDCHECK") && it == 0)
-            {
-              TrilinosWrappers::MPI::Vector v(owned, comm), Kv(owned, comm),
-                R0(owned, comm), R1(owned, comm), t(owned, comm);
-              for (const auto g : owned)
-                v[g] = std::sin(1.0 + g);
-              constraints.set_zero(v);
-              v *= 1e-9 / v.linfty_norm();
-              matrix.vmult(Kv, v);
-              R0 = rhs;
-              TrilinosWrappers::MPI::Vector mat_rhs(rhs);
-              for (const double ld : {load, 0.0})
-                {
-                  t = u;
-                  residual_norm(t, ld);
-                  R0 = rhs;
-                  t.add(1.0, v);
-                  residual_norm(t, ld);
-                  R1 = rhs;
-                  R1 -= R0;
-                  R1 *= -1.0;
-                  log << "FD check load " << ld << ": |dR| " << R1.l2_norm()
-                      << " |Kv| " << Kv.l2_norm();
-                  R1 -= Kv;
-                  log << " |dR-Kv| " << R1.l2_norm() << "\n";
-                }
-              rhs = mat_rhs;
-            }
           try
             {
               const unsigned int its = solve_linear(du);
@@ -628,7 +588,7 @@ namespace ifed
               const double s_alpha = std::isfinite(r_trial) ?
                                        -(du * rhs) :
                                        std::numeric_limits<double>::infinity();
-              if (getenv("IFED_DEBUG"))
+              if (parameters.verbose)
                 log << "      ls alpha " << alpha << " s0 " << s0
                     << " s " << s_alpha << " r_trial " << r_trial << "\n";
               if (std::isfinite(r_trial) &&
@@ -656,7 +616,7 @@ namespace ifed
               stats.residual = r;
               return true;
             }
-          if (getenv("IFED_DEBUG"))
+          if (parameters.verbose)
             log << "    newton " << it << " alpha " << alpha << " residual "
                 << r / reference_residual << "\n";
           solution = u;
@@ -827,7 +787,6 @@ namespace ifed
     void
     QuasiStaticSolver::run()
     {
-      Timer timer;
       solution = 0;
       record_level(0.0);
       reference_volume = results.back().cavity_volume;
@@ -898,9 +857,6 @@ namespace ifed
         }
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         step_series.flush();
-      solve_seconds += 0; // accounted in solve_linear
-      setup_seconds += 0;
-      (void)timer;
     }
 
     void

@@ -310,6 +310,8 @@ namespace ifed
                           "Relative tolerance of the Krylov solve.");
         prm.declare_entry("Maximum linear iterations", "2000",
                           Patterns::Integer(1), "Krylov iteration limit.");
+        prm.declare_entry("Verbose", "false", Patterns::Bool(),
+                          "Log every Newton iteration and line-search trial.");
         prm.leave_subsection();
 
         prm.enter_subsection("Measurements");
@@ -486,6 +488,7 @@ namespace ifed
         linear_solver      = prm.get("Linear solver");
         linear_tolerance   = prm.get_double("Linear tolerance");
         max_linear         = prm.get_integer("Maximum linear iterations");
+        verbose            = prm.get_bool("Verbose");
         prm.leave_subsection();
 
         prm.enter_subsection("Measurements");

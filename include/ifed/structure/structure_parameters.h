@@ -78,6 +78,7 @@ namespace ifed
       std::string         linear_solver      = "amg"; ///< amg|direct
       double              linear_tolerance   = 1e-8;
       unsigned int        max_linear         = 2000;
+      bool                verbose            = false;
 
       // Measurements
       std::vector<Probe> probes;
