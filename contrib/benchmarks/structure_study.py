@@ -162,9 +162,10 @@ def perf():
                      "Structure/Mesh/Mesh size": h,
                      "Structure/Material 0/Beta": 100,
                      "Structure/Nonlinear solver/Linear solver": solver,
-                     "Structure/Nonlinear solver/Load levels": 0.2,
+                     "Structure/Nonlinear solver/Load levels": 1,
                      "Structure/Nonlinear solver/Initial load steps": 1,
                      "Structure/Boundary conditions/Pressure": "1: 2",
+                     "Structure/Nonlinear solver/Maximum linear iterations": 500,
                      "Structure/Write VTU": "false"},
                     "perf_p%d_h%s_%s_np%d" % (degree, h, solver, ranks), ranks=ranks,
                     timeout=600)
@@ -178,7 +179,7 @@ def perf():
     write("perf", ["element", "gmsh h", "DoFs", "solver", "ranks", "assembly cells/s",
                    "assembly s / Newton", "solve s / Newton", "linear its / Newton",
                    "wall (s)", "status"], rows,
-          "Land LV geometry, Guccione C = 10 kPa, Beta = 100 kPa, one load step to 2 kPa.")
+          "Land LV geometry, Guccione C = 10 kPa, Beta = 100 kPa (20 mu), one load step to 2 kPa; AMG limited to 500 GMRES iterations.")
 
 
 if __name__ == "__main__":
