@@ -266,6 +266,38 @@ namespace ifed
       matrix.reinit(sp);
       rhs.reinit(owned, comm);
       solution.reinit(owned, relevant, comm);
+
+      // Near-null space of elasticity for ML, built once from the reference
+      // geometry: 3 translations and 3 rotations.
+      DoFTools::extract_constant_modes(dof_handler,
+                                       ComponentMask(3, true),
+                                       constant_modes);
+      rigid_body_modes = std::make_unique<Epetra_MultiVector>(
+        matrix.trilinos_matrix().DomainMap(), 6);
+      Epetra_MultiVector &rbm = *rigid_body_modes;
+      const Quadrature<3> support(fe->get_unit_support_points());
+      FEValues<3> fev(*mapping, *fe, support, update_quadrature_points);
+      std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            cell->get_dof_indices(ind);
+            for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
+              if (owned.is_element(ind[i]))
+                {
+                  const unsigned int l = owned.index_within_set(ind[i]);
+                  const unsigned int c = fe->system_to_component_index(i).first;
+                  const Point<3>    &x = fev.quadrature_point(i);
+                  for (unsigned int m = 0; m < 6; ++m)
+                    rbm[m][l] = 0;
+                  rbm[c][l] = 1;
+                  // rotation about e_k, up to sign: (e_k x x)_c
+                  const unsigned int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+                  rbm[3 + c2][l] = x[c1];
+                  rbm[3 + c1][l] = -x[c2];
+                }
+          }
     }
 
     void
@@ -469,46 +501,13 @@ namespace ifed
           data.higher_order_elements = parameters.degree > 1;
           data.smoother_sweeps       = 2;
           data.aggregation_threshold = 1e-4;
-          DoFTools::extract_constant_modes(dof_handler,
-                                           ComponentMask(3, true),
-                                           data.constant_modes);
+          data.constant_modes = constant_modes;
           Teuchos::ParameterList              list;
           std::unique_ptr<Epetra_MultiVector> translations;
           data.set_parameters(list, translations, matrix);
-
-          // Rigid-body near-null space: 3 translations and 3 rotations
-          // about the centroid of the owned nodes.
-          Epetra_MultiVector rbm(matrix.trilinos_matrix().DomainMap(), 6);
-          {
-            const Quadrature<3> support(fe->get_unit_support_points());
-            FEValues<3> fev(*mapping, *fe, support, update_quadrature_points);
-            std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
-            for (const auto &cell : dof_handler.active_cell_iterators())
-              if (cell->is_locally_owned())
-                {
-                  fev.reinit(cell);
-                  cell->get_dof_indices(ind);
-                  for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
-                    if (owned.is_element(ind[i]))
-                      {
-                        const unsigned int l = owned.index_within_set(ind[i]);
-                        const unsigned int c =
-                          fe->system_to_component_index(i).first;
-                        const Point<3> &x = fev.quadrature_point(i);
-                        for (unsigned int m = 0; m < 6; ++m)
-                          rbm[m][l] = 0;
-                        rbm[c][l] = 1;
-                        // rotation about axis e_k: (e_k x x)_c
-                        const unsigned int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
-                        // (e_k x x)_c = eps_{c k j} x_j
-                        rbm[3 + c2][l] = x[c1];  // k = c2: eps_{c c2 c1} = +1
-                        rbm[3 + c1][l] = -x[c2]; // k = c1: eps_{c c1 c2} = -1
-                      }
-                }
-          }
           list.set("null space: type", "pre-computed");
           list.set("null space: dimension", 6);
-          list.set("null space: vectors", rbm.Values());
+          list.set("null space: vectors", rigid_body_modes->Values());
           TrilinosWrappers::PreconditionAMG amg;
           amg.initialize(matrix, list);
 

@@ -25,6 +25,8 @@
 #include <memory>
 #include <vector>
 
+class Epetra_MultiVector;
+
 namespace ifed
 {
   namespace structure
@@ -123,6 +125,8 @@ namespace ifed
       TrilinosWrappers::SparseMatrix               matrix;
       TrilinosWrappers::MPI::Vector                rhs;
       TrilinosWrappers::MPI::Vector                solution; ///< ghosted
+      std::vector<std::vector<bool>>               constant_modes;
+      std::unique_ptr<Epetra_MultiVector>          rigid_body_modes;
       std::map<unsigned int, Material>             materials;
       FibreField                                   fibres;
       double                                       active_gamma_f = 0;
