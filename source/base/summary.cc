@@ -1,5 +1,6 @@
 // ifed-heart: summary.json, CSV series and checks.
 #include <ifed/base/exceptions.h>
+#include <ifed/base/strings.h>
 #include <ifed/base/summary.h>
 
 #include <cmath>
@@ -21,16 +22,6 @@ namespace ifed
       std::ostringstream s;
       s << std::setprecision(std::numeric_limits<double>::max_digits10) << v;
       return s.str();
-    }
-
-    std::string
-    trim(const std::string &s)
-    {
-      const auto b = s.find_first_not_of(" \t\n");
-      if (b == std::string::npos)
-        return "";
-      const auto e = s.find_last_not_of(" \t\n");
-      return s.substr(b, e - b + 1);
     }
   } // namespace
 

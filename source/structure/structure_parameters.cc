@@ -2,6 +2,7 @@
 #include <deal.II/base/utilities.h>
 
 #include <ifed/base/exceptions.h>
+#include <ifed/base/strings.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/structure_parameters.h>
 
@@ -14,16 +15,6 @@ namespace ifed
   {
     namespace
     {
-      std::string
-      trim(const std::string &s)
-      {
-        const auto b = s.find_first_not_of(" \t");
-        if (b == std::string::npos)
-          return "";
-        const auto e = s.find_last_not_of(" \t");
-        return s.substr(b, e - b + 1);
-      }
-
       /** Split "a: b; c: d" into pairs. */
       std::vector<std::pair<std::string, std::string>>
       split_map(const std::string &text, const std::string &where)
