@@ -110,7 +110,7 @@ def beta():
                          fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
                          fmt(s.get("load_step_cuts")), fmt(wall, 3), status(s)])
     write("beta", ["Beta / mu", "element", "DoFs", "endo apex z (mm)", "cavity V (mL)",
-                   "Newton its", "step cuts", "wall 2 ranks (s)", "status"], rows,
+                   "Newton its", "step cuts", "wall 1 rank (s)", "status"], rows,
           "Land problem 2 (h = 4 mm gmsh mesh, 1 rank) at 10 kPa; mu = 5 kPa. References: endo apex -26.5 mm (incompressible).")
 
 

@@ -72,7 +72,17 @@ namespace ifed
       , tria(comm)
     {
       for (const auto &m : parameters.materials)
-        materials.emplace(m.first, Material(m.second));
+        {
+          materials.emplace(m.first, Material(m.second));
+          // Fibre active strain of this material at full load: prestrain
+          // plus the activation waveform at the scene's time.
+          double gamma_f = m.second.prestrain_gamma_f;
+          if (parameters.active_strain_time >= 0 &&
+              m.second.activation != "none")
+            gamma_f += ActivationWaveform::chamber(m.second.activation)
+                         .gamma_f(parameters.active_strain_time);
+          full_load_gamma_f[m.first] = gamma_f;
+        }
     }
 
     QuasiStaticSolver::~QuasiStaticSolver()
@@ -329,7 +339,7 @@ namespace ifed
       std::vector<unsigned int>            comp(n);
       for (unsigned int i = 0; i < n; ++i)
         comp[i] = fe->system_to_component_index(i).first;
-      std::vector<Tensor<1, 3>> dN(n);
+      std::vector<Tensor<1, 3>> dN(n), dcof(n);
       Tensor<2, 3>              P;
       Tensor<4, 3>              A;
       const Tensor<2, 3>        I = unit_symmetric_tensor<3>();
@@ -341,12 +351,8 @@ namespace ifed
             fev.reinit(cell);
             fev[disp].get_function_gradients(u, grads);
             const Material &mat = materials.at(cell->material_id());
-            const auto     &mp  = mat.get_parameters();
-            double          gamma_f = mp.prestrain_gamma_f;
-            if (parameters.active_strain_time >= 0 && mp.activation != "none")
-              gamma_f += ActivationWaveform::chamber(mp.activation)
-                           .gamma_f(parameters.active_strain_time);
-            gamma_f *= load;
+            const double    gamma_f =
+              load * full_load_gamma_f.at(cell->material_id());
             const auto &frames = fibres.at(cell->active_cell_index());
             K = 0;
             r = 0;
@@ -400,6 +406,16 @@ namespace ifed
                           const double       J     = determinant(F);
                           const Tensor<2, 3> FinvT = transpose(invert(F));
                           const Tensor<1, 3> FN    = FinvT * N;
+                          // d(J F^{-T} N)[grad phi_j], once per j.
+                          if (with_matrix)
+                            for (unsigned int j = 0; j < n; ++j)
+                              {
+                                Tensor<2, 3> G;
+                                G[comp[j]] =
+                                  ffv.shape_grad_component(j, q, comp[j]);
+                                dcof[j] = J * (scalar_product(FinvT, G) * FN -
+                                               FinvT * (transpose(G) * FN));
+                              }
                           for (unsigned int i = 0; i < n; ++i)
                             {
                               const double Ni =
@@ -409,15 +425,7 @@ namespace ifed
                               r(i) -= p * J * FN[comp[i]] * Ni * JxW;
                               if (with_matrix)
                                 for (unsigned int j = 0; j < n; ++j)
-                                  {
-                                    Tensor<2, 3> G;
-                                    G[comp[j]] =
-                                      ffv.shape_grad_component(j, q, comp[j]);
-                                    const Tensor<1, 3> dcof =
-                                      J * (scalar_product(FinvT, G) * FN -
-                                           FinvT * (transpose(G) * FN));
-                                    K(i, j) += p * dcof[comp[i]] * Ni * JxW;
-                                  }
+                                  K(i, j) += p * dcof[j][comp[i]] * Ni * JxW;
                             }
                         }
                       if (sit != parameters.springs.end())

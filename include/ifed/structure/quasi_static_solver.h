@@ -128,6 +128,7 @@ namespace ifed
       std::vector<std::vector<bool>>               constant_modes;
       std::unique_ptr<Epetra_MultiVector>          rigid_body_modes;
       std::map<unsigned int, Material>             materials;
+      std::map<unsigned int, double>               full_load_gamma_f;
       FibreField                                   fibres;
       double                                       active_gamma_f = 0;
       double                                       reference_residual = 0;
