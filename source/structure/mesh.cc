@@ -87,14 +87,6 @@ namespace ifed
         }
       else if (p.mesh_source == "lv_layered")
         {
-          // Known problem (doc/verification.md): with curved P2 geometry on
-          // 2 ranks this mesh carries the loads wrongly (the apex barely
-          // moves), while P1, straight P2 and every case on 1 rank agree.
-          // Until that is understood that combination is refused.
-          require(!(p.degree == 2 && p.curved_geometry) || Utilities::MPI::n_mpi_processes(comm) == 1,
-                  "Structure/Mesh/Source = lv_layered with curved P2 geometry runs on 1 MPI rank only for now "
-                  "(on more ranks its curved position field gives wrong loads, see doc/verification.md); run "
-                  "without mpirun, or set Structure/Curved geometry = false, or use Source = lv_ellipsoid");
           // The Land 2015 truncated ellipsoid, structured: a half shell
           // (x >= 0, radii 1 and 2, SphericalManifold) refined, then mapped
           // onto the ellipsoidal shell: radius r -> transmural t = r - 1,
@@ -104,11 +96,41 @@ namespace ifed
           Triangulation<3> hex;
           GridGenerator::half_hyper_shell(hex, Point<3>(), 1.0, 2.0, 0, false);
           hex.refine_global(p.layered_refinements);
-          // 24 tets per hex; the new face and cell centres follow the
-          // spherical manifold, so every boundary vertex lies on a sphere
+          // 24 tets per hex. The conversion puts some new face-centre
+          // vertices on the straight hex face, up to 1.6 % inside the
+          // sphere: move every vertex of a curved boundary face back onto
+          // its sphere (radius 1 or 2; the base faces lie in the plane
+          // x = 0 and stay there), so that the endo- and epicardial
+          // vertices lie exactly on their ellipsoids after the map below.
           GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
           tria.reset_all_manifolds();
           tria.set_all_manifold_ids(numbers::flat_manifold_id);
+          {
+            std::vector<bool> moved(tria.n_vertices(), false);
+            for (const auto &cell : tria.active_cell_iterators())
+              for (const auto f : cell->face_indices())
+                if (cell->face(f)->at_boundary())
+                  {
+                    const auto face = cell->face(f);
+                    bool       base = true;
+                    double     mean_radius = 0;
+                    for (const auto v : face->vertex_indices())
+                      {
+                        base = base && std::abs(face->vertex(v)[0]) < 1e-12;
+                        mean_radius += face->vertex(v).norm() / face->n_vertices();
+                      }
+                    if (base)
+                      continue;
+                    const double radius = mean_radius < 1.5 ? 1.0 : 2.0;
+                    for (const auto v : face->vertex_indices())
+                      if (!moved[face->vertex_index(v)])
+                        {
+                          Point<3> &q = face->vertex(v);
+                          q *= radius / q.norm();
+                          moved[face->vertex_index(v)] = true;
+                        }
+                  }
+          }
           GridTools::transform(
             [](const Point<3> &q) {
               const double r = q.norm();
