@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace ifed
@@ -270,6 +271,35 @@ namespace ifed
           level.fixes[colour].emplace_back(id, factor);
         }
       level.saved.resize(std::max(level.fixes[0].size(), level.fixes[1].size()));
+
+      // Black points next to a side filled by an exchange (see smooth()),
+      // with their boundary factor if they have one.
+      level.deferred.clear();
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          level.exchanged_lower[d] = d < L.dim && !L.lower_boundary(d);
+          level.exchanged_upper[d] = d < L.dim && !L.upper_boundary(d);
+        }
+      const auto &ex_lo = level.exchanged_lower, &ex_hi = level.exchanged_upper;
+      const auto &black = level.fixes[1];
+      for (int k = b[2]; k < e[2]; ++k)
+        for (int j = b[1]; j < e[1]; ++j)
+          {
+            const bool whole = (ex_lo[1] && j == b[1]) || (ex_hi[1] && j == e[1] - 1) ||
+                               (ex_lo[2] && k == b[2]) || (ex_hi[2] && k == e[2] - 1);
+            for (int i = b[0] + (((b[0] + j + k + 1) & 1) ? 1 : 0); i < e[0]; i += 2)
+              if (whole || (ex_lo[0] && i == b[0]) || (ex_hi[0] && i == e[0] - 1))
+                {
+                  Level::Deferred p;
+                  p.index       = L.index(i, j, k);
+                  const auto it = std::lower_bound(black.begin(),
+                                                   black.end(),
+                                                   std::make_pair(p.index, -1e300));
+                  p.fixed       = it != black.end() && it->first == p.index;
+                  p.factor      = p.fixed ? it->second : 1.0;
+                  level.deferred.push_back(p);
+                }
+          }
     }
 
     void
@@ -323,41 +353,132 @@ namespace ifed
     void
     Multigrid::smooth(Level &level, const double *b, double *x, const unsigned int sweeps)
     {
+      // Red-black Gauss-Seidel, both colours in one pass over the arrays:
+      // row r of red, then row r - lag of black, where lag is one row (2D)
+      // or one plane (3D), so that every black point sees its red
+      // neighbours updated and every red point its black neighbours not yet
+      // updated: the same arithmetic as a red pass followed by a black pass,
+      // with x and b read once per sweep instead of twice. Black points next
+      // to a side whose ghosts come from an exchange (another rank, or a
+      // periodic copy) wait until the red values there are exchanged.
       const Layout        &L    = level.layout;
       const double         c    = beta / (level.h * level.h);
       const double         Dinv = level.inv_diag;
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);
-      for (unsigned int s = 0; s < sweeps; ++s)
-        for (int colour = 0; colour < 2; ++colour)
+      const int ny = le[1] - lb[1], rows = ny * (le[2] - lb[2]);
+      const int lag = L.dim == 3 ? ny : 1;
+      const auto &ex_lo = level.exchanged_lower, &ex_hi = level.exchanged_upper;
+
+      auto update_row = [&](const int colour, const int r, std::size_t &cursor) {
+        const int         j = lb[1] + r % ny, k = lb[2] + r / ny;
+        const std::size_t row_end = L.index(le[0], j, k);
+        auto             &fixes   = level.fixes[colour];
+        std::size_t       q       = cursor;
+        for (; q < fixes.size() && fixes[q].first < row_end; ++q)
+          level.saved[q] = x[fixes[q].first];
+        const bool defer = colour == 1;
+        if (!(defer && ((ex_lo[1] && j == lb[1]) || (ex_hi[1] && j == le[1] - 1) ||
+                        (ex_lo[2] && k == lb[2]) || (ex_hi[2] && k == le[2] - 1))))
           {
-            fill_ghosts(level, x);
-            auto &fixes = level.fixes[colour];
-            for (std::size_t m = 0; m < fixes.size(); ++m)
-              level.saved[m] = x[fixes[m].first];
-            for (int k = lb[2]; k < le[2]; ++k)
-              for (int j = lb[1]; j < le[1]; ++j)
+            int first = lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
+            int last  = le[0]; // exclusive
+            if (defer && ex_lo[0] && first == lb[0])
+              first += 2;
+            if (defer && ex_hi[0] && (le[0] - 1 - first) % 2 == 0)
+              last = le[0] - 1;
+            // xr[m], br[m]: the point (first + m, j, k)
+            const std::size_t row = L.index(first, j, k);
+            double           *xr  = x + row;
+            const double     *br  = b + row;
+            const int         len = last - first;
+            if (sz == 0)
+              for (int m = 0; m < len; m += 2)
+                xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy])) * Dinv;
+            else
+              for (int m = 0; m < len; m += 2)
+                xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy] +
+                                      xr[m - sz] + xr[m + sz])) *
+                        Dinv;
+          }
+        // points not updated here (deferred) keep saved + 0 * factor = saved
+        for (std::size_t m = cursor; m < q; ++m)
+          {
+            double &v = x[fixes[m].first];
+            v         = level.saved[m] + (v - level.saved[m]) * fixes[m].second;
+          }
+        cursor = q;
+      };
+
+      for (unsigned int s = 0; s < sweeps; ++s)
+        {
+          fill_ghosts(level, x);
+          std::size_t cursor[2] = {0, 0};
+          for (int r = 0; r < rows + lag; ++r)
+            {
+              if (r < rows)
+                update_row(0, r, cursor[0]);
+              if (r >= lag)
+                update_row(1, r - lag, cursor[1]);
+            }
+          if (level.deferred.empty())
+            continue;
+          fill_ghosts(level, x);
+          for (const auto &d : level.deferred)
+            {
+              const double *xr = x + d.index;
+              const double  v =
+                sz == 0 ? (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy])) * Dinv :
+                          (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy] + xr[-sz] + xr[sz])) * Dinv;
+              const double old = x[d.index];
+              x[d.index]       = d.fixed ? old + (v - old) * d.factor : v;
+            }
+        }
+    }
+
+    void
+    Multigrid::transfer_rows(const std::array<Transfer1D, 3> &t,
+                             const Layout                    &S,
+                             const double                    *source,
+                             const Layout                    &T,
+                             double                          *target,
+                             const bool                       add)
+    {
+      // target(p) (+)= sum over a, b, c of w0[a] w1[b] w2[c] source(i0[a], i1[b], i2[c])
+      // for the target points p = (P0, P1, P2) of the tables: per target row,
+      // first the source line combined over the rows b, c, then the row.
+      const auto &t0 = t[0];
+      int         lo = std::numeric_limits<int>::max(), hi = std::numeric_limits<int>::min();
+      for (const int i : t0.indices)
+        {
+          lo = std::min(lo, i);
+          hi = std::max(hi, i);
+        }
+      line.assign(std::size_t(hi - lo + 1), 0.0);
+      const int n0 = int(t0.count.size()), n1 = int(t[1].count.size()), n2 = int(t[2].count.size());
+      for (int c = 0; c < n2; ++c)
+        for (int b = 0; b < n1; ++b)
+          {
+            std::fill(line.begin(), line.end(), 0.0);
+            for (unsigned int kc = t[2].offset[c]; kc < t[2].offset[c + 1]; ++kc)
+              for (unsigned int jb = t[1].offset[b]; jb < t[1].offset[b + 1]; ++jb)
                 {
-                  const int first = lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
-                  // xr[m], br[m]: the point (first + m, j, k)
-                  const std::size_t row = L.index(first, j, k);
-                  double           *xr  = x + row;
-                  const double     *br  = b + row;
-                  const int         len = le[0] - first;
-                  if (sz == 0)
-                    for (int m = 0; m < len; m += 2)
-                      xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy])) * Dinv;
-                  else
-                    for (int m = 0; m < len; m += 2)
-                      xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy] +
-                                            xr[m - sz] + xr[m + sz])) *
-                              Dinv;
+                  const double  w   = t[1].weights[jb] * t[2].weights[kc];
+                  const double *src = source + S.index(lo, t[1].indices[jb], t[2].indices[kc]);
+                  for (int m = 0; m <= hi - lo; ++m)
+                    line[m] += w * src[m];
                 }
-            for (std::size_t m = 0; m < fixes.size(); ++m)
+            double *dst = target + T.index(t0.begin, t[1].begin + b, t[2].begin + c);
+            for (int a = 0; a < n0; ++a)
               {
-                double &v = x[fixes[m].first];
-                v         = level.saved[m] + (v - level.saved[m]) * fixes[m].second;
+                double s = 0;
+                for (unsigned int ia = t0.offset[a]; ia < t0.offset[a + 1]; ++ia)
+                  s += t0.weights[ia] * line[t0.indices[ia] - lo];
+                if (add)
+                  dst[a] += s;
+                else
+                  dst[a] = s;
               }
           }
     }
@@ -383,51 +504,30 @@ namespace ifed
       else
         C.owned_range(centring, cb, ce);
 
-      // per-direction fine offsets and weights
-      const unsigned int dim = F.dim;
-      for (int K = cb[2]; K < ce[2]; ++K)
-        for (int J = cb[1]; J < ce[1]; ++J)
-          for (int I = cb[0]; I < ce[0]; ++I)
+      // Per direction and coarse index: the fine indices and weights (full
+      // weighting: 1/4, 1/2, 1/4 along the centring direction, 1/2, 1/2
+      // across it). Each coarse row is one pass over a line of fine values
+      // that already combines the fine rows in the other two directions.
+      std::array<Transfer1D, 3> t;
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          auto &td = t[d];
+          td.begin = cb[d];
+          td.weights.clear();
+          td.indices.clear();
+          td.count.clear();
+          for (int I = cb[d]; I < ce[d]; ++I)
             {
-              const int coarse_index[3] = {I, J, K};
-              int       off[3][3];
-              double    w[3][3];
-              int       cnt[3];
-              for (unsigned int d = 0; d < 3; ++d)
-                {
-                  const int c2 = 2 * coarse_index[d];
-                  if (d >= dim)
-                    {
-                      cnt[d]  = 1;
-                      off[d][0] = coarse_index[d];
-                      w[d][0] = 1;
-                    }
-                  else if (int(d) == centring)
-                    {
-                      cnt[d]  = 3;
-                      off[d][0] = c2 - 1;
-                      off[d][1] = c2;
-                      off[d][2] = c2 + 1;
-                      w[d][0] = 0.25;
-                      w[d][1] = 0.5;
-                      w[d][2] = 0.25;
-                    }
-                  else
-                    {
-                      cnt[d]  = 2;
-                      off[d][0] = c2;
-                      off[d][1] = c2 + 1;
-                      w[d][0] = 0.5;
-                      w[d][1] = 0.5;
-                    }
-                }
-              double s = 0;
-              for (int c = 0; c < cnt[2]; ++c)
-                for (int b = 0; b < cnt[1]; ++b)
-                  for (int a = 0; a < cnt[0]; ++a)
-                    s += w[0][a] * w[1][b] * w[2][c] * r[F.index(off[0][a], off[1][b], off[2][c])];
-              bc[C.index(I, J, K)] = s;
+              const int c2 = 2 * I;
+              if (d >= F.dim)
+                td.push({I}, {1.0});
+              else if (int(d) == centring)
+                td.push({c2 - 1, c2, c2 + 1}, {0.25, 0.5, 0.25});
+              else
+                td.push({c2, c2 + 1}, {0.5, 0.5});
             }
+        }
+      transfer_rows(t, F, r, C, bc, false);
       if (coarse.gathered_from_finer)
         MPI_Allreduce(MPI_IN_PLACE, bc, int(C.size), MPI_DOUBLE, MPI_SUM, F.comm);
       // fixed (Dirichlet) coarse nodes carry no equation
@@ -443,57 +543,32 @@ namespace ifed
       const Layout &F = fine.layout, &C = coarse.layout;
       Index3        lb, le;
       F.owned_range(centring, lb, le);
-      const unsigned int dim = F.dim;
-      for (int k = lb[2]; k < le[2]; ++k)
-        for (int j = lb[1]; j < le[1]; ++j)
-          for (int i = lb[0]; i < le[0]; ++i)
+      // Per direction and fine index: the coarse indices and weights (linear
+      // along the centring direction, 3/4 and 1/4 across it).
+      std::array<Transfer1D, 3> t;
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          auto &td = t[d];
+          td.begin = lb[d];
+          td.weights.clear();
+          td.indices.clear();
+          td.count.clear();
+          for (int v = lb[d]; v < le[d]; ++v)
             {
-              const int fi[3] = {i, j, k};
-              int       ci[3][2];
-              double    w[3][2];
-              int       cnt[3];
-              for (unsigned int d = 0; d < 3; ++d)
+              if (d >= F.dim)
+                td.push({v}, {1.0});
+              else if (int(d) == centring)
                 {
-                  const int v = fi[d];
-                  if (d >= dim)
-                    {
-                      cnt[d]   = 1;
-                      ci[d][0] = v;
-                      w[d][0]  = 1;
-                    }
-                  else if (int(d) == centring)
-                    {
-                      if (v % 2 == 0)
-                        {
-                          cnt[d]   = 1;
-                          ci[d][0] = v / 2;
-                          w[d][0]  = 1;
-                        }
-                      else
-                        {
-                          cnt[d]   = 2;
-                          ci[d][0] = (v - 1) / 2;
-                          ci[d][1] = (v + 1) / 2;
-                          w[d][0]  = 0.5;
-                          w[d][1]  = 0.5;
-                        }
-                    }
+                  if (v % 2 == 0)
+                    td.push({v / 2}, {1.0});
                   else
-                    {
-                      cnt[d]   = 2;
-                      ci[d][0] = v / 2;
-                      ci[d][1] = (v % 2 == 0) ? v / 2 - 1 : v / 2 + 1;
-                      w[d][0]  = 0.75;
-                      w[d][1]  = 0.25;
-                    }
+                    td.push({(v - 1) / 2, (v + 1) / 2}, {0.5, 0.5});
                 }
-              double s = 0;
-              for (int c = 0; c < cnt[2]; ++c)
-                for (int b = 0; b < cnt[1]; ++b)
-                  for (int a = 0; a < cnt[0]; ++a)
-                    s += w[0][a] * w[1][b] * w[2][c] * xc[C.index(ci[0][a], ci[1][b], ci[2][c])];
-              x[F.index(i, j, k)] += s;
+              else
+                td.push({v / 2, (v % 2 == 0) ? v / 2 - 1 : v / 2 + 1}, {0.75, 0.25});
             }
+        }
+      transfer_rows(t, C, xc, F, x, true);
       for (unsigned int colour = 0; colour < 2; ++colour)
         for (const auto &f : fine.fixes[colour])
           if (f.second == 0.0)

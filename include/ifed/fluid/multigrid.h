@@ -6,7 +6,9 @@
 
 #include <ifed/fluid/grid.h>
 
+#include <array>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <vector>
 
@@ -166,6 +168,16 @@ namespace ifed
         std::array<std::vector<std::pair<std::size_t, double>>, 2> fixes;
         std::vector<double> x, b, r, saved;
         double              inv_diag = 0;
+        // sides whose ghosts come from an exchange (another rank or a periodic copy)
+        std::array<bool, 3> exchanged_lower{{false, false, false}}, exchanged_upper{{false, false, false}};
+        // black points next to such a side: updated after the red values are exchanged
+        struct Deferred
+        {
+          std::size_t index  = 0;
+          bool        fixed  = false;
+          double      factor = 1;
+        };
+        std::vector<Deferred> deferred;
       };
 
       void
@@ -174,6 +186,32 @@ namespace ifed
       residual(Level &level, const double *b, double *x, double *r);
       void
       smooth(Level &level, const double *b, double *x, unsigned int sweeps);
+      // One direction of a grid transfer: for the target indices begin,
+      // begin + 1, ...: the source indices and weights of each.
+      struct Transfer1D
+      {
+        int                       begin = 0;
+        std::vector<int>          indices;
+        std::vector<double>       weights;
+        std::vector<unsigned int> count, offset{0};
+        void
+        push(std::initializer_list<int> i, std::initializer_list<double> w)
+        {
+          if (count.empty())
+            offset.assign(1, 0);
+          indices.insert(indices.end(), i);
+          weights.insert(weights.end(), w);
+          count.push_back(unsigned(i.size()));
+          offset.push_back(unsigned(indices.size()));
+        }
+      };
+      void
+      transfer_rows(const std::array<Transfer1D, 3> &t,
+                    const Layout                    &source_layout,
+                    const double                    *source,
+                    const Layout                    &target_layout,
+                    double                          *target,
+                    bool                             add);
       void
       restrict_to(const Level &fine, const double *r, Level &coarse, double *b);
       void
@@ -192,6 +230,7 @@ namespace ifed
       double              dominance     = 0;
       unsigned long       n_vcycles   = 0;
       std::vector<Level>  levels;
+      std::vector<double> line; // scratch of transfer_rows
     };
 
     /**
