@@ -250,7 +250,8 @@ def study_stability():
 def bytes_per_cell(dim, its):
     """A model of the memory traffic of one step, bytes per cell (doubles):
     per FGMRES iteration the projection preconditioner (dim Helmholtz + 1
-    Poisson V(2,2)-cycles, each ~ (4 sweeps x 24 B + residual 24 B +
+    Poisson V(2,2)-cycles, each ~ (4 sweeps x 24 B (both colours in one
+    pass: read x, b, write x) + residual 24 B +
     transfers 16 B) x 8/7 for the coarse levels (3D; 4/3 in 2D)), the operator
     (reads dim+1 arrays, writes dim+1: 16 (dim+1) B) and the Gram-Schmidt
     work (~ 2 x 24 (dim+1) B per previous vector, its/2 on average); per step

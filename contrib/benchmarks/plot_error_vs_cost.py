@@ -70,12 +70,14 @@ def beam():
 
 def lv():
     rows = table("lv")
-    head = rows[0]
+    col = {h: i for i, h in enumerate(rows[0])}
     series = {}
     for r in rows[1:]:
+        if r[col["ranks"]] != "1":  # the error-cost trade on one rank; the 2-rank row is the speed-up
+            continue
         label = ("problem 2 (passive)" if "passive" in r[0] else "problem 3 (active)") + ", endo apex"
-        # columns: scene, h, tets, DoFs, endo z, error, epi z, error, V, Newton, wall, memory, status
-        series.setdefault(label, []).append((number(r[3]), number(r[10]), number(r[11]), abs(number(r[5]))))
+        series.setdefault(label, []).append((number(r[col["DoFs (P2)"]]), number(r[col["wall (s)"]]),
+                                             number(r[col["memory per rank (MB)"]]), abs(number(r[5]))))
     plot(series, "|endo apex z - reference| (mm)",
          "Land 2015 problems 2 and 3, P2 curved, Beta as in the scenes (structure_study.py lv, 1 rank)",
          os.path.join(ROOT, "doc", "lv_error_vs_cost.png"))

@@ -69,7 +69,8 @@ def lv():
     for scene, refs in (("land_lv_passive.prm", (-26.5, -28.2)),
                         ("land_lv_active.prm", (-12.5, -15.5))):
         # gmsh meshes (h in mm), then the layered mesh ("L2": 2 layered refinements)
-        for h in (4, 2, "L2"):
+        # (the finest mesh, L2, also on 2 ranks: the same answer, and the speed-up)
+        for h, ranks in ((4, 1), (2, 1), ("L2", 1), ("L2", 2)):
             if h == "L2":
                 if "active" not in scene:
                     continue
@@ -78,15 +79,15 @@ def lv():
                 mesh = {"Structure/Mesh/Source": "lv_ellipsoid", "Structure/Mesh/Mesh size": h}
             s, wall, _ = ifedrun.run(
                 scene, dict(mesh, **{"Structure/Write VTU": "false"}),
-                "%s_h%s" % (scene[:-4], h), ranks=1, timeout=7200)
+                "%s_h%s_np%d" % (scene[:-4], h, ranks), ranks=ranks, timeout=7200)
             ze, zp = s.get("endo_apex_z_mm", float("nan")), s.get("epi_apex_z_mm", float("nan"))
             rows.append([scene, h, fmt(s.get("structure_cells")), fmt(s.get("structure_dofs")),
                          fmt(ze, 5), fmt(ze - refs[0], 3), fmt(zp, 5), fmt(zp - refs[1], 3),
                          fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
-                         fmt(wall, 3), fmt(s.get("_max_rss_mb"), 3), status(s)])
+                         ranks, fmt(wall, 3), fmt(s.get("_max_rss_mb"), 3), status(s)])
     write("lv", ["scene", "mesh (gmsh h in mm; L2: layered, 4 layers)", "tets", "DoFs (P2)", "endo apex z", "error",
-                 "epi apex z", "error", "cavity V (mL)", "Newton its", "wall 1 rank (s)",
-                 "memory (MB)", "status"], rows,
+                 "epi apex z", "error", "cavity V (mL)", "Newton its", "ranks", "wall (s)",
+                 "memory per rank (MB)", "status"], rows,
           "Land 2015 problems 2 (references -26.5 / -28.2 mm) and 3 (-12.5 / -15.5 mm); P2, curved geometry, Beta as in the scenes (problem 2: 5000 kPa = 1000 mu; problem 3: 1000 kPa).")
 
 

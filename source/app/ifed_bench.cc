@@ -1,6 +1,6 @@
 // ifed-heart: micro-benchmarks for contrib/benchmarks/fluid_study.py (not a test).
 //   ifed-bench stream [MB]                      STREAM triad a = b + s c, GB/s
-//   ifed-bench mg dim N wall|open|periodic c alpha   V-cycle factor and time
+//   ifed-bench mg dim N wall|open|periodic c alpha   V-cycle factor, time, exchange time
 // c = -1: cell-centred (pressure), 0: face-centred (velocity component 0);
 // alpha: the Helmholtz coefficient (0: Poisson), h = 1/N, beta = 1.
 #include <deal.II/base/mpi.h>
@@ -68,14 +68,24 @@ main(int argc, char **argv)
       mg.zero_fixed(b.data());
       mg.vcycle(b.data(), x.data());
       MPI_Barrier(MPI_COMM_WORLD);
-      const double t0 = MPI_Wtime();
+      const double t0 = MPI_Wtime(), e0 = Layout::exchange_seconds;
       const int    reps = 5;
       for (int r = 0; r < reps; ++r)
         mg.vcycle(b.data(), x.data());
       MPI_Barrier(MPI_COMM_WORLD);
-      const double t = (MPI_Wtime() - t0) / reps;
+      const double t = (MPI_Wtime() - t0) / reps, te = (Layout::exchange_seconds - e0) / reps;
+      // the exchange alone (width 1, the V-cycle's) on the fine level
+      MPI_Barrier(MPI_COMM_WORLD);
+      const double t1 = MPI_Wtime();
+      for (int r = 0; r < 20; ++r)
+        L.exchange(x.data(), 1);
+      MPI_Barrier(MPI_COMM_WORLD);
+      const double tx = (MPI_Wtime() - t1) / 20;
       if (root)
-        std::cout << "factor " << factor << " levels " << mg.n_levels() << " vcycle_seconds " << t << "\n";
+        std::cout << "fine_exchange_seconds " << tx << "\n";
+      if (root)
+        std::cout << "factor " << factor << " levels " << mg.n_levels() << " vcycle_seconds " << t
+                  << " exchange_seconds " << te << "\n";
       return 0;
     }
   std::cerr << "ifed-bench: unknown command\n";
