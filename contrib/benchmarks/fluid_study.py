@@ -165,11 +165,12 @@ def study_mg():
         for bc in ("wall", "open", "periodic"):
             for centring, alpha, label in ((-1, 0.0, "Poisson (p)"), (0, 0.0, "Laplace (u_x faces)")):
                 for N in Ns:
-                    out = subprocess.run([BENCH, "mg", str(dim), str(N), bc, str(centring), str(alpha)],
-                                         capture_output=True, text=True).stdout.split()
-                    f = float(out[1]) if len(out) > 5 else None
-                    rows.append(["%dD" % dim, bc, label, "%d^%d" % (N, dim), out[3] if f else "-", g(f),
-                                 g(float(out[5]) / N ** dim * 1e9) if f else "-",
+                    words = subprocess.run([BENCH, "mg", str(dim), str(N), bc, str(centring), str(alpha)],
+                                           capture_output=True, text=True).stdout.split()
+                    out = dict(zip(words[::2], words[1::2]))  # "key value" pairs
+                    f = float(out["factor"]) if "factor" in out else None
+                    rows.append(["%dD" % dim, bc, label, "%d^%d" % (N, dim), out.get("levels", "-"), g(f),
+                                 g(float(out["vcycle_seconds"]) / N ** dim * 1e9) if f else "-",
                                  "yes" if f is not None and f <= 0.15 else "NO"])
     write("mg", ["dim", "boundary", "operator", "cells", "levels", "factor per V(2,2)", "ns/cell per V-cycle",
                  "<= 0.15"], rows,

@@ -272,13 +272,16 @@ namespace ifed
         }
       level.saved.resize(std::max(level.fixes[0].size(), level.fixes[1].size()));
 
-      // Black points next to a side filled by an exchange (see smooth()),
-      // with their boundary factor if they have one.
+      // Black points next to a side whose ghosts hold red values (see
+      // smooth()), with their boundary factor if they have one: sides filled
+      // by an exchange, and the sides normal to the centring direction,
+      // where the ghost beyond a boundary node mirrors the point on the
+      // other side of the node (of the other colour; open boundaries).
       level.deferred.clear();
       for (unsigned int d = 0; d < 3; ++d)
         {
-          level.exchanged_lower[d] = d < L.dim && !L.lower_boundary(d);
-          level.exchanged_upper[d] = d < L.dim && !L.upper_boundary(d);
+          level.exchanged_lower[d] = d < L.dim && (!L.lower_boundary(d) || int(d) == centring);
+          level.exchanged_upper[d] = d < L.dim && (!L.upper_boundary(d) || int(d) == centring);
         }
       const auto &ex_lo = level.exchanged_lower, &ex_hi = level.exchanged_upper;
       const auto &black = level.fixes[1];
@@ -351,6 +354,50 @@ namespace ifed
     }
 
     void
+    Multigrid::smooth_two_pass(Level &level, const double *b, double *x, const unsigned int sweeps)
+    {
+      // The reference: a red pass, then a black pass (MultigridParameters::
+      // fused_smoothing = false; tests/unit/multigrid_fused_smoother).
+      const Layout        &L    = level.layout;
+      const double         c    = beta / (level.h * level.h);
+      const double         Dinv = level.inv_diag;
+      const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
+      Index3               lb, le;
+      L.owned_range(centring, lb, le);
+      for (unsigned int s = 0; s < sweeps; ++s)
+        for (int colour = 0; colour < 2; ++colour)
+          {
+            fill_ghosts(level, x);
+            auto &fixes = level.fixes[colour];
+            for (std::size_t m = 0; m < fixes.size(); ++m)
+              level.saved[m] = x[fixes[m].first];
+            for (int k = lb[2]; k < le[2]; ++k)
+              for (int j = lb[1]; j < le[1]; ++j)
+                {
+                  const int first = lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
+                  // xr[m], br[m]: the point (first + m, j, k)
+                  const std::size_t row = L.index(first, j, k);
+                  double           *xr  = x + row;
+                  const double     *br  = b + row;
+                  const int         len = le[0] - first;
+                  if (sz == 0)
+                    for (int m = 0; m < len; m += 2)
+                      xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy])) * Dinv;
+                  else
+                    for (int m = 0; m < len; m += 2)
+                      xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy] +
+                                            xr[m - sz] + xr[m + sz])) *
+                              Dinv;
+                }
+            for (std::size_t m = 0; m < fixes.size(); ++m)
+              {
+                double &v = x[fixes[m].first];
+                v         = level.saved[m] + (v - level.saved[m]) * fixes[m].second;
+              }
+          }
+    }
+
+    void
     Multigrid::smooth(Level &level, const double *b, double *x, const unsigned int sweeps)
     {
       // Red-black Gauss-Seidel, both colours in one pass over the arrays:
@@ -359,8 +406,14 @@ namespace ifed
       // neighbours updated and every red point its black neighbours not yet
       // updated: the same arithmetic as a red pass followed by a black pass,
       // with x and b read once per sweep instead of twice. Black points next
-      // to a side whose ghosts come from an exchange (another rank, or a
-      // periodic copy) wait until the red values there are exchanged.
+      // to a side whose ghosts hold red values (an exchange with another
+      // rank or a periodic copy; the mirror beyond a boundary node) wait
+      // until the ghosts are filled again after the pass.
+      if (!prm.fused_smoothing)
+        {
+          smooth_two_pass(level, b, x, sweeps);
+          return;
+        }
       const Layout        &L    = level.layout;
       const double         c    = beta / (level.h * level.h);
       const double         Dinv = level.inv_diag;

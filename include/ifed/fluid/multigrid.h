@@ -87,6 +87,12 @@ namespace ifed
        * level only: each reduces the error by at least this ratio squared.
        */
       double smoother_only_dominance = 100;
+      /**
+       * Both colours of a Gauss-Seidel sweep in one pass over the arrays
+       * (false: a red pass, then a black pass; the same arithmetic, kept as
+       * the reference of tests/unit/multigrid_fused_smoother).
+       */
+      bool fused_smoothing = true;
     };
 
     /** V-cycles for alpha u - beta Lap u = b with homogeneous boundary rules. */
@@ -168,9 +174,9 @@ namespace ifed
         std::array<std::vector<std::pair<std::size_t, double>>, 2> fixes;
         std::vector<double> x, b, r, saved;
         double              inv_diag = 0;
-        // sides whose ghosts come from an exchange (another rank or a periodic copy)
+        // sides whose ghosts hold values of the other colour (exchanged, or mirrored about a boundary node)
         std::array<bool, 3> exchanged_lower{{false, false, false}}, exchanged_upper{{false, false, false}};
-        // black points next to such a side: updated after the red values are exchanged
+        // black points next to such a side: updated after the ghosts are filled again
         struct Deferred
         {
           std::size_t index  = 0;
@@ -186,6 +192,8 @@ namespace ifed
       residual(Level &level, const double *b, double *x, double *r);
       void
       smooth(Level &level, const double *b, double *x, unsigned int sweeps);
+      void
+      smooth_two_pass(Level &level, const double *b, double *x, unsigned int sweeps);
       // One direction of a grid transfer: for the target indices begin,
       // begin + 1, ...: the source indices and weights of each.
       struct Transfer1D

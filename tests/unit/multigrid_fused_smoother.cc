@@ -1,0 +1,84 @@
+// The fused red-black Gauss-Seidel smoother (both colours in one pass over
+// the arrays, MultigridParameters::fused_smoothing = true, the default) does
+// the same arithmetic as a red pass followed by a black pass: one V-cycle of
+// each, applied to the same deterministic right-hand side, gives the same
+// result for every boundary kind (wall, open, periodic), both centrings
+// (cell-centred pressure, face-centred velocity), Poisson and Helmholtz, 2D
+// and 3D, on 1 and 2 ranks (where the black points next to the ranks'
+// common side wait for the exchange). The bound 1e-14 relative is round-off
+// (the two should agree bit for bit; a misplaced update differs by O(1e-2),
+// as the open-boundary velocity case did before its node sides were
+// deferred).
+#include <ifed/fluid/multigrid.h>
+
+#include "../tests.h"
+
+#include <algorithm>
+#include <cmath>
+
+using namespace ifed::fluid;
+
+double
+vcycle_difference(const unsigned int dim, const int N, const int centring, const std::string &bc,
+                  const double alpha, MPI_Comm comm)
+{
+  std::array<bool, 3> periodic{{bc == "periodic", bc == "periodic", bc == "periodic"}};
+  Index3              n{{N, N, dim == 3 ? N : 1}};
+  Layout              L = decompose(comm, dim, n, periodic, 4);
+  OpenTest            open = [&](unsigned int, const std::array<double, 3> &) { return bc == "open"; };
+  std::vector<double> x[2];
+  for (const bool fused : {false, true})
+    {
+      MultigridParameters prm;
+      prm.fused_smoothing = fused;
+      Multigrid mg(L, centring, {{0, 0, 0}}, 1.0 / N, open, prm);
+      mg.set_coefficients(alpha, 1.0);
+      // a rank-independent right-hand side from the global indices
+      std::vector<double> b(L.size, 0.0);
+      Index3              lb, le;
+      L.owned_range(centring, lb, le);
+      for (int k = lb[2]; k < le[2]; ++k)
+        for (int j = lb[1]; j < le[1]; ++j)
+          for (int i = lb[0]; i < le[0]; ++i)
+            {
+              const double v      = std::sin(12.9898 * i + 78.233 * j + 37.719 * k);
+              b[L.index(i, j, k)] = v - std::floor(v);
+            }
+      if (mg.singular())
+        mg.remove_mean(L, b.data());
+      mg.zero_fixed(b.data());
+      x[fused].assign(L.size, 0.0);
+      mg.vcycle(b.data(), x[fused].data());
+    }
+  std::vector<double> diff(L.size);
+  for (std::size_t m = 0; m < L.size; ++m)
+    diff[m] = x[1][m] - x[0][m];
+  const double d = std::sqrt(L.dot(centring, diff.data(), diff.data()));
+  const double s = std::sqrt(L.dot(centring, x[0].data(), x[0].data()));
+  return d / s;
+}
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  if (root)
+    ifed_tests::initlog();
+  for (const unsigned int dim : {2u, 3u})
+    for (const std::string bc : {"wall", "open", "periodic"})
+      for (const int centring : {-1, 0, 1})
+        for (const double alpha : {0.0, 1e4})
+          {
+            // odd and even sizes of the coarse levels: 2D 64 and 48, 3D 16 and 24
+            double worst = 0;
+            for (const int N : dim == 2 ? std::vector<int>{48, 64} : std::vector<int>{16, 24})
+              worst = std::max(worst, vcycle_difference(dim, N, centring, bc, alpha, MPI_COMM_WORLD));
+            if (root)
+              {
+                dealii::deallog << dim << "D " << bc << " centring " << centring << " alpha=" << alpha
+                                << ": fused = two-pass " << (worst <= 1e-14 ? "yes" : "NO") << std::endl;
+                std::cout << dim << "D " << bc << " c" << centring << " a" << alpha << " " << worst << "\n";
+              }
+          }
+}
