@@ -27,6 +27,10 @@
 #include <ifed/structure/mesh.h>
 #include <ifed/structure/quasi_static_solver.h>
 
+#include <Amesos.h>
+#include <Amesos_BaseSolver.h>
+#include <Epetra_CrsMatrix.h>
+#include <Epetra_LinearProblem.h>
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
 
@@ -494,12 +498,28 @@ namespace ifed
       unsigned int its = 0;
       if (parameters.linear_solver == "direct")
         {
-          SolverControl                  control(1, 0);
-          TrilinosWrappers::SolverDirect direct(
-            control,
-            TrilinosWrappers::SolverDirect::AdditionalData(
-              false, "Amesos_Mumps"));
-          direct.solve(matrix, du, rhs);
+          // MUMPS through Amesos: the analysis (fill-reducing ordering and
+          // symbolic factorisation) once, since the sparsity pattern never
+          // changes; a numeric factorisation for every Newton matrix.
+          if (!direct_solver)
+            {
+              direct_problem = std::make_unique<Epetra_LinearProblem>();
+              direct_problem->SetOperator(
+                const_cast<Epetra_CrsMatrix *>(&matrix.trilinos_matrix()));
+              Amesos factory;
+              direct_solver.reset(factory.Create("Amesos_Mumps", *direct_problem));
+              require(direct_solver != nullptr,
+                      "Structure/Nonlinear solver/Linear solver = direct: this Trilinos has no MUMPS "
+                      "(Amesos_Mumps); use Linear solver = amg");
+              require(direct_solver->SymbolicFactorization() == 0,
+                      "Structure/Nonlinear solver/Linear solver = direct: the MUMPS analysis failed");
+            }
+          direct_problem->SetLHS(&du.trilinos_vector());
+          direct_problem->SetRHS(&rhs.trilinos_vector());
+          // a singular matrix (e.g. a deformation past the limit point)
+          // fails this Newton step like a linear solver that does not converge
+          if (direct_solver->NumericFactorization() != 0 || direct_solver->Solve() != 0)
+            throw SolverControl::NoConvergence(0, 0);
           its = 1;
         }
       else

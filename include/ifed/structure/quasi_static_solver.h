@@ -26,6 +26,8 @@
 #include <vector>
 
 class Epetra_MultiVector;
+class Epetra_LinearProblem;
+class Amesos_BaseSolver;
 
 namespace ifed
 {
@@ -127,6 +129,11 @@ namespace ifed
       TrilinosWrappers::MPI::Vector                solution; ///< ghosted
       std::vector<std::vector<bool>>               constant_modes;
       std::unique_ptr<Epetra_MultiVector>          rigid_body_modes;
+      // the direct solver: MUMPS analysis (ordering, symbolic factorisation)
+      // once for the matrix's fixed sparsity, a numeric factorisation per
+      // Newton step
+      std::unique_ptr<Epetra_LinearProblem>        direct_problem;
+      std::unique_ptr<Amesos_BaseSolver>           direct_solver;
       std::map<unsigned int, Material>             materials;
       std::map<unsigned int, double>               full_load_gamma_f;
       FibreField                                   fibres;
