@@ -1682,6 +1682,7 @@ namespace ifed
       summary.set("fluid_exchange_seconds", tm[4]);
       summary.set("fluid_operator_seconds", tm[5]);
       summary.set("fluid_steps_seconds", tm[0]);
+      summary.set("fluid_krylov_seconds", tm[6]);
     }
 
     template class NavierStokes<2>;
