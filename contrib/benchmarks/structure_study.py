@@ -96,16 +96,20 @@ def beta():
     # land_isotropic: mu = C b_t / 2 = 5 kPa.
     mu = 5.0
     for factor in (1e2, 1e3, 1e4, 1e5, 1e6):
-        for degree in (1, 2):
+        # P1, P2 with U(J) at every quadrature point, and P2 with U of the
+        # element's mean dilatation (Structure/Volumetric formulation)
+        for degree, md in ((1, False), (2, False), (2, True)):
             s, wall, _ = ifedrun.run(
                 "land_lv_passive.prm",
                 {"Structure/Element degree": degree,
+                 "Structure/Volumetric formulation": "mean dilatation" if md else "pointwise",
                  "Structure/Material 0/Beta": factor * mu,
                  "Structure/Mesh/Mesh size": 4,
                  "Structure/Nonlinear solver/Minimum load step": 1e-3,
                  "Structure/Write VTU": "false"},
-                "beta_%g_p%d" % (factor, degree), ranks=1, timeout=900)
-            rows.append(["%g" % factor, "P%d" % degree, fmt(s.get("structure_dofs")), fmt(s.get("endo_apex_z_mm"), 5),
+                "beta_%g_p%d%s" % (factor, degree, "_md" if md else ""), ranks=1, timeout=900)
+            rows.append(["%g" % factor, "P%d%s" % (degree, " mean dilatation" if md else ""),
+                         fmt(s.get("structure_dofs")), fmt(s.get("endo_apex_z_mm"), 5),
                          fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
                          fmt(s.get("load_step_cuts")), fmt(wall, 3), status(s)])
     write("beta", ["Beta / mu", "element", "DoFs", "endo apex z (mm)", "cavity V (mL)",

@@ -78,6 +78,11 @@ namespace ifed
       for (const auto &m : parameters.materials)
         {
           materials.emplace(m.first, Material(m.second));
+          // mean dilatation: the pointwise law without U(J), which is added
+          // per element in assemble()
+          MaterialParameters isochoric = m.second;
+          isochoric.beta               = 0;
+          isochoric_materials.emplace(m.first, Material(isochoric));
           // Fibre active strain of this material at full load: prestrain
           // plus the activation waveform at the scene's time.
           double gamma_f = m.second.prestrain_gamma_f;
@@ -344,6 +349,8 @@ namespace ifed
       for (unsigned int i = 0; i < n; ++i)
         comp[i] = fe->system_to_component_index(i).first;
       std::vector<Tensor<1, 3>> dN(n), dcof(n);
+      std::vector<double>       g_md(n);
+      FullMatrix<double>        G_md(n, n);
       Tensor<2, 3>              P;
       Tensor<4, 3>              A;
       const Tensor<2, 3>        I = unit_symmetric_tensor<3>();
@@ -354,7 +361,18 @@ namespace ifed
           {
             fev.reinit(cell);
             fev[disp].get_function_gradients(u, grads);
-            const Material &mat = materials.at(cell->material_id());
+            const Material &mat = parameters.mean_dilatation ?
+                                    isochoric_materials.at(cell->material_id()) :
+                                    materials.at(cell->material_id());
+            // mean dilatation: V_e, v_e = int J, g_i = int cof F : grad N_i,
+            // G_ij = int d(cof F)/dF [grad N_j] : grad N_i
+            double V_e = 0, v_e = 0;
+            if (parameters.mean_dilatation)
+              {
+                std::fill(g_md.begin(), g_md.end(), 0.0);
+                if (with_matrix)
+                  G_md = 0;
+              }
             const double    gamma_f =
               load * full_load_gamma_f.at(cell->material_id());
             const auto &frames = fibres.at(cell->active_cell_index());
@@ -370,6 +388,24 @@ namespace ifed
                 const double JxW = fev.JxW(q);
                 for (unsigned int i = 0; i < n; ++i)
                   dN[i] = fev.shape_grad_component(i, q, comp[i]);
+                if (parameters.mean_dilatation)
+                  {
+                    const double       J     = determinant(F);
+                    const Tensor<2, 3> FinvT = transpose(invert(F));
+                    V_e += JxW;
+                    v_e += J * JxW;
+                    for (unsigned int i = 0; i < n; ++i)
+                      g_md[i] += J * (FinvT[comp[i]] * dN[i]) * JxW;
+                    if (with_matrix)
+                      for (unsigned int i = 0; i < n; ++i)
+                        for (unsigned int j = 0; j < n; ++j)
+                          {
+                            // d(J F^-T)_iA / dF_jB = J (F^-T_iA F^-T_jB - F^-T_iB F^-T_jA)
+                            const double a = FinvT[comp[i]] * dN[i], b = FinvT[comp[j]] * dN[j];
+                            const double c = FinvT[comp[i]] * dN[j], d = FinvT[comp[j]] * dN[i];
+                            G_md(i, j) += J * (a * b - c * d) * JxW;
+                          }
+                  }
                 for (unsigned int i = 0; i < n; ++i)
                   {
                     r(i) -= (P[comp[i]] * dN[i]) * JxW;
@@ -383,6 +419,24 @@ namespace ifed
                                    dN[j][b];
                           K(i, j) += k * JxW;
                         }
+                  }
+              }
+
+            if (parameters.mean_dilatation)
+              {
+                // U(theta) V_e with theta = v_e / V_e, U = beta (theta ln theta - theta + 1):
+                // internal force U'(theta) g_i, tangent U''/V_e g_i g_j + U' G_ij
+                const double beta  = materials.at(cell->material_id()).get_parameters().beta;
+                const double theta = v_e / V_e;
+                if (!(theta > 0))
+                  throw NonPhysicalDeformation("element volume ratio theta <= 0");
+                const double dU = beta * std::log(theta), d2U = beta / theta;
+                for (unsigned int i = 0; i < n; ++i)
+                  {
+                    r(i) -= dU * g_md[i];
+                    if (with_matrix)
+                      for (unsigned int j = 0; j < n; ++j)
+                        K(i, j) += d2U / V_e * g_md[i] * g_md[j] + dU * G_md(i, j);
                   }
               }
 
@@ -873,7 +927,12 @@ namespace ifed
                             std::to_string(parameters.minimum_load_step) +
                             ". The deformation is non-physical (det F <= 0) "
                             "or the solve diverges: refine the mesh, lower "
-                            "the load, or lower Beta. Results up to load " +
+                            "the load, or lower Beta" +
+                            std::string(parameters.degree == 2 && !parameters.mean_dilatation ?
+                                          " (or, for P2 at a large Beta, set Structure/Volumetric "
+                                          "formulation = mean dilatation)" :
+                                          "") +
+                            ". Results up to load " +
                             std::to_string(lambda) + " are in the output "
                             "directory.");
                 }

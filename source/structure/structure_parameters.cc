@@ -170,6 +170,17 @@ namespace ifed
                           "0",
                           Patterns::Integer(0, 4),
                           "QGaussSimplex order 1..4 (the log prints the number of points); 0: the element degree.");
+        prm.declare_entry("Volumetric formulation",
+                          "pointwise",
+                          Patterns::Selection("pointwise|mean dilatation"),
+                          "How U(J) = Beta (J ln J - J + 1) enters: pointwise, at every "
+                          "quadrature point; or mean dilatation, U of the element's "
+                          "volume ratio theta = (1/V_e) int J dV times V_e (the P2/P0 "
+                          "mixed method with the pressure condensed per element: the "
+                          "isochoric part stays pointwise, one volume constraint per "
+                          "tetrahedron instead of one per quadrature point, against "
+                          "volumetric locking at large Beta). The same for P1 (J is "
+                          "constant on a straight tet).");
         prm.declare_entry("Curved geometry",
                           "true",
                           Patterns::Bool(),
@@ -390,6 +401,7 @@ namespace ifed
         if (quadrature_points == 0)
           quadrature_points = degree;
         curved_geometry = prm.get_bool("Curved geometry");
+        mean_dilatation = prm.get("Volumetric formulation") == "mean dilatation";
 
         for (const unsigned int id : material_ids_from_current(prm))
           {

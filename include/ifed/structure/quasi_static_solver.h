@@ -135,6 +135,7 @@ namespace ifed
       std::unique_ptr<Epetra_LinearProblem>        direct_problem;
       std::unique_ptr<Amesos_BaseSolver>           direct_solver;
       std::map<unsigned int, Material>             materials;
+      std::map<unsigned int, Material>             isochoric_materials; ///< beta = 0
       std::map<unsigned int, double>               full_load_gamma_f;
       FibreField                                   fibres;
       double                                       active_gamma_f = 0;
