@@ -571,8 +571,12 @@ namespace ifed
           direct_problem->SetLHS(&du.trilinos_vector());
           direct_problem->SetRHS(&rhs.trilinos_vector());
           // a singular matrix (e.g. a deformation past the limit point)
-          // fails this Newton step like a linear solver that does not converge
-          if (direct_solver->NumericFactorization() != 0 || direct_solver->Solve() != 0)
+          // fails this Newton step like a linear solver that does not
+          // converge, on every rank together
+          int failed = direct_solver->NumericFactorization() != 0 ? 1 : 0;
+          if (Utilities::MPI::max(failed, comm) == 0)
+            failed = direct_solver->Solve() != 0 ? 1 : 0;
+          if (Utilities::MPI::max(failed, comm) > 0)
             throw SolverControl::NoConvergence(0, 0);
           its = 1;
         }
