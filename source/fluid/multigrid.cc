@@ -509,7 +509,7 @@ namespace ifed
           hi = std::max(hi, i);
         }
       line.assign(std::size_t(hi - lo + 1), 0.0);
-      const int n0 = int(t0.count.size()), n1 = int(t[1].count.size()), n2 = int(t[2].count.size());
+      const int n0 = t0.size(), n1 = t[1].size(), n2 = t[2].size();
       for (int c = 0; c < n2; ++c)
         for (int b = 0; b < n1; ++b)
           {
@@ -565,10 +565,7 @@ namespace ifed
       for (unsigned int d = 0; d < 3; ++d)
         {
           auto &td = t[d];
-          td.begin = cb[d];
-          td.weights.clear();
-          td.indices.clear();
-          td.count.clear();
+          td.reset(cb[d]);
           for (int I = cb[d]; I < ce[d]; ++I)
             {
               const int c2 = 2 * I;
@@ -602,10 +599,7 @@ namespace ifed
       for (unsigned int d = 0; d < 3; ++d)
         {
           auto &td = t[d];
-          td.begin = lb[d];
-          td.weights.clear();
-          td.indices.clear();
-          td.count.clear();
+          td.reset(lb[d]);
           for (int v = lb[d]; v < le[d]; ++v)
             {
               if (d >= F.dim)
@@ -707,10 +701,10 @@ namespace ifed
         remove_mean(levels[0].layout, x);
     }
 
-    double
-    measure_vcycle_factor(Multigrid &mg, const Layout &L, const int centring, const unsigned int max_cycles)
+    std::vector<double>
+    deterministic_rhs(const Multigrid &mg, const Layout &L, const int centring)
     {
-      std::vector<double> b(L.size, 0.0), x(L.size, 0.0), r(L.size), e(L.size), Ax(L.size);
+      std::vector<double> b(L.size, 0.0);
       Index3              lb, le;
       L.owned_range(centring, lb, le);
       for (int k = lb[2]; k < le[2]; ++k)
@@ -723,7 +717,15 @@ namespace ifed
       if (mg.singular())
         mg.remove_mean(L, b.data());
       mg.zero_fixed(b.data()); // fixed boundary faces carry no equation
-      double r0 = 0, factor = 0;
+      return b;
+    }
+
+    double
+    measure_vcycle_factor(Multigrid &mg, const Layout &L, const int centring, const unsigned int max_cycles)
+    {
+      const std::vector<double> b = deterministic_rhs(mg, L, centring);
+      std::vector<double>       x(L.size, 0.0), r(L.size), e(L.size), Ax(L.size);
+      double                    r0 = 0, factor = 0;
       for (unsigned int it = 0; it <= max_cycles; ++it)
         {
           mg.apply(x.data(), Ax.data());

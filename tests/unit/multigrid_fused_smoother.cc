@@ -33,20 +33,7 @@ vcycle_difference(const unsigned int dim, const int N, const int centring, const
       prm.fused_smoothing = fused;
       Multigrid mg(L, centring, {{0, 0, 0}}, 1.0 / N, open, prm);
       mg.set_coefficients(alpha, 1.0);
-      // a rank-independent right-hand side from the global indices
-      std::vector<double> b(L.size, 0.0);
-      Index3              lb, le;
-      L.owned_range(centring, lb, le);
-      for (int k = lb[2]; k < le[2]; ++k)
-        for (int j = lb[1]; j < le[1]; ++j)
-          for (int i = lb[0]; i < le[0]; ++i)
-            {
-              const double v      = std::sin(12.9898 * i + 78.233 * j + 37.719 * k);
-              b[L.index(i, j, k)] = v - std::floor(v);
-            }
-      if (mg.singular())
-        mg.remove_mean(L, b.data());
-      mg.zero_fixed(b.data());
+      const std::vector<double> b = deterministic_rhs(mg, L, centring);
       x[fused].assign(L.size, 0.0);
       mg.vcycle(b.data(), x[fused].data());
     }

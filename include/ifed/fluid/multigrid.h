@@ -201,16 +201,28 @@ namespace ifed
         int                       begin = 0;
         std::vector<int>          indices;
         std::vector<double>       weights;
-        std::vector<unsigned int> count, offset{0};
+        std::vector<unsigned int> offset{0}; // target a: entries offset[a] .. offset[a + 1]
+        /** Empty tables for the target indices from @p first on. */
+        void
+        reset(const int first)
+        {
+          begin = first;
+          indices.clear();
+          weights.clear();
+          offset.assign(1, 0);
+        }
         void
         push(std::initializer_list<int> i, std::initializer_list<double> w)
         {
-          if (count.empty())
-            offset.assign(1, 0);
           indices.insert(indices.end(), i);
           weights.insert(weights.end(), w);
-          count.push_back(unsigned(i.size()));
           offset.push_back(unsigned(indices.size()));
+        }
+        /** Number of target indices. */
+        int
+        size() const
+        {
+          return int(offset.size()) - 1;
         }
       };
       void
@@ -240,6 +252,14 @@ namespace ifed
       std::vector<Level>  levels;
       std::vector<double> line; // scratch of transfer_rows
     };
+
+    /**
+     * A right-hand side on @p layout that depends only on the global indices
+     * (the same on any rank count), with the mean removed for a singular
+     * operator and zero at the fixed boundary nodes.
+     */
+    std::vector<double>
+    deterministic_rhs(const Multigrid &mg, const Layout &layout, int centring);
 
     /**
      * The residual reduction per V-cycle of x <- x + V(b - A x) for a
