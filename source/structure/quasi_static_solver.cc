@@ -12,6 +12,7 @@
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria_description.h>
 
+#include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/solver_gmres.h>
 #include <deal.II/lac/trilinos_precondition.h>
@@ -65,6 +66,72 @@ namespace ifed
         return xi[0] >= -tol && xi[1] >= -tol && xi[2] >= -tol &&
                xi[0] + xi[1] + xi[2] <= 1 + tol;
       }
+
+      /**
+       * Right preconditioner of the mixed saddle-point system
+       * [A B^T; B C] (displacement u, scaled pressure q): the block upper
+       * triangle [A B^T; 0 S] with S = C - B A^-1 B^T approximated by
+       * -Ŝ, Ŝ the weighted pressure mass matrix (solved by CG + Jacobi to
+       * 1e-3), and A^-1 by one ML AMG V-cycle on the displacement block.
+       * The system vectors hold the owned displacement entries, then the
+       * owned pressure entries.
+       */
+      class BlockTriangularPreconditioner
+      {
+      public:
+        BlockTriangularPreconditioner(
+          const TrilinosWrappers::SparseMatrix    &system,
+          const TrilinosWrappers::PreconditionAMG &amg,
+          const TrilinosWrappers::SparseMatrix    &schur,
+          const IndexSet                          &system_owned,
+          const IndexSet                          &u_owned,
+          const IndexSet                          &p_owned,
+          const MPI_Comm                           comm)
+          : system(system)
+          , amg(amg)
+          , schur(schur)
+          , n_u(u_owned.n_elements())
+          , x(system_owned, comm)
+          , y(system_owned, comm)
+          , ru(u_owned, comm)
+          , zu(u_owned, comm)
+          , rp(p_owned, comm)
+          , zp(p_owned, comm)
+        {
+          jacobi.initialize(schur);
+        }
+
+        void
+        vmult(TrilinosWrappers::MPI::Vector       &dst,
+              const TrilinosWrappers::MPI::Vector &src) const
+        {
+          // z_q = -Ŝ^-1 r_q
+          std::copy(src.begin() + n_u, src.end(), rp.begin());
+          zp = 0;
+          ReductionControl control(200, 1e-300, 1e-3, false, false);
+          SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+          cg.solve(schur, zp, rp, jacobi);
+          zp *= -1.0;
+          // z_u = A^-1 (r_u - B^T z_q)
+          x = 0;
+          std::copy(zp.begin(), zp.end(), x.begin() + n_u);
+          system.vmult(y, x);
+          std::copy(src.begin(), src.begin() + n_u, ru.begin());
+          std::transform(ru.begin(), ru.end(), y.begin(), ru.begin(),
+                         [](const double a, const double b) { return a - b; });
+          amg.vmult(zu, ru);
+          std::copy(zu.begin(), zu.end(), dst.begin());
+          std::copy(zp.begin(), zp.end(), dst.begin() + n_u);
+        }
+
+      private:
+        const TrilinosWrappers::SparseMatrix     &system;
+        const TrilinosWrappers::PreconditionAMG  &amg;
+        const TrilinosWrappers::SparseMatrix     &schur;
+        TrilinosWrappers::PreconditionJacobi      jacobi;
+        const std::size_t                         n_u;
+        mutable TrilinosWrappers::MPI::Vector     x, y, ru, zu, rp, zp;
+      };
     } // namespace
 
     QuasiStaticSolver::QuasiStaticSolver(const StructureParameters &parameters,
@@ -96,6 +163,7 @@ namespace ifed
 
     QuasiStaticSolver::~QuasiStaticSolver()
     {
+      pressure_dof_handler.clear();
       dof_handler.clear();
     }
 
@@ -123,6 +191,48 @@ namespace ifed
       dof_handler.distribute_dofs(*fe);
       owned = dof_handler.locally_owned_dofs();
       DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
+      system_owned    = owned;
+      system_relevant = relevant;
+      mixed           = parameters.mixed_pressure;
+      if (mixed)
+        {
+          pressure_fe = std::make_unique<FE_SimplexP<3>>(1);
+          pressure_dof_handler.reinit(tria);
+          pressure_dof_handler.distribute_dofs(*pressure_fe);
+          pressure_owned = pressure_dof_handler.locally_owned_dofs();
+          DoFTools::extract_locally_relevant_dofs(pressure_dof_handler,
+                                                  pressure_relevant);
+          const types::global_dof_index n_u = dof_handler.n_dofs();
+          const types::global_dof_index n_p = pressure_dof_handler.n_dofs();
+          system_owned = IndexSet(n_u + n_p);
+          system_owned.add_indices(owned);
+          system_owned.add_indices(pressure_owned, n_u);
+          system_relevant = IndexSet(n_u + n_p);
+          system_relevant.add_indices(relevant);
+          system_relevant.add_indices(pressure_relevant, n_u);
+          // The Newton unknown is q = p / pressure_scale with pressure_scale
+          // = mu / h (mu: the smallest shear modulus, h: the mean cell size),
+          // so that q is a length like u and the pressure rows of the
+          // residual are forces like the displacement rows: norms, the line
+          // search and the Krylov tolerance then weigh both blocks alike.
+          double volume = 0;
+          for (const auto &cell : tria.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                Tensor<2, 3> M;
+                for (unsigned int k = 0; k < 3; ++k)
+                  for (unsigned int d = 0; d < 3; ++d)
+                    M[k][d] = cell->vertex(k + 1)[d] - cell->vertex(0)[d];
+                volume += std::abs(determinant(M)) / 6.0;
+              }
+          volume = Utilities::MPI::sum(volume, comm);
+          double mu = std::numeric_limits<double>::max();
+          for (const auto &m : parameters.materials)
+            mu = std::min(mu, m.second.shear_modulus());
+          const double h =
+            std::cbrt(volume / double(tria.n_global_active_cells()));
+          pressure_scale = mu / h;
+        }
 
       setup_geometry();
       setup_system();
@@ -141,7 +251,9 @@ namespace ifed
 
       // The reference residual: the full external load at u = 0.
       solution = 0;
-      TrilinosWrappers::MPI::Vector zero(owned, comm);
+      if (mixed)
+        pressure = 0;
+      TrilinosWrappers::MPI::Vector zero(system_owned, comm);
       reference_residual = residual_norm(zero, 1.0);
       if (!(reference_residual > 0))
         reference_residual = 1.0;
@@ -152,6 +264,10 @@ namespace ifed
           << Utilities::MPI::n_mpi_processes(comm) << " rank(s), "
           << QGaussSimplex<3>(parameters.quadrature_points).size()
           << " quadrature points per cell"
+          << (mixed ? ", mixed Taylor-Hood P2-P1 with " +
+                        std::to_string(pressure_dof_handler.n_dofs()) +
+                        " pressure DoFs" :
+                      std::string())
           << (parameters.degree == 2 && parameters.curved_geometry &&
                   (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered") ?
                 ", curved P2 geometry" :
@@ -265,7 +381,7 @@ namespace ifed
     QuasiStaticSolver::setup_system()
     {
       constraints.clear();
-      constraints.reinit(relevant);
+      constraints.reinit(system_relevant);
       for (const auto &d : parameters.dirichlet)
         {
           const ComponentMask mask(
@@ -275,16 +391,56 @@ namespace ifed
             constraints, mask);
         }
       constraints.close();
-      TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
-      DoFTools::make_sparsity_pattern(dof_handler,
-                                      sp,
-                                      constraints,
-                                      false,
-                                      Utilities::MPI::this_mpi_process(comm));
-      sp.compress();
-      matrix.reinit(sp);
-      rhs.reinit(owned, comm);
+      const unsigned int rank = Utilities::MPI::this_mpi_process(comm);
+      const bool         amg  = parameters.linear_solver != "direct";
+      {
+        TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
+        DoFTools::make_sparsity_pattern(dof_handler, sp, constraints, false, rank);
+        sp.compress();
+        if (!mixed)
+          matrix.reinit(sp);
+        else if (amg)
+          displacement_matrix.reinit(sp);
+      }
+      if (mixed)
+        {
+          // the whole saddle-point matrix [K_uu K_uq; K_qu K_qq]
+          TrilinosWrappers::SparsityPattern    sp(system_owned,
+                                               system_owned,
+                                               system_relevant,
+                                               comm);
+          std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell()),
+            pind(pressure_fe->n_dofs_per_cell()), all;
+          for (const auto &cell : dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                cell->get_dof_indices(ind);
+                pressure_cell(cell)->get_dof_indices(pind);
+                all = ind;
+                for (const auto i : pind)
+                  all.push_back(i + dof_handler.n_dofs());
+                constraints.add_entries_local_to_global(all, sp, false);
+              }
+          sp.compress();
+          matrix.reinit(sp);
+          if (amg)
+            {
+              TrilinosWrappers::SparsityPattern spp(pressure_owned,
+                                                    pressure_owned,
+                                                    pressure_relevant,
+                                                    comm);
+              DoFTools::make_sparsity_pattern(pressure_dof_handler, spp,
+                                              AffineConstraints<double>(),
+                                              false, rank);
+              spp.compress();
+              schur_matrix.reinit(spp);
+            }
+          pressure.reinit(pressure_owned, pressure_relevant, comm);
+        }
+      rhs.reinit(system_owned, comm);
       solution.reinit(owned, relevant, comm);
+      if (mixed && !amg)
+        return; // the rigid-body modes are for AMG on the displacement block
 
       // Near-null space of elasticity for ML, built once from the reference
       // geometry: 3 translations and 3 rotations.
@@ -292,7 +448,8 @@ namespace ifed
                                        ComponentMask(3, true),
                                        constant_modes);
       rigid_body_modes = std::make_unique<Epetra_MultiVector>(
-        matrix.trilinos_matrix().DomainMap(), 6);
+        (mixed ? displacement_matrix : matrix).trilinos_matrix().DomainMap(),
+        6);
       Epetra_MultiVector &rbm = *rigid_body_modes;
       const Quadrature<3> support(fe->get_unit_support_points());
       FEValues<3> fev(*mapping, *fe, support, update_quadrature_points);
@@ -321,12 +478,20 @@ namespace ifed
 
     void
     QuasiStaticSolver::assemble(const TrilinosWrappers::MPI::Vector &u,
+                                const TrilinosWrappers::MPI::Vector &p_field,
                                 const double                         load,
                                 const bool                           with_matrix)
     {
       Timer timer;
+      const bool amg_blocks =
+        mixed && with_matrix && parameters.linear_solver != "direct";
       if (with_matrix)
         matrix = 0;
+      if (amg_blocks)
+        {
+          displacement_matrix = 0;
+          schur_matrix        = 0;
+        }
       rhs = 0;
 
       const QGaussSimplex<3> quad(parameters.quadrature_points);
@@ -339,9 +504,20 @@ namespace ifed
                             update_normal_vectors | update_JxW_values);
       const FEValuesExtractors::Vector disp(0);
       const unsigned int               n = fe->n_dofs_per_cell();
-      FullMatrix<double>               K(n, n);
-      Vector<double>                   r(n);
-      std::vector<types::global_dof_index> ind(n);
+      // mixed: m pressure DoFs per cell after the n displacement DoFs of
+      // the local system
+      const unsigned int m = mixed ? pressure_fe->n_dofs_per_cell() : 0;
+      FullMatrix<double>               K(n + m, n + m), K_uu(n, n), S(m, m);
+      Vector<double>                   r(n + m);
+      std::vector<types::global_dof_index> ind(n), pind(m), all(n + m);
+      std::vector<double>                  p_local(m);
+      // P1 pressure shape functions at the quadrature points (affine in the
+      // unit cell, so independent of the mapping)
+      std::vector<std::vector<double>> M(m, std::vector<double>(quad.size()));
+      for (unsigned int k = 0; k < m; ++k)
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          M[k][q] = pressure_fe->shape_value(k, quad.point(q));
+      const double c = pressure_scale;
       std::vector<Tensor<2, 3>>            grads(quad.size());
       std::vector<Tensor<2, 3>>            fgrads(face_quad.size());
       std::vector<Tensor<1, 3>>            fvals(face_quad.size());
@@ -361,9 +537,19 @@ namespace ifed
           {
             fev.reinit(cell);
             fev[disp].get_function_gradients(u, grads);
-            const Material &mat = parameters.mean_dilatation ?
+            const Material &mat = parameters.mean_dilatation || mixed ?
                                     isochoric_materials.at(cell->material_id()) :
                                     materials.at(cell->material_id());
+            const MaterialParameters &mp =
+              materials.at(cell->material_id()).get_parameters();
+            if (mixed)
+              {
+                pressure_cell(cell)->get_dof_indices(pind);
+                for (unsigned int k = 0; k < m; ++k)
+                  p_local[k] = p_field(pind[k]);
+                if (amg_blocks)
+                  S = 0;
+              }
             // mean dilatation: V_e, v_e = int J, g_i = int cof F : grad N_i,
             // G_ij = int d(cof F)/dF [grad N_j] : grad N_i
             double V_e = 0, v_e = 0;
@@ -388,6 +574,58 @@ namespace ifed
                 const double JxW = fev.JxW(q);
                 for (unsigned int i = 0; i < n; ++i)
                   dN[i] = fev.shape_grad_component(i, q, comp[i]);
+                if (mixed)
+                  {
+                    // Pi = int W_iso + p J - Beta (exp(p/Beta) - 1): the
+                    // internal forces p J F^-T : grad N_i and, scaled by c,
+                    // the volume constraint J - exp(p/Beta) = 0 tested with
+                    // M_k; the unknown is q = p / c.
+                    double p_q = 0;
+                    for (unsigned int k = 0; k < m; ++k)
+                      p_q += p_local[k] * M[k][q];
+                    const double       J     = determinant(F);
+                    const Tensor<2, 3> FinvT = transpose(invert(F));
+                    const double       e     = std::exp(p_q / mp.beta);
+                    for (unsigned int i = 0; i < n; ++i)
+                      g_md[i] = J * (FinvT[comp[i]] * dN[i]);
+                    for (unsigned int i = 0; i < n; ++i)
+                      r(i) -= p_q * g_md[i] * JxW;
+                    for (unsigned int k = 0; k < m; ++k)
+                      r(n + k) -= c * (J - e) * M[k][q] * JxW;
+                    if (with_matrix)
+                      {
+                        for (unsigned int i = 0; i < n; ++i)
+                          {
+                            const double a = FinvT[comp[i]] * dN[i];
+                            for (unsigned int j = 0; j < n; ++j)
+                              {
+                                // p d(J F^-T)/dF [grad N_j] : grad N_i
+                                const double b  = FinvT[comp[j]] * dN[j];
+                                const double cc = FinvT[comp[i]] * dN[j];
+                                const double d  = FinvT[comp[j]] * dN[i];
+                                K(i, j) += p_q * J * (a * b - cc * d) * JxW;
+                              }
+                            for (unsigned int k = 0; k < m; ++k)
+                              {
+                                const double b = c * g_md[i] * M[k][q] * JxW;
+                                K(i, n + k) += b;
+                                K(n + k, i) += b;
+                              }
+                          }
+                        // Schur complement model: -c^2 int (exp(p/Beta)/Beta
+                        // + 1/mu) M_k M_l (K_qq plus the displacement
+                        // block's B A^-1 B^T ~ M / mu)
+                        const double wS = c * c * (e / mp.beta + 1.0 / mp.shear_modulus());
+                        for (unsigned int k = 0; k < m; ++k)
+                          for (unsigned int l = 0; l < m; ++l)
+                            {
+                              K(n + k, n + l) -= c * c * e / mp.beta * M[k][q] *
+                                                 M[l][q] * JxW;
+                              if (amg_blocks)
+                                S(k, l) += wS * M[k][q] * M[l][q] * JxW;
+                            }
+                      }
+                  }
                 if (parameters.mean_dilatation)
                   {
                     const double       J     = determinant(F);
@@ -508,13 +746,30 @@ namespace ifed
                 }
 
             cell->get_dof_indices(ind);
+            for (unsigned int i = 0; i < n; ++i)
+              all[i] = ind[i];
+            for (unsigned int k = 0; k < m; ++k)
+              all[n + k] = pind[k] + dof_handler.n_dofs();
             if (with_matrix)
-              constraints.distribute_local_to_global(K, r, ind, matrix, rhs);
+              constraints.distribute_local_to_global(K, r, all, matrix, rhs);
             else
-              constraints.distribute_local_to_global(r, ind, rhs);
+              constraints.distribute_local_to_global(r, all, rhs);
+            if (amg_blocks)
+              {
+                for (unsigned int i = 0; i < n; ++i)
+                  for (unsigned int j = 0; j < n; ++j)
+                    K_uu(i, j) = K(i, j);
+                constraints.distribute_local_to_global(K_uu, ind, displacement_matrix);
+                schur_matrix.add(pind, S);
+              }
           }
       if (with_matrix)
         matrix.compress(VectorOperation::add);
+      if (amg_blocks)
+        {
+          displacement_matrix.compress(VectorOperation::add);
+          schur_matrix.compress(VectorOperation::add);
+        }
       rhs.compress(VectorOperation::add);
       if (with_matrix)
         {
@@ -523,16 +778,55 @@ namespace ifed
         }
     }
 
+    void
+    QuasiStaticSolver::pack_state(TrilinosWrappers::MPI::Vector &x) const
+    {
+      x.reinit(system_owned, comm);
+      TrilinosWrappers::MPI::Vector u(owned, comm);
+      u = solution;
+      std::copy(u.begin(), u.end(), x.begin());
+      if (mixed)
+        {
+          TrilinosWrappers::MPI::Vector p(pressure_owned, comm);
+          p = pressure;
+          // system_owned's local elements: the owned displacement DoFs, then
+          // the owned pressure DoFs (ascending global indices)
+          auto xp = x.begin() + owned.n_elements();
+          for (auto it = p.begin(); it != p.end(); ++it, ++xp)
+            *xp = *it / pressure_scale;
+        }
+    }
+
+    void
+    QuasiStaticSolver::unpack_state(const TrilinosWrappers::MPI::Vector &x,
+                                    TrilinosWrappers::MPI::Vector &u_ghosted,
+                                    TrilinosWrappers::MPI::Vector &p_ghosted) const
+    {
+      TrilinosWrappers::MPI::Vector u(owned, comm);
+      std::copy(x.begin(), x.begin() + owned.n_elements(), u.begin());
+      u_ghosted.reinit(owned, relevant, comm);
+      u_ghosted = u;
+      if (mixed)
+        {
+          TrilinosWrappers::MPI::Vector p(pressure_owned, comm);
+          auto                          xp = x.begin() + owned.n_elements();
+          for (auto it = p.begin(); it != p.end(); ++it, ++xp)
+            *it = *xp * pressure_scale;
+          p_ghosted.reinit(pressure_owned, pressure_relevant, comm);
+          p_ghosted = p;
+        }
+    }
+
     double
-    QuasiStaticSolver::residual_norm(const TrilinosWrappers::MPI::Vector &u_owned,
+    QuasiStaticSolver::residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
                                      const double                         load)
     {
-      TrilinosWrappers::MPI::Vector u(owned, relevant, comm);
-      u = u_owned;
+      TrilinosWrappers::MPI::Vector u, p;
+      unpack_state(x_owned, u, p);
       int failed = 0;
       try
         {
-          assemble(u, load, false);
+          assemble(u, p, load, false);
         }
       catch (const NonPhysicalDeformation &)
         {
@@ -595,14 +889,31 @@ namespace ifed
           list.set("null space: dimension", 6);
           list.set("null space: vectors", rigid_body_modes->Values());
           TrilinosWrappers::PreconditionAMG amg;
-          amg.initialize(matrix, list);
+          amg.initialize(mixed ? displacement_matrix : matrix, list);
 
           SolverControl control(parameters.max_linear,
                                 parameters.linear_tolerance * rhs.l2_norm());
-          SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
-            control,
-            SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
-          gmres.solve(matrix, du, rhs, amg);
+          if (mixed)
+            {
+              const BlockTriangularPreconditioner prec(matrix,
+                                                       amg,
+                                                       schur_matrix,
+                                                       system_owned,
+                                                       owned,
+                                                       pressure_owned,
+                                                       comm);
+              SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
+                control,
+                SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+              fgmres.solve(matrix, du, rhs, prec);
+            }
+          else
+            {
+              SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
+                control,
+                SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+              gmres.solve(matrix, du, rhs, amg);
+            }
           its = control.last_step();
         }
       constraints.distribute(du);
@@ -615,9 +926,9 @@ namespace ifed
     {
       const double tolerance =
         parameters.residual_tolerance * reference_residual;
-      TrilinosWrappers::MPI::Vector u(owned, comm), du(owned, comm),
-        trial(owned, comm);
-      u = solution;
+      TrilinosWrappers::MPI::Vector u(system_owned, comm),
+        du(system_owned, comm), trial(system_owned, comm);
+      pack_state(u);
       double r = residual_norm(u, load);
       for (unsigned int it = 0; it < parameters.max_newton; ++it)
         {
@@ -629,12 +940,12 @@ namespace ifed
               return true;
             }
           {
-            TrilinosWrappers::MPI::Vector ug(owned, relevant, comm);
-            ug        = u;
+            TrilinosWrappers::MPI::Vector ug, pg;
+            unpack_state(u, ug, pg);
             int failed = 0;
             try
               {
-                assemble(ug, load, true);
+                assemble(ug, pg, load, true);
               }
             catch (const NonPhysicalDeformation &)
               {
@@ -697,14 +1008,14 @@ namespace ifed
           if (alpha == 1.0 &&
               du_norm <= parameters.displacement_tolerance * u.l2_norm())
             {
-              solution       = u;
+              unpack_state(u, solution, pressure);
               stats.residual = r;
               return true;
             }
           if (parameters.verbose)
             log << "    newton " << it << " alpha " << alpha << " residual "
                 << r / reference_residual << "\n";
-          solution = u;
+          unpack_state(u, solution, pressure);
         }
       stats.residual = r;
       return r <= tolerance;
@@ -837,6 +1148,8 @@ namespace ifed
                                std::vector<std::string>(3, "displacement"),
                                DataOut<3>::type_dof_data,
                                interpretation);
+      if (mixed)
+        data_out.add_data_vector(pressure_dof_handler, pressure, "pressure");
       Vector<float> material(tria.n_active_cells()), rank(tria.n_active_cells());
       std::vector<Vector<float>> fibre(3, Vector<float>(tria.n_active_cells()));
       for (const auto &cell : tria.active_cell_iterators())
@@ -873,6 +1186,8 @@ namespace ifed
     QuasiStaticSolver::run()
     {
       solution = 0;
+      if (mixed)
+        pressure = 0;
       record_level(0.0);
       reference_volume = results.back().cavity_volume;
       write_output(0.0, 0);
@@ -885,8 +1200,8 @@ namespace ifed
           while (lambda < target - 1e-14)
             {
               const double step = std::min(dl, target - lambda);
-              TrilinosWrappers::MPI::Vector saved(owned, comm);
-              saved = solution;
+              TrilinosWrappers::MPI::Vector saved;
+              pack_state(saved);
               StepStats    stats;
               Timer        step_timer;
               const bool   ok = newton(lambda + step, stats);
@@ -914,7 +1229,7 @@ namespace ifed
                 }
               else
                 {
-                  solution = saved;
+                  unpack_state(saved, solution, pressure);
                   ++n_cuts;
                   dl = 0.5 * step;
                   log << "  Newton failed at load " << lambda + step
@@ -953,7 +1268,11 @@ namespace ifed
     QuasiStaticSolver::fill_summary(Summary &s) const
     {
       s.set("structure_cells", double(tria.n_global_active_cells()));
-      s.set("structure_dofs", double(dof_handler.n_dofs()));
+      s.set("structure_dofs",
+            double(dof_handler.n_dofs() +
+                   (mixed ? pressure_dof_handler.n_dofs() : 0)));
+      if (mixed)
+        s.set("structure_pressure_dofs", double(pressure_dof_handler.n_dofs()));
       s.set("element_degree", double(parameters.degree));
       s.set("load_steps", double(n_load_steps));
       s.set("load_step_cuts", double(n_cuts));
@@ -971,6 +1290,29 @@ namespace ifed
       s.set("linear_solve_seconds", solve_seconds);
       s.set("setup_seconds", setup_seconds);
       s.set("fibre_orthonormality_error", fibres.orthonormality_error(comm));
+      {
+        // The relative volume change of the whole body, int (J - 1) dX /
+        // int dX (0 for an incompressible material; the mixed formulation
+        // makes it int (exp(p/Beta) - 1) dX / int dX exactly).
+        const QGaussSimplex<3> quad(parameters.quadrature_points + 1);
+        FEValues<3> fev(*mapping, *fe, quad, update_gradients | update_JxW_values);
+        std::vector<Tensor<2, 3>> g(quad.size());
+        double                    V = 0, dV = 0;
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fev.reinit(cell);
+              fev[FEValuesExtractors::Vector(0)].get_function_gradients(solution, g);
+              for (unsigned int q = 0; q < quad.size(); ++q)
+                {
+                  V += fev.JxW(q);
+                  dV += (determinant(unit_symmetric_tensor<3>() + g[q]) - 1.0) *
+                        fev.JxW(q);
+                }
+            }
+        s.set("body_volume_change",
+              Utilities::MPI::sum(dV, comm) / Utilities::MPI::sum(V, comm));
+      }
       if (parameters.fibre_rule == "laplace_transmural")
         {
           s.set("transmural_phi_min", fibres.phi_min);

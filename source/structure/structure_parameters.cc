@@ -172,7 +172,7 @@ namespace ifed
                           "QGaussSimplex order 1..4 (the log prints the number of points); 0: the element degree.");
         prm.declare_entry("Volumetric formulation",
                           "pointwise",
-                          Patterns::Selection("pointwise|mean dilatation"),
+                          Patterns::Selection("pointwise|mean dilatation|mixed"),
                           "How U(J) = Beta (J ln J - J + 1) enters: pointwise, at every "
                           "quadrature point; or mean dilatation, U of the element's "
                           "volume ratio theta = (1/V_e) int J dV times V_e (the P2/P0 "
@@ -180,7 +180,15 @@ namespace ifed
                           "isochoric part stays pointwise, one volume constraint per "
                           "tetrahedron instead of one per quadrature point, against "
                           "volumetric locking at large Beta). The same for P1 (J is "
-                          "constant on a straight tet).");
+                          "constant on a straight tet). Or mixed: Taylor-Hood P2-P1, an "
+                          "independent continuous pressure p with the energy "
+                          "int W_iso + p J - Beta (exp(p/Beta) - 1), which is U(J) "
+                          "again once p is eliminated (p = Beta ln J); inf-sup stable, "
+                          "second-order pressure, needs Element degree = 2; its "
+                          "linear systems are solved by MUMPS (Linear solver = direct) "
+                          "or by FGMRES with a block-triangular preconditioner (one AMG "
+                          "V-cycle on the displacement block, a weighted pressure mass "
+                          "matrix for the Schur complement; Linear solver = amg).");
         prm.declare_entry("Curved geometry",
                           "true",
                           Patterns::Bool(),
@@ -402,6 +410,11 @@ namespace ifed
           quadrature_points = degree;
         curved_geometry = prm.get_bool("Curved geometry");
         mean_dilatation = prm.get("Volumetric formulation") == "mean dilatation";
+        mixed_pressure  = prm.get("Volumetric formulation") == "mixed";
+        require(!mixed_pressure || degree == 2,
+                "Structure/Volumetric formulation = mixed needs Structure/Element "
+                "degree = 2 (Taylor-Hood P2-P1); P1-P1 is not inf-sup stable. Use "
+                "pointwise or mean dilatation for P1");
 
         for (const unsigned int id : material_ids_from_current(prm))
           {

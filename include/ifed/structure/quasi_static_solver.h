@@ -93,18 +93,45 @@ namespace ifed
 
       void
       setup_geometry();
+      /** The cell of the pressure DoFHandler that is @p cell. */
+      DoFHandler<3>::active_cell_iterator
+      pressure_cell(const DoFHandler<3>::active_cell_iterator &cell) const
+      {
+        return DoFHandler<3>::active_cell_iterator(&tria,
+                                                   cell->level(),
+                                                   cell->index(),
+                                                   &pressure_dof_handler);
+      }
       void
       setup_system();
-      /** Assemble the residual (and the tangent if @p with_matrix). */
+      /**
+       * Assemble the residual (and the tangent if @p with_matrix) at the
+       * displacement @p u_ghosted and, for the mixed formulation, the
+       * pressure @p p_ghosted (Pa).
+       */
       void
       assemble(const TrilinosWrappers::MPI::Vector &u_ghosted,
+               const TrilinosWrappers::MPI::Vector &p_ghosted,
                const double                         load,
                const bool                           with_matrix);
+      /** Norm of the residual at the state @p x_owned (system layout). */
       double
-      residual_norm(const TrilinosWrappers::MPI::Vector &u_owned,
+      residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
                     const double                         load);
       unsigned int
-      solve_linear(TrilinosWrappers::MPI::Vector &du);
+      solve_linear(TrilinosWrappers::MPI::Vector &dx);
+      /**
+       * The Newton unknowns in one vector over system_owned: the
+       * displacement DoFs, then (mixed formulation) the pressure DoFs shifted
+       * by the number of displacement DoFs, as q = p / pressure_scale.
+       */
+      void
+      pack_state(TrilinosWrappers::MPI::Vector &x) const;
+      /** Split @p x into the ghosted displacement and pressure (Pa). */
+      void
+      unpack_state(const TrilinosWrappers::MPI::Vector &x,
+                   TrilinosWrappers::MPI::Vector       &u_ghosted,
+                   TrilinosWrappers::MPI::Vector       &p_ghosted) const;
       /** Newton at load @p load from the current state; false on failure. */
       bool
       newton(const double load, StepStats &stats);
@@ -127,6 +154,18 @@ namespace ifed
       TrilinosWrappers::SparseMatrix               matrix;
       TrilinosWrappers::MPI::Vector                rhs;
       TrilinosWrappers::MPI::Vector                solution; ///< ghosted
+      // The mixed formulation (Taylor-Hood P2-P1): a P1 pressure on its own
+      // DoFHandler; the system numbers displacement DoFs first, then the
+      // pressure DoFs + n_u. Without it, system_owned == owned.
+      bool                                         mixed = false;
+      std::unique_ptr<FiniteElement<3>>            pressure_fe;
+      DoFHandler<3>                                pressure_dof_handler;
+      IndexSet                                     pressure_owned, pressure_relevant;
+      IndexSet                                     system_owned, system_relevant;
+      TrilinosWrappers::MPI::Vector                pressure; ///< ghosted, Pa
+      double                                       pressure_scale = 1; ///< Pa per unit of q
+      TrilinosWrappers::SparseMatrix               displacement_matrix; ///< K_uu for AMG (mixed)
+      TrilinosWrappers::SparseMatrix               schur_matrix; ///< weighted pressure mass (mixed)
       std::vector<std::vector<bool>>               constant_modes;
       std::unique_ptr<Epetra_MultiVector>          rigid_body_modes;
       // the direct solver: MUMPS analysis (ordering, symbolic factorisation)

@@ -43,6 +43,7 @@ namespace ifed
       unsigned int quadrature_points = 0; ///< QGaussSimplex order, 0: degree+1
       bool         curved_geometry   = true; ///< P2: project boundary nodes
       bool         mean_dilatation   = false; ///< U(J) of the element's volume ratio
+      bool         mixed_pressure    = false; ///< Taylor-Hood P2-P1 with a pressure field
 
       // Materials, by material id
       std::map<unsigned int, MaterialParameters> materials;
