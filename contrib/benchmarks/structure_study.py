@@ -4,7 +4,7 @@
 Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/structure_study.py beam      # Land P1, P1/P2 mesh sequence
   python3 contrib/benchmarks/structure_study.py lv        # Land P2 and P3, P2 mesh sequence
-  python3 contrib/benchmarks/structure_study.py beta      # Beta from 1e2 to 1e6 times mu, P1 vs P2
+  python3 contrib/benchmarks/structure_study.py beta      # Beta from 1e2 to 1e6 times mu: P1, P2, mean dilatation, mixed
   python3 contrib/benchmarks/structure_study.py extremes  # stiff chordae, 30 mmHg, T_a = 120 kPa
   python3 contrib/benchmarks/structure_study.py klotz     # Klotz EDPVR
   python3 contrib/benchmarks/structure_study.py perf      # assembly rate, Newton+solve time, 1 and 2 ranks
@@ -95,26 +95,36 @@ def beta():
     rows = []
     # land_isotropic: mu = C b_t / 2 = 5 kPa.
     mu = 5.0
+    # (degree, Structure/Volumetric formulation, linear solver): P1 and P2
+    # with U(J) at every quadrature point, P2 with U of the element's mean
+    # dilatation, and the mixed Taylor-Hood P2-P1 formulation with MUMPS and
+    # with FGMRES + the block preconditioner (AMG on the displacement block)
+    variants = ((1, "pointwise", "direct"), (2, "pointwise", "direct"),
+                (2, "mean dilatation", "direct"), (2, "mixed", "direct"), (2, "mixed", "amg"))
     for factor in (1e2, 1e3, 1e4, 1e5, 1e6):
-        # P1, P2 with U(J) at every quadrature point, and P2 with U of the
-        # element's mean dilatation (Structure/Volumetric formulation)
-        for degree, md in ((1, False), (2, False), (2, True)):
+        for degree, formulation, solver in variants:
             s, wall, _ = ifedrun.run(
                 "land_lv_passive.prm",
                 {"Structure/Element degree": degree,
-                 "Structure/Volumetric formulation": "mean dilatation" if md else "pointwise",
+                 "Structure/Volumetric formulation": formulation,
                  "Structure/Material 0/Beta": factor * mu,
                  "Structure/Mesh/Mesh size": 4,
                  "Structure/Nonlinear solver/Minimum load step": 1e-3,
+                 "Structure/Nonlinear solver/Linear solver": solver,
                  "Structure/Write VTU": "false"},
-                "beta_%g_p%d%s" % (factor, degree, "_md" if md else ""), ranks=1, timeout=900)
-            rows.append(["%g" % factor, "P%d%s" % (degree, " mean dilatation" if md else ""),
+                "beta_%g_p%d_%s_%s" % (factor, degree, formulation.replace(" ", "_"), solver),
+                ranks=1, timeout=900)
+            label = "P%d %s" % (degree, formulation) + (" (FGMRES + AMG)" if solver == "amg" else "")
+            rows.append(["%g" % factor, label,
                          fmt(s.get("structure_dofs")), fmt(s.get("endo_apex_z_mm"), 5),
-                         fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
-                         fmt(s.get("load_step_cuts")), fmt(wall, 3), status(s)])
-    write("beta", ["Beta / mu", "element", "DoFs", "endo apex z (mm)", "cavity V (mL)",
-                   "Newton its", "step cuts", "wall 1 rank (s)", "status"], rows,
-          "Land problem 2 (h = 4 mm gmsh mesh, 1 rank) at 10 kPa; mu = 5 kPa. References: endo apex -26.5 mm (incompressible).")
+                         fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("body_volume_change"), 3),
+                         fmt(s.get("newton_iterations")), fmt(s.get("load_step_cuts")),
+                         fmt(s.get("linear_iterations_per_newton"), 3), fmt(wall, 3), status(s)])
+    write("beta", ["Beta / mu", "element / formulation", "DoFs", "endo apex z (mm)", "cavity V (mL)",
+                   "body volume change", "Newton its", "step cuts", "linear its / Newton",
+                   "wall 1 rank (s)", "status"], rows,
+          "Land problem 2 (h = 4 mm gmsh mesh, 1 rank) at 10 kPa; mu = 5 kPa; MUMPS unless the row says FGMRES + AMG. "
+          "References: endo apex -26.5 mm (incompressible). Body volume change: int (J - 1) dX / int dX at 10 kPa.")
 
 
 def extremes():
@@ -156,33 +166,42 @@ def klotz():
 
 def perf():
     rows = []
-    for degree, h in ((1, 2), (1, 1), (2, 4), (2, 2)):
+    # pure-displacement P1 and P2 at Beta = 20 mu (where AMG on that system
+    # still converges), then the mixed P2-P1 formulation at the scene's Beta =
+    # 1000 mu (block preconditioner); 1 and 2 ranks
+    cases = [(1, "pointwise", h, 100) for h in (2, 1)] + \
+            [(2, "pointwise", h, 100) for h in (4, 2)] + \
+            [(2, "mixed", h, 5000) for h in (4, 2, 1)]
+    for degree, formulation, h, beta in cases:
         for solver in ("amg", "direct"):
             for ranks in (1, 2):
                 s, wall, _ = ifedrun.run(
                     "land_lv_passive.prm",
                     {"Structure/Element degree": degree,
+                     "Structure/Volumetric formulation": formulation,
                      "Structure/Mesh/Mesh size": h,
-                     "Structure/Material 0/Beta": 100,
+                     "Structure/Material 0/Beta": beta,
                      "Structure/Nonlinear solver/Linear solver": solver,
                      "Structure/Nonlinear solver/Load levels": 1,
                      "Structure/Nonlinear solver/Initial load steps": 1,
                      "Structure/Boundary conditions/Pressure": "1: 2",
                      "Structure/Nonlinear solver/Maximum linear iterations": 500,
                      "Structure/Write VTU": "false"},
-                    "perf_p%d_h%s_%s_np%d" % (degree, h, solver, ranks), ranks=ranks,
-                    timeout=600)
+                    "perf_p%d_%s_h%s_%s_np%d" % (degree, formulation, h, solver, ranks), ranks=ranks,
+                    timeout=1800)
                 n = max(1, s.get("newton_iterations", 1))
-                rows.append(["P%d" % degree, h, fmt(s.get("structure_dofs")), solver, ranks,
+                rows.append(["P%d" % degree + (" mixed" if formulation == "mixed" else ""),
+                             "%g" % (beta / 5.0), h, fmt(s.get("structure_dofs")), solver, ranks,
                              fmt(s.get("assembly_cells_per_second"), 3),
                              fmt(s.get("assembly_seconds", 0) / n, 3),
                              fmt(s.get("linear_solve_seconds", 0) / n, 3),
                              fmt(s.get("linear_iterations_per_newton"), 3),
-                             fmt(wall, 3), status(s)])
-    write("perf", ["element", "gmsh h", "DoFs", "solver", "ranks", "assembly cells/s",
+                             fmt(wall, 3), fmt(s.get("_max_rss_mb"), 3), status(s)])
+    write("perf", ["element", "Beta / mu", "gmsh h", "DoFs", "solver", "ranks", "assembly cells/s",
                    "assembly s / Newton", "solve s / Newton", "linear its / Newton",
-                   "wall (s)", "status"], rows,
-          "Land LV geometry, Guccione C = 10 kPa, Beta = 100 kPa (20 mu), one load step to 2 kPa; AMG limited to 500 GMRES iterations.")
+                   "wall (s)", "memory per rank (MB)", "status"], rows,
+          "Land LV geometry, Guccione C = 10 kPa (mu = 5 kPa), one load step to 2 kPa; AMG: GMRES + ML "
+          "(pointwise) or FGMRES + the block-triangular preconditioner (mixed), at most 500 iterations.")
 
 
 if __name__ == "__main__":
