@@ -75,11 +75,13 @@ def lv():
     for r in rows[1:]:
         if r[col["ranks"]] != "1":  # the error-cost trade on one rank; the 2-rank row is the speed-up
             continue
-        label = ("problem 2 (passive)" if "passive" in r[0] else "problem 3 (active)") + ", endo apex"
-        series.setdefault(label, []).append((number(r[col["DoFs (P2)"]]), number(r[col["wall (s)"]]),
-                                             number(r[col["memory per rank (MB)"]]), abs(number(r[5]))))
+        label = ("problem 2" if "passive" in r[0] else "problem 3") + ", " + r[col["formulation"]].split(",")[0] \
+            + (" (Beta %s)" % r[col["formulation"]].split(",")[1].split()[1] if "," in r[col["formulation"]] else "")
+        series.setdefault(label, []).append((number(r[col["DoFs"]]), number(r[col["wall (s)"]]),
+                                             number(r[col["memory per rank (MB)"]]),
+                                             abs(number(r[rows[0].index("error")]))))  # the first: endo apex
     plot(series, "|endo apex z - reference| (mm)",
-         "Land 2015 problems 2 and 3, P2 curved, Beta as in the scenes (structure_study.py lv, 1 rank)",
+         "Land 2015 problems 2 and 3, P2 curved (structure_study.py lv, 1 rank)",
          os.path.join(ROOT, "doc", "lv_error_vs_cost.png"))
 
 

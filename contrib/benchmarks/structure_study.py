@@ -66,29 +66,40 @@ def beam():
 
 def lv():
     rows = []
-    for scene, refs in (("land_lv_passive.prm", (-26.5, -28.2)),
-                        ("land_lv_active.prm", (-12.5, -15.5))):
-        # gmsh meshes (h in mm), then the layered mesh ("L2": 2 layered refinements)
-        # (the finest mesh, L2, also on 2 ranks: the same answer, and the speed-up)
-        for h, ranks in ((4, 1), (2, 1), ("L2", 1), ("L2", 2)):
+    mixed_1e6 = {"Structure/Volumetric formulation": "mixed", "Structure/Material 0/Beta": 5.0e6,
+                 "Structure/Nonlinear solver/Linear solver": "amg"}
+    # (scene, label, overrides, meshes): problem 2 as shipped (pointwise P2,
+    # Beta = 1000 mu, MUMPS) and with the mixed formulation at Beta = 1e6 mu;
+    # problem 3 as shipped (mixed, Beta = 1e6 kPa, FGMRES + AMG) on the gmsh
+    # meshes and the layered mesh ("L2": 2 layered refinements), the finest
+    # also on 2 ranks (the same answer, and the speed-up)
+    cases = (("land_lv_passive.prm", "pointwise, Beta 1000 mu, MUMPS", {}, ((4, 1), (2, 1))),
+             ("land_lv_passive.prm", "mixed, Beta 1e6 mu, FGMRES+AMG", mixed_1e6, ((4, 1), (2, 1))),
+             ("land_lv_active.prm", "mixed, Beta 2.8e5 mu, FGMRES+AMG", {},
+              ((4, 1), (2, 1), ("L2", 1), ("L2", 2))))
+    for scene, label, ov, meshes in cases:
+        refs = (-26.5, -28.2) if "passive" in scene else (-12.5, -15.5)
+        for h, ranks in meshes:
             if h == "L2":
-                if "active" not in scene:
-                    continue
                 mesh = {"Structure/Mesh/Source": "lv_layered", "Structure/Mesh/Layered refinements": 2}
             else:
                 mesh = {"Structure/Mesh/Source": "lv_ellipsoid", "Structure/Mesh/Mesh size": h}
             s, wall, _ = ifedrun.run(
-                scene, dict(mesh, **{"Structure/Write VTU": "false"}),
-                "%s_h%s_np%d" % (scene[:-4], h, ranks), ranks=ranks, timeout=7200)
+                scene, dict(mesh, **ov, **{"Structure/Write VTU": "false"}),
+                "%s_%s_h%s_np%d" % (scene[:-4], label.split(",")[0], h, ranks), ranks=ranks,
+                timeout=7200)
             ze, zp = s.get("endo_apex_z_mm", float("nan")), s.get("epi_apex_z_mm", float("nan"))
-            rows.append([scene, h, fmt(s.get("structure_cells")), fmt(s.get("structure_dofs")),
+            rows.append([scene, label, h, fmt(s.get("structure_cells")), fmt(s.get("structure_dofs")),
                          fmt(ze, 5), fmt(ze - refs[0], 3), fmt(zp, 5), fmt(zp - refs[1], 3),
-                         fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("newton_iterations")),
+                         fmt(s.get("cavity_volume_ml"), 5), fmt(s.get("body_volume_change"), 2),
+                         fmt(s.get("newton_iterations")), fmt(s.get("linear_iterations_per_newton"), 3),
                          ranks, fmt(wall, 3), fmt(s.get("_max_rss_mb"), 3), status(s)])
-    write("lv", ["scene", "mesh (gmsh h in mm; L2: layered, 4 layers)", "tets", "DoFs (P2)", "endo apex z", "error",
-                 "epi apex z", "error", "cavity V (mL)", "Newton its", "ranks", "wall (s)",
-                 "memory per rank (MB)", "status"], rows,
-          "Land 2015 problems 2 (references -26.5 / -28.2 mm) and 3 (-12.5 / -15.5 mm); P2, curved geometry, Beta as in the scenes (problem 2: 5000 kPa = 1000 mu; problem 3: 1000 kPa).")
+    write("lv", ["scene", "formulation", "mesh (gmsh h in mm; L2: layered, 4 layers)", "tets", "DoFs",
+                 "endo apex z", "error", "epi apex z", "error", "cavity V (mL)", "body volume change",
+                 "Newton its", "linear its / Newton", "ranks", "wall (s)", "memory per rank (MB)",
+                 "status"], rows,
+          "Land 2015 problems 2 (references -26.5 / -28.2 mm) and 3 (-12.5 / -15.5 mm); P2, curved geometry. "
+          "DoFs: displacement plus, for mixed, pressure. mu = 5 kPa (problem 2), 3.58 kPa (problem 3).")
 
 
 def beta():
