@@ -45,17 +45,21 @@ def status(s):
 def beam():
     ref = 4.17
     rows = []
-    for degree in (1, 2):
+    # P1 and P2 with U(J) at every quadrature point, and the mixed P2-P1
+    # formulation (Taylor-Hood)
+    for degree, formulation in ((1, "pointwise"), (2, "pointwise"), (2, "mixed")):
         for refinements in (0, 1, 2, 3) if degree == 1 else (0, 1, 2):
             s, wall, _ = ifedrun.run(
                 "land_beam.prm",
                 {"Structure/Element degree": degree,
+                 "Structure/Volumetric formulation": formulation,
                  "Structure/Mesh/Global refinements": refinements,
                  "Structure/Nonlinear solver/Linear solver": "direct",
                  "Structure/Write VTU": "false"},
-                "beam_p%d_r%d" % (degree, refinements))
+                "beam_p%d_%s_r%d" % (degree, formulation, refinements))
             z = s.get("tip_z_mm", float("nan"))
-            rows.append(["P%d" % degree, refinements, fmt(s.get("structure_cells")),
+            rows.append(["P%d" % degree + ("-P1 mixed" if formulation == "mixed" else ""),
+                         refinements, fmt(s.get("structure_cells")),
                          fmt(s.get("structure_dofs")), fmt(z, 6), fmt(z - ref, 3),
                          fmt(s.get("newton_iterations")), fmt(wall, 3), fmt(s.get("_max_rss_mb"), 3),
                          status(s)])
