@@ -100,25 +100,23 @@ namespace ifed
           const std::size_t count =
             std::size_t(g) * (d == 0 ? 1 : ext[0]) * (d == 1 ? 1 : ext[1]) *
             (d == 2 ? 1 : ext[2]);
-          send_buffer.resize(count);
-          recv_buffer.resize(count);
-          auto pack = [&](const Index3 &sa, const Index3 &sb) {
+          auto pack = [&](const Index3 &sa, const Index3 &sb, std::vector<double> &buffer) {
             std::size_t m = 0;
             for (int k = sa[2]; k < sb[2]; ++k)
               for (int j = sa[1]; j < sb[1]; ++j)
                 {
                   const std::size_t len = sb[0] - sa[0];
-                  std::memcpy(&send_buffer[m], data + index(sa[0], j, k), len * sizeof(double));
+                  std::memcpy(&buffer[m], data + index(sa[0], j, k), len * sizeof(double));
                   m += len;
                 }
           };
-          auto unpack = [&](const Index3 &sa, const Index3 &sb) {
+          auto unpack = [&](const Index3 &sa, const Index3 &sb, const std::vector<double> &buffer) {
             std::size_t m = 0;
             for (int k = sa[2]; k < sb[2]; ++k)
               for (int j = sa[1]; j < sb[1]; ++j)
                 {
                   const std::size_t len = sb[0] - sa[0];
-                  std::memcpy(data + index(sa[0], j, k), &recv_buffer[m], len * sizeof(double));
+                  std::memcpy(data + index(sa[0], j, k), &buffer[m], len * sizeof(double));
                   m += len;
                 }
           };
@@ -140,35 +138,51 @@ namespace ifed
                 }
               continue;
             }
-          // Lower owned slab goes down; the upper ghost band comes from above.
+          // Both directions at once: the lower owned slab goes down and the
+          // upper ghost band comes from above (dir 0), and the reverse (dir
+          // 1). A slab across the slowest direction is one contiguous block
+          // of the array and is sent from and received into place; the
+          // others go through buffers.
+          const bool  contiguous = (d == dim - 1);
+          MPI_Request requests[4];
+          int         n_requests = 0;
           for (int dir = 0; dir < 2; ++dir)
             {
-              const int to   = neighbours[d][dir == 0 ? 0 : 1];
               const int from = neighbours[d][dir == 0 ? 1 : 0];
+              if (from == MPI_PROC_NULL)
+                continue;
+              slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
+              double *target = data + index(sa[0], sa[1], sa[2]);
+              if (!contiguous)
+                {
+                  recv_buffer[dir].resize(count);
+                  target = recv_buffer[dir].data();
+                }
+              MPI_Irecv(target, int(count), MPI_DOUBLE, from, 17 + dir, comm, &requests[n_requests++]);
+            }
+          for (int dir = 0; dir < 2; ++dir)
+            {
+              const int to = neighbours[d][dir == 0 ? 0 : 1];
+              if (to == MPI_PROC_NULL)
+                continue;
               slab(dir == 0 ? begin[d] : end[d] - g, sa, sb);
-              if (to != MPI_PROC_NULL)
-                pack(sa, sb);
-              if (to == rank && from == rank)
-                std::swap(send_buffer, recv_buffer);
-              else
-                MPI_Sendrecv(send_buffer.data(),
-                             to == MPI_PROC_NULL ? 0 : int(count),
-                             MPI_DOUBLE,
-                             to,
-                             17 + dir,
-                             recv_buffer.data(),
-                             from == MPI_PROC_NULL ? 0 : int(count),
-                             MPI_DOUBLE,
-                             from,
-                             17 + dir,
-                             comm,
-                             MPI_STATUS_IGNORE);
-              if (from != MPI_PROC_NULL)
+              const double *source = data + index(sa[0], sa[1], sa[2]);
+              if (!contiguous)
+                {
+                  send_buffer[dir].resize(count);
+                  pack(sa, sb, send_buffer[dir]);
+                  source = send_buffer[dir].data();
+                }
+              MPI_Isend(source, int(count), MPI_DOUBLE, to, 17 + dir, comm, &requests[n_requests++]);
+            }
+          MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
+          if (!contiguous)
+            for (int dir = 0; dir < 2; ++dir)
+              if (neighbours[d][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
                 {
                   slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
-                  unpack(sa, sb);
+                  unpack(sa, sb, recv_buffer[dir]);
                 }
-            }
         }
       exchange_seconds += MPI_Wtime() - t0;
     }

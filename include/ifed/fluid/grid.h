@@ -133,7 +133,7 @@ namespace ifed
       static double exchange_seconds;
 
     private:
-      mutable std::vector<double> send_buffer, recv_buffer;
+      mutable std::array<std::vector<double>, 2> send_buffer, recv_buffer; ///< per direction
     };
 
     /**
