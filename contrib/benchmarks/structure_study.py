@@ -77,7 +77,9 @@ def lv():
     # problem 3 as shipped (mixed, Beta = 1e6 kPa, FGMRES + AMG) on the gmsh
     # meshes and the layered mesh ("L2": 2 layered refinements), the finest
     # also on 2 ranks (the same answer, and the speed-up)
-    cases = (("land_lv_passive.prm", "pointwise, Beta 1000 mu, MUMPS", {}, ((4, 1), (2, 1))),
+    cases = (("land_lv_passive.prm", "P1 pointwise, Beta 1000 mu, MUMPS", {"Structure/Element degree": 1},
+              ((4, 1), (2, 1), (1, 1))),
+             ("land_lv_passive.prm", "pointwise, Beta 1000 mu, MUMPS", {}, ((4, 1), (2, 1))),
              ("land_lv_passive.prm", "mixed, Beta 1e6 mu, FGMRES+AMG", mixed_1e6, ((4, 1), (2, 1))),
              ("land_lv_active.prm", "mixed, Beta 2.8e5 mu, FGMRES+AMG", {},
               ((4, 1), (2, 1), ("L2", 1), ("L2", 2))))
@@ -90,7 +92,7 @@ def lv():
                 mesh = {"Structure/Mesh/Source": "lv_ellipsoid", "Structure/Mesh/Mesh size": h}
             s, wall, _ = ifedrun.run(
                 scene, dict(mesh, **ov, **{"Structure/Write VTU": "false"}),
-                "%s_%s_h%s_np%d" % (scene[:-4], label.split(",")[0], h, ranks), ranks=ranks,
+                "%s_%s_h%s_np%d" % (scene[:-4], label.split(",")[0].replace(" ", "_"), h, ranks), ranks=ranks,
                 timeout=7200)
             ze, zp = s.get("endo_apex_z_mm", float("nan")), s.get("epi_apex_z_mm", float("nan"))
             rows.append([scene, label, h, fmt(s.get("structure_cells")), fmt(s.get("structure_dofs")),
@@ -102,7 +104,7 @@ def lv():
                  "endo apex z", "error", "epi apex z", "error", "cavity V (mL)", "body volume change",
                  "Newton its", "linear its / Newton", "ranks", "wall (s)", "memory per rank (MB)",
                  "status"], rows,
-          "Land 2015 problems 2 (references -26.5 / -28.2 mm) and 3 (-12.5 / -15.5 mm); P2, curved geometry. "
+          "Land 2015 problems 2 (references -26.5 / -28.2 mm) and 3 (-12.5 / -15.5 mm); P2 (curved geometry) unless the formulation says P1. "
           "DoFs: displacement plus, for mixed, pressure. mu = 5 kPa (problem 2), 3.58 kPa (problem 3).")
 
 

@@ -901,12 +901,15 @@ namespace ifed
           data.constant_modes = constant_modes;
           Teuchos::ParameterList              list;
           std::unique_ptr<Epetra_MultiVector> translations;
-          data.set_parameters(list, translations, matrix);
+          // the matrix AMG works on: the displacement block for mixed
+          const TrilinosWrappers::SparseMatrix &amg_matrix =
+            mixed ? displacement_matrix : matrix;
+          data.set_parameters(list, translations, amg_matrix);
           list.set("null space: type", "pre-computed");
           list.set("null space: dimension", 6);
           list.set("null space: vectors", rigid_body_modes->Values());
           TrilinosWrappers::PreconditionAMG amg;
-          amg.initialize(mixed ? displacement_matrix : matrix, list);
+          amg.initialize(amg_matrix, list);
 
           SolverControl control(parameters.max_linear,
                                 parameters.linear_tolerance * rhs.l2_norm());
