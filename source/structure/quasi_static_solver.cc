@@ -393,15 +393,19 @@ namespace ifed
       constraints.close();
       const unsigned int rank = Utilities::MPI::this_mpi_process(comm);
       const bool         amg  = parameters.linear_solver != "direct";
-      {
-        TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
-        DoFTools::make_sparsity_pattern(dof_handler, sp, constraints, false, rank);
+      // a matrix on one DoFHandler with the sparsity of its cells' couplings
+      const auto reinit_matrix = [&](TrilinosWrappers::SparseMatrix   &A,
+                                     const DoFHandler<3>              &dh,
+                                     const IndexSet                   &dh_owned,
+                                     const IndexSet                   &dh_relevant,
+                                     const AffineConstraints<double>  &dh_constraints) {
+        TrilinosWrappers::SparsityPattern sp(dh_owned, dh_owned, dh_relevant, comm);
+        DoFTools::make_sparsity_pattern(dh, sp, dh_constraints, false, rank);
         sp.compress();
-        if (!mixed)
-          matrix.reinit(sp);
-        else if (amg)
-          displacement_matrix.reinit(sp);
-      }
+        A.reinit(sp);
+      };
+      if (!mixed || amg)
+        reinit_matrix(mixed ? displacement_matrix : matrix, dof_handler, owned, relevant, constraints);
       if (mixed)
         {
           // the whole saddle-point matrix [K_uu K_uq; K_qu K_qq]
@@ -410,31 +414,20 @@ namespace ifed
                                                system_relevant,
                                                comm);
           std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell()),
-            pind(pressure_fe->n_dofs_per_cell()), all;
+            pind(pressure_fe->n_dofs_per_cell()), all(ind.size() + pind.size());
           for (const auto &cell : dof_handler.active_cell_iterators())
             if (cell->is_locally_owned())
               {
                 cell->get_dof_indices(ind);
                 pressure_cell(cell)->get_dof_indices(pind);
-                all = ind;
-                for (const auto i : pind)
-                  all.push_back(i + dof_handler.n_dofs());
+                system_dof_indices(ind, pind, all);
                 constraints.add_entries_local_to_global(all, sp, false);
               }
           sp.compress();
           matrix.reinit(sp);
           if (amg)
-            {
-              TrilinosWrappers::SparsityPattern spp(pressure_owned,
-                                                    pressure_owned,
-                                                    pressure_relevant,
-                                                    comm);
-              DoFTools::make_sparsity_pattern(pressure_dof_handler, spp,
-                                              AffineConstraints<double>(),
-                                              false, rank);
-              spp.compress();
-              schur_matrix.reinit(spp);
-            }
+            reinit_matrix(schur_matrix, pressure_dof_handler, pressure_owned, pressure_relevant,
+                          AffineConstraints<double>());
           pressure.reinit(pressure_owned, pressure_relevant, comm);
         }
       rhs.reinit(system_owned, comm);
@@ -525,7 +518,23 @@ namespace ifed
       for (unsigned int i = 0; i < n; ++i)
         comp[i] = fe->system_to_component_index(i).first;
       std::vector<Tensor<1, 3>> dN(n), dcof(n);
-      std::vector<double>       g_md(n);
+      std::vector<double>       g_q(n), g_md(n);
+      // T_ij += s J (a_i a_j - b_ij b_ji) JxW with a_i = F^-T_{c_i} . grad N_i,
+      // b_ij = F^-T_{c_i} . grad N_j: s d(J F^-T)/dF [grad N_j] : grad N_i
+      // (d(J F^-T)_iA / dF_jB = J (F^-T_iA F^-T_jB - F^-T_iB F^-T_jA))
+      const auto add_cofactor_derivative = [&](FullMatrix<double> &T, const double s, const double J,
+                                               const Tensor<2, 3> &FinvT, const double JxW) {
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            const double a = FinvT[comp[i]] * dN[i];
+            for (unsigned int j = 0; j < n; ++j)
+              {
+                const double b = FinvT[comp[j]] * dN[j];
+                const double e = FinvT[comp[i]] * dN[j], f = FinvT[comp[j]] * dN[i];
+                T(i, j) += s * (J * (a * b - e * f) * JxW);
+              }
+          }
+      };
       FullMatrix<double>        G_md(n, n);
       Tensor<2, 3>              P;
       Tensor<4, 3>              A;
@@ -564,7 +573,6 @@ namespace ifed
             const auto &frames = fibres.at(cell->active_cell_index());
             K = 0;
             r = 0;
-            if (amg_blocks) K_uu = 0;
             for (unsigned int q = 0; q < quad.size(); ++q)
               {
                 const Tensor<2, 3> F = I + grads[q];
@@ -575,6 +583,17 @@ namespace ifed
                 const double JxW = fev.JxW(q);
                 for (unsigned int i = 0; i < n; ++i)
                   dN[i] = fev.shape_grad_component(i, q, comp[i]);
+                // the volumetric parts of mixed and mean dilatation:
+                // J, F^-T and g_q[i] = J F^-T : grad N_i
+                double       J = 0;
+                Tensor<2, 3> FinvT;
+                if (mixed || parameters.mean_dilatation)
+                  {
+                    J     = determinant(F);
+                    FinvT = transpose(invert(F));
+                    for (unsigned int i = 0; i < n; ++i)
+                      g_q[i] = J * (FinvT[comp[i]] * dN[i]);
+                  }
                 if (mixed)
                   {
                     // Pi = int W_iso + p J - Beta (exp(p/Beta) - 1): the
@@ -584,36 +603,21 @@ namespace ifed
                     double p_q = 0;
                     for (unsigned int k = 0; k < m; ++k)
                       p_q += p_local[k] * M[k][q];
-                    const double       J     = determinant(F);
-                    const Tensor<2, 3> FinvT = transpose(invert(F));
-                    const double       e     = std::exp(p_q / mp.beta);
+                    const double e = std::exp(p_q / mp.beta);
                     for (unsigned int i = 0; i < n; ++i)
-                      g_md[i] = J * (FinvT[comp[i]] * dN[i]);
-                    for (unsigned int i = 0; i < n; ++i)
-                      r(i) -= p_q * g_md[i] * JxW;
+                      r(i) -= p_q * g_q[i] * JxW;
                     for (unsigned int k = 0; k < m; ++k)
                       r(n + k) -= c * (J - e) * M[k][q] * JxW;
                     if (with_matrix)
                       {
+                        add_cofactor_derivative(K, p_q, J, FinvT, JxW);
                         for (unsigned int i = 0; i < n; ++i)
-                          {
-                            const double a = FinvT[comp[i]] * dN[i];
-                            for (unsigned int j = 0; j < n; ++j)
-                              {
-                                // p d(J F^-T)/dF [grad N_j] : grad N_i
-                                const double b  = FinvT[comp[j]] * dN[j];
-                                const double cc = FinvT[comp[i]] * dN[j];
-                                const double d  = FinvT[comp[j]] * dN[i];
-                                K(i, j) += p_q * J * (a * b - cc * d) * JxW;
-                                if (amg_blocks) K_uu(i,j) -= p_q * J * (a * b - cc * d) * JxW;
-                              }
-                            for (unsigned int k = 0; k < m; ++k)
-                              {
-                                const double b = c * g_md[i] * M[k][q] * JxW;
-                                K(i, n + k) += b;
-                                K(n + k, i) += b;
-                              }
-                          }
+                          for (unsigned int k = 0; k < m; ++k)
+                            {
+                              const double b = c * g_q[i] * M[k][q] * JxW;
+                              K(i, n + k) += b;
+                              K(n + k, i) += b;
+                            }
                         // Schur complement model: -c^2 int (exp(p/Beta)/Beta
                         // + 1/mu_t) M_k M_l (K_qq plus the displacement
                         // block's B A^-1 B^T ~ M / mu_t), mu_t the shear
@@ -644,21 +648,12 @@ namespace ifed
                   }
                 if (parameters.mean_dilatation)
                   {
-                    const double       J     = determinant(F);
-                    const Tensor<2, 3> FinvT = transpose(invert(F));
                     V_e += JxW;
                     v_e += J * JxW;
                     for (unsigned int i = 0; i < n; ++i)
-                      g_md[i] += J * (FinvT[comp[i]] * dN[i]) * JxW;
+                      g_md[i] += g_q[i] * JxW;
                     if (with_matrix)
-                      for (unsigned int i = 0; i < n; ++i)
-                        for (unsigned int j = 0; j < n; ++j)
-                          {
-                            // d(J F^-T)_iA / dF_jB = J (F^-T_iA F^-T_jB - F^-T_iB F^-T_jA)
-                            const double a = FinvT[comp[i]] * dN[i], b = FinvT[comp[j]] * dN[j];
-                            const double c = FinvT[comp[i]] * dN[j], d = FinvT[comp[j]] * dN[i];
-                            G_md(i, j) += J * (a * b - c * d) * JxW;
-                          }
+                      add_cofactor_derivative(G_md, 1.0, J, FinvT, JxW);
                   }
                 for (unsigned int i = 0; i < n; ++i)
                   {
@@ -762,20 +757,16 @@ namespace ifed
                 }
 
             cell->get_dof_indices(ind);
-            for (unsigned int i = 0; i < n; ++i)
-              all[i] = ind[i];
-            for (unsigned int k = 0; k < m; ++k)
-              all[n + k] = pind[k] + dof_handler.n_dofs();
+            system_dof_indices(ind, pind, all);
             if (with_matrix)
               constraints.distribute_local_to_global(K, r, all, matrix, rhs);
             else
               constraints.distribute_local_to_global(r, all, rhs);
             if (amg_blocks)
               {
-                static const bool nogeo = getenv("IFED_NOGEO");
                 for (unsigned int i = 0; i < n; ++i)
                   for (unsigned int j = 0; j < n; ++j)
-                    K_uu(i, j) = K(i, j) + (nogeo ? K_uu(i, j) : 0.0);
+                    K_uu(i, j) = K(i, j);
                 constraints.distribute_local_to_global(K_uu, ind, displacement_matrix);
                 schur_matrix.add(pind, S);
               }
@@ -793,6 +784,16 @@ namespace ifed
           assembly_seconds += timer.wall_time();
           ++n_assemblies;
         }
+    }
+
+    void
+    QuasiStaticSolver::system_dof_indices(const std::vector<types::global_dof_index> &ind,
+                                          const std::vector<types::global_dof_index> &pind,
+                                          std::vector<types::global_dof_index>       &all) const
+    {
+      std::copy(ind.begin(), ind.end(), all.begin());
+      for (unsigned int k = 0; k < pind.size(); ++k)
+        all[ind.size() + k] = pind[k] + dof_handler.n_dofs();
     }
 
     void

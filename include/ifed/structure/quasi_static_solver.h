@@ -127,6 +127,11 @@ namespace ifed
        */
       void
       pack_state(TrilinosWrappers::MPI::Vector &x) const;
+      /** A cell's system indices: displacement @p ind, then pressure @p pind + n_u. */
+      void
+      system_dof_indices(const std::vector<types::global_dof_index> &ind,
+                         const std::vector<types::global_dof_index> &pind,
+                         std::vector<types::global_dof_index>       &all) const;
       /** Split @p x into the ghosted displacement and pressure (Pa). */
       void
       unpack_state(const TrilinosWrappers::MPI::Vector &x,
