@@ -29,10 +29,9 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  std::ofstream                           *log = nullptr;
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   if (root)
-    log = &ifed_tests::initlog();
+    ifed_tests::initlog();
   for (const unsigned int dim : {2u, 3u})
     for (const std::string bc : {"wall", "open", "periodic"})
       for (const int centring : {-1, 0})
