@@ -161,6 +161,10 @@ namespace ifed
       prm.declare_entry("Smoothing steps", "2", Patterns::Integer(1), "Red-black Gauss-Seidel sweeps before and after.");
       prm.declare_entry("Gather cells", "8192", Patterns::Integer(1),
                         "Multigrid levels with at most this many cells are held whole on every rank.");
+      prm.declare_entry("Overlap exchange", "true", Patterns::Bool(),
+                        "Multigrid smoothing updates the inner planes while the ghost planes "
+                        "from the neighbouring rank are in flight (the same results; false: "
+                        "exchange first, for timing comparisons).");
       prm.leave_subsection();
 
       prm.enter_subsection("Output");
@@ -405,6 +409,7 @@ namespace ifed
       poisson_cycles   = prm.get_integer("Poisson V-cycles");
       smoothing        = prm.get_integer("Smoothing steps");
       gather_cells     = prm.get_integer("Gather cells");
+      overlap_exchange = prm.get_bool("Overlap exchange");
       prm.leave_subsection();
 
       prm.enter_subsection("Output");

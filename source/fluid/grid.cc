@@ -83,9 +83,105 @@ namespace ifed
     {
       const double t0 = MPI_Wtime();
       for (unsigned int d = 0; d < dim; ++d)
+        exchange_direction(data, d, width);
+      exchange_seconds += MPI_Wtime() - t0;
+    }
+
+    void
+    Layout::exchange_along(double *data, const unsigned int d, const int width) const
+    {
+      const double t0 = MPI_Wtime();
+      exchange_direction(data, d, width);
+      exchange_seconds += MPI_Wtime() - t0;
+    }
+
+    bool
+    Layout::start_exchange(double *data, const int width, const std::function<void()> &before_sending) const
+    {
+      const double       t0   = MPI_Wtime();
+      const unsigned int last = dim - 1;
+      for (unsigned int d = 0; d < last; ++d)
+        exchange_direction(data, d, width);
+      const auto &nb   = neighbours[last];
+      const bool  self = (nb[0] == rank && nb[1] == rank);
+      if ((nb[0] == MPI_PROC_NULL && nb[1] == MPI_PROC_NULL) || self)
         {
-          if (neighbours[d][0] == MPI_PROC_NULL && neighbours[d][1] == MPI_PROC_NULL)
+          exchange_direction(data, last, width);
+          exchange_seconds += MPI_Wtime() - t0;
+          before_sending();
+          return false;
+        }
+      exchange_seconds += MPI_Wtime() - t0;
+      before_sending();
+      const double t1 = MPI_Wtime();
+      // The slowest direction: owned slabs are contiguous and sent in
+      // place; ghosts are received into buffers (the caller may write the
+      // ghost bands of the other directions meanwhile).
+      const int         g     = width < 0 ? gw[last] : std::min(width, gw[last]);
+      const std::size_t plane = stride[last];
+      const std::size_t count = std::size_t(g) * plane;
+      pending_width           = g;
+      n_pending               = 0;
+      pending_done            = false;
+      for (int dir = 0; dir < 2; ++dir)
+        {
+          const int from = nb[dir == 0 ? 1 : 0];
+          if (from == MPI_PROC_NULL)
             continue;
+          recv_buffer[dir].resize(count);
+          MPI_Irecv(recv_buffer[dir].data(), int(count), MPI_DOUBLE, from, 17 + dir, comm,
+                    &pending[n_pending++]);
+        }
+      for (int dir = 0; dir < 2; ++dir)
+        {
+          const int to = nb[dir == 0 ? 0 : 1];
+          if (to == MPI_PROC_NULL)
+            continue;
+          const int s0 = dir == 0 ? begin[last] : end[last] - g;
+          MPI_Isend(data + std::size_t(s0 - lo[last]) * plane, int(count), MPI_DOUBLE, to, 17 + dir,
+                    comm, &pending[n_pending++]);
+        }
+      exchange_seconds += MPI_Wtime() - t1;
+      return true;
+    }
+
+    void
+    Layout::progress_exchange() const
+    {
+      if (n_pending == 0 || pending_done)
+        return;
+      int done = 0;
+      MPI_Testall(n_pending, pending, &done, MPI_STATUSES_IGNORE);
+      pending_done = done != 0;
+    }
+
+    void
+    Layout::finish_exchange(double *data) const
+    {
+      const double t0 = MPI_Wtime();
+      if (!pending_done)
+        MPI_Waitall(n_pending, pending, MPI_STATUSES_IGNORE);
+      n_pending               = 0;
+      pending_done            = false;
+      const unsigned int last = dim - 1;
+      const int          g    = pending_width;
+      const std::size_t  plane = stride[last];
+      for (int dir = 0; dir < 2; ++dir)
+        if (neighbours[last][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
+          {
+            const int s0 = dir == 0 ? end[last] : begin[last] - g;
+            std::memcpy(data + std::size_t(s0 - lo[last]) * plane, recv_buffer[dir].data(),
+                        std::size_t(g) * plane * sizeof(double));
+          }
+      exchange_seconds += MPI_Wtime() - t0;
+    }
+
+    void
+    Layout::exchange_direction(double *data, const unsigned int d, const int width) const
+    {
+      {
+          if (neighbours[d][0] == MPI_PROC_NULL && neighbours[d][1] == MPI_PROC_NULL)
+            return;
           // Slab [s0, s0 + g) in direction d, full stored extent elsewhere.
           Index3 a = lo, b;
           for (unsigned int e = 0; e < 3; ++e)
@@ -136,7 +232,7 @@ namespace ifed
                         std::memmove(dst, dst + from, std::size_t(sb[0] - sa[0]) * sizeof(double));
                       }
                 }
-              continue;
+              return;
             }
           // Both directions at once: the lower owned slab goes down and the
           // upper ghost band comes from above (dir 0), and the reverse (dir
@@ -183,8 +279,7 @@ namespace ifed
                   slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
                   unpack(sa, sb, recv_buffer[dir]);
                 }
-        }
-      exchange_seconds += MPI_Wtime() - t0;
+      }
     }
 
     double

@@ -68,7 +68,8 @@ namespace ifed
 
     void
     BoundarySigns::fill_ghosts(const Layout &L, double *x, const int width,
-                               const std::array<std::vector<double>, 6> *values, const bool quadratic) const
+                               const std::array<std::vector<double>, 6> *values, const bool quadratic,
+                               const int only_direction) const
     {
       // Ghosts by reflection with boundary values v (0 without values):
       // fixed node: q0 = v, ghost = 2 v - mirror; open node: mirror;
@@ -76,7 +77,8 @@ namespace ifed
       for (unsigned int d = 0; d < L.dim; ++d)
         for (unsigned int hi = 0; hi < 2; ++hi)
           {
-            if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)))
+            if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)) ||
+                (only_direction >= 0 && int(d) != only_direction))
               continue;
             const unsigned int side = 2 * d + hi;
             unsigned int       a, b;
@@ -464,16 +466,65 @@ namespace ifed
         cursor = q;
       };
 
+      // With another rank across the slowest direction, its messages
+      // overlap the inner planes: red planes 1 .. P-2 and black planes
+      // 2 .. P-3 first, then, with the ghosts in, red planes 0 and P-1 and
+      // black planes 1 and P-2 (black planes 0 and P-1 are deferred). Every
+      // black point still follows its red neighbours and every red point
+      // precedes its black ones: the same arithmetic in another order.
+      const int planes  = rows / lag;
+      const bool overlap = prm.overlap_exchange && L.distributed && planes >= 4;
+      auto cursor_of = [&](const int colour, const int r) {
+        const int         j = lb[1] + r % ny, k = lb[2] + r / ny;
+        const std::size_t row_begin = L.index(lb[0], j, k);
+        const auto       &fixes     = level.fixes[colour];
+        return std::size_t(std::lower_bound(fixes.begin(), fixes.end(),
+                                            std::make_pair(row_begin, -1e300)) -
+                           fixes.begin());
+      };
+      auto update_plane = [&](const int colour, const int plane) {
+        std::size_t cursor = cursor_of(colour, plane * lag);
+        for (int r = plane * lag; r < (plane + 1) * lag; ++r)
+          update_row(colour, r, cursor);
+      };
+
       for (unsigned int s = 0; s < sweeps; ++s)
         {
-          fill_ghosts(level, x);
-          std::size_t cursor[2] = {0, 0};
-          for (int r = 0; r < rows + lag; ++r)
+          auto       fill_signs = [&]() { level.signs.fill_ghosts(L, x, 1); };
+          const bool pending    = overlap && L.start_exchange(x, 1, fill_signs);
+          if (pending)
             {
-              if (r < rows)
-                update_row(0, r, cursor[0]);
-              if (r >= lag)
-                update_row(1, r - lag, cursor[1]);
+              std::size_t cursor[2] = {cursor_of(0, lag), cursor_of(1, 2 * lag)};
+              for (int r = lag; r < (planes - 1) * lag + lag; ++r)
+                {
+                  if (r % lag == 0)
+                    L.progress_exchange();
+                  if (r < (planes - 1) * lag)
+                    update_row(0, r, cursor[0]);
+                  if (r - lag >= 2 * lag && r - lag < (planes - 2) * lag)
+                    update_row(1, r - lag, cursor[1]);
+                }
+              L.finish_exchange(x);
+              level.signs.fill_ghosts(L, x, 1);
+              update_plane(0, 0);
+              update_plane(0, planes - 1);
+              update_plane(1, 1);
+              update_plane(1, planes - 2);
+              update_plane(1, 0);
+              update_plane(1, planes - 1);
+            }
+          else
+            {
+              if (!overlap) // else start_exchange did the exchange and the signs
+                fill_ghosts(level, x);
+              std::size_t cursor[2] = {0, 0};
+              for (int r = 0; r < rows + lag; ++r)
+                {
+                  if (r < rows)
+                    update_row(0, r, cursor[0]);
+                  if (r >= lag)
+                    update_row(1, r - lag, cursor[1]);
+                }
             }
           if (level.deferred.empty())
             continue;
@@ -674,7 +725,13 @@ namespace ifed
         }
       smooth(L, b, x, prm.pre_smoothing);
       residual(L, b, x, L.r.data());
-      fill_ghosts(L, L.r.data());
+      // The restriction reads owned points and, for a face-centred array,
+      // the neighbours along the centring direction: only those ghosts.
+      if (centring >= 0)
+        {
+          L.layout.exchange_along(L.r.data(), unsigned(centring), 1);
+          L.signs.fill_ghosts(L.layout, L.r.data(), 1, nullptr, false, centring);
+        }
       Level &C = levels[l + 1];
       restrict_to(L, L.r.data(), C, C.b.data());
       if (alpha == 0.0 && C.signs.all_neumann)

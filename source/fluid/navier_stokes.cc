@@ -263,6 +263,7 @@ namespace ifed
       MultigridParameters mp;
       mp.pre_smoothing = mp.post_smoothing = prm.smoothing;
       mp.gather_cells                      = prm.gather_cells;
+      mp.overlap_exchange                  = prm.overlap_exchange;
       for (unsigned int c = 0; c < dim; ++c)
         {
           helmholtz[c]      = std::make_unique<Multigrid>(grid, int(c), prm.lower, h, open, mp);

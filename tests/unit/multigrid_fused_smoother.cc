@@ -54,7 +54,7 @@ main(int argc, char **argv)
     ifed_tests::initlog();
   for (const unsigned int dim : {2u, 3u})
     for (const std::string bc : {"wall", "open", "periodic"})
-      for (const int centring : {-1, 0, 1})
+      for (const int centring : dim == 3 ? std::vector<int>{-1, 0, 1, 2} : std::vector<int>{-1, 0, 1})
         for (const double alpha : {0.0, 1e4})
           {
             // odd and even sizes of the coarse levels: 2D 64 and 48, 3D 16 and 24

@@ -80,6 +80,7 @@ namespace ifed
       unsigned int helmholtz_cycles = 1, poisson_cycles = 1;
       unsigned int smoothing = 2;
       unsigned int gather_cells = 8192;
+      bool         overlap_exchange = true;
 
       // output
       unsigned int               vtu_interval = 0; // steps; 0: first and last only

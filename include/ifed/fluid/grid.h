@@ -16,6 +16,7 @@
 #include <mpi.h>
 
 #include <array>
+#include <functional>
 #include <cstddef>
 #include <vector>
 
@@ -106,6 +107,37 @@ namespace ifed
         exchange(v.data(), width);
       }
 
+      /**
+       * exchange() in two halves, so that work on the points away from the
+       * slowest direction's sides can overlap the messages: start_exchange()
+       * fills the ghosts of every direction but the slowest one and posts
+       * the slowest one's messages to other ranks; finish_exchange() waits
+       * for them and stores the received ghosts. Returns false (and has
+       * done the whole exchange) when the slowest direction has no other
+       * rank to talk to. Between the two calls the owned planes next to the
+       * slowest direction's sides are being sent and must not change, and
+       * its ghost bands are stale. @p before_sending runs after the other
+       * directions are filled and before the messages are posted (to fill
+       * the ghosts beyond physical boundaries, which are part of the sent
+       * planes).
+       */
+      /** exchange() of direction @p d only. */
+      void
+      exchange_along(double *data, unsigned int d, int width = -1) const;
+
+      bool
+      start_exchange(double *data, int width, const std::function<void()> &before_sending) const;
+      void
+      finish_exchange(double *data) const;
+      /**
+       * Lets the posted messages move on (MPI progresses a large message
+       * only inside MPI calls): call it now and then between start_exchange()
+       * and finish_exchange(), so that a rank that is late does not hold the
+       * other one up.
+       */
+      void
+      progress_exchange() const;
+
       /** Sum of x*y over the owned entries of a (c-centred) array, over all ranks. */
       double
       dot(const int c, const double *x, const double *y) const;
@@ -133,7 +165,15 @@ namespace ifed
       static double exchange_seconds;
 
     private:
+      /** Fill the ghosts of direction d (copy, or messages; blocking). */
+      void
+      exchange_direction(double *data, unsigned int d, int width) const;
+
       mutable std::array<std::vector<double>, 2> send_buffer, recv_buffer; ///< per direction
+      /** The pending messages of start_exchange(). */
+      mutable MPI_Request pending[4];
+      mutable int         n_pending = 0, pending_width = 0;
+      mutable bool        pending_done = false;
     };
 
     /**

@@ -53,14 +53,16 @@ namespace ifed
        * (after Layout::exchange): homogeneous, or through the boundary
        * values @p values (per side, on the plane of stored points); with
        * @p quadratic the first ghost of a Dirichlet cell-centred array is
-       * extrapolated quadratically through the wall value.
+       * extrapolated quadratically through the wall value. With
+       * @p only_direction >= 0 only the two sides normal to it.
        */
       void
       fill_ghosts(const Layout                             &layout,
                   double                                   *x,
-                  int                                       width     = -1,
-                  const std::array<std::vector<double>, 6> *values    = nullptr,
-                  bool                                      quadratic = false) const;
+                  int                                       width          = -1,
+                  const std::array<std::vector<double>, 6> *values         = nullptr,
+                  bool                                      quadratic      = false,
+                  int                                       only_direction = -1) const;
 
       /** Whether every boundary point is of the Neumann kind (a singular Laplacian). */
       bool all_neumann = true;
@@ -93,6 +95,12 @@ namespace ifed
        * the reference of tests/unit/multigrid_fused_smoother).
        */
       bool fused_smoothing = true;
+      /**
+       * With another rank across the slowest direction, a fused sweep
+       * updates the inner planes while the ghost planes are in flight
+       * (false: exchange, then sweep; the same arithmetic).
+       */
+      bool overlap_exchange = true;
     };
 
     /** V-cycles for alpha u - beta Lap u = b with homogeneous boundary rules. */
