@@ -318,13 +318,48 @@ namespace ifed
     void
     Multigrid::residual(Level &level, const double *b, double *x, double *r)
     {
-      fill_ghosts(level, x);
       const Layout        &L = level.layout;
       const double         c = beta / (level.h * level.h);
       const double         D0 = alpha + 2.0 * L.dim * c;
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);
+      // planes of the slowest direction s: the inner ones while the ghost
+      // planes from the neighbouring rank are in flight, then the two others
+      const unsigned int s      = L.dim - 1;
+      const int          planes = le[s] - lb[s];
+      auto               fill_signs = [&]() { level.signs.fill_ghosts(L, x, 1); };
+      const bool         pending = prm.overlap_exchange && L.distributed && planes >= 3 &&
+                           L.start_exchange(x, 1, fill_signs);
+      if (!pending && !(prm.overlap_exchange && L.distributed && planes >= 3))
+        fill_ghosts(level, x);
+      auto plane_rows = [&](const int q0, const int q1) {
+        Index3 b0 = lb, e0 = le;
+        b0[s] = q0;
+        e0[s] = q1;
+        residual_rows(L, b, x, r, b0, e0, c, D0, sy, sz);
+      };
+      if (pending)
+        {
+          plane_rows(lb[s] + 1, le[s] - 1);
+          L.finish_exchange(x);
+          level.signs.fill_ghosts(L, x, 1);
+          plane_rows(lb[s], lb[s] + 1);
+          plane_rows(le[s] - 1, le[s]);
+        }
+      else
+        plane_rows(lb[s], le[s]);
+      for (unsigned int colour = 0; colour < 2; ++colour)
+        for (const auto &f : level.fixes[colour])
+          if (f.second == 0.0)
+            r[f.first] = 0.0;
+    }
+
+    void
+    Multigrid::residual_rows(const Layout &L, const double *b, const double *x, double *r,
+                             const Index3 &lb, const Index3 &le, const double c, const double D0,
+                             const std::ptrdiff_t sy, const std::ptrdiff_t sz)
+    {
       for (int k = lb[2]; k < le[2]; ++k)
         for (int j = lb[1]; j < le[1]; ++j)
           {
@@ -339,10 +374,6 @@ namespace ifed
                 r[i0 + i] = b[i0 + i] - D0 * xp[i] +
                             c * (xp[i - 1] + xp[i + 1] + xp[i - sy] + xp[i + sy] + xp[i - sz] + xp[i + sz]);
           }
-      for (unsigned int colour = 0; colour < 2; ++colour)
-        for (const auto &f : level.fixes[colour])
-          if (f.second == 0.0)
-            r[f.first] = 0.0;
     }
 
     void

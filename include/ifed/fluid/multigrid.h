@@ -198,6 +198,10 @@ namespace ifed
       fill_ghosts(Level &level, double *x) const;
       void
       residual(Level &level, const double *b, double *x, double *r);
+      /** r = b - A x on the owned rows of the box [lb, le) (ghosts filled). */
+      static void
+      residual_rows(const Layout &L, const double *b, const double *x, double *r, const Index3 &lb,
+                    const Index3 &le, double c, double D0, std::ptrdiff_t sy, std::ptrdiff_t sz);
       void
       smooth(Level &level, const double *b, double *x, unsigned int sweeps);
       void
