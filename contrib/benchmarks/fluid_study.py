@@ -7,6 +7,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fluid_study.py mg         # V-cycle factors 2D 64^2..1024^2, 3D 32^3..128^3
   python3 contrib/benchmarks/fluid_study.py stability  # Re 1..1e4, dt down to 1e-3 of the limit, grid sizes
   python3 contrib/benchmarks/fluid_study.py perf       # time per step and cell, split, 1 and 2 ranks, STREAM
+  python3 contrib/benchmarks/fluid_study.py speedup    # 2-rank speed-up over five interleaved 1/2-rank pairs
 Each prints a Markdown table and writes it to doc/tables/fluid_<study>.md
 with the command that produced it.
 """
@@ -324,9 +325,37 @@ def study_perf():
           "the Helmholtz solves are fine-level smoothing only (as at the heart's time step)." % (triad[1], triad[2]))
 
 
+def study_speedup():
+    # The 2-rank speed-up over interleaved pairs of runs (1 rank, then 2
+    # ranks, five times): the machine's speed drifts by 10-20 % over minutes,
+    # so a ratio of two best-of-three values from different minutes is noisy.
+    speed_rows = []
+    for scene, dim, N, steps in (("taylor_green_2d.prm", 2, 1024, 12), ("beltrami_3d.prm", 3, 128, 8)):
+        times = {1: [], 2: []}
+        for rep in range(5):
+            for ranks in (1, 2):
+                s, wall, _ = ifedrun.run(scene, {"Fluid/Cells": ", ".join([str(N)] * dim),
+                                                 "Fluid/Viscosity": 0.1,
+                                                 "Fluid/Time/Time step": 0.25 * TWO_PI / N,
+                                                 "Fluid/Time/Maximum steps": steps,
+                                                 "Fluid/Output/Write VTU": "false", "Verification/Checks": ""},
+                                         "fluid-speedup-%dd-%d-np%d" % (dim, N, ranks), ranks=ranks, timeout=3600)
+                times[ranks].append(s.get("fluid_steady_step_seconds", float("nan")))
+        ratios = sorted(a / b for a, b in zip(times[1], times[2]))
+        med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
+        speed_rows.append(["%dD" % dim, "%d^%d" % (N, dim), g(med(times[1])), g(med(times[2])),
+                           g(med(ratios)), g(ratios[0]), g(ratios[-1]),
+                           "%d of %d" % (sum(r >= 1.7 for r in ratios), len(ratios))])
+    write("speedup", ["dim", "cells", "1 rank s/step (median)", "2 ranks s/step (median)",
+                      "speed-up (median of pairs)", "min", "max", "pairs >= 1.7"], speed_rows,
+          "Five interleaved pairs (1 rank, then 2 ranks) of the perf study's 2D 1024^2 and 3D 128^3 runs (nu = 0.1, "
+          "defaults); speed-up of "
+          "a pair = its 1-rank s/step over its 2-rank s/step.")
+
+
 if __name__ == "__main__":
     studies = {"order": study_order, "cavity": study_cavity, "mg": study_mg, "stability": study_stability,
-               "perf": study_perf}
+               "perf": study_perf, "speedup": study_speedup}
     if len(sys.argv) != 2 or sys.argv[1] not in studies:
         print(__doc__)
         sys.exit(1)

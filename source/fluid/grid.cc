@@ -96,7 +96,8 @@ namespace ifed
     }
 
     bool
-    Layout::start_exchange(double *data, const int width, const std::function<void()> &before_sending) const
+    Layout::start_exchange(double *data, const int width, const std::function<void()> &before_sending,
+                           const int last_width) const
     {
       const double       t0   = MPI_Wtime();
       const unsigned int last = dim - 1;
@@ -106,7 +107,7 @@ namespace ifed
       const bool  self = (nb[0] == rank && nb[1] == rank);
       if ((nb[0] == MPI_PROC_NULL && nb[1] == MPI_PROC_NULL) || self)
         {
-          exchange_direction(data, last, width);
+          exchange_direction(data, last, last_width >= 0 ? last_width : width);
           exchange_seconds += MPI_Wtime() - t0;
           before_sending();
           return false;
@@ -117,7 +118,8 @@ namespace ifed
       // The slowest direction: owned slabs are contiguous and sent in
       // place; ghosts are received into buffers (the caller may write the
       // ghost bands of the other directions meanwhile).
-      const int         g     = width < 0 ? gw[last] : std::min(width, gw[last]);
+      const int         w     = last_width >= 0 ? last_width : width;
+      const int         g     = w < 0 ? gw[last] : std::min(w, gw[last]);
       const std::size_t plane = stride[last];
       const std::size_t count = std::size_t(g) * plane;
       pending_width           = g;

@@ -228,11 +228,14 @@ namespace ifed
       // For the finest level of a gathered hierarchy, only the owned points.
       Index3 b, e;
       L.owned_range(centring, b, e);
-      std::map<std::size_t, std::pair<double, bool>> special; // index -> (diag, fixed)
+      // points of the box [b, e) next to a boundary side (not normal to
+      // direction `skip`): index -> (diagonal, fixed)
+      using Special = std::map<std::size_t, std::pair<double, bool>>;
+      auto collect  = [&](const Index3 &b, const Index3 &e, const int skip, Special &special) {
       for (unsigned int d = 0; d < L.dim; ++d)
         for (unsigned int hi = 0; hi < 2; ++hi)
           {
-            if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)))
+            if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)) || int(d) == skip)
               continue;
             const unsigned int side = 2 * d + hi;
             unsigned int       a, bb;
@@ -259,20 +262,47 @@ namespace ifed
                     it->second.first -= s * c;
                 }
           }
+      };
+      // recover the global index to know the colour
+      auto colour_of = [&](const std::size_t id) {
+        const int i = int(id % L.stride[1]) + L.lo[0];
+        const int j = int((id / L.stride[1]) % L.ext[1]) + L.lo[1];
+        const int k = int(id / L.stride[2]) + L.lo[2];
+        return (i + j + k) & 1;
+      };
+      Special special;
+      collect(b, e, -1, special);
       level.fixes[0].clear();
       level.fixes[1].clear();
       for (const auto &entry : special)
         {
-          // recover the global index to know the colour
-          const std::size_t id = entry.first;
-          const int         i  = int(id % L.stride[1]) + L.lo[0];
-          const int         j  = int((id / L.stride[1]) % L.ext[1]) + L.lo[1];
-          const int         k  = int(id / L.stride[2]) + L.lo[2];
-          const int         colour = (i + j + k) & 1;
-          const double      factor = entry.second.second ? 0.0 : D0 / entry.second.first;
-          level.fixes[colour].emplace_back(id, factor);
+          const double factor = entry.second.second ? 0.0 : D0 / entry.second.first;
+          level.fixes[colour_of(entry.first)].emplace_back(entry.first, factor);
         }
-      level.saved.resize(std::max(level.fixes[0].size(), level.fixes[1].size()));
+
+      // The ghost planes across the slowest direction with another rank
+      // (see Level::shell_lower): their red points and boundary factors.
+      const unsigned int s = L.dim - 1;
+      auto other_rank      = [&](const int nb) { return nb != MPI_PROC_NULL && nb != L.rank; };
+      const bool shell_ok  = prm.fused_smoothing && L.distributed && L.gw[s] >= 2;
+      level.shell_lower    = shell_ok && other_rank(L.neighbours[s][0]);
+      level.shell_upper    = shell_ok && other_rank(L.neighbours[s][1]);
+      level.shell_fixes.clear();
+      for (const int q : {level.shell_lower ? b[s] - 1 : -1000000, level.shell_upper ? e[s] : -1000000})
+        {
+          if (q == -1000000)
+            continue;
+          Index3 sb = b, se = e;
+          sb[s] = q;
+          se[s] = q + 1;
+          Special shell;
+          collect(sb, se, int(s), shell);
+          for (const auto &entry : shell)
+            if (colour_of(entry.first) == 0)
+              level.shell_fixes.emplace_back(entry.first, entry.second.second ? 0.0 : D0 / entry.second.first);
+        }
+      std::sort(level.shell_fixes.begin(), level.shell_fixes.end());
+      level.saved.resize(std::max({level.fixes[0].size(), level.fixes[1].size(), level.shell_fixes.size()}));
 
       // Black points next to a side whose ghosts hold red values (see
       // smooth()), with their boundary factor if they have one: sides filled
@@ -284,8 +314,11 @@ namespace ifed
         {
           level.exchanged_lower[d] = d < L.dim && (!L.lower_boundary(d) || int(d) == centring);
           level.exchanged_upper[d] = d < L.dim && (!L.upper_boundary(d) || int(d) == centring);
+          // a side with a ghost plane of updated red points waits for nothing
+          level.defer_lower[d] = level.exchanged_lower[d] && !(d == s && level.shell_lower);
+          level.defer_upper[d] = level.exchanged_upper[d] && !(d == s && level.shell_upper);
         }
-      const auto &ex_lo = level.exchanged_lower, &ex_hi = level.exchanged_upper;
+      const auto &ex_lo = level.defer_lower, &ex_hi = level.defer_upper;
       const auto &black = level.fixes[1];
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
@@ -431,7 +464,7 @@ namespace ifed
     }
 
     void
-    Multigrid::smooth(Level &level, const double *b, double *x, const unsigned int sweeps)
+    Multigrid::smooth(Level &level, const double *b, double *x, const unsigned int sweeps, const bool zero_start)
     {
       // Red-black Gauss-Seidel, both colours in one pass over the arrays:
       // row r of red, then row r - lag of black, where lag is one row (2D)
@@ -455,12 +488,13 @@ namespace ifed
       L.owned_range(centring, lb, le);
       const int ny = le[1] - lb[1], rows = ny * (le[2] - lb[2]);
       const int lag = L.dim == 3 ? ny : 1;
-      const auto &ex_lo = level.exchanged_lower, &ex_hi = level.exchanged_upper;
+      const auto &ex_lo = level.defer_lower, &ex_hi = level.defer_upper;
 
-      auto update_row = [&](const int colour, const int r, std::size_t &cursor) {
-        const int         j = lb[1] + r % ny, k = lb[2] + r / ny;
+      // One row (j, k) of one colour; the boundary factors of the row's
+      // points come from `fixes` (sorted by index), starting at `cursor`.
+      auto update_row = [&](const int colour, const int j, const int k,
+                            const std::vector<std::pair<std::size_t, double>> &fixes, std::size_t &cursor) {
         const std::size_t row_end = L.index(le[0], j, k);
-        auto             &fixes   = level.fixes[colour];
         std::size_t       q       = cursor;
         for (; q < fixes.size() && fixes[q].first < row_end; ++q)
           level.saved[q] = x[fixes[q].first];
@@ -496,80 +530,151 @@ namespace ifed
           }
         cursor = q;
       };
-
-      // With another rank across the slowest direction, its messages
-      // overlap the inner planes: red planes 1 .. P-2 and black planes
-      // 2 .. P-3 first, then, with the ghosts in, red planes 0 and P-1 and
-      // black planes 1 and P-2 (black planes 0 and P-1 are deferred). Every
-      // black point still follows its red neighbours and every red point
-      // precedes its black ones: the same arithmetic in another order.
-      const int planes  = rows / lag;
-      const bool overlap = prm.overlap_exchange && L.distributed && planes >= 4;
-      auto cursor_of = [&](const int colour, const int r) {
-        const int         j = lb[1] + r % ny, k = lb[2] + r / ny;
-        const std::size_t row_begin = L.index(lb[0], j, k);
-        const auto       &fixes     = level.fixes[colour];
-        return std::size_t(std::lower_bound(fixes.begin(), fixes.end(),
-                                            std::make_pair(row_begin, -1e300)) -
-                           fixes.begin());
-      };
-      auto update_plane = [&](const int colour, const int plane) {
-        std::size_t cursor = cursor_of(colour, plane * lag);
-        for (int r = plane * lag; r < (plane + 1) * lag; ++r)
-          update_row(colour, r, cursor);
+      auto row_of = [&](const int r, int &j, int &k) {
+        j = lb[1] + r % ny;
+        k = lb[2] + r / ny;
       };
 
-      for (unsigned int s = 0; s < sweeps; ++s)
+      if (level.shell_lower || level.shell_upper)
+        smooth_with_shell(level, b, x, sweeps, zero_start, update_row);
+      else
+        for (unsigned int s = 0; s < sweeps; ++s)
+          {
+            if (!(s == 0 && zero_start)) // zeros everywhere: the ghosts are zero too
+              fill_ghosts(level, x);
+            std::size_t cursor[2] = {0, 0};
+            for (int r = 0; r < rows + lag; ++r)
+              {
+                int j, k;
+                if (r < rows)
+                  {
+                    row_of(r, j, k);
+                    update_row(0, j, k, level.fixes[0], cursor[0]);
+                  }
+                if (r >= lag)
+                  {
+                    row_of(r - lag, j, k);
+                    update_row(1, j, k, level.fixes[1], cursor[1]);
+                  }
+              }
+            update_deferred(level, b, x, false);
+          }
+    }
+
+    void
+    Multigrid::update_deferred(Level &level, const double *b, double *x, const bool local_fill) const
+    {
+      if (level.deferred.empty())
+        return;
+      const Layout        &L    = level.layout;
+      const double         c    = beta / (level.h * level.h);
+      const double         Dinv = level.inv_diag;
+      const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
+      if (local_fill)
         {
-          auto       fill_signs = [&]() { level.signs.fill_ghosts(L, x, 1); };
-          const bool pending    = overlap && L.start_exchange(x, 1, fill_signs);
-          if (pending)
+          // the slowest direction's ghost planes are up to date
+          for (unsigned int d = 0; d + 1 < L.dim; ++d)
+            L.exchange_along(x, d, 1);
+          level.signs.fill_ghosts(L, x, 1);
+        }
+      else
+        fill_ghosts(level, x);
+      for (const auto &d : level.deferred)
+        {
+          const double *xr = x + d.index;
+          const double  v =
+            sz == 0 ? (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy])) * Dinv :
+                      (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy] + xr[-sz] + xr[sz])) * Dinv;
+          const double old = x[d.index];
+          x[d.index]       = d.fixed ? old + (v - old) * d.factor : v;
+        }
+    }
+
+    template <typename UpdateRow>
+    void
+    Multigrid::smooth_with_shell(Level &level, const double *b, double *x, const unsigned int sweeps,
+                                 const bool zero_start, const UpdateRow &update_row)
+    {
+      // The slowest direction s has another rank on one side or both. A
+      // sweep exchanges two ghost planes there and updates the red points of
+      // the first one too (exactly as their owner does: same values, same
+      // boundary factors), so black points next to those sides need no
+      // second exchange. Planes q of s, owned q0 .. q1-1: red planes
+      // q0-1 .. q1 (the ghost ones where there is a rank), black q0 .. q1-1;
+      // each black plane after the red planes on both sides of it, each red
+      // plane before the black planes on both sides. While the ghost planes
+      // are in flight: red q0+1 .. q1-2 and black q0+2 .. q1-3.
+      const Layout      &L = level.layout;
+      const unsigned int s = L.dim - 1;
+      Index3             lb, le;
+      L.owned_range(centring, lb, le);
+      const int q0 = lb[s], q1 = le[s];
+      auto      plane = [&](const int colour, const int q) {
+        const bool  ghost = q < q0 || q >= q1;
+        const auto &fixes = ghost ? level.shell_fixes : level.fixes[colour];
+        const int   j0 = L.dim == 3 ? lb[1] : q, j1 = L.dim == 3 ? le[1] : q + 1;
+        const int   k  = L.dim == 3 ? q : lb[2];
+        std::size_t cursor = std::size_t(
+          std::lower_bound(fixes.begin(), fixes.end(), std::make_pair(L.index(lb[0], j0, k), -1e300)) -
+          fixes.begin());
+        for (int j = j0; j < j1; ++j)
+          update_row(colour, j, k, fixes, cursor);
+      };
+      const bool overlap    = prm.overlap_exchange && q1 - q0 >= 4;
+      auto       fill_signs = [&]() { level.signs.fill_ghosts(L, x, 1); };
+      for (unsigned int sweep = 0; sweep < sweeps; ++sweep)
+        {
+          // x = 0 everywhere (the first sweep of a V-cycle): no exchange
+          const bool first_of_zero = sweep == 0 && zero_start;
+          const bool pending       = !first_of_zero && L.start_exchange(x, 1, fill_signs, 2);
+          if (overlap && !first_of_zero)
             {
-              std::size_t cursor[2] = {cursor_of(0, lag), cursor_of(1, 2 * lag)};
-              for (int r = lag; r < (planes - 1) * lag + lag; ++r)
+              for (int q = q0 + 1; q <= q1 - 2; ++q)
                 {
-                  if (r % lag == 0)
-                    L.progress_exchange();
-                  if (r < (planes - 1) * lag)
-                    update_row(0, r, cursor[0]);
-                  if (r - lag >= 2 * lag && r - lag < (planes - 2) * lag)
-                    update_row(1, r - lag, cursor[1]);
+                  L.progress_exchange();
+                  plane(0, q);
+                  if (q - 1 >= q0 + 2)
+                    plane(1, q - 1);
                 }
-              L.finish_exchange(x);
+              if (pending)
+                L.finish_exchange(x);
               level.signs.fill_ghosts(L, x, 1);
-              update_plane(0, 0);
-              update_plane(0, planes - 1);
-              update_plane(1, 1);
-              update_plane(1, planes - 2);
-              update_plane(1, 0);
-              update_plane(1, planes - 1);
+              if (level.shell_lower)
+                plane(0, q0 - 1);
+              plane(0, q0);
+              plane(0, q1 - 1);
+              if (level.shell_upper)
+                plane(0, q1);
+              for (const int q : {q0, q0 + 1, q1 - 2, q1 - 1})
+                plane(1, q);
             }
           else
             {
-              if (!overlap) // else start_exchange did the exchange and the signs
-                fill_ghosts(level, x);
-              std::size_t cursor[2] = {0, 0};
-              for (int r = 0; r < rows + lag; ++r)
+              if (pending)
+                L.finish_exchange(x);
+              if (!first_of_zero)
+                level.signs.fill_ghosts(L, x, 1);
+              const int qa = level.shell_lower ? q0 - 1 : q0, qb = level.shell_upper ? q1 : q1 - 1;
+              for (int q = qa; q <= qb; ++q)
                 {
-                  if (r < rows)
-                    update_row(0, r, cursor[0]);
-                  if (r >= lag)
-                    update_row(1, r - lag, cursor[1]);
+                  plane(0, q);
+                  if (q - 1 >= q0)
+                    plane(1, q - 1);
                 }
+              if (qb == q1 - 1)
+                plane(1, q1 - 1);
             }
-          if (level.deferred.empty())
-            continue;
-          fill_ghosts(level, x);
-          for (const auto &d : level.deferred)
-            {
-              const double *xr = x + d.index;
-              const double  v =
-                sz == 0 ? (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy])) * Dinv :
-                          (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy] + xr[-sz] + xr[sz])) * Dinv;
-              const double old = x[d.index];
-              x[d.index]       = d.fixed ? old + (v - old) * d.factor : v;
-            }
+          update_deferred(level, b, x, true);
         }
+    }
+
+    void
+    Multigrid::prepare_rhs(Level &level, const double *b) const
+    {
+      // b's ghost entries hold no data: the smoother's ghost-plane updates
+      // read b there, so they are filled from the owner
+      if (level.shell_lower || level.shell_upper)
+        level.layout.exchange_along(const_cast<double *>(b), level.layout.dim - 1, 1);
     }
 
     void
@@ -737,6 +842,7 @@ namespace ifed
     Multigrid::cycle(const unsigned int l, const double *b, double *x)
     {
       Level &L = levels[l];
+      prepare_rhs(L, b);
       if (l + 1 == levels.size())
         {
           // coarsest: sweeps until the residual has dropped by 1e-10
@@ -754,7 +860,7 @@ namespace ifed
             }
           return;
         }
-      smooth(L, b, x, prm.pre_smoothing);
+      smooth(L, b, x, prm.pre_smoothing, true);
       residual(L, b, x, L.r.data());
       // The restriction reads owned points and, for a face-centred array,
       // the neighbours along the centring direction: only those ghosts.
@@ -781,7 +887,8 @@ namespace ifed
       std::fill(x, x + levels[0].layout.size, 0.0);
       if (smoother_only)
         {
-          smooth(levels[0], b, x, prm.pre_smoothing);
+          prepare_rhs(levels[0], b);
+          smooth(levels[0], b, x, prm.pre_smoothing, true);
           return;
         }
       cycle(0, b, x);

@@ -119,14 +119,15 @@ namespace ifed
        * its ghost bands are stale. @p before_sending runs after the other
        * directions are filled and before the messages are posted (to fill
        * the ghosts beyond physical boundaries, which are part of the sent
-       * planes).
+       * planes). @p last_width (if >= 0) is the slowest direction's width.
        */
       /** exchange() of direction @p d only. */
       void
       exchange_along(double *data, unsigned int d, int width = -1) const;
 
       bool
-      start_exchange(double *data, int width, const std::function<void()> &before_sending) const;
+      start_exchange(double *data, int width, const std::function<void()> &before_sending,
+                     int last_width = -1) const;
       void
       finish_exchange(double *data) const;
       /**

@@ -117,7 +117,11 @@ namespace ifed
       void
       set_coefficients(double alpha, double beta);
 
-      /** x = one V-cycle applied to b from x = 0 (arrays on the fine layout). */
+      /**
+       * x = one V-cycle applied to b from x = 0 (arrays on the fine layout).
+       * The ghost entries of b are overwritten (with copies of the owners'
+       * values); its owned entries are not changed.
+       */
       void
       vcycle(const double *b, double *x);
 
@@ -184,6 +188,15 @@ namespace ifed
         double              inv_diag = 0;
         // sides whose ghosts hold values of the other colour (exchanged, or mirrored about a boundary node)
         std::array<bool, 3> exchanged_lower{{false, false, false}}, exchanged_upper{{false, false, false}};
+        // Across the slowest direction, sides with another rank: each sweep
+        // also updates the red points of the first ghost plane there (from a
+        // two-plane exchange, with the same arithmetic as their owner), so
+        // that no black point waits for a second exchange; shell_fixes are
+        // the boundary factors of those red ghost points.
+        bool shell_lower = false, shell_upper = false;
+        std::vector<std::pair<std::size_t, double>> shell_fixes;
+        // sides whose black points wait for the ghosts to be filled again
+        std::array<bool, 3> defer_lower{{false, false, false}}, defer_upper{{false, false, false}};
         // black points next to such a side: updated after the ghosts are filled again
         struct Deferred
         {
@@ -203,7 +216,17 @@ namespace ifed
       residual_rows(const Layout &L, const double *b, const double *x, double *r, const Index3 &lb,
                     const Index3 &le, double c, double D0, std::ptrdiff_t sy, std::ptrdiff_t sz);
       void
-      smooth(Level &level, const double *b, double *x, unsigned int sweeps);
+      smooth(Level &level, const double *b, double *x, unsigned int sweeps, bool zero_start = false);
+      template <typename UpdateRow>
+      void
+      smooth_with_shell(Level &level, const double *b, double *x, unsigned int sweeps, bool zero_start,
+                        const UpdateRow &update_row);
+      /** The black points next to deferred sides, after the ghosts are filled again. */
+      void
+      update_deferred(Level &level, const double *b, double *x, bool local_fill) const;
+      /** The ghost planes of b that the smoother's ghost-plane updates read. */
+      void
+      prepare_rhs(Level &level, const double *b) const;
       void
       smooth_two_pass(Level &level, const double *b, double *x, unsigned int sweeps);
       // One direction of a grid transfer: for the target indices begin,
