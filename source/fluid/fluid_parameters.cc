@@ -162,9 +162,9 @@ namespace ifed
       prm.declare_entry("Gather cells", "8192", Patterns::Integer(1),
                         "Multigrid levels with at most this many cells are held whole on every rank.");
       prm.declare_entry("Overlap exchange", "true", Patterns::Bool(),
-                        "Multigrid smoothing updates the inner planes while the ghost planes "
-                        "from the neighbouring rank are in flight (the same results; false: "
-                        "exchange first, for timing comparisons).");
+                        "Multigrid sweeps across ranks exchange once (two ghost planes) instead of "
+                        "twice and update the inner planes while the ghost planes are in flight "
+                        "(the same results; false: the plain scheme, for timing comparisons).");
       prm.leave_subsection();
 
       prm.enter_subsection("Output");

@@ -284,7 +284,7 @@ namespace ifed
       // (see Level::shell_lower): their red points and boundary factors.
       const unsigned int s = L.dim - 1;
       auto other_rank      = [&](const int nb) { return nb != MPI_PROC_NULL && nb != L.rank; };
-      const bool shell_ok  = prm.fused_smoothing && L.distributed && L.gw[s] >= 2;
+      const bool shell_ok  = prm.fused_smoothing && prm.overlap_exchange && L.distributed && L.gw[s] >= 2;
       level.shell_lower    = shell_ok && other_rank(L.neighbours[s][0]);
       level.shell_upper    = shell_ok && other_rank(L.neighbours[s][1]);
       level.shell_fixes.clear();
@@ -620,7 +620,7 @@ namespace ifed
         for (int j = j0; j < j1; ++j)
           update_row(colour, j, k, fixes, cursor);
       };
-      const bool overlap    = prm.overlap_exchange && q1 - q0 >= 4;
+      const bool overlap    = q1 - q0 >= 4;
       auto       fill_signs = [&]() { level.signs.fill_ghosts(L, x, 1); };
       for (unsigned int sweep = 0; sweep < sweeps; ++sweep)
         {

@@ -97,8 +97,9 @@ namespace ifed
       bool fused_smoothing = true;
       /**
        * With another rank across the slowest direction, a fused sweep
-       * updates the inner planes while the ghost planes are in flight
-       * (false: exchange, then sweep; the same arithmetic).
+       * exchanges two ghost planes once and updates the inner planes while
+       * they are in flight, and a residual its inner planes (false: two
+       * exchanges per sweep, each before the work; the same arithmetic).
        */
       bool overlap_exchange = true;
     };
