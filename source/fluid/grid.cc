@@ -10,7 +10,8 @@ namespace ifed
 {
   namespace fluid
   {
-    double Layout::exchange_seconds = 0;
+    double        Layout::exchange_seconds = 0;
+    unsigned long Layout::message_rounds   = 0;
 
     Layout::Layout(MPI_Comm                                 comm_,
                    unsigned int                             dim_,
@@ -124,6 +125,7 @@ namespace ifed
       const std::size_t count = std::size_t(g) * plane;
       pending_width           = g;
       n_pending               = 0;
+      ++message_rounds;
       pending_done            = false;
       for (int dir = 0; dir < 2; ++dir)
         {
@@ -241,6 +243,7 @@ namespace ifed
           // 1). A slab across the slowest direction is one contiguous block
           // of the array and is sent from and received into place; the
           // others go through buffers.
+          ++message_rounds;
           const bool  contiguous = (d == dim - 1);
           MPI_Request requests[4];
           int         n_requests = 0;

@@ -1684,6 +1684,11 @@ namespace ifed
       summary.set("fluid_operator_seconds", tm[5]);
       summary.set("fluid_steps_seconds", tm[0]);
       summary.set("fluid_krylov_seconds", tm[6]);
+      // exchanges with messages to another rank per step (the synchronisation
+      // points of the ghost exchange; 0 on one rank)
+      unsigned long rounds = Layout::message_rounds;
+      MPI_Allreduce(MPI_IN_PLACE, &rounds, 1, MPI_UNSIGNED_LONG, MPI_MAX, comm);
+      summary.set("fluid_message_rounds_per_step", n_steps ? double(rounds) / n_steps : 0.0);
     }
 
     template class NavierStokes<2>;

@@ -164,6 +164,8 @@ namespace ifed
 
       /** Wall time spent in exchange() on this rank, all layouts. */
       static double exchange_seconds;
+      /** Exchanges (of one direction) that sent messages to another rank, all layouts. */
+      static unsigned long message_rounds;
 
     private:
       /** Fill the ghosts of direction d (copy, or messages; blocking). */
