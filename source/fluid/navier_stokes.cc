@@ -680,6 +680,57 @@ namespace ifed
     }
 
     template <int dim>
+    double
+    NavierStokes<dim>::add_and_local_dot(StokesVector &y, const double a, const StokesVector &x,
+                                         const StokesVector &z) const
+    {
+      // per component in the order of dot(): the pressure, then u_0, u_1, ...
+      auto component = [&](const int c, double *yp, const double *xp, const double *zp) {
+        Index3 b, e;
+        grid.owned_range(c, b, e);
+        double s = 0;
+        for (int k = b[2]; k < e[2]; ++k)
+          for (int j = b[1]; j < e[1]; ++j)
+            {
+              const std::size_t i0  = grid.index(b[0], j, k);
+              const int         len = e[0] - b[0];
+              for (int i = 0; i < len; ++i)
+                {
+                  const double v = yp[i0 + i] + a * xp[i0 + i];
+                  yp[i0 + i]     = v;
+                  s += v * zp[i0 + i];
+                }
+            }
+        return s;
+      };
+      double s = component(-1, y.p.data(), x.p.data(), z.p.data());
+      for (unsigned int c = 0; c < dim; ++c)
+        s += component(int(c), y.u[c].data(), x.u[c].data(), z.u[c].data());
+      return s;
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::scale_owned(StokesVector &y, const double a, const StokesVector &x) const
+    {
+      auto component = [&](const int c, double *yp, const double *xp) {
+        Index3 b, e;
+        grid.owned_range(c, b, e);
+        for (int k = b[2]; k < e[2]; ++k)
+          for (int j = b[1]; j < e[1]; ++j)
+            {
+              const std::size_t i0  = grid.index(b[0], j, k);
+              const int         len = e[0] - b[0];
+              for (int i = 0; i < len; ++i)
+                yp[i0 + i] = a * xp[i0 + i];
+            }
+      };
+      component(-1, y.p.data(), x.p.data());
+      for (unsigned int c = 0; c < dim; ++c)
+        component(int(c), y.u[c].data(), x.u[c].data());
+    }
+
+    template <int dim>
     unsigned int
     NavierStokes<dim>::solve(const StokesVector &rhs, StokesVector &sol, double &residual)
     {
@@ -718,11 +769,9 @@ namespace ifed
       // V[0] = r / beta
       while (beta > target && its < prm.max_iterations)
         {
-          for (unsigned int c = 0; c < dim; ++c)
-            for (std::size_t q = 0; q < grid.size; ++q)
-              V[0].u[c][q] = r.u[c][q] / beta;
-          for (std::size_t q = 0; q < grid.size; ++q)
-            V[0].p[q] = r.p[q] / beta;
+          // the Krylov vectors are used on their owned entries only
+          // (every operator fills the ghosts of its input first)
+          scale_owned(V[0], 1.0 / beta, r);
           std::fill(g.begin(), g.end(), 0.0);
           g[0]           = beta;
           unsigned int j = 0;
@@ -735,21 +784,21 @@ namespace ifed
               apply_stokes(Z[j], V[j + 1], true);
               if (pressure_singular)
                 poisson->remove_mean(grid, V[j + 1].p.data());
+              // modified Gram-Schmidt; each subtraction computes the next
+              // product (the last one the squared norm) in the same pass
+              H[0][j] = dot(V[j + 1], V[0]);
               for (unsigned int i = 0; i <= j; ++i)
                 {
-                  H[i][j] = dot(V[j + 1], V[i]);
-                  add(V[j + 1], -H[i][j], V[i]);
+                  double next = add_and_local_dot(V[j + 1], -H[i][j], V[i], i < j ? V[i + 1] : V[j + 1]);
+                  if (grid.distributed)
+                    MPI_Allreduce(MPI_IN_PLACE, &next, 1, MPI_DOUBLE, MPI_SUM, grid.comm);
+                  if (i < j)
+                    H[i + 1][j] = next;
+                  else
+                    H[j + 1][j] = std::sqrt(next);
                 }
-              H[j + 1][j] = std::sqrt(dot(V[j + 1], V[j + 1]));
               if (H[j + 1][j] > 0)
-                {
-                  const double inv = 1.0 / H[j + 1][j];
-                  for (unsigned int c = 0; c < dim; ++c)
-                    for (auto &val : V[j + 1].u[c])
-                      val *= inv;
-                  for (auto &val : V[j + 1].p)
-                    val *= inv;
-                }
+                scale_owned(V[j + 1], 1.0 / H[j + 1][j], V[j + 1]);
               for (unsigned int i = 0; i < j; ++i)
                 {
                   const double a = cs[i] * H[i][j] + sn[i] * H[i + 1][j];

@@ -157,6 +157,16 @@ namespace ifed
       dot(const StokesVector &a, const StokesVector &b) const;
       void
       add(StokesVector &y, double a, const StokesVector &x) const;
+      /**
+       * y += a x on the owned entries, and the local (not reduced) sum of
+       * y z over them after the update, summed like dot() (z may be y).
+       * One pass for a step of modified Gram-Schmidt and the next product.
+       */
+      double
+      add_and_local_dot(StokesVector &y, double a, const StokesVector &x, const StokesVector &z) const;
+      /** y = a x on the owned entries. */
+      void
+      scale_owned(StokesVector &y, double a, const StokesVector &x) const;
       void
       allocate(StokesVector &v) const;
       void
