@@ -823,19 +823,26 @@ namespace ifed
     {
       Index3 b, e;
       L.owned_range(centring, b, e);
-      double s = 0;
+      double    s   = 0;
+      const int len = e[0] - b[0];
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
-          for (int i = b[0]; i < e[0]; ++i)
-            s += x[L.index(i, j, k)];
+          {
+            const double *row = x + L.index(b[0], j, k);
+            for (int i = 0; i < len; ++i)
+              s += row[i];
+          }
       if (L.distributed)
         MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, L.comm);
       double count = double(L.n[0]) * L.n[1] * L.n[2]; // periodic: n faces too
       const double mean = s / count;
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
-          for (int i = b[0]; i < e[0]; ++i)
-            x[L.index(i, j, k)] -= mean;
+          {
+            double *row = x + L.index(b[0], j, k);
+            for (int i = 0; i < len; ++i)
+              row[i] -= mean;
+          }
     }
 
     void

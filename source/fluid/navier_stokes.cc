@@ -606,15 +606,18 @@ namespace ifed
       grid.owned_range(-1, b, e);
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
-          for (int i = b[0]; i < e[0]; ++i)
-            {
-              const std::size_t id  = grid.index(i, j, k);
-              double            div = 0;
-              for (unsigned int c = 0; c < dim; ++c)
-                div += z.u[c][id + grid.stride[c]] - z.u[c][id];
-              tmp_p[id]     = div * inv_h + r.p[id] / continuity_scale;
-              scratch.p[id] = -tmp_p[id];
-            }
+          {
+            const std::size_t row = grid.index(b[0], j, k);
+            for (int i = 0; i < e[0] - b[0]; ++i)
+              {
+                const std::size_t id  = row + i;
+                double            div = 0;
+                for (unsigned int c = 0; c < dim; ++c)
+                  div += z.u[c][id + grid.stride[c]] - z.u[c][id];
+                tmp_p[id]     = div * inv_h + r.p[id] / continuity_scale;
+                scratch.p[id] = -tmp_p[id];
+              }
+          }
       if (pressure_singular)
         poisson->remove_mean(grid, scratch.p.data());
       poisson->vcycle(scratch.p.data(), phi.data());
