@@ -697,6 +697,29 @@ namespace ifed
         }
       line.assign(std::size_t(hi - lo + 1), 0.0);
       const int n0 = t0.size(), n1 = t[1].size(), n2 = t[2].size();
+      // The row stencil as K (<= 3) terms per target point, padded with
+      // zero weights: straight-line loops instead of a loop over each
+      // point's entries (the same sums: adding 0 * finite changes nothing).
+      unsigned int K = 0;
+      for (int a = 0; a < n0; ++a)
+        K = std::max(K, t0.offset[a + 1] - t0.offset[a]);
+      const bool fixed_terms = K >= 1 && K <= 3;
+      if (fixed_terms)
+        {
+          for (unsigned int q = 0; q < K; ++q)
+            {
+              term_index[q].assign(std::size_t(n0), 0);
+              term_weight[q].assign(std::size_t(n0), 0.0);
+            }
+          for (int a = 0; a < n0; ++a)
+            for (unsigned int q = 0; q < K; ++q)
+              {
+                const unsigned int ia = t0.offset[a] + q;
+                const bool         in = ia < t0.offset[a + 1];
+                term_index[q][a]      = (in ? t0.indices[ia] : t0.indices[t0.offset[a]]) - lo;
+                term_weight[q][a]     = in ? t0.weights[ia] : 0.0;
+              }
+        }
       for (int c = 0; c < n2; ++c)
         for (int b = 0; b < n1; ++b)
           {
@@ -710,6 +733,33 @@ namespace ifed
                     line[m] += w * src[m];
                 }
             double *dst = target + T.index(t0.begin, t[1].begin + b, t[2].begin + c);
+            if (fixed_terms)
+              {
+                const double *l  = line.data();
+                const int    *i0 = term_index[0].data(), *i1 = term_index[K > 1 ? 1 : 0].data(),
+                          *i2 = term_index[K > 2 ? 2 : 0].data();
+                const double *w0 = term_weight[0].data(), *w1 = term_weight[K > 1 ? 1 : 0].data(),
+                             *w2 = term_weight[K > 2 ? 2 : 0].data();
+                if (K == 1)
+                  for (int a = 0; a < n0; ++a)
+                    {
+                      const double s = w0[a] * l[i0[a]];
+                      dst[a]         = add ? dst[a] + s : s;
+                    }
+                else if (K == 2)
+                  for (int a = 0; a < n0; ++a)
+                    {
+                      const double s = w0[a] * l[i0[a]] + w1[a] * l[i1[a]];
+                      dst[a]         = add ? dst[a] + s : s;
+                    }
+                else
+                  for (int a = 0; a < n0; ++a)
+                    {
+                      const double s = w0[a] * l[i0[a]] + w1[a] * l[i1[a]] + w2[a] * l[i2[a]];
+                      dst[a]         = add ? dst[a] + s : s;
+                    }
+                continue;
+              }
             for (int a = 0; a < n0; ++a)
               {
                 double s = 0;

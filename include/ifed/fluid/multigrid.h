@@ -287,6 +287,8 @@ namespace ifed
       unsigned long       n_vcycles   = 0;
       std::vector<Level>  levels;
       std::vector<double> line; // scratch of transfer_rows
+      std::array<std::vector<int>, 3>    term_index;  // transfer_rows: row stencil, term q of point a
+      std::array<std::vector<double>, 3> term_weight;
     };
 
     /**
