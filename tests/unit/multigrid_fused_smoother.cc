@@ -4,8 +4,10 @@
 // each, applied to the same deterministic right-hand side, gives the same
 // result for every boundary kind (wall, open, periodic), both centrings
 // (cell-centred pressure, face-centred velocity), Poisson and Helmholtz, 2D
-// and 3D, on 1 and 2 ranks (where the black points next to the ranks'
-// common side wait for the exchange). The bound 1e-14 relative is round-off
+// and 3D, on 1 and 2 ranks: with one exchange per sweep across the ranks
+// (the red points of the neighbour's first ghost plane updated here too),
+// and with two (the black points next to the ranks' common side waiting for
+// the second exchange). The bound 1e-14 relative is round-off
 // (the two should agree bit for bit; a misplaced update differs by O(1e-2),
 // as the open-boundary velocity case did before its node sides were
 // deferred).
@@ -26,23 +28,31 @@ vcycle_difference(const unsigned int dim, const int N, const int centring, const
   Index3              n{{N, N, dim == 3 ? N : 1}};
   Layout              L = decompose(comm, dim, n, periodic, 4);
   OpenTest            open = [&](unsigned int, const std::array<double, 3> &) { return bc == "open"; };
-  std::vector<double> x[2];
-  for (const bool fused : {false, true})
+  // 0: two passes (the reference); 1: fused, one exchange per sweep across
+  // ranks (the default); 2: fused, two exchanges per sweep (Overlap exchange
+  // = false)
+  std::vector<double> x[3];
+  for (const int variant : {0, 1, 2})
     {
       MultigridParameters prm;
-      prm.fused_smoothing = fused;
+      prm.fused_smoothing  = variant > 0;
+      prm.overlap_exchange = variant != 2;
       Multigrid mg(L, centring, {{0, 0, 0}}, 1.0 / N, open, prm);
       mg.set_coefficients(alpha, 1.0);
-      const std::vector<double> b = deterministic_rhs(mg, L, centring);
-      x[fused].assign(L.size, 0.0);
-      mg.vcycle(b.data(), x[fused].data());
+      std::vector<double> b = deterministic_rhs(mg, L, centring);
+      x[variant].assign(L.size, 0.0);
+      mg.vcycle(b.data(), x[variant].data());
     }
-  std::vector<double> diff(L.size);
-  for (std::size_t m = 0; m < L.size; ++m)
-    diff[m] = x[1][m] - x[0][m];
-  const double d = std::sqrt(L.dot(centring, diff.data(), diff.data()));
-  const double s = std::sqrt(L.dot(centring, x[0].data(), x[0].data()));
-  return d / s;
+  const double s     = std::sqrt(L.dot(centring, x[0].data(), x[0].data()));
+  double       worst = 0;
+  for (const int variant : {1, 2})
+    {
+      std::vector<double> diff(L.size);
+      for (std::size_t m = 0; m < L.size; ++m)
+        diff[m] = x[variant][m] - x[0][m];
+      worst = std::max(worst, std::sqrt(L.dot(centring, diff.data(), diff.data())) / s);
+    }
+  return worst;
 }
 
 int
