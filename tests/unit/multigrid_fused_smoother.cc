@@ -30,27 +30,32 @@ vcycle_difference(const unsigned int dim, const int N, const int centring, const
   OpenTest            open = [&](unsigned int, const std::array<double, 3> &) { return bc == "open"; };
   // 0: two passes (the reference); 1: fused, one exchange per sweep across
   // ranks (the default); 2: fused, two exchanges per sweep (Overlap exchange
-  // = false)
-  std::vector<double> x[3];
-  for (const int variant : {0, 1, 2})
+  // = false). Coarse levels gathered from 8192 cells down (the default), or
+  // kept distributed down to boxes two cells thin (gather_cells = 8).
+  double worst = 0;
+  for (const unsigned int gather : {8192u, 8u})
     {
-      MultigridParameters prm;
-      prm.fused_smoothing  = variant > 0;
-      prm.overlap_exchange = variant != 2;
-      Multigrid mg(L, centring, {{0, 0, 0}}, 1.0 / N, open, prm);
-      mg.set_coefficients(alpha, 1.0);
-      std::vector<double> b = deterministic_rhs(mg, L, centring);
-      x[variant].assign(L.size, 0.0);
-      mg.vcycle(b.data(), x[variant].data());
-    }
-  const double s     = std::sqrt(L.dot(centring, x[0].data(), x[0].data()));
-  double       worst = 0;
-  for (const int variant : {1, 2})
-    {
-      std::vector<double> diff(L.size);
-      for (std::size_t m = 0; m < L.size; ++m)
-        diff[m] = x[variant][m] - x[0][m];
-      worst = std::max(worst, std::sqrt(L.dot(centring, diff.data(), diff.data())) / s);
+      std::vector<double> x[3];
+      for (const int variant : {0, 1, 2})
+        {
+          MultigridParameters prm;
+          prm.fused_smoothing  = variant > 0;
+          prm.overlap_exchange = variant != 2;
+          prm.gather_cells     = gather;
+          Multigrid mg(L, centring, {{0, 0, 0}}, 1.0 / N, open, prm);
+          mg.set_coefficients(alpha, 1.0);
+          std::vector<double> b = deterministic_rhs(mg, L, centring);
+          x[variant].assign(L.size, 0.0);
+          mg.vcycle(b.data(), x[variant].data());
+        }
+      const double s = std::sqrt(L.dot(centring, x[0].data(), x[0].data()));
+      for (const int variant : {1, 2})
+        {
+          std::vector<double> diff(L.size);
+          for (std::size_t m = 0; m < L.size; ++m)
+            diff[m] = x[variant][m] - x[0][m];
+          worst = std::max(worst, std::sqrt(L.dot(centring, diff.data(), diff.data())) / s);
+        }
     }
   return worst;
 }
