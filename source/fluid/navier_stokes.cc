@@ -102,6 +102,30 @@ namespace ifed
         return MPI_Wtime();
       }
 
+      // f(id, d) for every owned cell id, with d = sum over c of
+      // u_c(upper face) - u_c(lower face) (h times the divergence; the
+      // ghosts of u filled), row by row
+      template <int dim, typename F>
+      void
+      for_each_divergence(const Layout &grid, const std::array<std::vector<double>, 3> &u, const F &f)
+      {
+        Index3 b, e;
+        grid.owned_range(-1, b, e);
+        for (int k = b[2]; k < e[2]; ++k)
+          for (int j = b[1]; j < e[1]; ++j)
+            {
+              const std::size_t row = grid.index(b[0], j, k);
+              for (int i = 0; i < e[0] - b[0]; ++i)
+                {
+                  const std::size_t id  = row + i;
+                  double            div = 0;
+                  for (unsigned int c = 0; c < dim; ++c)
+                    div += u[c][id + grid.stride[c]] - u[c][id];
+                  f(id, div);
+                }
+            }
+      }
+
       // Output that some ranks write: a failure on one rank stops all of
       // them (every rank calls this, so the collectives stay matched).
       void
@@ -560,21 +584,9 @@ namespace ifed
           laplacian_add(v.u[c], int(c), -half_mu, y.u[c]);
           helmholtz[c]->zero_fixed(y.u[c].data());
         }
-      Index3 b, e;
-      grid.owned_range(-1, b, e);
-      for (int k = b[2]; k < e[2]; ++k)
-        for (int j = b[1]; j < e[1]; ++j)
-          {
-            const std::size_t row = grid.index(b[0], j, k);
-            for (int i = 0; i < e[0] - b[0]; ++i)
-              {
-                const std::size_t id  = row + i;
-                double            div = 0;
-                for (unsigned int c = 0; c < dim; ++c)
-                  div += v.u[c][id + grid.stride[c]] - v.u[c][id];
-                y.p[id] = -div * inv_h * continuity_scale;
-              }
-          }
+      for_each_divergence<dim>(grid, v.u, [&](const std::size_t id, const double div) {
+        y.p[id] = -div * inv_h * continuity_scale;
+      });
       times.operator_apply += seconds() - t0;
     }
 
@@ -602,22 +614,10 @@ namespace ifed
       fill_velocity_ghosts(z.u, nullptr, 1);
       t0 = seconds();
       const double inv_h = 1.0 / h;
-      Index3       b, e;
-      grid.owned_range(-1, b, e);
-      for (int k = b[2]; k < e[2]; ++k)
-        for (int j = b[1]; j < e[1]; ++j)
-          {
-            const std::size_t row = grid.index(b[0], j, k);
-            for (int i = 0; i < e[0] - b[0]; ++i)
-              {
-                const std::size_t id  = row + i;
-                double            div = 0;
-                for (unsigned int c = 0; c < dim; ++c)
-                  div += z.u[c][id + grid.stride[c]] - z.u[c][id];
-                tmp_p[id]     = div * inv_h + r.p[id] / continuity_scale;
-                scratch.p[id] = -tmp_p[id];
-              }
-          }
+      for_each_divergence<dim>(grid, z.u, [&](const std::size_t id, const double div) {
+        tmp_p[id]     = div * inv_h + r.p[id] / continuity_scale;
+        scratch.p[id] = -tmp_p[id];
+      });
       if (pressure_singular)
         poisson->remove_mean(grid, scratch.p.data());
       poisson->vcycle(scratch.p.data(), phi.data());
@@ -1053,19 +1053,10 @@ namespace ifed
     {
       // x has its ghosts filled at the end of each step
       double m = 0;
-      Index3 b, e;
-      grid.owned_range(-1, b, e);
-      for (int k = b[2]; k < e[2]; ++k)
-        for (int j = b[1]; j < e[1]; ++j)
-          for (int i = b[0]; i < e[0]; ++i)
-            {
-              const std::size_t id  = grid.index(i, j, k);
-              double            div = 0;
-              for (unsigned int c = 0; c < dim; ++c)
-                div += x.u[c][id + grid.stride[c]] - x.u[c][id];
-              const double v = std::abs(div / h - source[id] - scene_source[id]);
-              m              = std::isfinite(v) ? std::max(m, v) : HUGE_VAL;
-            }
+      for_each_divergence<dim>(grid, x.u, [&](const std::size_t id, const double div) {
+        const double v = std::abs(div / h - source[id] - scene_source[id]);
+        m              = std::isfinite(v) ? std::max(m, v) : HUGE_VAL;
+      });
       MPI_Allreduce(MPI_IN_PLACE, &m, 1, MPI_DOUBLE, MPI_MAX, comm);
       return umax > 0 ? m * h / umax : m;
     }
