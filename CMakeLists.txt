@@ -27,6 +27,13 @@ FILE(GLOB_RECURSE IFED_LIB_SOURCES
   ${CMAKE_SOURCE_DIR}/source/fluid/*.cc
   ${CMAKE_SOURCE_DIR}/source/scene/*.cc)
 
+# The multigrid kernels at -O3 (after deal.II's -O2 in Release): GCC then
+# vectorizes the stride-2 red-black sweeps; 3D 128^3 V-cycle 9 % faster in
+# double, 21 % in float (`build/ifed-bench mg 3 128 wall 0 0 double|single`,
+# best of six, session 6).
+IF(CMAKE_BUILD_TYPE STREQUAL "Release")
+  SET_SOURCE_FILES_PROPERTIES(${CMAKE_SOURCE_DIR}/source/fluid/multigrid.cc PROPERTIES COMPILE_OPTIONS "-O3")
+ENDIF()
 ADD_LIBRARY(ifed-lib SHARED ${IFED_LIB_SOURCES})
 TARGET_INCLUDE_DIRECTORIES(ifed-lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 TARGET_COMPILE_DEFINITIONS(ifed-lib PUBLIC IFED_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

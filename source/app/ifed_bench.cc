@@ -1,6 +1,7 @@
 // ifed-heart: micro-benchmarks for contrib/benchmarks/fluid_study.py (not a test).
 //   ifed-bench stream [MB]                      STREAM triad a = b + s c, GB/s
-//   ifed-bench mg dim N wall|open|periodic c alpha   V-cycle factor, time, exchange time
+//   ifed-bench mg dim N wall|open|periodic c alpha [double|single]
+//                                               V-cycle factor, time, exchange time
 // c = -1: cell-centred (pressure), 0: face-centred (velocity component 0);
 // alpha: the Helmholtz coefficient (0: Poisson), h = 1/N, beta = 1.
 #include <deal.II/base/mpi.h>
@@ -22,7 +23,8 @@ main(int argc, char **argv)
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty())
     {
-      std::cerr << "usage: ifed-bench stream [MB] | mg dim N wall|open|periodic centring alpha\n";
+      std::cerr << "usage: ifed-bench stream [MB] | mg dim N wall|open|periodic centring alpha "
+                   "[double|single]\n";
       return 1;
     }
   if (args[0] == "stream")
@@ -48,7 +50,7 @@ main(int argc, char **argv)
                   << check << "\n";
       return 0;
     }
-  if (args[0] == "mg" && args.size() == 6)
+  if (args[0] == "mg" && (args.size() == 6 || args.size() == 7))
     {
       const unsigned int  dim = std::stoi(args[1]);
       const int           N   = std::stoi(args[2]);
@@ -58,7 +60,9 @@ main(int argc, char **argv)
       std::array<bool, 3> periodic{{bc == "periodic", bc == "periodic", bc == "periodic"}};
       Layout              L = decompose(MPI_COMM_WORLD, dim, {{N, N, dim == 3 ? N : 1}}, periodic, 4);
       OpenTest            open = [&](unsigned int, const std::array<double, 3> &) { return bc == "open"; };
-      Multigrid           mg(L, c, {{0, 0, 0}}, 1.0 / N, open, MultigridParameters());
+      MultigridParameters mp;
+      mp.single_precision = args.size() == 7 && args[6] == "single";
+      Multigrid           mg(L, c, {{0, 0, 0}}, 1.0 / N, open, mp);
       mg.set_coefficients(alpha, 1.0);
       const double factor = measure_vcycle_factor(mg, L, c);
       // time of one V-cycle

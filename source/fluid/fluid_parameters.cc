@@ -165,6 +165,15 @@ namespace ifed
                         "Multigrid sweeps across ranks exchange once (two ghost planes) instead of "
                         "twice and update the inner planes while the ghost planes are in flight "
                         "(the same results; false: the plain scheme, for timing comparisons).");
+      prm.declare_entry("Multigrid precision", "single velocity",
+                        Patterns::Selection("double|single velocity|single"),
+                        "Arithmetic of the V-cycles inside FGMRES, which works in double and stops "
+                        "at the same Tolerance whatever this is. 'single velocity': the velocity "
+                        "(Helmholtz) cycles on float arrays (less memory traffic, the same FGMRES "
+                        "iterations); 'single': the pressure (Poisson) cycles too (their float "
+                        "round-off, differentiated by the projection, costs FGMRES iterations); "
+                        "double: both in double. Cycles that are only fine-level sweeps (small "
+                        "viscosity or time step) stay double. Measured costs: doc/performance.md.");
       prm.leave_subsection();
 
       prm.enter_subsection("Output");
@@ -410,6 +419,8 @@ namespace ifed
       smoothing        = prm.get_integer("Smoothing steps");
       gather_cells     = prm.get_integer("Gather cells");
       overlap_exchange = prm.get_bool("Overlap exchange");
+      single_precision_helmholtz = prm.get("Multigrid precision") != "double";
+      single_precision_poisson   = prm.get("Multigrid precision") == "single";
       prm.leave_subsection();
 
       prm.enter_subsection("Output");

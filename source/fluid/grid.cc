@@ -79,8 +79,9 @@ namespace ifed
         e[c] += 1;
     }
 
+    template <typename Number>
     void
-    Layout::exchange(double *data, const int width) const
+    Layout::exchange(Number *data, const int width) const
     {
       const double t0 = MPI_Wtime();
       for (unsigned int d = 0; d < dim; ++d)
@@ -88,16 +89,18 @@ namespace ifed
       exchange_seconds += MPI_Wtime() - t0;
     }
 
+    template <typename Number>
     void
-    Layout::exchange_along(double *data, const unsigned int d, const int width) const
+    Layout::exchange_along(Number *data, const unsigned int d, const int width) const
     {
       const double t0 = MPI_Wtime();
       exchange_direction(data, d, width);
       exchange_seconds += MPI_Wtime() - t0;
     }
 
+    template <typename Number>
     bool
-    Layout::start_exchange(double *data, const int width, const std::function<void()> &before_sending,
+    Layout::start_exchange(Number *data, const int width, const std::function<void()> &before_sending,
                            const int last_width) const
     {
       const double       t0   = MPI_Wtime();
@@ -132,9 +135,8 @@ namespace ifed
           const int from = nb[dir == 0 ? 1 : 0];
           if (from == MPI_PROC_NULL)
             continue;
-          recv_buffer[dir].resize(count);
-          MPI_Irecv(recv_buffer[dir].data(), int(count), MPI_DOUBLE, from, 17 + dir, comm,
-                    &pending[n_pending++]);
+          MPI_Irecv(buffer_of<Number>(recv_buffer[dir], count), int(count), mpi_datatype(data), from,
+                    17 + dir, comm, &pending[n_pending++]);
         }
       for (int dir = 0; dir < 2; ++dir)
         {
@@ -142,8 +144,8 @@ namespace ifed
           if (to == MPI_PROC_NULL)
             continue;
           const int s0 = dir == 0 ? begin[last] : end[last] - g;
-          MPI_Isend(data + std::size_t(s0 - lo[last]) * plane, int(count), MPI_DOUBLE, to, 17 + dir,
-                    comm, &pending[n_pending++]);
+          MPI_Isend(data + std::size_t(s0 - lo[last]) * plane, int(count), mpi_datatype(data), to,
+                    17 + dir, comm, &pending[n_pending++]);
         }
       exchange_seconds += MPI_Wtime() - t1;
       return true;
@@ -159,8 +161,9 @@ namespace ifed
       pending_done = done != 0;
     }
 
+    template <typename Number>
     void
-    Layout::finish_exchange(double *data) const
+    Layout::finish_exchange(Number *data) const
     {
       const double t0 = MPI_Wtime();
       if (!pending_done)
@@ -175,13 +178,14 @@ namespace ifed
           {
             const int s0 = dir == 0 ? end[last] : begin[last] - g;
             std::memcpy(data + std::size_t(s0 - lo[last]) * plane, recv_buffer[dir].data(),
-                        std::size_t(g) * plane * sizeof(double));
+                        std::size_t(g) * plane * sizeof(Number));
           }
       exchange_seconds += MPI_Wtime() - t0;
     }
 
+    template <typename Number>
     void
-    Layout::exchange_direction(double *data, const unsigned int d, const int width) const
+    Layout::exchange_direction(Number *data, const unsigned int d, const int width) const
     {
       {
           if (neighbours[d][0] == MPI_PROC_NULL && neighbours[d][1] == MPI_PROC_NULL)
@@ -200,23 +204,23 @@ namespace ifed
           const std::size_t count =
             std::size_t(g) * (d == 0 ? 1 : ext[0]) * (d == 1 ? 1 : ext[1]) *
             (d == 2 ? 1 : ext[2]);
-          auto pack = [&](const Index3 &sa, const Index3 &sb, std::vector<double> &buffer) {
+          auto pack = [&](const Index3 &sa, const Index3 &sb, Number *buffer) {
             std::size_t m = 0;
             for (int k = sa[2]; k < sb[2]; ++k)
               for (int j = sa[1]; j < sb[1]; ++j)
                 {
                   const std::size_t len = sb[0] - sa[0];
-                  std::memcpy(&buffer[m], data + index(sa[0], j, k), len * sizeof(double));
+                  std::memcpy(&buffer[m], data + index(sa[0], j, k), len * sizeof(Number));
                   m += len;
                 }
           };
-          auto unpack = [&](const Index3 &sa, const Index3 &sb, const std::vector<double> &buffer) {
+          auto unpack = [&](const Index3 &sa, const Index3 &sb, const Number *buffer) {
             std::size_t m = 0;
             for (int k = sa[2]; k < sb[2]; ++k)
               for (int j = sa[1]; j < sb[1]; ++j)
                 {
                   const std::size_t len = sb[0] - sa[0];
-                  std::memcpy(data + index(sa[0], j, k), &buffer[m], len * sizeof(double));
+                  std::memcpy(data + index(sa[0], j, k), &buffer[m], len * sizeof(Number));
                   m += len;
                 }
           };
@@ -232,8 +236,8 @@ namespace ifed
                   for (int k = sa[2]; k < sb[2]; ++k)
                     for (int j = sa[1]; j < sb[1]; ++j)
                       {
-                        double *dst = data + index(sa[0], j, k);
-                        std::memmove(dst, dst + from, std::size_t(sb[0] - sa[0]) * sizeof(double));
+                        Number *dst = data + index(sa[0], j, k);
+                        std::memmove(dst, dst + from, std::size_t(sb[0] - sa[0]) * sizeof(Number));
                       }
                 }
               return;
@@ -253,13 +257,11 @@ namespace ifed
               if (from == MPI_PROC_NULL)
                 continue;
               slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
-              double *target = data + index(sa[0], sa[1], sa[2]);
+              Number *target = data + index(sa[0], sa[1], sa[2]);
               if (!contiguous)
-                {
-                  recv_buffer[dir].resize(count);
-                  target = recv_buffer[dir].data();
-                }
-              MPI_Irecv(target, int(count), MPI_DOUBLE, from, 17 + dir, comm, &requests[n_requests++]);
+                target = buffer_of<Number>(recv_buffer[dir], count);
+              MPI_Irecv(target, int(count), mpi_datatype(data), from, 17 + dir, comm,
+                        &requests[n_requests++]);
             }
           for (int dir = 0; dir < 2; ++dir)
             {
@@ -267,14 +269,15 @@ namespace ifed
               if (to == MPI_PROC_NULL)
                 continue;
               slab(dir == 0 ? begin[d] : end[d] - g, sa, sb);
-              const double *source = data + index(sa[0], sa[1], sa[2]);
+              const Number *source = data + index(sa[0], sa[1], sa[2]);
               if (!contiguous)
                 {
-                  send_buffer[dir].resize(count);
-                  pack(sa, sb, send_buffer[dir]);
-                  source = send_buffer[dir].data();
+                  Number *buffer = buffer_of<Number>(send_buffer[dir], count);
+                  pack(sa, sb, buffer);
+                  source = buffer;
                 }
-              MPI_Isend(source, int(count), MPI_DOUBLE, to, 17 + dir, comm, &requests[n_requests++]);
+              MPI_Isend(source, int(count), mpi_datatype(data), to, 17 + dir, comm,
+                        &requests[n_requests++]);
             }
           MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
           if (!contiguous)
@@ -282,13 +285,14 @@ namespace ifed
               if (neighbours[d][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
                 {
                   slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
-                  unpack(sa, sb, recv_buffer[dir]);
+                  unpack(sa, sb, reinterpret_cast<const Number *>(recv_buffer[dir].data()));
                 }
       }
     }
 
+    template <typename Number>
     double
-    Layout::local_dot(const int c, const double *x, const double *y) const
+    Layout::local_dot(const int c, const Number *x, const Number *y) const
     {
       Index3 b, e;
       owned_range(c, b, e);
@@ -299,19 +303,33 @@ namespace ifed
             const std::size_t i0 = index(b[0], j, k);
             const int         len = e[0] - b[0];
             for (int i = 0; i < len; ++i)
-              s += x[i0 + i] * y[i0 + i];
+              s += double(x[i0 + i]) * double(y[i0 + i]);
           }
       return s;
     }
 
+    template <typename Number>
     double
-    Layout::dot(const int c, const double *x, const double *y) const
+    Layout::dot(const int c, const Number *x, const Number *y) const
     {
       double s = local_dot(c, x, y);
       if (distributed)
         MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, comm);
       return s;
     }
+
+    // The two precisions of the fluid's arrays.
+#define IFED_LAYOUT_INSTANTIATE(Number)                                                            \
+  template void Layout::exchange<Number>(Number *, int) const;                                     \
+  template void Layout::exchange_along<Number>(Number *, unsigned int, int) const;                 \
+  template bool Layout::start_exchange<Number>(Number *, int, const std::function<void()> &, int)  \
+    const;                                                                                         \
+  template void   Layout::finish_exchange<Number>(Number *) const;                                 \
+  template double Layout::local_dot<Number>(int, const Number *, const Number *) const;            \
+  template double Layout::dot<Number>(int, const Number *, const Number *) const;
+    IFED_LAYOUT_INSTANTIATE(double)
+    IFED_LAYOUT_INSTANTIATE(float)
+#undef IFED_LAYOUT_INSTANTIATE
 
     Layout
     decompose(MPI_Comm                   comm,

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <type_traits>
 
 namespace ifed
 {
@@ -66,8 +67,9 @@ namespace ifed
           }
     }
 
+    template <typename Number>
     void
-    BoundarySigns::fill_ghosts(const Layout &L, double *x, const int width,
+    BoundarySigns::fill_ghosts(const Layout &L, Number *x, const int width,
                                const std::array<std::vector<double>, 6> *values, const bool quadratic,
                                const int only_direction) const
     {
@@ -99,24 +101,24 @@ namespace ifed
                   p[b] = L.lo[b] + ib;
                   // base: the boundary node (node) or the first interior cell
                   p[d]                     = hi ? (node ? L.n[d] : L.n[d] - 1) : 0;
-                  double *const        q   = x + L.index(p[0], p[1], p[2]);
+                  Number *const        q   = x + L.index(p[0], p[1], p[2]);
                   const std::ptrdiff_t dir = hi ? sd : -sd;
                   if (node)
                     {
                       if (s < 0)
-                        q[0] = v;
+                        q[0] = Number(v);
                       for (int m = 1; m <= gn; ++m)
-                        q[m * dir] = two_v + s * q[-m * dir];
+                        q[m * dir] = Number(two_v + s * q[-m * dir]);
                     }
                   else
                     {
                       for (int m = 0; m < g; ++m)
-                        q[(m + 1) * dir] = two_v + s * q[-m * dir];
+                        q[(m + 1) * dir] = Number(two_v + s * q[-m * dir]);
                       // Dirichlet velocity: the first ghost by quadratic
                       // extrapolation through the wall value, so that the
                       // Laplacian is exact for quadratic profiles
                       if (quadratic && s < 0)
-                        q[dir] = (8.0 * v - 6.0 * q[0] + q[-dir]) / 3.0;
+                        q[dir] = Number((8.0 * v - 6.0 * q[0] + q[-dir]) / 3.0);
                     }
                 }
           }
@@ -183,12 +185,20 @@ namespace ifed
       for (auto &level : levels)
         {
           level.signs = BoundarySigns(level.layout, centring, lower, level.h, is_open);
-          if (&level != &levels[0])
-            {
-              level.x.assign(level.layout.size, 0.0);
-              level.b.assign(level.layout.size, 0.0);
-            }
-          level.r.assign(level.layout.size, 0.0);
+          // the finest level's x and b are the caller's, unless the
+          // cycles run in single precision
+          auto allocate = [&](auto &a) {
+            if (&level != &levels[0] || prm.single_precision)
+              {
+                a.x.assign(level.layout.size, 0);
+                a.b.assign(level.layout.size, 0);
+              }
+            a.r.assign(level.layout.size, 0);
+          };
+          if (prm.single_precision)
+            allocate(level.data<float>());
+          else
+            allocate(level.data<double>());
         }
       // Per level: a small open region may have no open point on a coarse
       // grid, which makes that level's Poisson problem singular.
@@ -302,7 +312,9 @@ namespace ifed
               level.shell_fixes.emplace_back(entry.first, entry.second.second ? 0.0 : D0 / entry.second.first);
         }
       std::sort(level.shell_fixes.begin(), level.shell_fixes.end());
-      level.saved.resize(std::max({level.fixes[0].size(), level.fixes[1].size(), level.shell_fixes.size()}));
+      const std::size_t n_saved = std::max({level.fixes[0].size(), level.fixes[1].size(), level.shell_fixes.size()});
+      level.data<float>().saved.resize(prm.single_precision ? n_saved : 0);
+      level.data<double>().saved.resize(n_saved); // (smoother-only cycles are double)
 
       // Black points next to a side whose ghosts hold red values (see
       // smooth()), with their boundary factor if they have one: sides filled
@@ -340,20 +352,22 @@ namespace ifed
           }
     }
 
+    template <typename Number>
     void
-    Multigrid::fill_ghosts(Level &level, double *x) const
+    Multigrid::fill_ghosts(Level &level, Number *x) const
     {
       // the stencils and transfers reach one layer
       level.layout.exchange(x, 1);
       level.signs.fill_ghosts(level.layout, x, 1);
     }
 
+    template <typename Number>
     void
-    Multigrid::residual(Level &level, const double *b, double *x, double *r)
+    Multigrid::residual(Level &level, const Number *b, Number *x, Number *r)
     {
       const Layout        &L = level.layout;
-      const double         c = beta / (level.h * level.h);
-      const double         D0 = alpha + 2.0 * L.dim * c;
+      const Number         c = Number(beta / (level.h * level.h));
+      const Number         D0 = Number(alpha + 2.0 * L.dim * (beta / (level.h * level.h)));
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);
@@ -385,12 +399,13 @@ namespace ifed
       for (unsigned int colour = 0; colour < 2; ++colour)
         for (const auto &f : level.fixes[colour])
           if (f.second == 0.0)
-            r[f.first] = 0.0;
+            r[f.first] = 0;
     }
 
+    template <typename Number>
     void
-    Multigrid::residual_rows(const Layout &L, const double *b, const double *x, double *r,
-                             const Index3 &lb, const Index3 &le, const double c, const double D0,
+    Multigrid::residual_rows(const Layout &L, const Number *b, const Number *x, Number *r,
+                             const Index3 &lb, const Index3 &le, const Number c, const Number D0,
                              const std::ptrdiff_t sy, const std::ptrdiff_t sz)
     {
       for (int k = lb[2]; k < le[2]; ++k)
@@ -398,7 +413,7 @@ namespace ifed
           {
             const std::size_t i0 = L.index(lb[0], j, k);
             const int         len = le[0] - lb[0];
-            const double     *xp = x + i0;
+            const Number     *xp = x + i0;
             if (sz == 0)
               for (int i = 0; i < len; ++i)
                 r[i0 + i] = b[i0 + i] - D0 * xp[i] + c * (xp[i - 1] + xp[i + 1] + xp[i - sy] + xp[i + sy]);
@@ -414,19 +429,21 @@ namespace ifed
     {
       Level              &L0 = levels[0];
       std::vector<double> zero(L0.layout.size, 0.0);
-      residual(L0, zero.data(), x, y);
+      residual<double>(L0, zero.data(), x, y);
       for (std::size_t i = 0; i < L0.layout.size; ++i)
         y[i] = -y[i];
     }
 
+    template <typename Number>
     void
-    Multigrid::smooth_two_pass(Level &level, const double *b, double *x, const unsigned int sweeps)
+    Multigrid::smooth_two_pass(Level &level, const Number *b, Number *x, const unsigned int sweeps)
     {
       // The reference: a red pass, then a black pass (MultigridParameters::
       // fused_smoothing = false; tests/unit/multigrid_fused_smoother).
       const Layout        &L    = level.layout;
-      const double         c    = beta / (level.h * level.h);
-      const double         Dinv = level.inv_diag;
+      const Number         c    = Number(beta / (level.h * level.h));
+      const Number         Dinv = Number(level.inv_diag);
+      auto                &saved = level.data<Number>().saved;
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);
@@ -436,15 +453,15 @@ namespace ifed
             fill_ghosts(level, x);
             auto &fixes = level.fixes[colour];
             for (std::size_t m = 0; m < fixes.size(); ++m)
-              level.saved[m] = x[fixes[m].first];
+              saved[m] = x[fixes[m].first];
             for (int k = lb[2]; k < le[2]; ++k)
               for (int j = lb[1]; j < le[1]; ++j)
                 {
                   const int first = lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
                   // xr[m], br[m]: the point (first + m, j, k)
                   const std::size_t row = L.index(first, j, k);
-                  double           *xr  = x + row;
-                  const double     *br  = b + row;
+                  Number           *xr  = x + row;
+                  const Number     *br  = b + row;
                   const int         len = le[0] - first;
                   if (sz == 0)
                     for (int m = 0; m < len; m += 2)
@@ -457,14 +474,15 @@ namespace ifed
                 }
             for (std::size_t m = 0; m < fixes.size(); ++m)
               {
-                double &v = x[fixes[m].first];
-                v         = level.saved[m] + (v - level.saved[m]) * fixes[m].second;
+                Number &v = x[fixes[m].first];
+                v         = Number(saved[m] + (v - saved[m]) * fixes[m].second);
               }
           }
     }
 
+    template <typename Number>
     void
-    Multigrid::smooth(Level &level, const double *b, double *x, const unsigned int sweeps, const bool zero_start)
+    Multigrid::smooth(Level &level, const Number *b, Number *x, const unsigned int sweeps, const bool zero_start)
     {
       // Red-black Gauss-Seidel, both colours in one pass over the arrays:
       // row r of red, then row r - lag of black, where lag is one row (2D)
@@ -481,8 +499,9 @@ namespace ifed
           return;
         }
       const Layout        &L    = level.layout;
-      const double         c    = beta / (level.h * level.h);
-      const double         Dinv = level.inv_diag;
+      const Number         c    = Number(beta / (level.h * level.h));
+      const Number         Dinv = Number(level.inv_diag);
+      auto                &saved = level.data<Number>().saved;
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);
@@ -497,7 +516,7 @@ namespace ifed
         const std::size_t row_end = L.index(le[0], j, k);
         std::size_t       q       = cursor;
         for (; q < fixes.size() && fixes[q].first < row_end; ++q)
-          level.saved[q] = x[fixes[q].first];
+          saved[q] = x[fixes[q].first];
         const bool defer = colour == 1;
         if (!(defer && ((ex_lo[1] && j == lb[1]) || (ex_hi[1] && j == le[1] - 1) ||
                         (ex_lo[2] && k == lb[2]) || (ex_hi[2] && k == le[2] - 1))))
@@ -510,8 +529,8 @@ namespace ifed
               last = le[0] - 1;
             // xr[m], br[m]: the point (first + m, j, k)
             const std::size_t row = L.index(first, j, k);
-            double           *xr  = x + row;
-            const double     *br  = b + row;
+            Number           *xr  = x + row;
+            const Number     *br  = b + row;
             const int         len = last - first;
             if (sz == 0)
               for (int m = 0; m < len; m += 2)
@@ -525,8 +544,8 @@ namespace ifed
         // points not updated here (deferred) keep saved + 0 * factor = saved
         for (std::size_t m = cursor; m < q; ++m)
           {
-            double &v = x[fixes[m].first];
-            v         = level.saved[m] + (v - level.saved[m]) * fixes[m].second;
+            Number &v = x[fixes[m].first];
+            v         = Number(saved[m] + (v - saved[m]) * fixes[m].second);
           }
         cursor = q;
       };
@@ -561,14 +580,15 @@ namespace ifed
           }
     }
 
+    template <typename Number>
     void
-    Multigrid::update_deferred(Level &level, const double *b, double *x, const bool local_fill) const
+    Multigrid::update_deferred(Level &level, const Number *b, Number *x, const bool local_fill) const
     {
       if (level.deferred.empty())
         return;
       const Layout        &L    = level.layout;
-      const double         c    = beta / (level.h * level.h);
-      const double         Dinv = level.inv_diag;
+      const Number         c    = Number(beta / (level.h * level.h));
+      const Number         Dinv = Number(level.inv_diag);
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       if (local_fill)
         {
@@ -581,18 +601,18 @@ namespace ifed
         fill_ghosts(level, x);
       for (const auto &d : level.deferred)
         {
-          const double *xr = x + d.index;
-          const double  v =
+          const Number *xr = x + d.index;
+          const Number  v =
             sz == 0 ? (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy])) * Dinv :
                       (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy] + xr[-sz] + xr[sz])) * Dinv;
-          const double old = x[d.index];
-          x[d.index]       = d.fixed ? old + (v - old) * d.factor : v;
+          const Number old = x[d.index];
+          x[d.index]       = d.fixed ? Number(old + (v - old) * d.factor) : v;
         }
     }
 
-    template <typename UpdateRow>
+    template <typename Number, typename UpdateRow>
     void
-    Multigrid::smooth_with_shell(Level &level, const double *b, double *x, const unsigned int sweeps,
+    Multigrid::smooth_with_shell(Level &level, const Number *b, Number *x, const unsigned int sweeps,
                                  const bool zero_start, const UpdateRow &update_row)
     {
       // The slowest direction s has another rank on one side or both. A
@@ -668,21 +688,23 @@ namespace ifed
         }
     }
 
+    template <typename Number>
     void
-    Multigrid::prepare_rhs(Level &level, const double *b) const
+    Multigrid::prepare_rhs(Level &level, const Number *b) const
     {
       // b's ghost entries hold no data: the smoother's ghost-plane updates
       // read b there, so they are filled from the owner
       if (level.shell_lower || level.shell_upper)
-        level.layout.exchange_along(const_cast<double *>(b), level.layout.dim - 1, 1);
+        level.layout.exchange_along(const_cast<Number *>(b), level.layout.dim - 1, 1);
     }
 
+    template <typename Number>
     void
     Multigrid::transfer_rows(const std::array<Transfer1D, 3> &t,
                              const Layout                    &S,
-                             const double                    *source,
+                             const Number                    *source,
                              const Layout                    &T,
-                             double                          *target,
+                             Number                          *target,
                              const bool                       add)
     {
       // target(p) (+)= sum over a, b, c of w0[a] w1[b] w2[c] source(i0[a], i1[b], i2[c])
@@ -728,11 +750,11 @@ namespace ifed
               for (unsigned int jb = t[1].offset[b]; jb < t[1].offset[b + 1]; ++jb)
                 {
                   const double  w   = t[1].weights[jb] * t[2].weights[kc];
-                  const double *src = source + S.index(lo, t[1].indices[jb], t[2].indices[kc]);
+                  const Number *src = source + S.index(lo, t[1].indices[jb], t[2].indices[kc]);
                   for (int m = 0; m <= hi - lo; ++m)
                     line[m] += w * src[m];
                 }
-            double *dst = target + T.index(t0.begin, t[1].begin + b, t[2].begin + c);
+            Number *dst = target + T.index(t0.begin, t[1].begin + b, t[2].begin + c);
             if (fixed_terms)
               {
                 const double *l  = line.data();
@@ -744,19 +766,19 @@ namespace ifed
                   for (int a = 0; a < n0; ++a)
                     {
                       const double s = w0[a] * l[i0[a]];
-                      dst[a]         = add ? dst[a] + s : s;
+                      dst[a]         = Number(add ? dst[a] + s : s);
                     }
                 else if (K == 2)
                   for (int a = 0; a < n0; ++a)
                     {
                       const double s = w0[a] * l[i0[a]] + w1[a] * l[i1[a]];
-                      dst[a]         = add ? dst[a] + s : s;
+                      dst[a]         = Number(add ? dst[a] + s : s);
                     }
                 else
                   for (int a = 0; a < n0; ++a)
                     {
                       const double s = w0[a] * l[i0[a]] + w1[a] * l[i1[a]] + w2[a] * l[i2[a]];
-                      dst[a]         = add ? dst[a] + s : s;
+                      dst[a]         = Number(add ? dst[a] + s : s);
                     }
                 continue;
               }
@@ -765,22 +787,20 @@ namespace ifed
                 double s = 0;
                 for (unsigned int ia = t0.offset[a]; ia < t0.offset[a + 1]; ++ia)
                   s += t0.weights[ia] * line[t0.indices[ia] - lo];
-                if (add)
-                  dst[a] += s;
-                else
-                  dst[a] = s;
+                dst[a] = Number(add ? dst[a] + s : s);
               }
           }
     }
 
+    template <typename Number>
     void
-    Multigrid::restrict_to(const Level &fine, const double *r, Level &coarse, double *bc)
+    Multigrid::restrict_to(const Level &fine, const Number *r, Level &coarse, Number *bc)
     {
       const Layout &F = fine.layout, &C = coarse.layout;
       Index3        cb, ce;
       if (coarse.gathered_from_finer)
         {
-          std::fill(bc, bc + C.size, 0.0);
+          std::fill(bc, bc + C.size, Number(0));
           Index3 fb, fe;
           F.owned_range(-1, fb, fe);
           for (unsigned int d = 0; d < 3; ++d)
@@ -816,16 +836,17 @@ namespace ifed
         }
       transfer_rows(t, F, r, C, bc, false);
       if (coarse.gathered_from_finer)
-        MPI_Allreduce(MPI_IN_PLACE, bc, int(C.size), MPI_DOUBLE, MPI_SUM, F.comm);
+        MPI_Allreduce(MPI_IN_PLACE, bc, int(C.size), mpi_datatype(bc), MPI_SUM, F.comm);
       // fixed (Dirichlet) coarse nodes carry no equation
       for (unsigned int colour = 0; colour < 2; ++colour)
         for (const auto &f : coarse.fixes[colour])
           if (f.second == 0.0)
-            bc[f.first] = 0.0;
+            bc[f.first] = 0;
     }
 
+    template <typename Number>
     void
-    Multigrid::prolongate_add(const Level &coarse, double *xc, const Level &fine, double *x)
+    Multigrid::prolongate_add(const Level &coarse, Number *xc, const Level &fine, Number *x)
     {
       const Layout &F = fine.layout, &C = coarse.layout;
       Index3        lb, le;
@@ -856,7 +877,7 @@ namespace ifed
       for (unsigned int colour = 0; colour < 2; ++colour)
         for (const auto &f : fine.fixes[colour])
           if (f.second == 0.0)
-            x[f.first] = 0.0;
+            x[f.first] = 0;
     }
 
     void
@@ -871,6 +892,13 @@ namespace ifed
     void
     Multigrid::remove_mean(const Layout &L, double *x) const
     {
+      remove_mean_in(L, x);
+    }
+
+    template <typename Number>
+    void
+    Multigrid::remove_mean_in(const Layout &L, Number *x) const
+    {
       Index3 b, e;
       L.owned_range(centring, b, e);
       double    s   = 0;
@@ -878,7 +906,7 @@ namespace ifed
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
           {
-            const double *row = x + L.index(b[0], j, k);
+            const Number *row = x + L.index(b[0], j, k);
             for (int i = 0; i < len; ++i)
               s += row[i];
           }
@@ -889,59 +917,66 @@ namespace ifed
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
           {
-            double *row = x + L.index(b[0], j, k);
+            Number      *row = x + L.index(b[0], j, k);
+            const Number m   = Number(mean);
             for (int i = 0; i < len; ++i)
-              row[i] -= mean;
+              row[i] -= m;
           }
     }
 
+    template <typename Number>
     void
-    Multigrid::cycle(const unsigned int l, const double *b, double *x)
+    Multigrid::cycle(const unsigned int l, const Number *b, Number *x)
     {
       Level &L = levels[l];
+      auto  &r = L.data<Number>().r;
       prepare_rhs(L, b);
       if (l + 1 == levels.size())
         {
-          // coarsest: sweeps until the residual has dropped by 1e-10
-          residual(L, b, x, L.r.data());
-          const double r0       = std::sqrt(L.layout.dot(centring, L.r.data(), L.r.data()));
+          // coarsest: sweeps until the residual has dropped by 1e-10 (in
+          // single precision by 1e-5, above its round-off floor: unit
+          // round-off 6e-8 times the condition of this small operator)
+          const double stop = std::is_same<Number, float>::value ? 1e-5 : 1e-10;
+          residual(L, b, x, r.data());
+          const double r0       = std::sqrt(L.layout.dot(centring, r.data(), r.data()));
           const bool   singular = alpha == 0.0 && L.signs.all_neumann;
           for (unsigned int s = 0; s < prm.coarse_sweeps; s += 10)
             {
               smooth(L, b, x, 10);
               if (singular)
-                remove_mean(L.layout, x);
-              residual(L, b, x, L.r.data());
-              if (std::sqrt(L.layout.dot(centring, L.r.data(), L.r.data())) <= 1e-10 * r0)
+                remove_mean_in(L.layout, x);
+              residual(L, b, x, r.data());
+              if (std::sqrt(L.layout.dot(centring, r.data(), r.data())) <= stop * r0)
                 break;
             }
           return;
         }
       smooth(L, b, x, prm.pre_smoothing, true);
-      residual(L, b, x, L.r.data());
+      residual(L, b, x, r.data());
       // The restriction reads owned points and, for a face-centred array,
       // the neighbours along the centring direction: only those ghosts.
       if (centring >= 0)
         {
-          L.layout.exchange_along(L.r.data(), unsigned(centring), 1);
-          L.signs.fill_ghosts(L.layout, L.r.data(), 1, nullptr, false, centring);
+          L.layout.exchange_along(r.data(), unsigned(centring), 1);
+          L.signs.fill_ghosts(L.layout, r.data(), 1, nullptr, false, centring);
         }
-      Level &C = levels[l + 1];
-      restrict_to(L, L.r.data(), C, C.b.data());
+      Level &C  = levels[l + 1];
+      auto  &cd = C.data<Number>();
+      restrict_to(L, r.data(), C, cd.b.data());
       if (alpha == 0.0 && C.signs.all_neumann)
-        remove_mean(C.layout, C.b.data());
-      std::fill(C.x.begin(), C.x.end(), 0.0);
-      cycle(l + 1, C.b.data(), C.x.data());
-      fill_ghosts(C, C.x.data());
-      prolongate_add(C, C.x.data(), L, x);
+        remove_mean_in(C.layout, cd.b.data());
+      std::fill(cd.x.begin(), cd.x.end(), Number(0));
+      cycle(l + 1, cd.b.data(), cd.x.data());
+      fill_ghosts(C, cd.x.data());
+      prolongate_add(C, cd.x.data(), L, x);
       smooth(L, b, x, prm.post_smoothing);
     }
 
+    template <typename Number>
     void
-    Multigrid::vcycle(const double *b, double *x)
+    Multigrid::vcycle_in(const Number *b, Number *x)
     {
-      ++n_vcycles;
-      std::fill(x, x + levels[0].layout.size, 0.0);
+      std::fill(x, x + levels[0].layout.size, Number(0));
       if (smoother_only)
         {
           prepare_rhs(levels[0], b);
@@ -950,7 +985,29 @@ namespace ifed
         }
       cycle(0, b, x);
       if (is_singular)
-        remove_mean(levels[0].layout, x);
+        remove_mean_in(levels[0].layout, x);
+    }
+
+    void
+    Multigrid::vcycle(const double *b, double *x)
+    {
+      ++n_vcycles;
+      // Only fine-level sweeps (smoother_only): double, where rounding b and
+      // x would cost more traffic than the float sweeps save.
+      if (!prm.single_precision || smoother_only)
+        {
+          vcycle_in(b, x);
+          return;
+        }
+      // b rounded to float (ghosts too: they are overwritten where read),
+      // the cycle in float, x back in double
+      auto             &f = levels[0].data<float>();
+      const std::size_t n = levels[0].layout.size;
+      for (std::size_t m = 0; m < n; ++m)
+        f.b[m] = float(b[m]);
+      vcycle_in(f.b.data(), f.x.data());
+      for (std::size_t m = 0; m < n; ++m)
+        x[m] = f.x[m];
     }
 
     std::vector<double>
@@ -998,5 +1055,12 @@ namespace ifed
         }
       return factor;
     }
+
+    template void
+    BoundarySigns::fill_ghosts<double>(const Layout &, double *, int, const std::array<std::vector<double>, 6> *,
+                                       bool, int) const;
+    template void
+    BoundarySigns::fill_ghosts<float>(const Layout &, float *, int, const std::array<std::vector<double>, 6> *,
+                                      bool, int) const;
   } // namespace fluid
 } // namespace ifed

@@ -288,11 +288,13 @@ namespace ifed
       mp.pre_smoothing = mp.post_smoothing = prm.smoothing;
       mp.gather_cells                      = prm.gather_cells;
       mp.overlap_exchange                  = prm.overlap_exchange;
+      mp.single_precision                  = prm.single_precision_helmholtz;
       for (unsigned int c = 0; c < dim; ++c)
         {
           helmholtz[c]      = std::make_unique<Multigrid>(grid, int(c), prm.lower, h, open, mp);
           velocity_signs[c] = helmholtz[c]->fine_signs();
         }
+      mp.single_precision = prm.single_precision_poisson;
       poisson        = std::make_unique<Multigrid>(grid, -1, prm.lower, h, open, mp);
       pressure_signs = poisson->fine_signs();
       poisson->set_coefficients(0.0, 1.0);

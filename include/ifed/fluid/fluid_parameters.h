@@ -81,6 +81,8 @@ namespace ifed
       unsigned int smoothing = 2;
       unsigned int gather_cells = 8192;
       bool         overlap_exchange = true;
+      // V-cycles in float (Solver/Multigrid precision)
+      bool         single_precision_helmholtz = true, single_precision_poisson = false;
 
       // output
       unsigned int               vtu_interval = 0; // steps; 0: first and last only

@@ -8,6 +8,9 @@
 // and, on a non-periodic upper boundary, face n_d too (stored at index end_d,
 // inside the ghost band, which the exchange never writes there).
 //
+// The arrays are double or float (the single-precision multigrid levels):
+// the exchange and the dot products are templates, instantiated for both.
+//
 // Internally three directions are always used; in 2D the third has extent 1
 // and no ghosts, so that every kernel is one loop nest for both dimensions.
 #ifndef ifed_fluid_grid_h
@@ -40,6 +43,18 @@ namespace ifed
     {
       static const char *names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
       return names[side];
+    }
+
+    /** The MPI datatype of an array's entries. */
+    inline MPI_Datatype
+    mpi_datatype(const double *)
+    {
+      return MPI_DOUBLE;
+    }
+    inline MPI_Datatype
+    mpi_datatype(const float *)
+    {
+      return MPI_FLOAT;
     }
 
     class Layout
@@ -99,10 +114,12 @@ namespace ifed
        * Fill the ghost bands (corners included) from the neighbours: the
        * innermost @p width layers (default: all of them).
        */
+      template <typename Number>
       void
-      exchange(double *data, int width = -1) const;
+      exchange(Number *data, int width = -1) const;
+      template <typename Number>
       void
-      exchange(std::vector<double> &v, int width = -1) const
+      exchange(std::vector<Number> &v, int width = -1) const
       {
         exchange(v.data(), width);
       }
@@ -122,14 +139,17 @@ namespace ifed
        * planes). @p last_width (if >= 0) is the slowest direction's width.
        */
       /** exchange() of direction @p d only. */
+      template <typename Number>
       void
-      exchange_along(double *data, unsigned int d, int width = -1) const;
+      exchange_along(Number *data, unsigned int d, int width = -1) const;
 
+      template <typename Number>
       bool
-      start_exchange(double *data, int width, const std::function<void()> &before_sending,
+      start_exchange(Number *data, int width, const std::function<void()> &before_sending,
                      int last_width = -1) const;
+      template <typename Number>
       void
-      finish_exchange(double *data) const;
+      finish_exchange(Number *data) const;
       /**
        * Lets the posted messages move on (MPI progresses a large message
        * only inside MPI calls): call it now and then between start_exchange()
@@ -140,12 +160,14 @@ namespace ifed
       progress_exchange() const;
 
       /** Sum of x*y over the owned entries of a (c-centred) array, over all ranks. */
+      template <typename Number>
       double
-      dot(const int c, const double *x, const double *y) const;
+      dot(const int c, const Number *x, const Number *y) const;
 
-      /** Local (not reduced) sum over owned entries. */
+      /** Local (not reduced) sum over owned entries (accumulated in double). */
+      template <typename Number>
       double
-      local_dot(const int c, const double *x, const double *y) const;
+      local_dot(const int c, const Number *x, const Number *y) const;
 
       MPI_Comm                          comm = MPI_COMM_SELF;
       bool                              distributed = false;
@@ -169,8 +191,18 @@ namespace ifed
 
     private:
       /** Fill the ghosts of direction d (copy, or messages; blocking). */
+      template <typename Number>
       void
-      exchange_direction(double *data, unsigned int d, int width) const;
+      exchange_direction(Number *data, unsigned int d, int width) const;
+
+      /** A buffer of at least @p count entries of Number (double storage, reused). */
+      template <typename Number>
+      static Number *
+      buffer_of(std::vector<double> &storage, std::size_t count)
+      {
+        storage.resize((count * sizeof(Number) + sizeof(double) - 1) / sizeof(double));
+        return reinterpret_cast<Number *>(storage.data());
+      }
 
       mutable std::array<std::vector<double>, 2> send_buffer, recv_buffer; ///< per direction
       /** The pending messages of start_exchange(). */

@@ -10,6 +10,7 @@
 #include <functional>
 #include <initializer_list>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 namespace ifed
@@ -56,9 +57,10 @@ namespace ifed
        * extrapolated quadratically through the wall value. With
        * @p only_direction >= 0 only the two sides normal to it.
        */
+      template <typename Number>
       void
       fill_ghosts(const Layout                             &layout,
-                  double                                   *x,
+                  Number                                   *x,
                   int                                       width          = -1,
                   const std::array<std::vector<double>, 6> *values         = nullptr,
                   bool                                      quadratic      = false,
@@ -102,6 +104,17 @@ namespace ifed
        * exchanges per sweep, each before the work; the same arithmetic).
        */
       bool overlap_exchange = true;
+      /**
+       * V-cycles in single precision: b is rounded to float on entry, every
+       * level (smoothing, residuals, transfers, ghost exchange) works on
+       * float arrays, and x is returned in double. Half the memory traffic
+       * of the cycles; as the preconditioner of a flexible Krylov method
+       * whose residuals are double, the solution still reaches the outer
+       * tolerance (the cycle is an approximate inverse either way). Not
+       * for smoother-only cycles (see smoother_only_dominance), which stay
+       * double: rounding b and x would cost more than their sweeps save.
+       */
+      bool single_precision = false;
     };
 
     /** V-cycles for alpha u - beta Lap u = b with homogeneous boundary rules. */
@@ -185,8 +198,22 @@ namespace ifed
         bool          gathered_from_finer = false; // this level is replicated, its finer one is not
         // points whose update differs from the plain stencil: index, factor
         std::array<std::vector<std::pair<std::size_t, double>>, 2> fixes;
-        std::vector<double> x, b, r, saved;
-        double              inv_diag = 0;
+        // x, b, r: the level's arrays (not x, b on the finest level in
+        // double precision: those are the caller's); saved: scratch of the
+        // smoother. In the precision of the cycles (the other set is empty).
+        template <typename Number>
+        struct Arrays
+        {
+          std::vector<Number> x, b, r, saved;
+        };
+        std::tuple<Arrays<double>, Arrays<float>> arrays;
+        template <typename Number>
+        Arrays<Number> &
+        data()
+        {
+          return std::get<Arrays<Number>>(arrays);
+        }
+        double inv_diag = 0;
         // sides whose ghosts hold values of the other colour (exchanged, or mirrored about a boundary node)
         std::array<bool, 3> exchanged_lower{{false, false, false}}, exchanged_upper{{false, false, false}};
         // Across the slowest direction, sides with another rank: each sweep
@@ -208,28 +235,36 @@ namespace ifed
         std::vector<Deferred> deferred;
       };
 
+      // The cycles' parts, for arrays of double or float (Number).
+      template <typename Number>
       void
-      fill_ghosts(Level &level, double *x) const;
+      fill_ghosts(Level &level, Number *x) const;
+      template <typename Number>
       void
-      residual(Level &level, const double *b, double *x, double *r);
+      residual(Level &level, const Number *b, Number *x, Number *r);
       /** r = b - A x on the owned rows of the box [lb, le) (ghosts filled). */
+      template <typename Number>
       static void
-      residual_rows(const Layout &L, const double *b, const double *x, double *r, const Index3 &lb,
-                    const Index3 &le, double c, double D0, std::ptrdiff_t sy, std::ptrdiff_t sz);
+      residual_rows(const Layout &L, const Number *b, const Number *x, Number *r, const Index3 &lb,
+                    const Index3 &le, Number c, Number D0, std::ptrdiff_t sy, std::ptrdiff_t sz);
+      template <typename Number>
       void
-      smooth(Level &level, const double *b, double *x, unsigned int sweeps, bool zero_start = false);
-      template <typename UpdateRow>
+      smooth(Level &level, const Number *b, Number *x, unsigned int sweeps, bool zero_start = false);
+      template <typename Number, typename UpdateRow>
       void
-      smooth_with_shell(Level &level, const double *b, double *x, unsigned int sweeps, bool zero_start,
+      smooth_with_shell(Level &level, const Number *b, Number *x, unsigned int sweeps, bool zero_start,
                         const UpdateRow &update_row);
       /** The black points next to deferred sides, after the ghosts are filled again. */
+      template <typename Number>
       void
-      update_deferred(Level &level, const double *b, double *x, bool local_fill) const;
+      update_deferred(Level &level, const Number *b, Number *x, bool local_fill) const;
       /** The ghost planes of b that the smoother's ghost-plane updates read. */
+      template <typename Number>
       void
-      prepare_rhs(Level &level, const double *b) const;
+      prepare_rhs(Level &level, const Number *b) const;
+      template <typename Number>
       void
-      smooth_two_pass(Level &level, const double *b, double *x, unsigned int sweeps);
+      smooth_two_pass(Level &level, const Number *b, Number *x, unsigned int sweeps);
       // One direction of a grid transfer: for the target indices begin,
       // begin + 1, ...: the source indices and weights of each.
       struct Transfer1D
@@ -261,19 +296,30 @@ namespace ifed
           return int(offset.size()) - 1;
         }
       };
+      template <typename Number>
       void
       transfer_rows(const std::array<Transfer1D, 3> &t,
                     const Layout                    &source_layout,
-                    const double                    *source,
+                    const Number                    *source,
                     const Layout                    &target_layout,
-                    double                          *target,
+                    Number                          *target,
                     bool                             add);
+      template <typename Number>
       void
-      restrict_to(const Level &fine, const double *r, Level &coarse, double *b);
+      restrict_to(const Level &fine, const Number *r, Level &coarse, Number *b);
+      template <typename Number>
       void
-      prolongate_add(const Level &coarse, double *xc, const Level &fine, double *x);
+      prolongate_add(const Level &coarse, Number *xc, const Level &fine, Number *x);
+      template <typename Number>
       void
-      cycle(unsigned int l, const double *b, double *x);
+      cycle(unsigned int l, const Number *b, Number *x);
+      /** vcycle() in the precision Number (b and x on the fine layout, that precision). */
+      template <typename Number>
+      void
+      vcycle_in(const Number *b, Number *x);
+      template <typename Number>
+      void
+      remove_mean_in(const Layout &layout, Number *x) const;
       void
       build_fixes(Level &level);
 
