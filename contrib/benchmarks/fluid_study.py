@@ -8,6 +8,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fluid_study.py stability  # Re 1..1e4, dt down to 1e-3 of the limit, grid sizes
   python3 contrib/benchmarks/fluid_study.py perf       # time per step and cell, split, 1 and 2 ranks, STREAM
   python3 contrib/benchmarks/fluid_study.py speedup    # 2-rank speed-up over five interleaved 1/2-rank pairs
+  python3 contrib/benchmarks/fluid_study.py precision  # Multigrid precision: cost, FGMRES its, errors
 Each prints a Markdown table and writes it to doc/tables/fluid_<study>.md
 with the command that produced it.
 """
@@ -249,7 +250,7 @@ def study_stability():
 
 
 # ---------------------------------------------------------------- perf
-def bytes_per_cell(dim, its):
+def bytes_per_cell(dim, its, helmholtz_single=True):
     """A model of the memory traffic of one step, bytes per cell (doubles):
     per FGMRES iteration the projection preconditioner (dim Helmholtz + 1
     Poisson V(2,2)-cycles, each ~ (4 sweeps x 24 B (both colours in one
@@ -260,7 +261,10 @@ def bytes_per_cell(dim, its):
     the convection, explicit part and residual (~ 40 dim B)."""
     coarse = 4.0 / 3.0 if dim == 2 else 8.0 / 7.0
     vcycle = (4 * 24 + 24 + 16) * coarse
-    per_it = (dim + 1) * vcycle + 16 * (dim + 1) + 48 * (dim + 1) * (its + 1) / 2
+    # the Helmholtz cycles in float (the default 'single velocity'): half
+    # the bytes, plus rounding b to float and x back (24 B)
+    helmholtz = vcycle / 2 + 24 if helmholtz_single else vcycle
+    per_it = dim * helmholtz + vcycle + 16 * (dim + 1) + 48 * (dim + 1) * (its + 1) / 2
     return its * per_it + 40 * dim
 
 
@@ -353,9 +357,51 @@ def study_speedup():
           "a pair = its 1-rank s/step over its 2-rank s/step.")
 
 
+def study_precision():
+    # The cost and the accuracy of Solver/Multigrid precision: three
+    # interleaved rounds over the settings (the machine drifts by 10-20 %
+    # over minutes), medians; FGMRES stops at the same tolerance in each.
+    rows = []
+    cases = (("taylor_green_2d.prm", 2, 1024, 12, 0.1, 1), ("beltrami_3d.prm", 3, 128, 8, 0.1, 1),
+             ("beltrami_3d.prm", 3, 128, 8, 0.1, 2), ("beltrami_3d.prm", 3, 128, 8, 1e-4, 1))
+    settings = ("double", "single velocity", "single")
+    for scene, dim, N, steps, nu, ranks in cases:
+        runs = {p: [] for p in settings}
+        for rep in range(3):
+            for p in settings:
+                s, wall, _ = ifedrun.run(scene, {"Fluid/Cells": ", ".join([str(N)] * dim),
+                                                 "Fluid/Viscosity": nu,
+                                                 "Fluid/Time/Time step": 0.25 * TWO_PI / N,
+                                                 "Fluid/Time/Maximum steps": steps,
+                                                 "Fluid/Solver/Multigrid precision": p,
+                                                 "Fluid/Output/Write VTU": "false", "Verification/Checks": ""},
+                                         "fluid-precision-%dd-%d-np%d" % (dim, N, ranks), ranks=ranks,
+                                         timeout=3600)
+                runs[p].append(s)
+        med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
+        base = med([s.get("fluid_steady_step_seconds", float("nan")) for s in runs["double"]])
+        for p in settings:
+            ss = runs[p]
+            n = ss[0].get("fluid_steps", 1)
+            step = med([s.get("fluid_steady_step_seconds", float("nan")) for s in ss])
+            part = lambda key: g(med([s.get(key, 0) for s in ss]) / n)  # noqa: E731
+            rows.append(["%dD" % dim, "%d^%d" % (N, dim), g(nu), ranks, p, g(step), g(step / base),
+                         g(ss[0].get("krylov_iterations_mean")), part("fluid_helmholtz_seconds"),
+                         part("fluid_poisson_seconds"), g(ss[0].get("velocity_error_l2"), 6),
+                         g(ss[0].get("pressure_error_l2"), 6), g(max(s.get("max_relative_divergence", 0) for s in ss)),
+                         status(ss[0])])
+    write("precision", ["dim", "cells", "nu", "ranks", "Multigrid precision", "s/step (median of 3)",
+                        "relative to double", "FGMRES its/step", "Helmholtz s/step", "Poisson s/step",
+                        "velocity L2 error", "pressure L2 error", "max rel. div", "status"], rows,
+          "Taylor-Green 2D 1024^2 and Beltrami 3D 128^3 at CFL 0.25 (nu = 0.1; nu = 1e-4: Helmholtz cycles are "
+          "fine-level sweeps only, as in FSI, and stay double), each setting three times, interleaved; times are "
+          "medians, the part columns per step over all steps (first two included). The errors are against the "
+          "exact solution after the run's steps.")
+
+
 if __name__ == "__main__":
     studies = {"order": study_order, "cavity": study_cavity, "mg": study_mg, "stability": study_stability,
-               "perf": study_perf, "speedup": study_speedup}
+               "perf": study_perf, "speedup": study_speedup, "precision": study_precision}
     if len(sys.argv) != 2 or sys.argv[1] not in studies:
         print(__doc__)
         sys.exit(1)
