@@ -165,6 +165,11 @@ namespace ifed
                         "Multigrid sweeps across ranks exchange once (two ghost planes) instead of "
                         "twice and update the inner planes while the ghost planes are in flight "
                         "(the same results; false: the plain scheme, for timing comparisons).");
+      prm.declare_entry("Extrapolated initial guess", "true", Patterns::Bool(),
+                        "FGMRES starts from u and p extrapolated linearly in time from the last "
+                        "two steps (false: from the last step's u and p). The same tolerance "
+                        "either way; the extrapolated guess is closer and needs fewer iterations "
+                        "when the flow changes smoothly over a step.");
       prm.declare_entry("Multigrid precision", "single velocity",
                         Patterns::Selection("double|single velocity|single"),
                         "Arithmetic of the V-cycles inside FGMRES, which works in double and stops "
@@ -419,6 +424,7 @@ namespace ifed
       smoothing        = prm.get_integer("Smoothing steps");
       gather_cells     = prm.get_integer("Gather cells");
       overlap_exchange = prm.get_bool("Overlap exchange");
+      extrapolate_guess = prm.get_bool("Extrapolated initial guess");
       single_precision_helmholtz = prm.get("Multigrid precision") != "double";
       single_precision_poisson   = prm.get("Multigrid precision") == "single";
       prm.leave_subsection();

@@ -934,8 +934,41 @@ namespace ifed
       bv_new_time = t_new;
       pressure_planes(t + 0.5 * dt, p_planes);
 
-      for (unsigned int c = 0; c < dim; ++c)
-        u_n[c] = x.u[c];
+      // u_n = u^n; the initial guess of FGMRES: u^n and p^{n-1/2}, or,
+      // extrapolated linearly in time from the last two steps (Solver/
+      // Extrapolated initial guess), 2 u^n - u^{n-1} and 2 p^{n-1/2} -
+      // p^{n-3/2} at a constant step: its residual is O(dt^2) instead of
+      // O(dt) smaller than the right-hand side, which saves FGMRES iterations.
+      // (u_n still holds u^{n-1} here, p_old p^{n-3/2}; from the third step
+      // on, when p_old is a solution and not the initial pressure.)
+      const bool extrapolate = prm.extrapolate_guess && have_history && n_steps >= 2;
+      if (extrapolate)
+        {
+          const double w = dt / dt_old;
+          for (unsigned int c = 0; c < dim; ++c)
+            {
+              double *xu = x.u[c].data(), *un = u_n[c].data();
+              for (std::size_t m = 0; m < grid.size; ++m)
+                {
+                  const double now = xu[m];
+                  xu[m]            = now + w * (now - un[m]);
+                  un[m]            = now;
+                }
+            }
+          double *xp = x.p.data(), *po = p_old.data();
+          for (std::size_t m = 0; m < grid.size; ++m)
+            {
+              const double now = xp[m];
+              xp[m]            = now + w * (now - po[m]);
+              po[m]            = now;
+            }
+        }
+      else
+        {
+          for (unsigned int c = 0; c < dim; ++c)
+            u_n[c] = x.u[c];
+          p_old = x.p;
+        }
       fill_velocity_ghosts(u_n, &bv_old);
       convection(u_n, n_now);
 
@@ -997,7 +1030,7 @@ namespace ifed
       for (std::size_t m = 0; m < grid.size; ++m)
         F.p[m] = -(source[m] + scene_source[m]) * continuity_scale;
 
-      // initial guess: u^n (with the new boundary values), p^{n-1/2}
+      // initial guess: see above (boundary values: the new ones, filled by the solve)
       const unsigned int cycles = have_history ? 1 : 2;
       const double       omega  = have_history ? dt / dt_old : 0.0;
       unsigned int       its    = 0;

@@ -81,6 +81,7 @@ namespace ifed
       unsigned int smoothing = 2;
       unsigned int gather_cells = 8192;
       bool         overlap_exchange = true;
+      bool         extrapolate_guess = true;
       // V-cycles in float (Solver/Multigrid precision)
       bool         single_precision_helmholtz = true, single_precision_poisson = false;
 

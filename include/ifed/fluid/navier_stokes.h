@@ -205,6 +205,7 @@ namespace ifed
       std::vector<double>                source, scene_source;
       std::vector<StokesVector>          V, Z;
       std::vector<double>                tmp_p, phi;
+      std::vector<double>                p_old; // the pressure at the start of the last step
 
       std::array<Planes, 3> bv_old, bv_new;
       double                bv_old_time = -1, bv_new_time = -1;
