@@ -9,6 +9,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fluid_study.py perf       # time per step and cell, split, 1 and 2 ranks, STREAM
   python3 contrib/benchmarks/fluid_study.py speedup    # 2-rank speed-up over five interleaved 1/2-rank pairs
   python3 contrib/benchmarks/fluid_study.py precision  # Multigrid precision: cost, FGMRES its, errors
+  python3 contrib/benchmarks/fluid_study.py guess      # extrapolated FGMRES initial guess: its, cost
 Each prints a Markdown table and writes it to doc/tables/fluid_<study>.md
 with the command that produced it.
 """
@@ -293,6 +294,8 @@ def study_perf():
                                              "Fluid/Viscosity": nu,
                                              "Fluid/Time/Time step": 0.25 * TWO_PI / N,
                                              "Fluid/Time/Maximum steps": steps,
+                                             "Fluid/Solver/Extrapolated initial guess":
+                                                 "true" if nu > 1e-3 else "false",
                                              "Fluid/Output/Write VTU": "false", "Verification/Checks": ""},
                                      "fluid-perf-%dd-%d-np%d-nu%g" % (dim, N, ranks, nu), ranks=ranks,
                                      timeout=3600)
@@ -326,7 +329,10 @@ def study_perf():
           "inside the V-cycles). STREAM triad on this machine: %.1f GB/s (1 rank), %.1f GB/s (2 ranks) "
           "(`build/ifed-bench stream`). The bandwidth bound is the modelled bytes per cell (see "
           "bytes_per_cell() in the script) over the triad bandwidth. nu = 1e-4: rho h^2/(dt mu) is large and "
-          "the Helmholtz solves are fine-level smoothing only (as at the heart's time step)." % (triad[1], triad[2]))
+          "the Helmholtz solves are fine-level smoothing only (as at the heart's time step); these rows start FGMRES "
+          "from the last step's solution (Extrapolated initial guess = false): the vortex then barely changes over "
+          "a step, and the extrapolated guess meets the tolerance with no iteration at all, which says nothing "
+          "about a heart's flow." % (triad[1], triad[2]))
 
 
 def study_speedup():
@@ -374,6 +380,8 @@ def study_precision():
                                                  "Fluid/Time/Time step": 0.25 * TWO_PI / N,
                                                  "Fluid/Time/Maximum steps": steps,
                                                  "Fluid/Solver/Multigrid precision": p,
+                                                 "Fluid/Solver/Extrapolated initial guess":
+                                                     "true" if nu > 1e-3 else "false",
                                                  "Fluid/Output/Write VTU": "false", "Verification/Checks": ""},
                                          "fluid-precision-%dd-%d-np%d" % (dim, N, ranks), ranks=ranks,
                                          timeout=3600)
@@ -394,14 +402,56 @@ def study_precision():
                         "relative to double", "FGMRES its/step", "Helmholtz s/step", "Poisson s/step",
                         "velocity L2 error", "pressure L2 error", "max rel. div", "status"], rows,
           "Taylor-Green 2D 1024^2 and Beltrami 3D 128^3 at CFL 0.25 (nu = 0.1; nu = 1e-4: Helmholtz cycles are "
-          "fine-level sweeps only, as in FSI, and stay double), each setting three times, interleaved; times are "
+          "fine-level sweeps only, as in FSI, and stay double; without the extrapolated initial guess, see the perf "
+          "table), each setting three times, interleaved; times are "
           "medians, the part columns per step over all steps (first two included). The errors are against the "
           "exact solution after the run's steps.")
 
 
+def study_guess():
+    # Solver/Extrapolated initial guess on a flow that changes over a step
+    # (the pulsatile box: inflow sin(2 pi t), two open outlets, CFL-limited
+    # dt) and on the Beltrami benchmark; three interleaved rounds, medians.
+    rows = []
+    cases = (("pulsatile_box_3d.prm", {"Fluid/Cells": "32, 32, 64", "Fluid/Time/End time": 0.5}, "32x32x64", 1),
+             ("beltrami_3d.prm", {"Fluid/Cells": "128, 128, 128", "Fluid/Time/Time step": 0.25 * TWO_PI / 128,
+                                  "Fluid/Time/Maximum steps": 8}, "128^3", 1),
+             ("beltrami_3d.prm", {"Fluid/Cells": "128, 128, 128", "Fluid/Time/Time step": 0.25 * TWO_PI / 128,
+                                  "Fluid/Time/Maximum steps": 8}, "128^3", 2))
+    for scene, overrides, cells, ranks in cases:
+        runs = {True: [], False: []}
+        for rep in range(3):
+            for guess in (False, True):
+                o = dict(overrides)
+                o.update({"Fluid/Solver/Extrapolated initial guess": "true" if guess else "false",
+                          "Fluid/Output/Write VTU": "false", "Verification/Checks": ""})
+                s, wall, _ = ifedrun.run(scene, o, "fluid-guess-%s-np%d" % (scene.split(".")[0], ranks),
+                                         ranks=ranks, timeout=3600)
+                runs[guess].append(s)
+        med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
+        base = med([s.get("fluid_steps_seconds", float("nan")) for s in runs[False]])
+        for guess in (False, True):
+            ss = runs[guess]
+            t = med([s.get("fluid_steps_seconds", float("nan")) for s in ss])
+            rows.append([scene.replace(".prm", ""), cells, ranks, "extrapolated" if guess else "previous step",
+                         ss[0].get("fluid_steps"), g(ss[0].get("krylov_iterations_mean")),
+                         g(ss[0].get("krylov_iterations_max")), g(t), g(t / base),
+                         g(max(s.get("max_relative_divergence", 0) for s in ss)),
+                         g(ss[0].get("max_mass_imbalance")) if "max_mass_imbalance" in ss[0] else "-",
+                         g(ss[0].get("velocity_error_l2"), 6) if "velocity_error_l2" in ss[0] else "-",
+                         status(ss[0])])
+    write("guess", ["scene", "cells", "ranks", "initial guess", "steps", "FGMRES its/step", "max its",
+                    "time of the steps (s, median of 3)", "relative", "max rel. div", "mass imbalance",
+                    "velocity L2 error", "status"], rows,
+          "FGMRES initial guess: the last step's u and p, or both extrapolated linearly in time from the last "
+          "two steps (Solver/Extrapolated initial guess, the default). The same tolerance (1e-11 relative to "
+          "the right-hand side) in both; times: all steps of the run.")
+
+
 if __name__ == "__main__":
     studies = {"order": study_order, "cavity": study_cavity, "mg": study_mg, "stability": study_stability,
-               "perf": study_perf, "speedup": study_speedup, "precision": study_precision}
+               "perf": study_perf, "speedup": study_speedup, "precision": study_precision,
+               "guess": study_guess}
     if len(sys.argv) != 2 or sys.argv[1] not in studies:
         print(__doc__)
         sys.exit(1)
