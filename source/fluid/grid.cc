@@ -229,6 +229,23 @@ namespace ifed
             {
               // periodic onto itself: copy the owned slabs into the ghost bands
               const std::ptrdiff_t shift = std::ptrdiff_t(end[d] - begin[d]) * std::ptrdiff_t(stride[d]);
+              if (d == 0)
+                {
+                  // the g entries at both ends of every row, in one pass
+                  // over the rows (a memmove call per g entries costs more
+                  // than the copy)
+                  for (int k = lo[2]; k < lo[2] + ext[2]; ++k)
+                    for (int j = lo[1]; j < lo[1] + ext[1]; ++j)
+                      {
+                        Number *upper = data + index(end[0], j, k), *lower = data + index(begin[0] - g, j, k);
+                        for (int m = 0; m < g; ++m)
+                          {
+                            upper[m] = upper[m - shift];
+                            lower[m] = lower[m + shift];
+                          }
+                      }
+                  return;
+                }
               for (int dir = 0; dir < 2; ++dir)
                 {
                   slab(dir == 0 ? end[d] : begin[d] - g, sa, sb); // destination
