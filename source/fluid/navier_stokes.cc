@@ -937,8 +937,9 @@ namespace ifed
       // u_n = u^n; the initial guess of FGMRES: u^n and p^{n-1/2}, or,
       // extrapolated linearly in time from the last two steps (Solver/
       // Extrapolated initial guess), 2 u^n - u^{n-1} and 2 p^{n-1/2} -
-      // p^{n-3/2} at a constant step: its residual is O(dt^2) instead of
-      // O(dt) smaller than the right-hand side, which saves FGMRES iterations.
+      // p^{n-3/2} at a constant step: its residual, relative to the
+      // right-hand side, is O(dt^2) instead of O(dt), which saves FGMRES
+      // iterations when the flow changes smoothly over a step.
       // (u_n still holds u^{n-1} here, p_old p^{n-3/2}; from the third step
       // on, when p_old is a solution and not the initial pressure.)
       const bool extrapolate = prm.extrapolate_guess && have_history && n_steps >= 2;
