@@ -366,8 +366,8 @@ namespace ifed
     Multigrid::residual(Level &level, const Number *b, Number *x, Number *r)
     {
       const Layout        &L = level.layout;
-      const Number         c = Number(beta / (level.h * level.h));
-      const Number         D0 = Number(alpha + 2.0 * L.dim * (beta / (level.h * level.h)));
+      const double         c_double = beta / (level.h * level.h);
+      const Number         c = Number(c_double), D0 = Number(alpha + 2.0 * L.dim * c_double);
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);

@@ -968,7 +968,8 @@ namespace ifed
         {
           for (unsigned int c = 0; c < dim; ++c)
             u_n[c] = x.u[c];
-          p_old = x.p;
+          if (prm.extrapolate_guess) // needed from the third step on
+            p_old = x.p;
         }
       fill_velocity_ghosts(u_n, &bv_old);
       convection(u_n, n_now);
