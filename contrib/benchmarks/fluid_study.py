@@ -41,6 +41,25 @@ def g(x, digits=3):
     return "%.*g" % (digits, x)
 
 
+def median(values):
+    return sorted(values)[len(values) // 2]
+
+
+def vortex_overrides(dim, N, nu, steps, extra=None):
+    """The performance runs of the Taylor-Green / Beltrami scenes: N^dim
+    cells, dt = 0.25 * 2 pi / N, `steps` steps, no files, no checks. At
+    nu <= 1e-3 FGMRES starts from the last step's solution: these vortices
+    then barely change over a step and the extrapolated guess meets the
+    tolerance with no iteration, which says nothing about a heart's flow.
+    `extra`: further entries."""
+    o = {"Fluid/Cells": ", ".join([str(N)] * dim), "Fluid/Viscosity": nu,
+         "Fluid/Time/Time step": 0.25 * TWO_PI / N, "Fluid/Time/Maximum steps": steps,
+         "Fluid/Solver/Extrapolated initial guess": "true" if nu > 1e-3 else "false",
+         "Fluid/Output/Write VTU": "false", "Verification/Checks": ""}
+    o.update(extra or {})
+    return o
+
+
 def status(s):
     if s.get("_returncode") == 0:
         return "ok"
@@ -290,13 +309,7 @@ def study_perf():
         # best of three runs (the machine's timing noise is +-20 % on short runs)
         best = None
         for rep in range(3):
-            s, wall, _ = ifedrun.run(scene, {"Fluid/Cells": ", ".join([str(N)] * dim),
-                                             "Fluid/Viscosity": nu,
-                                             "Fluid/Time/Time step": 0.25 * TWO_PI / N,
-                                             "Fluid/Time/Maximum steps": steps,
-                                             "Fluid/Solver/Extrapolated initial guess":
-                                                 "true" if nu > 1e-3 else "false",
-                                             "Fluid/Output/Write VTU": "false", "Verification/Checks": ""},
+            s, wall, _ = ifedrun.run(scene, vortex_overrides(dim, N, nu, steps),
                                      "fluid-perf-%dd-%d-np%d-nu%g" % (dim, N, ranks, nu), ranks=ranks,
                                      timeout=3600)
             if best is None or s.get("fluid_steady_step_seconds", 1e300) < best[0].get("fluid_steady_step_seconds",
@@ -344,17 +357,12 @@ def study_speedup():
         times = {1: [], 2: []}
         for rep in range(5):
             for ranks in (1, 2):
-                s, wall, _ = ifedrun.run(scene, {"Fluid/Cells": ", ".join([str(N)] * dim),
-                                                 "Fluid/Viscosity": 0.1,
-                                                 "Fluid/Time/Time step": 0.25 * TWO_PI / N,
-                                                 "Fluid/Time/Maximum steps": steps,
-                                                 "Fluid/Output/Write VTU": "false", "Verification/Checks": ""},
+                s, wall, _ = ifedrun.run(scene, vortex_overrides(dim, N, 0.1, steps),
                                          "fluid-speedup-%dd-%d-np%d" % (dim, N, ranks), ranks=ranks, timeout=3600)
                 times[ranks].append(s.get("fluid_steady_step_seconds", float("nan")))
         ratios = sorted(a / b for a, b in zip(times[1], times[2]))
-        med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
-        speed_rows.append(["%dD" % dim, "%d^%d" % (N, dim), g(med(times[1])), g(med(times[2])),
-                           g(med(ratios)), g(ratios[0]), g(ratios[-1]),
+        speed_rows.append(["%dD" % dim, "%d^%d" % (N, dim), g(median(times[1])), g(median(times[2])),
+                           g(median(ratios)), g(ratios[0]), g(ratios[-1]),
                            "%d of %d" % (sum(r >= 1.7 for r in ratios), len(ratios))])
     write("speedup", ["dim", "cells", "1 rank s/step (median)", "2 ranks s/step (median)",
                       "speed-up (median of pairs)", "min", "max", "pairs >= 1.7"], speed_rows,
@@ -375,24 +383,17 @@ def study_precision():
         runs = {p: [] for p in settings}
         for rep in range(3):
             for p in settings:
-                s, wall, _ = ifedrun.run(scene, {"Fluid/Cells": ", ".join([str(N)] * dim),
-                                                 "Fluid/Viscosity": nu,
-                                                 "Fluid/Time/Time step": 0.25 * TWO_PI / N,
-                                                 "Fluid/Time/Maximum steps": steps,
-                                                 "Fluid/Solver/Multigrid precision": p,
-                                                 "Fluid/Solver/Extrapolated initial guess":
-                                                     "true" if nu > 1e-3 else "false",
-                                                 "Fluid/Output/Write VTU": "false", "Verification/Checks": ""},
+                s, wall, _ = ifedrun.run(scene, vortex_overrides(dim, N, nu, steps,
+                                                                 {"Fluid/Solver/Multigrid precision": p}),
                                          "fluid-precision-%dd-%d-np%d" % (dim, N, ranks), ranks=ranks,
                                          timeout=3600)
                 runs[p].append(s)
-        med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
-        base = med([s.get("fluid_steady_step_seconds", float("nan")) for s in runs["double"]])
+        base = median([s.get("fluid_steady_step_seconds", float("nan")) for s in runs["double"]])
         for p in settings:
             ss = runs[p]
             n = ss[0].get("fluid_steps", 1)
-            step = med([s.get("fluid_steady_step_seconds", float("nan")) for s in ss])
-            part = lambda key: g(med([s.get(key, 0) for s in ss]) / n)  # noqa: E731
+            step = median([s.get("fluid_steady_step_seconds", float("nan")) for s in ss])
+            part = lambda key: g(median([s.get(key, 0) for s in ss]) / n)  # noqa: E731
             rows.append(["%dD" % dim, "%d^%d" % (N, dim), g(nu), ranks, p, g(step), g(step / base),
                          g(ss[0].get("krylov_iterations_mean")), part("fluid_helmholtz_seconds"),
                          part("fluid_poisson_seconds"), g(ss[0].get("velocity_error_l2"), 6),
@@ -428,11 +429,10 @@ def study_guess():
                 s, wall, _ = ifedrun.run(scene, o, "fluid-guess-%s-np%d" % (scene.split(".")[0], ranks),
                                          ranks=ranks, timeout=3600)
                 runs[guess].append(s)
-        med = lambda v: sorted(v)[len(v) // 2]  # noqa: E731
-        base = med([s.get("fluid_steps_seconds", float("nan")) for s in runs[False]])
+        base = median([s.get("fluid_steps_seconds", float("nan")) for s in runs[False]])
         for guess in (False, True):
             ss = runs[guess]
-            t = med([s.get("fluid_steps_seconds", float("nan")) for s in ss])
+            t = median([s.get("fluid_steps_seconds", float("nan")) for s in ss])
             rows.append([scene.replace(".prm", ""), cells, ranks, "extrapolated" if guess else "previous step",
                          ss[0].get("fluid_steps"), g(ss[0].get("krylov_iterations_mean")),
                          g(ss[0].get("krylov_iterations_max")), g(t), g(t / base),
