@@ -335,6 +335,100 @@ namespace ifed
       return s;
     }
 
+    void
+    Layout::accumulate_ghosts(double *data) const
+    {
+      const double t0 = MPI_Wtime();
+      // The reverse of exchange(): directions in the opposite order, so that
+      // a value in a corner ghost reaches its owner through the ranks that
+      // own the edge and face ghosts in between.
+      for (int d = int(dim) - 1; d >= 0; --d)
+        {
+          const auto &nb = neighbours[d];
+          if (nb[0] == MPI_PROC_NULL && nb[1] == MPI_PROC_NULL)
+            continue;
+          const int g = gw[d];
+          Index3    a = lo, b;
+          for (unsigned int e = 0; e < 3; ++e)
+            b[e] = lo[e] + ext[e];
+          // slab [s0, s0 + g) in direction d, the whole stored extent in the others
+          const auto for_slab = [&](const int s0, const auto &action) {
+            Index3 sa = a, sb = b;
+            sa[d]     = s0;
+            sb[d]     = s0 + g;
+            std::size_t m = 0;
+            for (int k = sa[2]; k < sb[2]; ++k)
+              for (int j = sa[1]; j < sb[1]; ++j)
+                for (int i = sa[0]; i < sb[0]; ++i, ++m)
+                  action(data[index(i, j, k)], m);
+          };
+          const std::size_t count = std::size_t(g) * (size / std::size_t(ext[d]));
+          // dir 0: the lower ghost band belongs to the rank below, whose
+          // upper owned band receives it; dir 1: the reverse.
+          std::array<std::vector<double>, 2> out, in;
+          for (int dir = 0; dir < 2; ++dir)
+            {
+              out[dir].resize(nb[dir] == MPI_PROC_NULL ? 0 : count);
+              in[dir].resize(nb[dir == 0 ? 1 : 0] == MPI_PROC_NULL ? 0 : count);
+              if (!out[dir].empty())
+                for_slab(dir == 0 ? begin[d] - g : end[d], [&](double &v, std::size_t m) {
+                  out[dir][m] = v;
+                  v           = 0;
+                });
+            }
+          if (nb[0] == rank && nb[1] == rank)
+            std::swap(in, out); // periodic onto itself
+          else
+            {
+              ++message_rounds;
+              MPI_Request requests[4];
+              int         n_requests = 0;
+              for (int dir = 0; dir < 2; ++dir)
+                {
+                  if (!in[dir].empty())
+                    MPI_Irecv(in[dir].data(), int(count), MPI_DOUBLE, nb[dir == 0 ? 1 : 0], 29 + dir, comm,
+                              &requests[n_requests++]);
+                  if (!out[dir].empty())
+                    MPI_Isend(out[dir].data(), int(count), MPI_DOUBLE, nb[dir], 29 + dir, comm,
+                              &requests[n_requests++]);
+                }
+              MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
+            }
+          for (int dir = 0; dir < 2; ++dir)
+            if (!in[dir].empty())
+              for_slab(dir == 0 ? end[d] - g : begin[d], [&](double &v, std::size_t m) { v += in[dir][m]; });
+        }
+      exchange_seconds += MPI_Wtime() - t0;
+    }
+
+    std::vector<std::array<Index3, 2>>
+    Layout::boxes() const
+    {
+      int n_ranks = 1;
+      MPI_Comm_size(comm, &n_ranks);
+      std::vector<int> mine(6), all(6 * std::size_t(n_ranks));
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          mine[d]     = begin[d];
+          mine[3 + d] = end[d];
+        }
+      MPI_Allgather(mine.data(), 6, MPI_INT, all.data(), 6, MPI_INT, comm);
+      std::vector<std::array<Index3, 2>> result(n_ranks);
+      for (int r = 0; r < n_ranks; ++r)
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            result[r][0][d] = all[6 * r + d];
+            result[r][1][d] = all[6 * r + 3 + d];
+          }
+      return result;
+    }
+
+    Layout
+    Layout::with_ghost(const int new_ghost) const
+    {
+      return Layout(comm, dim, n, periodic, begin, end, new_ghost, neighbours);
+    }
+
     // The two precisions of the fluid's arrays.
 #define IFED_LAYOUT_INSTANTIATE(Number)                                                            \
   template void Layout::exchange<Number>(Number *, int) const;                                     \

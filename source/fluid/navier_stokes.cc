@@ -1486,12 +1486,88 @@ namespace ifed
     }
 
     template <int dim>
-    void
-    NavierStokes<dim>::run(const bool write_files)
+    double
+    NavierStokes<dim>::kinetic_energy() const
     {
+      double s = 0;
+      for (unsigned int c = 0; c < dim; ++c)
+        s += grid.local_dot(int(c), x.u[c].data(), x.u[c].data());
+      MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, comm);
+      return 0.5 * prm.density * s * std::pow(h, dim);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::output(const bool force_vtu)
+    {
+      const bool root = writer;
+        if (write_files && prm.write_vtu && (force_vtu || (prm.vtu_interval > 0 && n_steps % prm.vtu_interval == 0)))
+        {
+          if (prm.hdf5_output)
+            write_hdf5(vtu_count);
+          else
+            collective_output(comm, true, prm.output_directory, [&]() { write_vtu(vtu_count); });
+          collective_output(comm, root, prm.output_directory, [&]() {
+              std::ostringstream name;
+              name << "fluid-" << std::setw(5) << std::setfill('0') << vtu_count
+                   << (prm.hdf5_output ? ".h5" : ".pvtu");
+              pvd_entries.emplace_back(t, name.str());
+              if (prm.hdf5_output)
+                {
+                  // XDMF time series of the HDF5 files (C order: z y x)
+                  std::ostringstream cells, points, origin, spacing, xdmf;
+                  for (int d = dim - 1; d >= 0; --d)
+                    {
+                      cells << (d == dim - 1 ? "" : " ") << grid.n[d];
+                      points << (d == dim - 1 ? "" : " ") << grid.n[d] + 1;
+                      origin << (d == dim - 1 ? "" : " ") << std::setprecision(17) << prm.lower[d];
+                      spacing << (d == dim - 1 ? "" : " ") << std::setprecision(17) << h;
+                    }
+                  xdmf << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n<Domain>\n"
+                       << "<Grid Name=\"fluid\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+                  for (const auto &entry : pvd_entries)
+                    {
+                      xdmf << "<Grid Name=\"step\" GridType=\"Uniform\">\n<Time Value=\"" << std::setprecision(12)
+                           << entry.first << "\"/>\n<Topology TopologyType=\"" << dim << "DCoRectMesh\" Dimensions=\""
+                           << points.str() << "\"/>\n<Geometry GeometryType=\"" << (dim == 3 ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY")
+                           << "\">\n<DataItem Dimensions=\"" << dim << "\" Format=\"XML\">" << origin.str()
+                           << "</DataItem>\n<DataItem Dimensions=\"" << dim << "\" Format=\"XML\">" << spacing.str()
+                           << "</DataItem>\n</Geometry>\n";
+                      for (const char *field : {"u", "p", "vorticity", "divergence"})
+                        {
+                          const bool vector = field[0] == 'u' || field[0] == 'v';
+                          xdmf << "<Attribute Name=\"" << field << "\" AttributeType=\"" << (vector ? "Vector" : "Scalar")
+                               << "\" Center=\"Cell\">\n<DataItem Dimensions=\"" << cells.str() << (vector ? " 3" : "")
+                               << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << entry.second << ":/"
+                               << field << "</DataItem>\n</Attribute>\n";
+                        }
+                      xdmf << "</Grid>\n";
+                    }
+                  xdmf << "</Grid>\n</Domain>\n</Xdmf>\n";
+                  write_file_atomically(prm.output_directory + "/fluid.xdmf", xdmf.str());
+                }
+              std::ostringstream pvd;
+              pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+              for (const auto &entry : pvd_entries)
+                pvd << "<DataSet timestep=\"" << std::setprecision(12) << entry.first << "\" file=\"" << entry.second
+                    << "\"/>\n";
+              pvd << "</Collection>\n</VTKFile>\n";
+              if (!prm.hdf5_output)
+                write_file_atomically(prm.output_directory + "/fluid.pvd", pvd.str());
+            });
+          ++vtu_count;
+        }
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::start_run(const bool write_files_)
+    {
+      write_files      = write_files_;
       int rank_in_comm = 0;
       MPI_Comm_rank(comm, &rank_in_comm);
-      const bool root = rank_in_comm == 0 && write_files;
+      writer          = rank_in_comm == 0 && write_files;
+      const bool root = writer;
       std::vector<std::string> columns{"step", "t", "dt", "krylov_its", "cfl", "kinetic_energy", "relative_divergence"};
       for (unsigned int q = 0; q < prm.probes.size(); ++q)
         for (const char *v : {"p", "u", "v", "w"})
@@ -1501,73 +1577,6 @@ namespace ifed
         columns.push_back("flux_" + r);
       if (root)
         series = CsvSeries(prm.output_directory + "/fluid_series.csv", columns);
-
-      auto kinetic_energy = [&]() {
-        double s = 0;
-        for (unsigned int c = 0; c < dim; ++c)
-          s += grid.local_dot(int(c), x.u[c].data(), x.u[c].data());
-        MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, comm);
-        return 0.5 * prm.density * s * std::pow(h, dim);
-      };
-      unsigned int vtu_count = 0;
-      auto         output    = [&](bool force_vtu) {
-        if (write_files && prm.write_vtu && (force_vtu || (prm.vtu_interval > 0 && n_steps % prm.vtu_interval == 0)))
-          {
-            if (prm.hdf5_output)
-              write_hdf5(vtu_count);
-            else
-              collective_output(comm, true, prm.output_directory, [&]() { write_vtu(vtu_count); });
-            collective_output(comm, root, prm.output_directory, [&]() {
-                std::ostringstream name;
-                name << "fluid-" << std::setw(5) << std::setfill('0') << vtu_count
-                     << (prm.hdf5_output ? ".h5" : ".pvtu");
-                pvd_entries.emplace_back(t, name.str());
-                if (prm.hdf5_output)
-                  {
-                    // XDMF time series of the HDF5 files (C order: z y x)
-                    std::ostringstream cells, points, origin, spacing, xdmf;
-                    for (int d = dim - 1; d >= 0; --d)
-                      {
-                        cells << (d == dim - 1 ? "" : " ") << grid.n[d];
-                        points << (d == dim - 1 ? "" : " ") << grid.n[d] + 1;
-                        origin << (d == dim - 1 ? "" : " ") << std::setprecision(17) << prm.lower[d];
-                        spacing << (d == dim - 1 ? "" : " ") << std::setprecision(17) << h;
-                      }
-                    xdmf << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n<Domain>\n"
-                         << "<Grid Name=\"fluid\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-                    for (const auto &entry : pvd_entries)
-                      {
-                        xdmf << "<Grid Name=\"step\" GridType=\"Uniform\">\n<Time Value=\"" << std::setprecision(12)
-                             << entry.first << "\"/>\n<Topology TopologyType=\"" << dim << "DCoRectMesh\" Dimensions=\""
-                             << points.str() << "\"/>\n<Geometry GeometryType=\"" << (dim == 3 ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY")
-                             << "\">\n<DataItem Dimensions=\"" << dim << "\" Format=\"XML\">" << origin.str()
-                             << "</DataItem>\n<DataItem Dimensions=\"" << dim << "\" Format=\"XML\">" << spacing.str()
-                             << "</DataItem>\n</Geometry>\n";
-                        for (const char *field : {"u", "p", "vorticity", "divergence"})
-                          {
-                            const bool vector = field[0] == 'u' || field[0] == 'v';
-                            xdmf << "<Attribute Name=\"" << field << "\" AttributeType=\"" << (vector ? "Vector" : "Scalar")
-                                 << "\" Center=\"Cell\">\n<DataItem Dimensions=\"" << cells.str() << (vector ? " 3" : "")
-                                 << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << entry.second << ":/"
-                                 << field << "</DataItem>\n</Attribute>\n";
-                          }
-                        xdmf << "</Grid>\n";
-                      }
-                    xdmf << "</Grid>\n</Domain>\n</Xdmf>\n";
-                    write_file_atomically(prm.output_directory + "/fluid.xdmf", xdmf.str());
-                  }
-                std::ostringstream pvd;
-                pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-                for (const auto &entry : pvd_entries)
-                  pvd << "<DataSet timestep=\"" << std::setprecision(12) << entry.first << "\" file=\"" << entry.second
-                      << "\"/>\n";
-                pvd << "</Collection>\n</VTKFile>\n";
-                if (!prm.hdf5_output)
-                  write_file_atomically(prm.output_directory + "/fluid.pvd", pvd.str());
-              });
-            ++vtu_count;
-          }
-      };
 
       // refuse a time step above the stability limit before any work
       double u0max = max_velocity();
@@ -1591,99 +1600,124 @@ namespace ifed
             }
         }
       output(true);
-      unsigned int last_its = 0;
-      const double eps      = 1e-8 * prm.time_step;
-      double umax = max_velocity(); // of the current state; updated after each step
-      while (t < prm.end_time - eps && (prm.max_steps == 0 || n_steps < prm.max_steps))
+      eps  = 1e-8 * prm.time_step;
+      umax = max_velocity(); // of the current state; updated after each step
+    }
+
+    template <int dim>
+    bool
+    NavierStokes<dim>::finished() const
+    {
+      return !(t < prm.end_time - eps && (prm.max_steps == 0 || n_steps < prm.max_steps));
+    }
+
+    template <int dim>
+    double
+    NavierStokes<dim>::next_time_step()
+    {
+      const bool root = writer;
+      double     dt_n = prm.time_step;
+      if (prm.cfl_control && umax > 0)
+        dt_n = std::min(dt_n, prm.cfl * h / umax);
+      if (prm.cfl_control && dt_n < prm.min_time_step)
         {
-          double       dt_n = prm.time_step;
-          if (prm.cfl_control && umax > 0)
-            dt_n = std::min(dt_n, prm.cfl * h / umax);
-          if (prm.cfl_control && dt_n < prm.min_time_step)
-            {
-              std::ostringstream msg;
-              msg << "Fluid: at t = " << t << " (step " << n_steps << ") max |u| = " << umax
-                  << " needs dt = " << dt_n << " for CFL " << prm.cfl
-                  << ", below Fluid/Time/Minimum time step = " << prm.min_time_step
-                  << ": the flow is diverging (the series so far is in " << prm.output_directory
-                  << "/fluid_series.csv)";
-              if (root)
-                series.flush();
-              throw InputError(msg.str());
-            }
-          if (t + dt_n > prm.end_time - eps)
-            dt_n = prm.end_time - t;
-          const double cfl = umax * dt_n / h;
-          max_cfl_seen     = std::max(max_cfl_seen, cfl);
-          if (cfl > prm.max_cfl)
-            {
-              std::ostringstream s;
-              s << "Fluid: at t = " << t << " (step " << n_steps << ") max |u| = " << umax << " gives CFL " << cfl
-                << " above the stability limit Maximum CFL = " << prm.max_cfl
-                << " of the explicit convection; the run stops (the series so far is in "
-                << prm.output_directory << "/fluid_series.csv). Use Time step <= " << prm.max_cfl * h / umax
-                << " or Time step control = cfl";
-              if (root)
-                series.flush();
-              throw InputError(s.str());
-            }
-          last_its = step(dt_n);
-          // mass balance: net outflow through the sides against the sources
-          {
-            double net = 0, gross = 0;
-            for (unsigned int side = 0; side < 2 * dim; ++side)
-              if (!prm.periodic[side / 2])
-                {
-                  const double f = flux(side_name(side));
-                  net += f;
-                  gross += std::abs(f);
-                }
-            double q_total = 0;
-            Index3 b, e;
-            grid.owned_range(-1, b, e);
-            for (int k = b[2]; k < e[2]; ++k)
-              for (int j = b[1]; j < e[1]; ++j)
-                for (int i = b[0]; i < e[0]; ++i)
-                  {
-                    const std::size_t id = grid.index(i, j, k);
-                    q_total += source[id] + scene_source[id];
-                  }
-            MPI_Allreduce(MPI_IN_PLACE, &q_total, 1, MPI_DOUBLE, MPI_SUM, comm);
-            q_total *= std::pow(h, dim);
-            max_net_flux   = std::max(max_net_flux, std::abs(net - q_total));
-            max_gross_flux = std::max(max_gross_flux, gross + std::abs(q_total));
-          }
-          umax               = max_velocity();
-          const double div   = relative_divergence(umax);
-          max_rel_divergence = std::max(max_rel_divergence, div);
-          if (!std::isfinite(div) || !std::isfinite(umax))
-            {
-              if (root)
-                series.flush();
-              std::ostringstream msg;
-              msg << "Fluid: the solution is not finite at t = " << t
-                  << "; reduce Fluid/Time/Time step (the series so far is kept)";
-              throw InputError(msg.str());
-            }
-          if (n_steps % prm.series_interval == 0 || t >= prm.end_time - eps)
-            {
-              std::vector<double> row{double(n_steps), t, dt_n, double(last_its), cfl, kinetic_energy(), div};
-              for (const auto &q : prm.probes)
-                {
-                  const auto v = probe(q);
-                  for (unsigned int c = 0; c <= dim; ++c)
-                    row.push_back(v[c]);
-                }
-              for (const auto &r : prm.flux_regions)
-                row.push_back(flux(r));
-              if (root)
-                series.add_row(row);
-              if (write_files && n_steps % (50 * prm.series_interval) == 0)
-                collective_output(comm, root, prm.output_directory, [&]() { series.flush(); });
-            }
-          if (prm.vtu_interval > 0)
-            output(false);
+          std::ostringstream msg;
+          msg << "Fluid: at t = " << t << " (step " << n_steps << ") max |u| = " << umax
+              << " needs dt = " << dt_n << " for CFL " << prm.cfl
+              << ", below Fluid/Time/Minimum time step = " << prm.min_time_step
+              << ": the flow is diverging (the series so far is in " << prm.output_directory
+              << "/fluid_series.csv)";
+          if (root)
+            series.flush();
+          throw InputError(msg.str());
         }
+      if (t + dt_n > prm.end_time - eps)
+        dt_n = prm.end_time - t;
+      return dt_n;
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::advance(const double dt_n)
+    {
+      const bool root = writer;
+      const double cfl = umax * dt_n / h;
+      max_cfl_seen     = std::max(max_cfl_seen, cfl);
+      if (cfl > prm.max_cfl)
+        {
+          std::ostringstream s;
+          s << "Fluid: at t = " << t << " (step " << n_steps << ") max |u| = " << umax << " gives CFL " << cfl
+            << " above the stability limit Maximum CFL = " << prm.max_cfl
+            << " of the explicit convection; the run stops (the series so far is in "
+            << prm.output_directory << "/fluid_series.csv). Use Time step <= " << prm.max_cfl * h / umax
+            << " or Time step control = cfl";
+          if (root)
+            series.flush();
+          throw InputError(s.str());
+        }
+      const unsigned int last_its = step(dt_n);
+      // mass balance: net outflow through the sides against the sources
+      {
+        double net = 0, gross = 0;
+        for (unsigned int side = 0; side < 2 * dim; ++side)
+          if (!prm.periodic[side / 2])
+            {
+              const double f = flux(side_name(side));
+              net += f;
+              gross += std::abs(f);
+            }
+        double q_total = 0;
+        Index3 b, e;
+        grid.owned_range(-1, b, e);
+        for (int k = b[2]; k < e[2]; ++k)
+          for (int j = b[1]; j < e[1]; ++j)
+            for (int i = b[0]; i < e[0]; ++i)
+              {
+                const std::size_t id = grid.index(i, j, k);
+                q_total += source[id] + scene_source[id];
+              }
+        MPI_Allreduce(MPI_IN_PLACE, &q_total, 1, MPI_DOUBLE, MPI_SUM, comm);
+        q_total *= std::pow(h, dim);
+        max_net_flux   = std::max(max_net_flux, std::abs(net - q_total));
+        max_gross_flux = std::max(max_gross_flux, gross + std::abs(q_total));
+      }
+      umax               = max_velocity();
+      const double div   = relative_divergence(umax);
+      max_rel_divergence = std::max(max_rel_divergence, div);
+      if (!std::isfinite(div) || !std::isfinite(umax))
+        {
+          if (root)
+            series.flush();
+          std::ostringstream msg;
+          msg << "Fluid: the solution is not finite at t = " << t
+              << "; reduce Fluid/Time/Time step (the series so far is kept)";
+          throw InputError(msg.str());
+        }
+      if (n_steps % prm.series_interval == 0 || t >= prm.end_time - eps)
+        {
+          std::vector<double> row{double(n_steps), t, dt_n, double(last_its), cfl, kinetic_energy(), div};
+          for (const auto &q : prm.probes)
+            {
+              const auto v = probe(q);
+              for (unsigned int c = 0; c <= dim; ++c)
+                row.push_back(v[c]);
+            }
+          for (const auto &r : prm.flux_regions)
+            row.push_back(flux(r));
+          if (root)
+            series.add_row(row);
+          if (write_files && n_steps % (50 * prm.series_interval) == 0)
+            collective_output(comm, root, prm.output_directory, [&]() { series.flush(); });
+        }
+      if (prm.vtu_interval > 0)
+        output(false);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::finish_run()
+    {
+      const bool root = writer;
       if (write_files)
         collective_output(comm, root, prm.output_directory, [&]() { series.flush(); });
       if (prm.vtu_interval == 0 || n_steps % prm.vtu_interval != 0)
@@ -1692,6 +1726,16 @@ namespace ifed
         write_profiles();
       log << "Fluid: " << n_steps << " steps to t = " << t << ", FGMRES iterations " << krylov_total << " (max "
           << krylov_max << " per step), max relative divergence " << max_rel_divergence << "\n";
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::run(const bool write_files_)
+    {
+      start_run(write_files_);
+      while (!finished())
+        advance(next_time_step());
+      finish_run();
     }
 
     template <int dim>

@@ -159,6 +159,29 @@ namespace ifed
       void
       progress_exchange() const;
 
+      /**
+       * The reverse of exchange(), for values spread into the ghost bands:
+       * each ghost entry that another rank (or this one, across a periodic
+       * side) owns is added to its owner's entry and set to zero. Ghosts
+       * beyond a wall or an open side are not touched (no rank owns them).
+       * Collective on the layout's communicator.
+       */
+      void
+      accumulate_ghosts(double *data) const;
+      void
+      accumulate_ghosts(std::vector<double> &v) const
+      {
+        accumulate_ghosts(v.data());
+      }
+
+      /** Every rank's box [begin, end) (index = rank in comm). Collective. */
+      std::vector<std::array<Index3, 2>>
+      boxes() const;
+
+      /** The same box and neighbours with @p ghost ghost layers (e.g. a kernel's reach). */
+      Layout
+      with_ghost(int ghost) const;
+
       /** Sum of x*y over the owned entries of a (c-centred) array, over all ranks. */
       template <typename Number>
       double

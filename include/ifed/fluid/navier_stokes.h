@@ -54,11 +54,38 @@ namespace ifed
       void
       setup();
 
-      /** Time steps up to End time (or Maximum steps), with output files unless @p write_files is false. */
+      /**
+       * Time steps up to End time (or Maximum steps), with output files
+       * unless @p write_files is false: start_run(), then advance(
+       * next_time_step()) until finished(), then finish_run().
+       */
       void
       run(bool write_files = true);
 
-      /** One step of size @p dt; returns the FGMRES iterations it took. */
+      // The pieces of run(), for a time loop that lives outside (a scene, the
+      // FSI integrator): the same checks, series and output as run().
+      /** Open the series, refuse a Time step above the CFL limit, write the initial output. */
+      void
+      start_run(bool write_files = true);
+      /** End time or Maximum steps reached. */
+      bool
+      finished() const;
+      /** The scene's time step (CFL-controlled if so set), cut to end at End time. */
+      double
+      next_time_step();
+      /**
+       * One step of size @p dt with the checks around it: refuse a CFL above
+       * Maximum CFL, then step(), mass balance, divergence, NaN guard,
+       * series row and output at their intervals. Throws InputError naming
+       * the step, the time and the limit.
+       */
+      void
+      advance(double dt);
+      /** Flush the series, final output and profiles. */
+      void
+      finish_run();
+
+      /** One step of size @p dt without checks; returns the FGMRES iterations it took. */
       unsigned int
       step(double dt);
 
@@ -66,7 +93,18 @@ namespace ifed
       fill_summary(Summary &summary) const;
 
       // The interface of the coupling and circulation components.
-      /** Body force f on the faces (added to the scene's Body force). */
+      /**
+       * Body force f on the faces, added to the scene's Body force: f[c] is
+       * the force per unit volume (N/m^3) in direction c at the faces normal
+       * to c, on the layout() (index layout().index(i, j, k) is the face at
+       * face_position(c, i, j, k)). The caller owns the values: the fluid
+       * never zeroes them, and step() reads the owned entries of c < dim as
+       * f at t^{n+1/2}. Ghost entries are not read: a caller that spreads
+       * into them first calls layout().accumulate_ghosts(f[c]) (which wraps
+       * periodic sides). Faces on a wall carry a prescribed velocity, so
+       * the force there has no effect; values beyond walls and open sides
+       * are discarded.
+       */
       std::array<std::vector<double>, 3> &
       body_force()
       {
@@ -88,6 +126,36 @@ namespace ifed
       std::array<double, 4>
       probe(const std::array<double, 3> &x) const;
 
+      /** The velocity u^n at the start of the last step (its ghosts filled, like state()). */
+      const std::array<std::vector<double>, 3> &
+      start_of_step_velocity() const
+      {
+        return u_n;
+      }
+      /** Grid spacing h (m; equal in every direction). */
+      double
+      cell_size() const
+      {
+        return h;
+      }
+      /** Lower corner of the box (m). */
+      std::array<double, 3>
+      lower_corner() const
+      {
+        return prm.lower;
+      }
+      /**
+       * Position (m) of the point (i, j, k) of an array centred on cells
+       * (@p centring = -1) or on the faces normal to direction @p centring.
+       */
+      std::array<double, 3>
+      face_position(int centring, int i, int j, int k) const
+      {
+        return position(centring, i, j, k);
+      }
+      /** Kinetic energy rho/2 sum |u|^2 h^dim of the current state (J, per metre in 2D). */
+      double
+      kinetic_energy() const;
       const Layout &
       layout() const
       {
@@ -174,6 +242,9 @@ namespace ifed
       double
       max_velocity() const;
 
+      /** VTU/HDF5 output at this step if due (always if @p force_vtu). */
+      void
+      output(bool force_vtu);
       void
       write_vtu(unsigned int number) const;
       /** The cell fields (u, p, vorticity, divergence) of one step. */
@@ -193,6 +264,10 @@ namespace ifed
       double                dt = 0, dt_old = 0, t = 0, continuity_scale = 1;
       unsigned int          n_steps = 0;
       bool                  have_history = false;
+      // the state of a run (start_run() ... finish_run())
+      bool                  write_files = false, writer = false; ///< writer: rank 0 writes files
+      unsigned int          vtu_count = 0;
+      double                eps = 0, umax = 0; ///< end-time tolerance; max |u| of the current state
 
       std::array<std::unique_ptr<Multigrid>, 3> helmholtz;
       std::unique_ptr<Multigrid>                poisson;
