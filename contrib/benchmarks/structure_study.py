@@ -8,10 +8,12 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/structure_study.py extremes  # stiff chordae, 30 mmHg, T_a = 120 kPa
   python3 contrib/benchmarks/structure_study.py klotz     # Klotz EDPVR
   python3 contrib/benchmarks/structure_study.py perf      # assembly rate, Newton+solve time, 1 and 2 ranks
+  python3 contrib/benchmarks/structure_study.py thick_cylinder  # 2D plane-strain thick cylinder against its closed form
 Each prints a Markdown table and writes it to doc/tables/<study>.md, with
 the command line that produced it. Error columns are against the published
 reference values named in the table header.
 """
+import math
 import os
 import sys
 
@@ -221,7 +223,36 @@ def perf():
           "(pointwise) or FGMRES + the block-triangular preconditioner (mixed), at most 500 iterations.")
 
 
+def cylinder():
+    rows = []
+    for degree, formulation in ((2, "mixed"), (2, "pointwise"), (1, "pointwise")):
+        previous = None
+        for refinements in (0, 1, 2, 3):
+            s, wall, _ = ifedrun.run(
+                "thick_cylinder_2d.prm",
+                {"Structure/Element degree": degree,
+                 "Structure/Volumetric formulation": formulation,
+                 "Structure/Mesh/Global refinements": refinements,
+                 "Structure/Write VTU": "false"},
+                "cylinder_p%d_%s_r%d" % (degree, formulation, refinements))
+            e = s.get("thick_cylinder_radius_error_max", float("nan"))
+            order = "" if previous is None or not e > 0 else fmt(math.log(previous / e, 2), 3)
+            previous = e
+            rows.append(["P%d" % degree + ("-P1 mixed" if formulation == "mixed" else " pointwise"),
+                         "%dx%d" % (4 << refinements, 8 << refinements), fmt(s.get("structure_cells")),
+                         fmt(s.get("structure_dofs")), fmt(s.get("thick_cylinder_inner_radius_mm"), 8),
+                         fmt(e, 3), order, fmt(s.get("newton_iterations")), fmt(wall, 3), status(s)])
+    write("thick_cylinder", ["element", "quads (radial x circumferential)", "triangles", "DoFs",
+                             "a at 4 kPa (mm)", "max error in a - A", "order (in h)", "Newton its",
+                             "wall (s)", "status"], rows,
+          "Plane-strain inflation of an incompressible neo-Hookean thick cylinder (A = 10 mm, B = 20 mm, "
+          "mu = 10 kPa, Beta = 1e6 kPa, inner pressure 1, 2, 3, 4 kPa); error: the largest over the four "
+          "levels of |a - a_exact| / (a_exact - A), a_exact = 10.7350, 11.6443, 12.8158, 14.4224 mm from "
+          "the closed form p(a) (doc/verification.md). Beta = 1e5 mu leaves a compressibility error of "
+          "order mu/Beta = 1e-5.")
+
+
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "beam"
     {"beam": beam, "lv": lv, "beta": beta, "extremes": extremes, "klotz": klotz,
-     "perf": perf}[study]()
+     "perf": perf, "thick_cylinder": cylinder}[study]()

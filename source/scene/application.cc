@@ -8,14 +8,13 @@
 
 #include <ifed/base/exceptions.h>
 #include <ifed/base/summary.h>
-#include <ifed/fluid/fluid_parameters.h>
-#include <ifed/fluid/navier_stokes.h>
 #include <ifed/scene/application.h>
-#include <ifed/structure/quasi_static_solver.h>
+#include <ifed/scene/component.h>
 #include <ifed/structure/structure_parameters.h>
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -30,15 +29,17 @@ namespace ifed
     declare_scene_parameters(dealii::ParameterHandler        &prm,
                              const std::vector<unsigned int> &material_ids)
     {
-      prm.declare_entry(
-        "Components",
-        "structure",
-        dealii::Patterns::MultipleSelection("structure|fluid"),
-        "The components this scene builds; nothing else is constructed. "
-        "structure: the heart-wall mechanics (quasi-static Newton-Krylov); "
-        "fluid: incompressible Navier-Stokes on a staggered Cartesian grid "
-        "(subsection Fluid). The coupling and circulation components come "
-        "in later releases.");
+      std::string names, doc;
+      for (const auto &kind : component_kinds())
+        {
+          names += (names.empty() ? "" : "|") + kind.name;
+          doc += " " + kind.name + ": " + kind.description + ";";
+        }
+      prm.declare_entry("Components",
+                        "structure",
+                        dealii::Patterns::MultipleSelection(names),
+                        "The components this scene builds; nothing else is constructed." + doc +
+                          " The coupling and circulation components come in later releases.");
       prm.declare_entry("Output directory",
                         "output",
                         dealii::Patterns::Anything(),
@@ -58,8 +59,8 @@ namespace ifed
                         "reports PASS or FAIL for each and exits with status "
                         "2 when one fails.");
       prm.leave_subsection();
-      structure::StructureParameters::declare_parameters(prm, material_ids);
-      fluid::FluidParameters::declare_parameters(prm);
+      for (const auto &kind : component_kinds())
+        kind.declare(prm, material_ids);
     }
 
     std::string
@@ -184,7 +185,9 @@ namespace ifed
       parse_checks(prm.get("Checks"), "Verification/Checks");
     prm.leave_subsection();
 
-    const std::string components = prm.get("Components");
+    const std::string              components = prm.get("Components");
+    const std::vector<std::string> selected =
+      dealii::Utilities::split_string_list(components);
     Summary           summary;
     summary.set("scene", file.substr(file.find_last_of('/') + 1));
     summary.set("mpi_ranks",
@@ -199,81 +202,60 @@ namespace ifed
         prm.print_parameters(used, dealii::ParameterHandler::ShortPRM);
       }
 
-    // Every component's parameters are checked before any of them runs, so
-    // that a bad Fluid subsection does not stop a scene after a long
-    // structure solve.
-    fluid::FluidParameters fp;
-    const bool             with_fluid = components.find("fluid") != std::string::npos;
-    if (with_fluid)
-      {
-        fp.parse_parameters(prm, directory_of(file));
-        fp.output_directory = out_dir;
-      }
+    // Every component is constructed (its parameters parsed and checked)
+    // before any of them runs, so that a bad Fluid subsection does not stop
+    // a scene after a long structure solve.
+    std::vector<std::string> names;
+    for (const auto &kind : component_kinds())
+      if (std::find(selected.begin(), selected.end(), kind.name) != selected.end())
+        names.push_back(kind.name);
+    check_component_combination(names);
+    const SceneContext                      context{comm, &log, out_dir, directory_of(file)};
+    std::vector<std::unique_ptr<Component>> parts;
+    for (const auto &kind : component_kinds())
+      if (std::find(names.begin(), names.end(), kind.name) != names.end())
+        parts.push_back(kind.create(prm, context));
 
-    // A component that stops keeps what is known: summary.json, status failed.
-    auto write_failed_summary = [&]() {
-      summary.set("status", "failed");
-      summary.set("wall_seconds", wall.wall_time());
-      if (rank == 0)
-        summary.write(out_dir);
-    };
-
-    if (components.find("structure") != std::string::npos)
+    // The scene's loop: every component that is not finished advances.
+    try
       {
-        structure::StructureParameters sp;
-        sp.parse_parameters(prm, directory_of(file));
-        sp.output_directory = out_dir;
-        structure::QuasiStaticSolver solver(sp, comm, log);
-        solver.setup();
-        try
+        for (auto &c : parts)
+          c->setup();
+        bool running = true;
+        while (running)
           {
-            solver.run();
+            running = false;
+            for (auto &c : parts)
+              if (!c->finished())
+                {
+                  c->advance();
+                  running = true;
+                }
           }
-        catch (...)
-          {
-            write_failed_summary();
-            throw;
-          }
-        solver.fill_summary(summary);
+        for (auto &c : parts)
+          c->finish();
       }
-
-    if (with_fluid)
+    catch (...)
       {
-        auto run_fluid = [&](auto &solver) {
+        // A component that stops keeps what is known: summary.json with
+        // status failed (a failure while summarising must not hide the
+        // original error).
+        for (auto &c : parts)
           try
             {
-              solver.setup();
-              solver.run();
+              c->fill_summary(summary);
             }
           catch (...)
             {
-              // keep what is known; a failure while summarising must not
-              // hide the original error
-              try
-                {
-                  solver.fill_summary(summary);
-                }
-              catch (...)
-                {
-                }
-              write_failed_summary();
-              throw;
             }
-          solver.fill_summary(summary);
-        };
-        std::ostringstream quiet; // ranks > 0 do not log
-        std::ostream      &fluid_log = rank == 0 ? log.get_stream() : quiet;
-        if (fp.dim == 2)
-          {
-            fluid::NavierStokes<2> solver(fp, comm, fluid_log);
-            run_fluid(solver);
-          }
-        else
-          {
-            fluid::NavierStokes<3> solver(fp, comm, fluid_log);
-            run_fluid(solver);
-          }
+        summary.set("status", "failed");
+        summary.set("wall_seconds", wall.wall_time());
+        if (rank == 0)
+          summary.write(out_dir);
+        throw;
       }
+    for (auto &c : parts)
+      c->fill_summary(summary);
 
     summary.set("wall_seconds", wall.wall_time());
     std::string log_text;

@@ -20,6 +20,7 @@
 #include <ifed/base/summary.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/fibres.h>
+#include <ifed/structure/land_ellipsoid.h>
 
 #include <cmath>
 #include <fstream>
@@ -126,7 +127,7 @@ namespace ifed
       const double   rho = std::sqrt(x[0] * x[0] + x[1] * x[1]);
       const double   z   = x[2];
       auto g = [&](const double t) {
-        const double rs = 7 + 3 * t, rl = 17 + 3 * t;
+        const double rs = land_ellipsoid::short_axis_mm(t), rl = land_ellipsoid::long_axis_mm(t);
         return rho * rho / (rs * rs) + z * z / (rl * rl) - 1.0;
       };
       // g decreases in t; bisection on an interval a little wider than [0,1]
@@ -139,7 +140,7 @@ namespace ifed
           (g(mid) > 0 ? lo : hi) = mid;
         }
       const double t  = std::min(1.0, std::max(0.0, 0.5 * (lo + hi)));
-      const double rs = 7 + 3 * t, rl = 17 + 3 * t;
+      const double rs = land_ellipsoid::short_axis_mm(t), rl = land_ellipsoid::long_axis_mm(t);
       const double cu = std::max(-1.0, std::min(1.0, z / rl));
       const double u  = -std::acos(cu); // u in [-pi, 0]
       const double su = std::sin(u);

@@ -3,6 +3,7 @@
 #include <ifed/base/exceptions.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/material.h>
+#include <ifed/structure/volumetric_energy.h>
 
 #include <Sacado.hpp>
 
@@ -188,8 +189,7 @@ namespace ifed
               }
           }
 
-        // Volumetric energy U(J) = beta (J ln J - J + 1).
-        W += m.beta * (J * log(J) - J + 1.0);
+        W += VolumetricEnergy::energy(m.beta, J);
 
         // Active stress S_a = T_a f0 (x) f0  <=>  W_a = T_a/2 (I4f - 1),
         // with the total (not elastic) I4f, as in Land et al. 2015.

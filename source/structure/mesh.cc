@@ -6,6 +6,7 @@
 #include <deal.II/grid/grid_tools.h>
 
 #include <ifed/base/exceptions.h>
+#include <ifed/structure/land_ellipsoid.h>
 #include <ifed/structure/mesh.h>
 
 #include <cstdlib>
@@ -41,8 +42,9 @@ namespace ifed
       }
     } // namespace
 
+    template <int dim>
     std::set<unsigned int>
-    boundary_ids_of(const Triangulation<3> &tria)
+    boundary_ids_of(const Triangulation<dim> &tria)
     {
       std::set<unsigned int> ids;
       for (const auto &cell : tria.active_cell_iterators())
@@ -135,14 +137,14 @@ namespace ifed
             [](const Point<3> &q) {
               const double r = q.norm();
               const double t = std::min(std::max(r - 1.0, 0.0), 1.0);
-              const double rs = 7.0 + 3.0 * t, rl = 17.0 + 3.0 * t;
+              const double rs = land_ellipsoid::short_axis_mm(t), rl = land_ellipsoid::long_axis_mm(t);
               const double dx = std::min(std::max(q[0] / r, -1.0), 1.0);
               const double s  = std::acos(dx); // 0 at the apex, pi/2 at the base
               const double pi = 3.14159265358979323846;
-              const double u  = -pi + (s / (pi / 2)) * (pi - std::acos(5.0 / rl));
+              const double u  = -pi + (s / (pi / 2)) * (pi - std::acos(land_ellipsoid::base_z_mm / rl));
               const double sn = std::sin(s);
               // sin(u)/sin(s) stays finite at the apex (both vanish linearly)
-              const double ratio = sn > 1e-12 ? std::sin(u) / sn : -(pi - std::acos(5.0 / rl)) / (pi / 2);
+              const double ratio = sn > 1e-12 ? std::sin(u) / sn : -(pi - std::acos(land_ellipsoid::base_z_mm / rl)) / (pi / 2);
               // (q[2], q[1]) rather than (q[1], q[2]): keeps the orientation positive
               return Point<3>(rs * ratio * q[2] / r, rs * ratio * q[1] / r, rl * std::cos(u));
             },
@@ -161,8 +163,10 @@ namespace ifed
                     bool endo = true, epi = true;
                     for (const auto v : cell->face(f)->vertex_indices())
                       {
-                        endo = endo && on(cell->face(f)->vertex(v), 7, 17);
-                        epi  = epi && on(cell->face(f)->vertex(v), 10, 20);
+                        endo = endo && on(cell->face(f)->vertex(v), land_ellipsoid::short_axis_mm(0),
+                                          land_ellipsoid::long_axis_mm(0));
+                        epi  = epi && on(cell->face(f)->vertex(v), land_ellipsoid::short_axis_mm(1),
+                                         land_ellipsoid::long_axis_mm(1));
                       }
                     cell->face(f)->set_boundary_id(endo ? 1 : epi ? 2 : 3);
                   }
@@ -201,7 +205,73 @@ namespace ifed
     }
 
     void
-    check_mesh_against_parameters(const Triangulation<3>    &tria,
+    build_serial_mesh(const StructureParameters &p,
+                      const std::string &,
+                      const MPI_Comm,
+                      Triangulation<2> &tria)
+    {
+      if (p.mesh_source == "rectangle")
+        {
+          GridGenerator::subdivided_hyper_rectangle_with_simplices(
+            tria, {p.beam_subdivisions[0], p.beam_subdivisions[1]}, Point<2>(), Point<2>(p.beam_size[0], p.beam_size[1]));
+          for (const auto &cell : tria.active_cell_iterators())
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  const Point<2> c   = cell->face(f)->center();
+                  const double   tol = 1e-8 * p.beam_size[0];
+                  for (unsigned int d = 0; d < 2; ++d)
+                    {
+                      if (std::abs(c[d]) < tol)
+                        cell->face(f)->set_boundary_id(1 + 2 * d);
+                      else if (std::abs(c[d] - p.beam_size[d]) < tol)
+                        cell->face(f)->set_boundary_id(2 + 2 * d);
+                    }
+                }
+        }
+      else if (p.mesh_source == "annulus")
+        {
+          // a polar grid (r, theta) in [R_i, R_o] x [0, pi/2], 2 triangles per
+          // quadrilateral, mapped to (r cos theta, r sin theta): the vertices
+          // lie on the circles (P2 nodes are moved onto them by the part)
+          const double pi = 3.14159265358979323846;
+          // (Global refinements multiply the subdivisions, so that new
+          // vertices lie on the circles too.)
+          const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+          const unsigned int k  = 1u << p.global_refinements;
+          GridGenerator::subdivided_hyper_rectangle_with_simplices(
+            tria, {k * p.annulus_subdivisions[0], k * p.annulus_subdivisions[1]}, Point<2>(Ri, 0), Point<2>(Ro, pi / 2));
+          GridTools::transform([](const Point<2> &q) { return Point<2>(q[0] * std::cos(q[1]), q[0] * std::sin(q[1])); },
+                               tria);
+          const double tol = 1e-10 * Ro;
+          for (const auto &cell : tria.active_cell_iterators())
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  const Point<2> a = cell->face(f)->vertex(0), b = cell->face(f)->vertex(1);
+                  types::boundary_id id = 0;
+                  if (std::abs(a.norm() - Ri) < tol && std::abs(b.norm() - Ri) < tol)
+                    id = 1;
+                  else if (std::abs(a.norm() - Ro) < tol && std::abs(b.norm() - Ro) < tol)
+                    id = 2;
+                  else if (std::abs(a[1]) < tol && std::abs(b[1]) < tol)
+                    id = 3;
+                  else if (std::abs(a[0]) < tol && std::abs(b[0]) < tol)
+                    id = 4;
+                  cell->face(f)->set_boundary_id(id);
+                }
+        }
+      else
+        throw InputError("Structure/Mesh/Source = " + p.mesh_source + " is not a 2D mesh source");
+      if (p.length_unit != 1.0)
+        GridTools::scale(p.length_unit, tria);
+      if (p.mesh_source == "rectangle")
+        tria.refine_global(p.global_refinements);
+    }
+
+    template <int dim>
+    void
+    check_mesh_against_parameters(const Triangulation<dim>  &tria,
                                   const StructureParameters &p,
                                   const std::string         &mesh_name)
     {
@@ -242,5 +312,13 @@ namespace ifed
           need(p.epi_id, "Structure/Fibres/Epicardium boundary id");
         }
     }
+    template std::set<unsigned int>
+    boundary_ids_of(const Triangulation<2> &);
+    template std::set<unsigned int>
+    boundary_ids_of(const Triangulation<3> &);
+    template void
+    check_mesh_against_parameters(const Triangulation<2> &, const StructureParameters &, const std::string &);
+    template void
+    check_mesh_against_parameters(const Triangulation<3> &, const StructureParameters &, const std::string &);
   } // namespace structure
 } // namespace ifed

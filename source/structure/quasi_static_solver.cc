@@ -27,6 +27,7 @@
 #include <ifed/structure/activation.h>
 #include <ifed/structure/mesh.h>
 #include <ifed/structure/quasi_static_solver.h>
+#include <ifed/structure/thick_cylinder.h>
 
 #include <Amesos.h>
 #include <Amesos_BaseSolver.h>
@@ -47,24 +48,42 @@ namespace ifed
     {
       const double nan = std::numeric_limits<double>::quiet_NaN();
 
-      /** Unit-cell coordinates of @p x in the straight tet of @p cell. */
-      Point<3>
-      affine_unit_point(const Triangulation<3>::cell_iterator &cell,
-                        const Point<3>                        &x)
+      /** Unit-cell coordinates of @p x in the straight simplex of @p cell. */
+      template <int dim>
+      Point<dim>
+      affine_unit_point(const typename Triangulation<dim>::cell_iterator &cell, const Point<dim> &x)
       {
-        Tensor<2, 3> M;
-        for (unsigned int k = 0; k < 3; ++k)
-          for (unsigned int d = 0; d < 3; ++d)
+        Tensor<2, dim> M;
+        for (unsigned int k = 0; k < dim; ++k)
+          for (unsigned int d = 0; d < dim; ++d)
             M[d][k] = cell->vertex(k + 1)[d] - cell->vertex(0)[d];
-        const Tensor<1, 3> xi = invert(M) * (x - cell->vertex(0));
-        return Point<3>(xi);
+        const Tensor<1, dim> xi = invert(M) * (x - cell->vertex(0));
+        return Point<dim>(xi);
       }
 
+      template <int dim>
       bool
-      inside_unit_tet(const Point<3> &xi, const double tol)
+      inside_unit_simplex(const Point<dim> &xi, const double tol)
       {
-        return xi[0] >= -tol && xi[1] >= -tol && xi[2] >= -tol &&
-               xi[0] + xi[1] + xi[2] <= 1 + tol;
+        double sum = 0;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            if (xi[d] < -tol)
+              return false;
+            sum += xi[d];
+          }
+        return sum <= 1 + tol;
+      }
+
+      /** The first dim coordinates of a 3D point. */
+      template <int dim>
+      Point<dim>
+      leading(const Point<3> &x)
+      {
+        Point<dim> p;
+        for (unsigned int d = 0; d < dim; ++d)
+          p[d] = x[d];
+        return p;
       }
 
       /**
@@ -134,81 +153,54 @@ namespace ifed
       };
     } // namespace
 
-    QuasiStaticSolver::QuasiStaticSolver(const StructureParameters &parameters,
+    template <int dim>
+    QuasiStaticSolver<dim>::QuasiStaticSolver(const StructureParameters &parameters,
                                          const MPI_Comm             comm,
                                          ConditionalOStream        &log)
       : parameters(parameters)
       , comm(comm)
       , log(log)
-      , tria(comm)
-    {
-      for (const auto &m : parameters.materials)
-        {
-          materials.emplace(m.first, Material(m.second));
-          // mean dilatation: the pointwise law without U(J), which is added
-          // per element in assemble()
-          MaterialParameters isochoric = m.second;
-          isochoric.beta               = 0;
-          isochoric_materials.emplace(m.first, Material(isochoric));
-          // Fibre active strain of this material at full load: prestrain
-          // plus the activation waveform at the scene's time.
-          double gamma_f = m.second.prestrain_gamma_f;
-          if (parameters.active_strain_time >= 0 &&
-              m.second.activation != "none")
-            gamma_f += ActivationWaveform::chamber(m.second.activation)
-                         .gamma_f(parameters.active_strain_time);
-          full_load_gamma_f[m.first] = gamma_f;
-        }
-    }
+      , part(this->parameters, comm)
+    {}
 
-    QuasiStaticSolver::~QuasiStaticSolver()
+    template <int dim>
+    QuasiStaticSolver<dim>::~QuasiStaticSolver()
     {
       pressure_dof_handler.clear();
-      dof_handler.clear();
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::setup()
+    QuasiStaticSolver<dim>::setup()
     {
       Timer timer;
       {
-        Triangulation<3> serial;
+        Triangulation<dim> serial;
         build_serial_mesh(parameters, parameters.output_directory, comm, serial);
         check_mesh_against_parameters(serial,
                                       parameters,
-                                      parameters.mesh_source == "beam" || parameters.mesh_source == "lv_layered" ?
-                                        parameters.mesh_source :
-                                        parameters.mesh_file);
-        GridTools::partition_triangulation(
-          Utilities::MPI::n_mpi_processes(comm), serial);
-        const auto description =
-          TriangulationDescription::Utilities::create_description_from_triangulation(
-            serial, comm);
-        tria.create_triangulation(description);
+                                      parameters.mesh_file.empty() ? parameters.mesh_source :
+                                                                     parameters.mesh_file);
+        part.setup(serial);
       }
-      fe = std::make_unique<FESystem<3>>(FE_SimplexP<3>(parameters.degree), 3);
-      dof_handler.reinit(tria);
-      dof_handler.distribute_dofs(*fe);
-      owned = dof_handler.locally_owned_dofs();
-      DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
-      system_owned    = owned;
-      system_relevant = relevant;
+      system_owned    = part.owned;
+      system_relevant = part.relevant;
       mixed           = parameters.mixed_pressure;
       if (mixed)
         {
-          pressure_fe = std::make_unique<FE_SimplexP<3>>(1);
-          pressure_dof_handler.reinit(tria);
+          pressure_fe = std::make_unique<FE_SimplexP<dim>>(1);
+          pressure_dof_handler.reinit(part.tria);
           pressure_dof_handler.distribute_dofs(*pressure_fe);
           pressure_owned = pressure_dof_handler.locally_owned_dofs();
           DoFTools::extract_locally_relevant_dofs(pressure_dof_handler,
                                                   pressure_relevant);
-          const types::global_dof_index n_u = dof_handler.n_dofs();
+          const types::global_dof_index n_u = part.dof_handler.n_dofs();
           const types::global_dof_index n_p = pressure_dof_handler.n_dofs();
           system_owned = IndexSet(n_u + n_p);
-          system_owned.add_indices(owned);
+          system_owned.add_indices(part.owned);
           system_owned.add_indices(pressure_owned, n_u);
           system_relevant = IndexSet(n_u + n_p);
-          system_relevant.add_indices(relevant);
+          system_relevant.add_indices(part.relevant);
           system_relevant.add_indices(pressure_relevant, n_u);
           // The Newton unknown is q = p / pressure_scale with pressure_scale
           // = mu / h (mu: the smallest shear modulus, h: the mean cell size),
@@ -216,34 +208,40 @@ namespace ifed
           // residual are forces like the displacement rows: norms, the line
           // search and the Krylov tolerance then weigh both blocks alike.
           double volume = 0;
-          for (const auto &cell : tria.active_cell_iterators())
+          for (const auto &cell : part.tria.active_cell_iterators())
             if (cell->is_locally_owned())
               {
-                Tensor<2, 3> M;
-                for (unsigned int k = 0; k < 3; ++k)
-                  for (unsigned int d = 0; d < 3; ++d)
+                Tensor<2, dim> M;
+                for (unsigned int k = 0; k < dim; ++k)
+                  for (unsigned int d = 0; d < dim; ++d)
                     M[k][d] = cell->vertex(k + 1)[d] - cell->vertex(0)[d];
-                volume += std::abs(determinant(M)) / 6.0;
+                volume += std::abs(determinant(M)) / (dim == 3 ? 6.0 : 2.0);
               }
           volume = Utilities::MPI::sum(volume, comm);
           double mu = std::numeric_limits<double>::max();
           for (const auto &m : parameters.materials)
             mu = std::min(mu, m.second.shear_modulus());
           const double h =
-            std::cbrt(volume / double(tria.n_global_active_cells()));
+            dim == 3 ? std::cbrt(volume / double(part.tria.n_global_active_cells())) :
+                       std::sqrt(volume / double(part.tria.n_global_active_cells()));
           pressure_scale = mu / h;
         }
 
-      setup_geometry();
       setup_system();
+      {
+        auto e  = std::make_unique<ElasticForce<dim>>(part, parameters.active_tension,
+                                                   parameters.mean_dilatation, mixed);
+        elastic = e.get();
+        forces.add(std::move(e));
+      }
+      if (!parameters.pressure.empty())
+        forces.add(std::make_unique<FollowerPressure<dim>>(part, parameters.pressure));
+      if (!parameters.springs.empty())
+        forces.add(std::make_unique<NormalSprings<dim>>(part, parameters.springs));
 
-      const QGaussSimplex<3> quad(parameters.quadrature_points);
-      fibres.compute(parameters, dof_handler, *mapping, quad, comm);
-      if (!parameters.fibre_file.empty())
-        fibres.write_csv(parameters.output_directory + "/" +
-                           parameters.fibre_file,
-                         dof_handler,
-                         comm);
+      if constexpr (dim == 3)
+        if (!parameters.fibre_file.empty())
+          part.fibres.write_csv(parameters.output_directory + "/" + parameters.fibre_file, part.dof_handler, comm);
 
       if (parameters.active_strain_time >= 0)
         log << "Active strain at t = " << parameters.active_strain_time
@@ -259,10 +257,10 @@ namespace ifed
         reference_residual = 1.0;
       setup_seconds = timer.wall_time();
 
-      log << "Structure: " << tria.n_global_active_cells() << " tetrahedra, P"
-          << parameters.degree << ", " << dof_handler.n_dofs() << " DoFs on "
+      log << "Structure: " << part.tria.n_global_active_cells() << (dim == 3 ? " tetrahedra, P" : " triangles (plane strain), P")
+          << parameters.degree << ", " << part.dof_handler.n_dofs() << " DoFs on "
           << Utilities::MPI::n_mpi_processes(comm) << " rank(s), "
-          << QGaussSimplex<3>(parameters.quadrature_points).size()
+          << QGaussSimplex<dim>(parameters.quadrature_points).size()
           << " quadrature points per cell"
           << (mixed ? ", mixed Taylor-Hood P2-P1 with " +
                         std::to_string(pressure_dof_handler.n_dofs()) +
@@ -289,105 +287,19 @@ namespace ifed
         CsvSeries(parameters.output_directory + "/load_levels.csv", cols);
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::setup_geometry()
-    {
-      // Position field X (the reference geometry) in the displacement space:
-      // the straight tets, with the P2 nodes of the Land ellipsoid's endo- and
-      // epicardium moved onto the exact surfaces.
-      const MappingFE<3>       linear_mapping(FE_SimplexP<3>(1));
-      const Quadrature<3>      support(fe->get_unit_support_points());
-      FEValues<3>              fev(linear_mapping,
-                      *fe,
-                      support,
-                      update_quadrature_points);
-      const bool curve = parameters.degree == 2 &&
-                         parameters.curved_geometry &&
-                         (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered");
-      TrilinosWrappers::MPI::Vector        x(owned, comm);
-      std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
-      // Two passes over owned and ghost cells (every cell that shares an
-      // owned DoF): the straight positions first, then the projected ones of
-      // the nodes on curved faces, so that a node on a curved face is not
-      // reset by a cell that only touches it through an edge.
-      for (const bool project : {false, true})
-        {
-          if (project && !curve)
-            break;
-          for (const auto &cell : dof_handler.active_cell_iterators())
-            if (cell->is_locally_owned() || cell->is_ghost())
-              {
-                fev.reinit(cell);
-                cell->get_dof_indices(ind);
-                for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
-                  {
-                    if (!owned.is_element(ind[i]))
-                      continue;
-                    const unsigned int c =
-                      fe->system_to_component_index(i).first;
-                    Point<3> X = fev.quadrature_point(i);
-                    if (!project)
-                      {
-                        x[ind[i]] = X[c];
-                        continue;
-                      }
-                    for (const auto f : cell->face_indices())
-                      {
-                        if (!cell->face(f)->at_boundary())
-                          continue;
-                        // Is node i on face f? (FiniteElement::
-                        // has_support_on_face() is not reliable for
-                        // FESystem(FE_SimplexP) in 9.4.1: test geometrically.)
-                        const auto         face = cell->face(f);
-                        const Tensor<1, 3> nrm  = cross_product_3d(
-                          face->vertex(1) - face->vertex(0),
-                          face->vertex(2) - face->vertex(0));
-                        if (std::abs(nrm * (X - face->vertex(0))) >
-                            1e-8 * nrm.norm() * face->diameter())
-                          continue;
-                        const unsigned int id = cell->face(f)->boundary_id();
-                        if (id != parameters.endo_id && id != parameters.epi_id)
-                          continue;
-                        const bool   endo = (id == parameters.endo_id);
-                        const double a    = (endo ? 7.0 : 10.0) * units::mm;
-                        const double cz   = (endo ? 17.0 : 20.0) * units::mm;
-                        const double rho2 = X[0] * X[0] + X[1] * X[1];
-                        if (std::abs(X[2] - parameters.cavity_base) < 1e-9 * cz)
-                          {
-                            // On the base ring: stay in the base plane.
-                            const double target =
-                              a * std::sqrt(1 - X[2] * X[2] / (cz * cz));
-                            const double s = target / std::sqrt(rho2);
-                            X[0] *= s;
-                            X[1] *= s;
-                          }
-                        else
-                          X *= 1.0 / std::sqrt(rho2 / (a * a) +
-                                               X[2] * X[2] / (cz * cz));
-                        x[ind[i]] = X[c];
-                        break;
-                      }
-                  }
-              }
-        }
-      x.compress(VectorOperation::insert);
-      position.reinit(owned, relevant, comm);
-      position = x;
-      mapping = std::make_unique<MappingFEField<3, 3, TrilinosWrappers::MPI::Vector>>(
-        dof_handler, position);
-    }
-
-    void
-    QuasiStaticSolver::setup_system()
+    QuasiStaticSolver<dim>::setup_system()
     {
       constraints.clear();
       constraints.reinit(system_relevant);
       for (const auto &d : parameters.dirichlet)
         {
-          const ComponentMask mask(
-            std::vector<bool>(d.second.begin(), d.second.end()));
+          require(dim == 3 || !d.second[2],
+                  "Structure/Boundary conditions/Dirichlet: a 2D structure has no z component");
+          const ComponentMask mask(std::vector<bool>(d.second.begin(), d.second.begin() + dim));
           VectorTools::interpolate_boundary_values(
-            *mapping, dof_handler, d.first, Functions::ZeroFunction<3>(3),
+            *part.mapping, part.dof_handler, d.first, Functions::ZeroFunction<dim>(dim),
             constraints, mask);
         }
       constraints.close();
@@ -395,7 +307,7 @@ namespace ifed
       const bool         amg  = parameters.linear_solver != "direct";
       // a matrix on one DoFHandler with the sparsity of its cells' couplings
       const auto reinit_matrix = [&](TrilinosWrappers::SparseMatrix   &A,
-                                     const DoFHandler<3>              &dh,
+                                     const DoFHandler<dim>              &dh,
                                      const IndexSet                   &dh_owned,
                                      const IndexSet                   &dh_relevant,
                                      const AffineConstraints<double>  &dh_constraints) {
@@ -405,7 +317,7 @@ namespace ifed
         A.reinit(sp);
       };
       if (!mixed || amg)
-        reinit_matrix(mixed ? displacement_matrix : matrix, dof_handler, owned, relevant, constraints);
+        reinit_matrix(mixed ? displacement_matrix : matrix, part.dof_handler, part.owned, part.relevant, constraints);
       if (mixed)
         {
           // the whole saddle-point matrix [K_uu K_uq; K_qu K_qq]
@@ -413,9 +325,9 @@ namespace ifed
                                                system_owned,
                                                system_relevant,
                                                comm);
-          std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell()),
+          std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell()),
             pind(pressure_fe->n_dofs_per_cell()), all(ind.size() + pind.size());
-          for (const auto &cell : dof_handler.active_cell_iterators())
+          for (const auto &cell : part.dof_handler.active_cell_iterators())
             if (cell->is_locally_owned())
               {
                 cell->get_dof_indices(ind);
@@ -431,46 +343,53 @@ namespace ifed
           pressure.reinit(pressure_owned, pressure_relevant, comm);
         }
       rhs.reinit(system_owned, comm);
-      solution.reinit(owned, relevant, comm);
+      solution.reinit(part.owned, part.relevant, comm);
       if (mixed && !amg)
         return; // the rigid-body modes are for AMG on the displacement block
 
       // Near-null space of elasticity for ML, built once from the reference
-      // geometry: 3 translations and 3 rotations.
-      DoFTools::extract_constant_modes(dof_handler,
-                                       ComponentMask(3, true),
+      // geometry: dim translations and the rotations (3 in 3D, 1 in 2D).
+      DoFTools::extract_constant_modes(part.dof_handler,
+                                       ComponentMask(dim, true),
                                        constant_modes);
       rigid_body_modes = std::make_unique<Epetra_MultiVector>(
         (mixed ? displacement_matrix : matrix).trilinos_matrix().DomainMap(),
-        6);
+        n_rigid_body_modes);
       Epetra_MultiVector &rbm = *rigid_body_modes;
-      const Quadrature<3> support(fe->get_unit_support_points());
-      FEValues<3> fev(*mapping, *fe, support, update_quadrature_points);
-      std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
-      for (const auto &cell : dof_handler.active_cell_iterators())
+      const Quadrature<dim> support(part.fe->get_unit_support_points());
+      FEValues<dim> fev(*part.mapping, *part.fe, support, update_quadrature_points);
+      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             fev.reinit(cell);
             cell->get_dof_indices(ind);
-            for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
-              if (owned.is_element(ind[i]))
+            for (unsigned int i = 0; i < part.fe->n_dofs_per_cell(); ++i)
+              if (part.owned.is_element(ind[i]))
                 {
-                  const unsigned int l = owned.index_within_set(ind[i]);
-                  const unsigned int c = fe->system_to_component_index(i).first;
-                  const Point<3>    &x = fev.quadrature_point(i);
-                  for (unsigned int m = 0; m < 6; ++m)
+                  const unsigned int l = part.owned.index_within_set(ind[i]);
+                  const unsigned int c = part.fe->system_to_component_index(i).first;
+                  const Point<dim>  &x = fev.quadrature_point(i);
+                  for (unsigned int m = 0; m < n_rigid_body_modes; ++m)
                     rbm[m][l] = 0;
                   rbm[c][l] = 1;
-                  // rotation about e_k, up to sign: (e_k x x)_c
-                  const unsigned int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
-                  rbm[3 + c2][l] = x[c1];
-                  rbm[3 + c1][l] = -x[c2];
+                  if (dim == 2)
+                    // the rotation (-y, x)
+                    rbm[2][l] = c == 0 ? -x[1] : x[0];
+                  else
+                    {
+                      // rotation about e_k, up to sign: (e_k x x)_c
+                      const unsigned int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+                      rbm[3 + c2][l] = x[c1];
+                      rbm[3 + c1][l] = -x[c2];
+                    }
                 }
           }
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::assemble(const TrilinosWrappers::MPI::Vector &u,
+    QuasiStaticSolver<dim>::assemble(const TrilinosWrappers::MPI::Vector &u,
                                 const TrilinosWrappers::MPI::Vector &p_field,
                                 const double                         load,
                                 const bool                           with_matrix)
@@ -487,70 +406,35 @@ namespace ifed
         }
       rhs = 0;
 
-      const QGaussSimplex<3> quad(parameters.quadrature_points);
-      const QGaussSimplex<2> face_quad(parameters.quadrature_points);
-      FEValues<3>     fev(*mapping, *fe, quad, update_gradients | update_JxW_values);
-      FEFaceValues<3> ffv(*mapping,
-                          *fe,
-                          face_quad,
-                          update_values | update_gradients |
-                            update_normal_vectors | update_JxW_values);
-      const FEValuesExtractors::Vector disp(0);
-      const unsigned int               n = fe->n_dofs_per_cell();
+      const unsigned int n = part.fe->n_dofs_per_cell();
       // mixed: m pressure DoFs per cell after the n displacement DoFs of
       // the local system
       const unsigned int m = mixed ? pressure_fe->n_dofs_per_cell() : 0;
-      FullMatrix<double>               K(n + m, n + m), K_uu(n, n), S(m, m);
-      Vector<double>                   r(n + m);
+      FullMatrix<double> K(n + m, n + m), K_uu(n, n), S(m, m);
+      Vector<double>     r(n + m), r_u(n);
       std::vector<types::global_dof_index> ind(n), pind(m), all(n + m);
       std::vector<double>                  p_local(m);
-      // P1 pressure shape functions at the quadrature points (affine in the
-      // unit cell, so independent of the mapping)
-      std::vector<std::vector<double>> M(m, std::vector<double>(quad.size()));
-      for (unsigned int k = 0; k < m; ++k)
-        for (unsigned int q = 0; q < quad.size(); ++q)
-          M[k][q] = pressure_fe->shape_value(k, quad.point(q));
-      const double c = pressure_scale;
-      std::vector<Tensor<2, 3>>            grads(quad.size());
-      std::vector<Tensor<2, 3>>            fgrads(face_quad.size());
-      std::vector<Tensor<1, 3>>            fvals(face_quad.size());
-      std::vector<unsigned int>            comp(n);
-      for (unsigned int i = 0; i < n; ++i)
-        comp[i] = fe->system_to_component_index(i).first;
-      std::vector<Tensor<1, 3>> dN(n), dcof(n);
-      std::vector<double>       g_q(n), g_md(n);
-      // T_ij += s J (a_i a_j - b_ij b_ji) JxW with a_i = F^-T_{c_i} . grad N_i,
-      // b_ij = F^-T_{c_i} . grad N_j: s d(J F^-T)/dF [grad N_j] : grad N_i
-      // (d(J F^-T)_iA / dF_jB = J (F^-T_iA F^-T_jB - F^-T_iB F^-T_jA))
-      const auto add_cofactor_derivative = [&](FullMatrix<double> &T, const double s, const double J,
-                                               const Tensor<2, 3> &FinvT, const double JxW) {
-        for (unsigned int i = 0; i < n; ++i)
-          {
-            const double a = FinvT[comp[i]] * dN[i];
-            for (unsigned int j = 0; j < n; ++j)
-              {
-                const double b = FinvT[comp[j]] * dN[j];
-                const double e = FinvT[comp[i]] * dN[j], f = FinvT[comp[j]] * dN[i];
-                T(i, j) += s * (J * (a * b - e * f) * JxW);
-              }
-          }
-      };
-      FullMatrix<double>        G_md(n, n);
-      Tensor<2, 3>              P;
-      Tensor<4, 3>              A;
-      const Tensor<2, 3>        I = unit_symmetric_tensor<3>();
-      const double              Ta = load * parameters.active_tension;
-
-      for (const auto &cell : dof_handler.active_cell_iterators())
+      CellState<dim>                         state;
+      state.displacement.reinit(n);
+      state.load = load;
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
-            fev.reinit(cell);
-            fev[disp].get_function_gradients(u, grads);
-            const Material &mat = parameters.mean_dilatation || mixed ?
-                                    isochoric_materials.at(cell->material_id()) :
-                                    materials.at(cell->material_id());
-            const MaterialParameters &mp =
-              materials.at(cell->material_id()).get_parameters();
+            // the displacement terms: the part's force contributions
+            state.cell = cell;
+            cell->get_dof_values(u, state.displacement);
+            K_uu = 0;
+            r_u  = 0;
+            forces.add_cell(state, r_u, with_matrix ? &K_uu : nullptr);
+            K = 0;
+            r = 0;
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                r(i) = r_u(i);
+                if (with_matrix)
+                  for (unsigned int j = 0; j < n; ++j)
+                    K(i, j) = K_uu(i, j);
+              }
             if (mixed)
               {
                 pressure_cell(cell)->get_dof_indices(pind);
@@ -558,204 +442,8 @@ namespace ifed
                   p_local[k] = p_field(pind[k]);
                 if (amg_blocks)
                   S = 0;
+                add_mixed_terms(cell, state.displacement, p_local, with_matrix, amg_blocks, r, K, S);
               }
-            // mean dilatation: V_e, v_e = int J, g_i = int cof F : grad N_i,
-            // G_ij = int d(cof F)/dF [grad N_j] : grad N_i
-            double V_e = 0, v_e = 0;
-            if (parameters.mean_dilatation)
-              {
-                std::fill(g_md.begin(), g_md.end(), 0.0);
-                if (with_matrix)
-                  G_md = 0;
-              }
-            const double    gamma_f =
-              load * full_load_gamma_f.at(cell->material_id());
-            const auto &frames = fibres.at(cell->active_cell_index());
-            K = 0;
-            r = 0;
-            for (unsigned int q = 0; q < quad.size(); ++q)
-              {
-                const Tensor<2, 3> F = I + grads[q];
-                if (with_matrix)
-                  mat.stress_and_tangent(F, frames[q], gamma_f, Ta, P, A);
-                else
-                  P = mat.stress(F, frames[q], gamma_f, Ta);
-                const double JxW = fev.JxW(q);
-                for (unsigned int i = 0; i < n; ++i)
-                  dN[i] = fev.shape_grad_component(i, q, comp[i]);
-                // the volumetric parts of mixed and mean dilatation:
-                // J, F^-T and g_q[i] = J F^-T : grad N_i
-                double       J = 0;
-                Tensor<2, 3> FinvT;
-                if (mixed || parameters.mean_dilatation)
-                  {
-                    J     = determinant(F);
-                    FinvT = transpose(invert(F));
-                    for (unsigned int i = 0; i < n; ++i)
-                      g_q[i] = J * (FinvT[comp[i]] * dN[i]);
-                  }
-                if (mixed)
-                  {
-                    // Pi = int W_iso + p J - Beta (exp(p/Beta) - 1): the
-                    // internal forces p J F^-T : grad N_i and, scaled by c,
-                    // the volume constraint J - exp(p/Beta) = 0 tested with
-                    // M_k; the unknown is q = p / c.
-                    double p_q = 0;
-                    for (unsigned int k = 0; k < m; ++k)
-                      p_q += p_local[k] * M[k][q];
-                    const double e = std::exp(p_q / mp.beta);
-                    for (unsigned int i = 0; i < n; ++i)
-                      r(i) -= p_q * g_q[i] * JxW;
-                    for (unsigned int k = 0; k < m; ++k)
-                      r(n + k) -= c * (J - e) * M[k][q] * JxW;
-                    if (with_matrix)
-                      {
-                        add_cofactor_derivative(K, p_q, J, FinvT, JxW);
-                        for (unsigned int i = 0; i < n; ++i)
-                          for (unsigned int k = 0; k < m; ++k)
-                            {
-                              const double b = c * g_q[i] * M[k][q] * JxW;
-                              K(i, n + k) += b;
-                              K(n + k, i) += b;
-                            }
-                        // Schur complement model: -c^2 int (exp(p/Beta)/Beta
-                        // + 1/mu_t) M_k M_l (K_qq plus the displacement
-                        // block's B A^-1 B^T ~ M / mu_t), mu_t the shear
-                        // modulus of the isochoric tangent A: for isotropic
-                        // A = lambda I x I + 2 mu II, mu = (3 A_abab - A_aabb) / 30;
-                        // it follows the stiffening of the law under load
-                        // (62 -> 56 iterations per Newton step on problem 2,
-                        // h = 4). At least a tenth of the small-strain one.
-                        double s1 = 0, s2 = 0;
-                        for (unsigned int a1 = 0; a1 < 3; ++a1)
-                          for (unsigned int b1 = 0; b1 < 3; ++b1)
-                            {
-                              s1 += A[a1][b1][a1][b1];
-                              s2 += A[a1][a1][b1][b1];
-                            }
-                        const double mu_t =
-                          std::max((3 * s1 - s2) / 30.0, 0.1 * mp.shear_modulus());
-                        const double wS = c * c * (e / mp.beta + 1.0 / mu_t);
-                        for (unsigned int k = 0; k < m; ++k)
-                          for (unsigned int l = 0; l < m; ++l)
-                            {
-                              K(n + k, n + l) -= c * c * e / mp.beta * M[k][q] *
-                                                 M[l][q] * JxW;
-                              if (amg_blocks)
-                                S(k, l) += wS * M[k][q] * M[l][q] * JxW;
-                            }
-                      }
-                  }
-                if (parameters.mean_dilatation)
-                  {
-                    V_e += JxW;
-                    v_e += J * JxW;
-                    for (unsigned int i = 0; i < n; ++i)
-                      g_md[i] += g_q[i] * JxW;
-                    if (with_matrix)
-                      add_cofactor_derivative(G_md, 1.0, J, FinvT, JxW);
-                  }
-                for (unsigned int i = 0; i < n; ++i)
-                  {
-                    r(i) -= (P[comp[i]] * dN[i]) * JxW;
-                    if (with_matrix)
-                      for (unsigned int j = 0; j < n; ++j)
-                        {
-                          double k = 0;
-                          for (unsigned int a = 0; a < 3; ++a)
-                            for (unsigned int b = 0; b < 3; ++b)
-                              k += dN[i][a] * A[comp[i]][a][comp[j]][b] *
-                                   dN[j][b];
-                          K(i, j) += k * JxW;
-                        }
-                  }
-              }
-
-            if (parameters.mean_dilatation)
-              {
-                // U(theta) V_e with theta = v_e / V_e, U = beta (theta ln theta - theta + 1):
-                // internal force U'(theta) g_i, tangent U''/V_e g_i g_j + U' G_ij
-                const double beta  = materials.at(cell->material_id()).get_parameters().beta;
-                const double theta = v_e / V_e;
-                if (!(theta > 0))
-                  throw NonPhysicalDeformation("element volume ratio theta <= 0");
-                const double dU = beta * std::log(theta), d2U = beta / theta;
-                for (unsigned int i = 0; i < n; ++i)
-                  {
-                    r(i) -= dU * g_md[i];
-                    if (with_matrix)
-                      for (unsigned int j = 0; j < n; ++j)
-                        K(i, j) += d2U / V_e * g_md[i] * g_md[j] + dU * G_md(i, j);
-                  }
-              }
-
-            for (const auto f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                {
-                  const unsigned int id = cell->face(f)->boundary_id();
-                  const auto         pit = parameters.pressure.find(id);
-                  const auto         sit = parameters.springs.find(id);
-                  if (pit == parameters.pressure.end() &&
-                      sit == parameters.springs.end())
-                    continue;
-                  ffv.reinit(cell, f);
-                  ffv[disp].get_function_gradients(u, fgrads);
-                  ffv[disp].get_function_values(u, fvals);
-                  for (unsigned int q = 0; q < face_quad.size(); ++q)
-                    {
-                      const Tensor<1, 3> N   = ffv.normal_vector(q);
-                      const double       JxW = ffv.JxW(q);
-                      if (pit != parameters.pressure.end())
-                        {
-                          // Follower pressure: traction -p J F^{-T} N.
-                          const double       p     = load * pit->second;
-                          const Tensor<2, 3> F     = I + fgrads[q];
-                          const double       J     = determinant(F);
-                          const Tensor<2, 3> FinvT = transpose(invert(F));
-                          const Tensor<1, 3> FN    = FinvT * N;
-                          // d(J F^{-T} N)[grad phi_j], once per j.
-                          if (with_matrix)
-                            for (unsigned int j = 0; j < n; ++j)
-                              {
-                                Tensor<2, 3> G;
-                                G[comp[j]] =
-                                  ffv.shape_grad_component(j, q, comp[j]);
-                                dcof[j] = J * (scalar_product(FinvT, G) * FN -
-                                               FinvT * (transpose(G) * FN));
-                              }
-                          for (unsigned int i = 0; i < n; ++i)
-                            {
-                              const double Ni =
-                                ffv.shape_value_component(i, q, comp[i]);
-                              if (Ni == 0)
-                                continue;
-                              r(i) -= p * J * FN[comp[i]] * Ni * JxW;
-                              if (with_matrix)
-                                for (unsigned int j = 0; j < n; ++j)
-                                  K(i, j) += p * dcof[j][comp[i]] * Ni * JxW;
-                            }
-                        }
-                      if (sit != parameters.springs.end())
-                        {
-                          const double k  = sit->second;
-                          const double un = fvals[q] * N;
-                          for (unsigned int i = 0; i < n; ++i)
-                            {
-                              const double Ni =
-                                ffv.shape_value_component(i, q, comp[i]) *
-                                N[comp[i]];
-                              r(i) -= k * un * Ni * JxW;
-                              if (with_matrix)
-                                for (unsigned int j = 0; j < n; ++j)
-                                  K(i, j) +=
-                                    k * Ni *
-                                    ffv.shape_value_component(j, q, comp[j]) *
-                                    N[comp[j]] * JxW;
-                            }
-                        }
-                    }
-                }
-
             cell->get_dof_indices(ind);
             system_dof_indices(ind, pind, all);
             if (with_matrix)
@@ -786,21 +474,111 @@ namespace ifed
         }
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::system_dof_indices(const std::vector<types::global_dof_index> &ind,
+    QuasiStaticSolver<dim>::add_mixed_terms(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                                       const Vector<double>                     &u_local,
+                                       const std::vector<double>                &p_local,
+                                       const bool                                with_matrix,
+                                       const bool                                amg_blocks,
+                                       Vector<double>                           &r,
+                                       FullMatrix<double>                       &K,
+                                       FullMatrix<double>                       &S)
+    {
+      // Pi = int W_iso + p J - Beta (exp(p/Beta) - 1): the internal forces
+      // p J F^-T : grad N_i and, scaled by c, the volume constraint
+      // J - exp(p/Beta) = 0 tested with M_k; the unknown is q = p / c.
+      const unsigned int               n    = part.fe->n_dofs_per_cell();
+      const unsigned int               m    = p_local.size();
+      const std::vector<unsigned int> &comp = part.component;
+      const Quadrature<dim>             &quad = part.quadrature();
+      if (!mixed_fev)
+        mixed_fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, quad, update_gradients | update_JxW_values);
+      FEValues<dim> &fev = *mixed_fev;
+      fev.reinit(cell);
+      const MaterialParameters &mp = part.material(cell->material_id()).get_parameters();
+      const double              c  = pressure_scale;
+      std::vector<Tensor<1, dim>> dN(n);
+      std::vector<double>       g_q(n);
+      for (unsigned int q = 0; q < quad.size(); ++q)
+        {
+          Tensor<2, dim> grad_u;
+          for (unsigned int i = 0; i < n; ++i)
+            grad_u[comp[i]] += u_local(i) * fev.shape_grad_component(i, q, comp[i]);
+          const Tensor<2, dim> F   = unit_symmetric_tensor<dim>() + grad_u;
+          const double       JxW = fev.JxW(q);
+          for (unsigned int i = 0; i < n; ++i)
+            dN[i] = fev.shape_grad_component(i, q, comp[i]);
+          const double       J     = determinant(F);
+          const Tensor<2, dim> FinvT = transpose(invert(F));
+          for (unsigned int i = 0; i < n; ++i)
+            g_q[i] = J * (FinvT[comp[i]] * dN[i]);
+          // P1 pressure shape functions (affine in the unit cell)
+          std::vector<double> M(m);
+          for (unsigned int k = 0; k < m; ++k)
+            M[k] = pressure_fe->shape_value(k, quad.point(q));
+          double p_q = 0;
+          for (unsigned int k = 0; k < m; ++k)
+            p_q += p_local[k] * M[k];
+          const double e = std::exp(p_q / mp.beta);
+          for (unsigned int i = 0; i < n; ++i)
+            r(i) -= p_q * g_q[i] * JxW;
+          for (unsigned int k = 0; k < m; ++k)
+            r(n + k) -= c * (J - e) * M[k] * JxW;
+          if (!with_matrix)
+            continue;
+          add_cofactor_derivative(K, p_q, J, FinvT, dN, comp, JxW);
+          for (unsigned int i = 0; i < n; ++i)
+            for (unsigned int k = 0; k < m; ++k)
+              {
+                const double b = c * g_q[i] * M[k] * JxW;
+                K(i, n + k) += b;
+                K(n + k, i) += b;
+              }
+          // Schur complement model: -c^2 int (exp(p/Beta)/Beta + 1/mu_t)
+          // M_k M_l (K_qq plus the displacement block's B A^-1 B^T ~ M /
+          // mu_t), mu_t the shear modulus of the isochoric tangent A: for
+          // isotropic A = lambda I x I + 2 mu II, mu = (3 A_abab - A_aabb) /
+          // 30; it follows the stiffening of the law under load (62 -> 56
+          // iterations per Newton step on problem 2, h = 4). At least a
+          // tenth of the small-strain one.
+          const Tensor<4, 3> &A  = elastic->cell_tangents()[q];
+          double              s1 = 0, s2 = 0;
+          for (unsigned int a1 = 0; a1 < 3; ++a1)
+            for (unsigned int b1 = 0; b1 < 3; ++b1)
+              {
+                s1 += A[a1][b1][a1][b1];
+                s2 += A[a1][a1][b1][b1];
+              }
+          const double mu_t = std::max((3 * s1 - s2) / 30.0, 0.1 * mp.shear_modulus());
+          const double wS   = c * c * (e / mp.beta + 1.0 / mu_t);
+          for (unsigned int k = 0; k < m; ++k)
+            for (unsigned int l = 0; l < m; ++l)
+              {
+                K(n + k, n + l) -= c * c * e / mp.beta * M[k] * M[l] * JxW;
+                if (amg_blocks)
+                  S(k, l) += wS * M[k] * M[l] * JxW;
+              }
+        }
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::system_dof_indices(const std::vector<types::global_dof_index> &ind,
                                           const std::vector<types::global_dof_index> &pind,
                                           std::vector<types::global_dof_index>       &all) const
     {
       std::copy(ind.begin(), ind.end(), all.begin());
       for (unsigned int k = 0; k < pind.size(); ++k)
-        all[ind.size() + k] = pind[k] + dof_handler.n_dofs();
+        all[ind.size() + k] = pind[k] + part.dof_handler.n_dofs();
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::pack_state(TrilinosWrappers::MPI::Vector &x) const
+    QuasiStaticSolver<dim>::pack_state(TrilinosWrappers::MPI::Vector &x) const
     {
       x.reinit(system_owned, comm);
-      TrilinosWrappers::MPI::Vector u(owned, comm);
+      TrilinosWrappers::MPI::Vector u(part.owned, comm);
       u = solution;
       std::copy(u.begin(), u.end(), x.begin());
       if (mixed)
@@ -809,25 +587,26 @@ namespace ifed
           p = pressure;
           // system_owned's local elements: the owned displacement DoFs, then
           // the owned pressure DoFs (ascending global indices)
-          auto xp = x.begin() + owned.n_elements();
+          auto xp = x.begin() + part.owned.n_elements();
           for (auto it = p.begin(); it != p.end(); ++it, ++xp)
             *xp = *it / pressure_scale;
         }
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::unpack_state(const TrilinosWrappers::MPI::Vector &x,
+    QuasiStaticSolver<dim>::unpack_state(const TrilinosWrappers::MPI::Vector &x,
                                     TrilinosWrappers::MPI::Vector &u_ghosted,
                                     TrilinosWrappers::MPI::Vector &p_ghosted) const
     {
-      TrilinosWrappers::MPI::Vector u(owned, comm);
-      std::copy(x.begin(), x.begin() + owned.n_elements(), u.begin());
-      u_ghosted.reinit(owned, relevant, comm);
+      TrilinosWrappers::MPI::Vector u(part.owned, comm);
+      std::copy(x.begin(), x.begin() + part.owned.n_elements(), u.begin());
+      u_ghosted.reinit(part.owned, part.relevant, comm);
       u_ghosted = u;
       if (mixed)
         {
           TrilinosWrappers::MPI::Vector p(pressure_owned, comm);
-          auto                          xp = x.begin() + owned.n_elements();
+          auto                          xp = x.begin() + part.owned.n_elements();
           for (auto it = p.begin(); it != p.end(); ++it, ++xp)
             *it = *xp * pressure_scale;
           p_ghosted.reinit(pressure_owned, pressure_relevant, comm);
@@ -835,8 +614,9 @@ namespace ifed
         }
     }
 
+    template <int dim>
     double
-    QuasiStaticSolver::residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
+    QuasiStaticSolver<dim>::residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
                                      const double                         load)
     {
       TrilinosWrappers::MPI::Vector u, p;
@@ -856,8 +636,9 @@ namespace ifed
       return rhs.l2_norm();
     }
 
+    template <int dim>
     unsigned int
-    QuasiStaticSolver::solve_linear(TrilinosWrappers::MPI::Vector &du)
+    QuasiStaticSolver<dim>::solve_linear(TrilinosWrappers::MPI::Vector &du)
     {
       Timer timer;
       du = 0;
@@ -907,7 +688,7 @@ namespace ifed
             mixed ? displacement_matrix : matrix;
           data.set_parameters(list, translations, amg_matrix);
           list.set("null space: type", "pre-computed");
-          list.set("null space: dimension", 6);
+          list.set("null space: dimension", int(n_rigid_body_modes));
           list.set("null space: vectors", rigid_body_modes->Values());
           TrilinosWrappers::PreconditionAMG amg;
           amg.initialize(amg_matrix, list);
@@ -920,7 +701,7 @@ namespace ifed
                                                        amg,
                                                        schur_matrix,
                                                        system_owned,
-                                                       owned,
+                                                       part.owned,
                                                        pressure_owned,
                                                        comm);
               SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
@@ -942,8 +723,9 @@ namespace ifed
       return its;
     }
 
+    template <int dim>
     bool
-    QuasiStaticSolver::newton(const double load, StepStats &stats)
+    QuasiStaticSolver<dim>::newton(const double load, StepStats &stats)
     {
       const double tolerance =
         parameters.residual_tolerance * reference_residual;
@@ -1042,23 +824,24 @@ namespace ifed
       return r <= tolerance;
     }
 
+    template <int dim>
     double
-    QuasiStaticSolver::cavity_volume() const
+    QuasiStaticSolver<dim>::cavity_volume() const
     {
       if (parameters.cavity_id < 0)
         return nan;
-      const QGaussSimplex<2> face_quad(parameters.quadrature_points + 1);
-      FEFaceValues<3>        ffv(*mapping,
-                          *fe,
+      const QGaussSimplex<dim - 1> face_quad(parameters.quadrature_points + 1);
+      FEFaceValues<dim>        ffv(*part.mapping,
+                          *part.fe,
                           face_quad,
                           update_values | update_gradients |
                             update_normal_vectors | update_JxW_values |
                             update_quadrature_points);
       const FEValuesExtractors::Vector disp(0);
-      std::vector<Tensor<2, 3>>        g(face_quad.size());
-      std::vector<Tensor<1, 3>>        v(face_quad.size());
+      std::vector<Tensor<2, dim>>      g(face_quad.size());
+      std::vector<Tensor<1, dim>>      v(face_quad.size());
       double                           V = 0;
-      for (const auto &cell : dof_handler.active_cell_iterators())
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           for (const auto f : cell->face_indices())
             if (cell->face(f)->at_boundary() &&
@@ -1070,21 +853,25 @@ namespace ifed
                 ffv[disp].get_function_values(solution, v);
                 for (unsigned int q = 0; q < face_quad.size(); ++q)
                   {
-                    const Tensor<2, 3> F = unit_symmetric_tensor<3>() + g[q];
-                    const Tensor<1, 3> nda =
+                    const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + g[q];
+                    const Tensor<1, dim> nda =
                       determinant(F) * (transpose(invert(F)) *
                                         ffv.normal_vector(q)) *
                       ffv.JxW(q);
-                    const double z = ffv.quadrature_point(q)[2] + v[q][2];
+                    // z (3D) or y (2D: the area between the surface and the
+                    // base line)
+                    const unsigned int h = dim - 1;
+                    const double z = ffv.quadrature_point(q)[h] + v[q][h];
                     // The solid's outward normal points into the cavity.
-                    V -= (z - parameters.cavity_base) * nda[2];
+                    V -= (z - parameters.cavity_base) * nda[h];
                   }
               }
       return Utilities::MPI::sum(V, comm);
     }
 
+    template <int dim>
     std::vector<Point<3>>
-    QuasiStaticSolver::probe_positions() const
+    QuasiStaticSolver<dim>::probe_positions() const
     {
       std::vector<Point<3>> out;
       const unsigned int    rank = Utilities::MPI::this_mpi_process(comm);
@@ -1094,25 +881,27 @@ namespace ifed
           // the straight tet; deal.II 9.4's point location on simplices is
           // unreliable), evaluate X + u there, and take the lowest rank's.
           Point<3>     x;
+          const Point<dim> X = leading<dim>(probe.position);
           unsigned int found = numbers::invalid_unsigned_int;
           const double tol   = 1e-10;
-          for (const auto &cell : dof_handler.active_cell_iterators())
+          for (const auto &cell : part.dof_handler.active_cell_iterators())
             if (cell->is_locally_owned())
               {
-                const Point<3> xi = affine_unit_point(cell, probe.position);
-                if (!inside_unit_tet(xi, tol))
+                const Point<dim> xi = affine_unit_point<dim>(cell, X);
+                if (!inside_unit_simplex(xi, tol))
                   continue;
-                const Quadrature<3> q(std::vector<Point<3>>(1, xi),
+                const Quadrature<dim> q(std::vector<Point<dim>>(1, xi),
                                       std::vector<double>(1, 1.0));
-                FEValues<3>         fev(*mapping,
-                                *fe,
+                FEValues<dim>         fev(*part.mapping,
+                                *part.fe,
                                 q,
                                 update_values | update_quadrature_points);
                 fev.reinit(cell);
-                std::vector<Tensor<1, 3>> u(1);
+                std::vector<Tensor<1, dim>> u(1);
                 fev[FEValuesExtractors::Vector(0)].get_function_values(solution,
                                                                        u);
-                x     = fev.quadrature_point(0) + u[0];
+                for (unsigned int d = 0; d < dim; ++d)
+                  x[d] = fev.quadrature_point(0)[d] + u[0][d];
                 found = rank;
                 break;
               }
@@ -1127,8 +916,9 @@ namespace ifed
       return out;
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::record_level(const double load)
+    QuasiStaticSolver<dim>::record_level(const double load)
     {
       LoadLevelResult res;
       res.load            = load;
@@ -1155,32 +945,33 @@ namespace ifed
       log << "\n";
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::write_output(const double load, const unsigned int index)
+    QuasiStaticSolver<dim>::write_output(const double load, const unsigned int index)
     {
       if (!parameters.write_vtu)
         return;
-      DataOut<3> data_out;
-      data_out.attach_dof_handler(dof_handler);
+      DataOut<dim> data_out;
+      data_out.attach_dof_handler(part.dof_handler);
       std::vector<DataComponentInterpretation::DataComponentInterpretation>
-        interpretation(3,
+        interpretation(dim,
                        DataComponentInterpretation::component_is_part_of_vector);
       data_out.add_data_vector(solution,
-                               std::vector<std::string>(3, "displacement"),
-                               DataOut<3>::type_dof_data,
+                               std::vector<std::string>(dim, "displacement"),
+                               DataOut<dim>::type_dof_data,
                                interpretation);
       if (mixed)
         data_out.add_data_vector(pressure_dof_handler, pressure, "pressure");
-      Vector<float> material(tria.n_active_cells()), rank(tria.n_active_cells());
-      std::vector<Vector<float>> fibre(3, Vector<float>(tria.n_active_cells()));
-      for (const auto &cell : tria.active_cell_iterators())
+      Vector<float> material(part.tria.n_active_cells()), rank(part.tria.n_active_cells());
+      std::vector<Vector<float>> fibre(3, Vector<float>(part.tria.n_active_cells()));
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             material[cell->active_cell_index()] = cell->material_id();
             rank[cell->active_cell_index()] =
               Utilities::MPI::this_mpi_process(comm);
             Tensor<1, 3> f;
-            for (const auto &fr : fibres.at(cell->active_cell_index()))
+            for (const auto &fr : part.fibre_frames(cell))
               f += fr.f;
             if (f.norm() > 0)
               f /= f.norm();
@@ -1192,7 +983,7 @@ namespace ifed
       data_out.add_data_vector(fibre[0], "fibre_x");
       data_out.add_data_vector(fibre[1], "fibre_y");
       data_out.add_data_vector(fibre[2], "fibre_z");
-      data_out.build_patches(*mapping, parameters.degree);
+      data_out.build_patches(*part.mapping, parameters.degree);
       const std::string name = data_out.write_vtu_with_pvtu_record(
         parameters.output_directory + "/", "structure", index, comm, 4);
       pvd_records.emplace_back(load, name);
@@ -1203,8 +994,9 @@ namespace ifed
         }
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::run()
+    QuasiStaticSolver<dim>::run()
     {
       solution = 0;
       if (mixed)
@@ -1285,12 +1077,13 @@ namespace ifed
         step_series.flush();
     }
 
+    template <int dim>
     void
-    QuasiStaticSolver::fill_summary(Summary &s) const
+    QuasiStaticSolver<dim>::fill_summary(Summary &s) const
     {
-      s.set("structure_cells", double(tria.n_global_active_cells()));
+      s.set("structure_cells", double(part.tria.n_global_active_cells()));
       s.set("structure_dofs",
-            double(dof_handler.n_dofs() +
+            double(part.dof_handler.n_dofs() +
                    (mixed ? pressure_dof_handler.n_dofs() : 0)));
       if (mixed)
         s.set("structure_pressure_dofs", double(pressure_dof_handler.n_dofs()));
@@ -1305,21 +1098,22 @@ namespace ifed
       s.set("assembly_seconds", assembly_seconds);
       s.set("assembly_cells_per_second",
             assembly_seconds > 0 ?
-              n_assemblies * double(tria.n_global_active_cells()) /
+              n_assemblies * double(part.tria.n_global_active_cells()) /
                 assembly_seconds :
               0.0);
       s.set("linear_solve_seconds", solve_seconds);
       s.set("setup_seconds", setup_seconds);
-      s.set("fibre_orthonormality_error", fibres.orthonormality_error(comm));
+      if (dim == 3)
+        s.set("fibre_orthonormality_error", part.fibres.orthonormality_error(comm));
       {
         // The relative volume change of the whole body, int (J - 1) dX /
         // int dX (0 for an incompressible material; the mixed formulation
         // makes it int (exp(p/Beta) - 1) dX / int dX exactly).
-        const QGaussSimplex<3> quad(parameters.quadrature_points + 1);
-        FEValues<3> fev(*mapping, *fe, quad, update_gradients | update_JxW_values);
-        std::vector<Tensor<2, 3>> g(quad.size());
+        const QGaussSimplex<dim> quad(parameters.quadrature_points + 1);
+        FEValues<dim> fev(*part.mapping, *part.fe, quad, update_gradients | update_JxW_values);
+        std::vector<Tensor<2, dim>> g(quad.size());
         double                    V = 0, dV = 0;
-        for (const auto &cell : dof_handler.active_cell_iterators())
+        for (const auto &cell : part.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
               fev.reinit(cell);
@@ -1327,7 +1121,7 @@ namespace ifed
               for (unsigned int q = 0; q < quad.size(); ++q)
                 {
                   V += fev.JxW(q);
-                  dV += (determinant(unit_symmetric_tensor<3>() + g[q]) - 1.0) *
+                  dV += (determinant(unit_symmetric_tensor<dim>() + g[q]) - 1.0) *
                         fev.JxW(q);
                 }
             }
@@ -1336,8 +1130,8 @@ namespace ifed
       }
       if (parameters.fibre_rule == "laplace_transmural")
         {
-          s.set("transmural_phi_min", fibres.phi_min);
-          s.set("transmural_phi_max", fibres.phi_max);
+          s.set("transmural_phi_min", part.fibres.phi_min);
+          s.set("transmural_phi_max", part.fibres.phi_max);
         }
       const LoadLevelResult &last = results.back();
       for (unsigned int i = 0; i < parameters.probes.size(); ++i)
@@ -1351,6 +1145,25 @@ namespace ifed
         {
           s.set("cavity_volume_reference_ml", reference_volume / units::mL);
           s.set("cavity_volume_ml", last.cavity_volume / units::mL);
+        }
+      if (parameters.thick_cylinder)
+        {
+          // the inner radius at every level against the closed form
+          const double A  = parameters.annulus_radii[0] * parameters.length_unit;
+          const double B  = parameters.annulus_radii[1] * parameters.length_unit;
+          const double mu = parameters.materials.at(0).a;
+          double       worst = 0, a = A, a_exact = A;
+          for (const auto &r : results)
+            {
+              if (r.load <= 0)
+                continue;
+              a       = r.probe_positions[0].norm();
+              a_exact = thick_cylinder::inner_radius(r.load * parameters.pressure.at(1), A, B, mu);
+              worst   = std::max(worst, std::abs(a - a_exact) / (a_exact - A));
+            }
+          s.set("thick_cylinder_radius_error_max", worst);
+          s.set("thick_cylinder_inner_radius_mm", a / units::mm);
+          s.set("thick_cylinder_inner_radius_exact_mm", a_exact / units::mm);
         }
       if (parameters.klotz)
         {
@@ -1402,5 +1215,7 @@ namespace ifed
           s.set("klotz_rmse_5_25_mmhg", std::sqrt(e_525 / std::max(1u, n_525)));
         }
     }
+    template class QuasiStaticSolver<2>;
+    template class QuasiStaticSolver<3>;
   } // namespace structure
 } // namespace ifed

@@ -112,7 +112,9 @@ namespace ifed
         prm.enter_subsection("Mesh");
         prm.declare_entry("Source",
                           "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file"),
+                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|rectangle|annulus"),
+                          "3D: beam, lv_ellipsoid, lv_layered, file; 2D (plane "
+                          "strain, triangles): rectangle, annulus. "
                           "beam: the Land 2015 problem-1 box, hexahedra split "
                           "into 5 tetrahedra each; lv_ellipsoid: the Land "
                           "2015 truncated ellipsoid meshed by gmsh from "
@@ -121,7 +123,22 @@ namespace ifed
                           "refinements> hexahedral layers through the wall, "
                           "each hexahedron split into 24 tetrahedra (boundary "
                           "ids 1 endocardium, 2 epicardium, 3 base); file: the "
-                          "gmsh file <File>.");
+                          "gmsh file <File>; rectangle: the first two "
+                          "entries of <Beam size> and <Beam subdivisions>, "
+                          "each quadrilateral split into 2 triangles (boundary "
+                          "ids x=0: 1, x=L: 2, y=0: 3, y=W: 4); annulus: the "
+                          "quarter annulus x, y >= 0 between the radii "
+                          "<Annulus radii> (boundary ids: inner 1, outer 2, "
+                          "y=0: 3, x=0: 4), P2 nodes on the circles.");
+        prm.declare_entry("Annulus radii",
+                          "1, 2",
+                          Patterns::List(Patterns::Double(0), 2, 2),
+                          "annulus: inner and outer radius, in <Length unit>.");
+        prm.declare_entry("Annulus subdivisions",
+                          "4, 8",
+                          Patterns::List(Patterns::Integer(1), 2, 2),
+                          "annulus: quadrilaterals across the wall and along "
+                          "the quarter circle (each split into 2 triangles).");
         prm.declare_entry("Layered refinements",
                           "1",
                           Patterns::Integer(1, 4),
@@ -350,6 +367,17 @@ namespace ifed
                           "Compare the pressure-volume curve at the load "
                           "levels with Klotz et al. 2006 (needs the cavity and "
                           "a 30 mmHg level).");
+        prm.declare_entry("Thick cylinder",
+                          "false",
+                          Patterns::Bool(),
+                          "Compare the inner radius at every load level with "
+                          "the closed form of an incompressible neo-Hookean "
+                          "thick cylinder in plane strain (Source = annulus, "
+                          "material 0 neo_hookean, Pressure on id 1; the first "
+                          "probe on the inner surface). Summary keys "
+                          "thick_cylinder_radius_error_max (relative to the "
+                          "exact radial displacement), "
+                          "thick_cylinder_inner_radius_mm and its _exact.");
         prm.leave_subsection();
 
         prm.declare_entry("Write VTU", "true", Patterns::Bool(),
@@ -382,6 +410,17 @@ namespace ifed
               beam_subdivisions[d] = std::stoi(n[d]);
             }
         }
+        {
+          const auto r = Utilities::split_string_list(prm.get("Annulus radii"));
+          const auto n = Utilities::split_string_list(prm.get("Annulus subdivisions"));
+          for (unsigned int d = 0; d < 2; ++d)
+            {
+              annulus_radii[d]        = std::stod(r[d]);
+              annulus_subdivisions[d] = std::stoi(n[d]);
+            }
+          require(annulus_radii[0] < annulus_radii[1],
+                  "Structure/Mesh/Annulus radii: the inner radius must be smaller than the outer one");
+        }
         global_refinements = prm.get_integer("Global refinements");
         if (mesh_source == "lv_ellipsoid" && mesh_file.empty())
           mesh_file = std::string(IFED_SOURCE_DIR) + "/mesh/lv_ellipsoid.geo";
@@ -389,7 +428,7 @@ namespace ifed
           require(std::abs(length_unit - 1e-3) < 1e-15,
                   "Structure/Mesh/Length unit must be mm for Source = " + mesh_source +
                     " (the Land ellipsoid, its fibres and curved geometry are in mm)");
-        if (mesh_source != "beam" && mesh_source != "lv_layered")
+        if (mesh_source != "beam" && mesh_source != "lv_layered" && dimension() == 3)
           {
             require(!mesh_file.empty(),
                     "Structure/Mesh/File: empty, but Source = " + mesh_source +
@@ -539,6 +578,11 @@ namespace ifed
         cavity_id   = prm.get_integer("Cavity boundary id");
         cavity_base = prm.get_double("Cavity base z") * length_unit;
         klotz       = prm.get_bool("Klotz");
+        thick_cylinder = prm.get_bool("Thick cylinder");
+        require(!thick_cylinder || (mesh_source == "annulus" && !probes.empty() && pressure.count(1) > 0 &&
+                                    materials.count(0) > 0 && materials.at(0).law == Law::neo_hookean),
+                "Structure/Measurements/Thick cylinder = true needs Mesh/Source = annulus, a probe on the inner "
+                "surface, a Pressure on boundary id 1 and material 0 neo_hookean");
         require(!klotz || cavity_id >= 0,
                 "Structure/Measurements/Klotz = true needs a Cavity boundary "
                 "id");

@@ -1,7 +1,7 @@
 // ifed-heart: incompressible Navier-Stokes on a staggered (MAC) grid.
 //
-// One step (IBAMR's INSStaggeredHierarchyIntegrator defaults, see
-// ../shared/research/ifed_anchors.md section 2.2-2.3): unknowns u^{n+1}
+// One step (the defaults of IBAMR's INSStaggeredHierarchyIntegrator,
+// Griffith 2009, J. Comput. Phys. 228: 7565): unknowns u^{n+1}
 // (faces) and p^{n+1/2} (cells),
 //   rho (u^{n+1} - u^n)/dt + G p = mu/2 L (u^{n+1} + u^n) - rho N^{n+1/2} + f,
 //   D u^{n+1} = q^{n+1/2}  (f and q evaluated at t^{n+1/2}, as in IBAMR),

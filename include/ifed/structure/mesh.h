@@ -26,17 +26,29 @@ namespace ifed
                       const MPI_Comm             comm,
                       Triangulation<3>          &tria);
 
+    /**
+     * The 2D (plane-strain) meshes: rectangle and annulus, triangles, in
+     * metres, globally refined.
+     */
+    void
+    build_serial_mesh(const StructureParameters &parameters,
+                      const std::string         &output_directory,
+                      const MPI_Comm             comm,
+                      Triangulation<2>          &tria);
+
     /** Boundary ids that occur on the boundary of @p tria. */
+    template <int dim>
     std::set<unsigned int>
-    boundary_ids_of(const Triangulation<3> &tria);
+    boundary_ids_of(const Triangulation<dim> &tria);
 
     /**
      * Check that every material id of the mesh has a law and that every
      * boundary id a boundary condition or measurement names occurs in the
      * mesh. Throws an InputError naming the parameter and the mesh.
      */
+    template <int dim>
     void
-    check_mesh_against_parameters(const Triangulation<3>    &tria,
+    check_mesh_against_parameters(const Triangulation<dim>  &tria,
                                   const StructureParameters &parameters,
                                   const std::string         &mesh_name);
   } // namespace structure

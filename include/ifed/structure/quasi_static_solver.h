@@ -11,6 +11,7 @@
 #include <deal.II/dofs/dof_handler.h>
 
 #include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping.h>
 
 #include <deal.II/lac/affine_constraints.h>
@@ -18,8 +19,8 @@
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <ifed/base/summary.h>
-#include <ifed/structure/fibres.h>
-#include <ifed/structure/material.h>
+#include <ifed/structure/force.h>
+#include <ifed/structure/part.h>
 #include <ifed/structure/structure_parameters.h>
 
 #include <memory>
@@ -49,6 +50,7 @@ namespace ifed
      * scale with a load factor in [0, 1]; Newton with line search per load
      * step; the step is halved when Newton fails.
      */
+    template <int dim>
     class QuasiStaticSolver
     {
     public:
@@ -91,13 +93,11 @@ namespace ifed
         double       residual          = 0;
       };
 
-      void
-      setup_geometry();
       /** The cell of the pressure DoFHandler that is @p cell. */
-      DoFHandler<3>::active_cell_iterator
-      pressure_cell(const DoFHandler<3>::active_cell_iterator &cell) const
+      typename DoFHandler<dim>::active_cell_iterator
+      pressure_cell(const typename DoFHandler<dim>::active_cell_iterator &cell) const
       {
-        return DoFHandler<3>::active_cell_iterator(&tria,
+        return typename DoFHandler<dim>::active_cell_iterator(&part.tria,
                                                    cell->level(),
                                                    cell->index(),
                                                    &pressure_dof_handler);
@@ -114,6 +114,20 @@ namespace ifed
                const TrilinosWrappers::MPI::Vector &p_ghosted,
                const double                         load,
                const bool                           with_matrix);
+      /**
+       * The mixed formulation's terms of one cell: the pressure's internal
+       * forces, the volume constraint rows and their tangents (and the
+       * Schur model @p S for AMG), added to the cell's @p r, @p K.
+       */
+      void
+      add_mixed_terms(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                      const Vector<double>                     &u_local,
+                      const std::vector<double>                &p_local,
+                      bool                                      with_matrix,
+                      bool                                      amg_blocks,
+                      Vector<double>                           &r,
+                      FullMatrix<double>                       &K,
+                      FullMatrix<double>                       &S);
       /** Norm of the residual at the state @p x_owned (system layout). */
       double
       residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
@@ -149,12 +163,13 @@ namespace ifed
       const MPI_Comm            comm;
       ConditionalOStream       &log;
 
-      parallel::fullydistributed::Triangulation<3> tria;
-      std::unique_ptr<FESystem<3>>                 fe;
-      DoFHandler<3>                                dof_handler;
-      std::unique_ptr<Mapping<3>>                  mapping;
-      TrilinosWrappers::MPI::Vector                position; ///< P2 geometry
-      IndexSet                                     owned, relevant;
+      // mesh, FE, reference geometry, fibres and materials
+      Part<dim>                                      part;
+      // the displacement terms of the residual and tangent: elastic (the
+      // isochoric law with the mixed formulation), follower pressure, springs
+      ForceSet<dim>                                  forces;
+      ElasticForce<dim>                             *elastic = nullptr;
+      std::unique_ptr<FEValues<dim>>                 mixed_fev; ///< add_mixed_terms()
       AffineConstraints<double>                    constraints;
       TrilinosWrappers::SparseMatrix               matrix;
       TrilinosWrappers::MPI::Vector                rhs;
@@ -163,8 +178,8 @@ namespace ifed
       // DoFHandler; the system numbers displacement DoFs first, then the
       // pressure DoFs + n_u. Without it, system_owned == owned.
       bool                                         mixed = false;
-      std::unique_ptr<FiniteElement<3>>            pressure_fe;
-      DoFHandler<3>                                pressure_dof_handler;
+      std::unique_ptr<FiniteElement<dim>>            pressure_fe;
+      DoFHandler<dim>                                pressure_dof_handler;
       IndexSet                                     pressure_owned, pressure_relevant;
       IndexSet                                     system_owned, system_relevant;
       TrilinosWrappers::MPI::Vector                pressure; ///< ghosted, Pa
@@ -173,16 +188,12 @@ namespace ifed
       TrilinosWrappers::SparseMatrix               schur_matrix; ///< weighted pressure mass (mixed)
       std::vector<std::vector<bool>>               constant_modes;
       std::unique_ptr<Epetra_MultiVector>          rigid_body_modes;
+      static constexpr unsigned int                n_rigid_body_modes = dim == 3 ? 6 : 3;
       // the direct solver: MUMPS analysis (ordering, symbolic factorisation)
       // once for the matrix's fixed sparsity, a numeric factorisation per
       // Newton step
       std::unique_ptr<Epetra_LinearProblem>        direct_problem;
       std::unique_ptr<Amesos_BaseSolver>           direct_solver;
-      std::map<unsigned int, Material>             materials;
-      std::map<unsigned int, Material>             isochoric_materials; ///< beta = 0
-      std::map<unsigned int, double>               full_load_gamma_f;
-      FibreField                                   fibres;
-      double                                       active_gamma_f = 0;
       double                                       reference_residual = 0;
       double                                       reference_volume = 0;
 

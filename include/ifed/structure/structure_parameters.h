@@ -33,6 +33,8 @@ namespace ifed
       double                gmsh_mesh_size = 2.0; ///< in mesh length units
       std::array<double, 3> beam_size{{10, 1, 1}};
       std::array<unsigned int, 3> beam_subdivisions{{10, 1, 1}};
+      std::array<double, 2> annulus_radii{{1, 2}};
+      std::array<unsigned int, 2> annulus_subdivisions{{4, 8}};
       unsigned int          global_refinements = 0;
       unsigned int          layered_refinements = 1; ///< lv_layered: 2^r hexahedral layers through the wall
       double                length_unit = 1e-3; ///< metres per mesh unit
@@ -89,10 +91,18 @@ namespace ifed
       int                cavity_id   = -1;
       double             cavity_base = 0; ///< z of the base plane, m
       bool               klotz       = false;
+      bool               thick_cylinder = false;
 
       // Output
       bool        write_vtu = true;
       std::string output_directory;
+
+      /** 2 for the plane-strain mesh sources (rectangle, annulus), else 3. */
+      unsigned int
+      dimension() const
+      {
+        return (mesh_source == "rectangle" || mesh_source == "annulus") ? 2 : 3;
+      }
 
       /** Declare subsection "Structure" for the given material ids. */
       static void

@@ -1,0 +1,79 @@
+// ifed-heart: scene components, chosen by name in the .prm (after ASPECT's
+// plugins, simpler): a registry of what a scene may build.
+#ifndef ifed_scene_component_h
+#define ifed_scene_component_h
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/parameter_handler.h>
+
+#include <ifed/base/summary.h>
+
+#include <mpi.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ifed
+{
+  /** What a component's factory gets. */
+  struct SceneContext
+  {
+    MPI_Comm                    comm;
+    dealii::ConditionalOStream *log;             ///< rank 0 only
+    std::string                 output_directory; ///< the scene's Output directory
+    std::string                 input_directory;  ///< the .prm file's folder
+  };
+
+  /**
+   * One part of a scene. The scene first constructs every component it
+   * names (each parses and checks its own subsection, so that bad input
+   * stops before any work), then calls setup() on each, then advance() on
+   * every component that is not finished() until none is left, then
+   * finish(); fill_summary() adds the component's keys to summary.json
+   * (also after a failure, with what is known).
+   */
+  class Component
+  {
+  public:
+    virtual ~Component() = default;
+
+    virtual void
+    setup() = 0;
+    virtual bool
+    finished() const = 0;
+    /** One step of the component (a time step; the whole solve of a quasi-static one). */
+    virtual void
+    advance() = 0;
+    virtual void
+    finish()
+    {}
+    virtual void
+    fill_summary(Summary &summary) const = 0;
+  };
+
+  /** A registered kind of component. */
+  struct ComponentKind
+  {
+    std::string name;
+    std::string description;
+    /** Declare the component's subsection (material ids: see StructureParameters). */
+    std::function<void(dealii::ParameterHandler &, const std::vector<unsigned int> &)> declare;
+    /** Parse its subsection (throws InputError naming the parameter) and construct it. */
+    std::function<std::unique_ptr<Component>(dealii::ParameterHandler &, const SceneContext &)> create;
+  };
+
+  /** The registered kinds, in the order a scene builds and advances them. */
+  const std::vector<ComponentKind> &
+  component_kinds();
+
+  /**
+   * Refuse a set of component names that cannot run together (throws an
+   * InputError naming Components and why).
+   */
+  void
+  check_component_combination(const std::vector<std::string> &names);
+} // namespace ifed
+
+#endif

@@ -1,0 +1,156 @@
+// ifed-heart: a structure part, the Lagrangian side the solvers and the
+// coupling share.
+#ifndef ifed_structure_part_h
+#define ifed_structure_part_h
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature.h>
+
+#include <deal.II/distributed/fully_distributed_tria.h>
+
+#include <deal.II/dofs/dof_handler.h>
+
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping.h>
+
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <ifed/structure/fibres.h>
+#include <ifed/structure/material.h>
+#include <ifed/structure/structure_parameters.h>
+
+#include <map>
+#include <memory>
+#include <vector>
+
+namespace ifed
+{
+  namespace structure
+  {
+    /**
+     * A part of the structure (after fiddle's Part, simpler): the mesh
+     * (triangles in 2D, tetrahedra in 3D, partitioned by METIS over the
+     * ranks), the vector FE_SimplexP of degree 1 or 2, the reference
+     * positions X in that FE space (isoparametric: curved P2 geometry where
+     * the mesh source has an exact surface), the fibre frames at the
+     * quadrature points, the materials by material id, the activation at the
+     * part's time, and the nodal-quadrature lumped mass.
+     *
+     * In 2D the part is a plane-strain slice: F is embedded as a 3x3 tensor
+     * with F_33 = 1, so that the one law library serves both dimensions; the
+     * forces are per unit depth (N/m).
+     *
+     * The state (displacement, velocity) belongs to the caller: the
+     * quasi-static driver, the FSI integrator. The part only describes.
+     */
+    template <int dim>
+    class Part
+    {
+    public:
+      Part(const StructureParameters &parameters, MPI_Comm comm);
+      ~Part();
+
+      /**
+       * Partition @p serial (the same mesh on every rank, in metres) and
+       * build the DoFs, the reference positions, the mapping, the fibres and
+       * the lumped mass. In 3D, a P2 part on the Land ellipsoid gets its
+       * curved surfaces (Structure/Discretisation/Curved geometry).
+       */
+      void
+      setup(const Triangulation<dim> &serial);
+
+      /** Set the time of the activation waveforms (s). */
+      void
+      set_time(double t);
+      double
+      time() const
+      {
+        return current_time;
+      }
+
+      /** Active fibre strain gamma_f of material @p id at the part's time (prestrain included). */
+      double
+      active_fibre_strain(unsigned int material_id) const
+      {
+        return gamma_f.at(material_id);
+      }
+
+      /** The law of material @p id; @p isochoric: without U(J) (beta = 0). */
+      const Material &
+      material(unsigned int material_id, bool isochoric = false) const
+      {
+        return (isochoric ? isochoric_materials : materials).at(material_id);
+      }
+
+      /** Fibre frames at the quadrature points of a locally owned cell. */
+      const std::vector<FibreFrame> &
+      fibre_frames(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+      {
+        return dim == 3 ? fibres.at(cell->active_cell_index()) : frames[cell->active_cell_index()];
+      }
+
+      /** The quadrature of the forces (QGaussSimplex of Quadrature points). */
+      const Quadrature<dim> &
+      quadrature() const
+      {
+        return *cell_quadrature;
+      }
+      const Quadrature<dim - 1> &
+      face_quadrature() const
+      {
+        return *boundary_quadrature;
+      }
+
+      /**
+       * The nodal quadrature of the element (Wells et al. 2023): a rule at
+       * the FE's support points, exact for linear functions, so that the
+       * mass matrix it gives is diagonal for P1 and P2 alike. Weights as
+       * fractions of the cell measure: P1 1/(dim+1) per vertex; P2
+       * triangles 1/19 per vertex and 16/57 per edge, P2 tetrahedra 1/32
+       * per vertex and 7/48 per edge (the weights of IBAMR's TRI6/TET10
+       * nodal rules, from libMesh).
+       */
+      static Quadrature<dim>
+      nodal_quadrature(unsigned int degree);
+
+      const StructureParameters &parameters;
+      const MPI_Comm             comm;
+
+      parallel::fullydistributed::Triangulation<dim> tria;
+      std::unique_ptr<FESystem<dim>>                 fe;
+      DoFHandler<dim>                                dof_handler;
+      IndexSet                                       owned, relevant;
+      /** Reference positions X (m) in the displacement space, ghosted. */
+      TrilinosWrappers::MPI::Vector reference_position;
+      /** The geometry of the reference configuration (MappingFEField of X). */
+      std::unique_ptr<Mapping<dim>> mapping;
+      /**
+       * The lumped (nodal-quadrature) mass matrix of unit density per DoF,
+       * m^3 (m^2 per unit depth in 2D): multiply by the density for kg.
+       * Owned entries.
+       */
+      TrilinosWrappers::MPI::Vector lumped_mass;
+      /** The component of each local shape function (fe->system_to_component_index). */
+      std::vector<unsigned int> component;
+      /** The fibre field of a 3D part (every rule); a 2D part has constant frames. */
+      FibreField fibres;
+
+    private:
+      void
+      setup_reference_position();
+      void
+      setup_fibres();
+      void
+      setup_lumped_mass();
+
+      std::unique_ptr<Quadrature<dim>>       cell_quadrature;
+      std::unique_ptr<Quadrature<dim - 1>>   boundary_quadrature;
+      std::map<unsigned int, Material>       materials, isochoric_materials;
+      std::map<unsigned int, double>         gamma_f;
+      std::vector<std::vector<FibreFrame>>   frames;
+      double                                 current_time = 0;
+    };
+  } // namespace structure
+} // namespace ifed
+
+#endif

@@ -1,0 +1,247 @@
+// ifed-heart: a structure part (mesh, FE, reference geometry, fibres, mass).
+#include <deal.II/base/quadrature_lib.h>
+
+#include <deal.II/dofs/dof_tools.h>
+
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_fe_field.h>
+
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria_description.h>
+
+#include <ifed/base/exceptions.h>
+#include <ifed/structure/activation.h>
+#include <ifed/structure/land_ellipsoid.h>
+#include <ifed/structure/part.h>
+
+#include <cmath>
+
+namespace ifed
+{
+  namespace structure
+  {
+    template <int dim>
+    Part<dim>::Part(const StructureParameters &parameters, const MPI_Comm comm)
+      : parameters(parameters)
+      , comm(comm)
+      , tria(comm)
+    {
+      for (const auto &m : parameters.materials)
+        {
+          materials.emplace(m.first, Material(m.second));
+          // for the mean-dilatation and mixed formulations: the law without
+          // U(J), which they add per element or through the pressure
+          MaterialParameters isochoric = m.second;
+          isochoric.beta               = 0;
+          isochoric_materials.emplace(m.first, Material(isochoric));
+        }
+      set_time(parameters.active_strain_time >= 0 ? parameters.active_strain_time : 0.0);
+    }
+
+    template <int dim>
+    Part<dim>::~Part()
+    {
+      dof_handler.clear();
+    }
+
+    template <int dim>
+    void
+    Part<dim>::set_time(const double t)
+    {
+      current_time = t;
+      // prestrain plus the activation waveform (only when the scene has an
+      // active-strain time, or a time loop sets it)
+      for (const auto &m : parameters.materials)
+        {
+          double g = m.second.prestrain_gamma_f;
+          if (parameters.active_strain_time >= 0 && m.second.activation != "none")
+            g += ActivationWaveform::chamber(m.second.activation).gamma_f(t);
+          gamma_f[m.first] = g;
+        }
+    }
+
+    template <int dim>
+    Quadrature<dim>
+    Part<dim>::nodal_quadrature(const unsigned int degree)
+    {
+      const FE_SimplexP<dim>    fe(degree);
+      const std::vector<Point<dim>> &points = fe.get_unit_support_points();
+      const double              measure = dim == 2 ? 0.5 : 1.0 / 6.0;
+      const unsigned int        n_vertices = dim + 1;
+      std::vector<double>       weights(points.size());
+      for (unsigned int i = 0; i < points.size(); ++i)
+        {
+          const bool vertex = i < n_vertices; // FE_SimplexP numbers vertices first
+          double     fraction;
+          if (degree == 1)
+            fraction = 1.0 / n_vertices;
+          else
+            fraction = dim == 2 ? (vertex ? 1.0 / 19 : 16.0 / 57) : (vertex ? 1.0 / 32 : 7.0 / 48);
+          weights[i] = fraction * measure;
+        }
+      return Quadrature<dim>(points, weights);
+    }
+
+    template <int dim>
+    void
+    Part<dim>::setup(const Triangulation<dim> &serial)
+    {
+      {
+        Triangulation<dim> copy;
+        copy.copy_triangulation(serial);
+        GridTools::partition_triangulation(Utilities::MPI::n_mpi_processes(comm), copy);
+        const auto description =
+          TriangulationDescription::Utilities::create_description_from_triangulation(copy, comm);
+        tria.create_triangulation(description);
+      }
+      fe = std::make_unique<FESystem<dim>>(FE_SimplexP<dim>(parameters.degree), dim);
+      dof_handler.reinit(tria);
+      dof_handler.distribute_dofs(*fe);
+      owned = dof_handler.locally_owned_dofs();
+      DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
+      component.resize(fe->n_dofs_per_cell());
+      for (unsigned int i = 0; i < component.size(); ++i)
+        component[i] = fe->system_to_component_index(i).first;
+      cell_quadrature     = std::make_unique<QGaussSimplex<dim>>(parameters.quadrature_points);
+      boundary_quadrature = std::make_unique<QGaussSimplex<dim - 1>>(parameters.quadrature_points);
+      setup_reference_position();
+      setup_fibres();
+      setup_lumped_mass();
+    }
+
+    template <int dim>
+    void
+    Part<dim>::setup_reference_position()
+    {
+      // X in the displacement space: the straight simplices, with (3D, P2)
+      // the nodes on the Land ellipsoid's endo- and epicardium moved onto the
+      // exact surfaces.
+      const MappingFE<dim>  linear_mapping(FE_SimplexP<dim>(1));
+      const Quadrature<dim> support(fe->get_unit_support_points());
+      FEValues<dim>         fev(linear_mapping, *fe, support, update_quadrature_points);
+      const bool            curve = parameters.degree == 2 && parameters.curved_geometry &&
+                         (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered" ||
+                          parameters.mesh_source == "annulus");
+      TrilinosWrappers::MPI::Vector        x(owned, comm);
+      std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
+      // Two passes over owned and ghost cells (every cell that shares an
+      // owned DoF): the straight positions first, then the projected ones of
+      // the nodes on curved faces, so that a node on a curved face is not
+      // reset by a cell that only touches it through an edge.
+      for (const bool project : {false, true})
+        {
+          if (project && !curve)
+            break;
+          for (const auto &cell : dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned() || cell->is_ghost())
+              {
+                fev.reinit(cell);
+                cell->get_dof_indices(ind);
+                for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
+                  {
+                    if (!owned.is_element(ind[i]))
+                      continue;
+                    const unsigned int c = component[i];
+                    const Point<dim>  &X = fev.quadrature_point(i);
+                    if (!project)
+                      {
+                        x[ind[i]] = X[c];
+                        continue;
+                      }
+                    if constexpr (dim == 2)
+                      for (const auto f : cell->face_indices())
+                        {
+                          // annulus: nodes on the inner (1) and outer (2) circle
+                          const auto face = cell->face(f);
+                          if (!face->at_boundary() || face->boundary_id() < 1 || face->boundary_id() > 2)
+                            continue;
+                          const Tensor<1, 2> e = face->vertex(1) - face->vertex(0), w = X - face->vertex(0);
+                          if (std::abs(e[0] * w[1] - e[1] * w[0]) > 1e-8 * e.norm_square())
+                            continue;
+                          const double R = parameters.annulus_radii[face->boundary_id() - 1] * parameters.length_unit;
+                          x[ind[i]]      = X[c] * R / X.norm();
+                          break;
+                        }
+                    else
+                      for (const auto f : cell->face_indices())
+                        {
+                          const auto face = cell->face(f);
+                          if (!face->at_boundary())
+                            continue;
+                          const unsigned int id = face->boundary_id();
+                          if (id != parameters.endo_id && id != parameters.epi_id)
+                            continue;
+                          // Is node i on face f? (FiniteElement::
+                          // has_support_on_face() is not reliable for
+                          // FESystem(FE_SimplexP) in 9.4.1: test geometrically.)
+                          const Tensor<1, 3> nrm =
+                            cross_product_3d(face->vertex(1) - face->vertex(0), face->vertex(2) - face->vertex(0));
+                          if (std::abs(nrm * (X - face->vertex(0))) > 1e-8 * nrm.norm() * face->diameter())
+                            continue;
+                          const double t = id == parameters.endo_id ? 0.0 : 1.0;
+                          x[ind[i]] = land_ellipsoid::project(X, t, parameters.cavity_base)[c];
+                          break;
+                        }
+                  }
+              }
+        }
+      x.compress(VectorOperation::insert);
+      reference_position.reinit(owned, relevant, comm);
+      reference_position = x;
+      mapping = std::make_unique<MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector>>(dof_handler,
+                                                                                          reference_position);
+    }
+
+    template <int dim>
+    void
+    Part<dim>::setup_fibres()
+    {
+      if constexpr (dim == 3)
+        fibres.compute(parameters, dof_handler, *mapping, *cell_quadrature, comm);
+      else
+        {
+          require(parameters.fibre_rule == "constant",
+                  "Structure/Fibres/Rule = " + parameters.fibre_rule +
+                    ": a 2D structure has constant fibres only (Rule = constant)");
+          // orthonormalised like the 3D constant rule: f, then s without its f part
+          FibreFrame frame;
+          frame.f = parameters.fibre_direction / parameters.fibre_direction.norm();
+          frame.s = parameters.sheet_direction - (parameters.sheet_direction * frame.f) * frame.f;
+          frame.s /= frame.s.norm();
+          frame.n = cross_product_3d(frame.f, frame.s);
+          frames.assign(tria.n_active_cells(), std::vector<FibreFrame>(cell_quadrature->size(), frame));
+        }
+    }
+
+    template <int dim>
+    void
+    Part<dim>::setup_lumped_mass()
+    {
+      const Quadrature<dim> nodal = nodal_quadrature(parameters.degree);
+      FEValues<dim>         fev(*mapping, *fe, nodal, update_values | update_JxW_values);
+      lumped_mass.reinit(owned, comm);
+      Vector<double>                       local(fe->n_dofs_per_cell());
+      std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            local = 0;
+            for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
+              for (unsigned int q = 0; q < nodal.size(); ++q)
+                {
+                  const double phi = fev.shape_value_component(i, q, component[i]);
+                  local(i) += phi * phi * fev.JxW(q);
+                }
+            cell->get_dof_indices(ind);
+            lumped_mass.add(ind, local);
+          }
+      lumped_mass.compress(VectorOperation::add);
+    }
+
+    template class Part<2>;
+    template class Part<3>;
+  } // namespace structure
+} // namespace ifed
