@@ -25,6 +25,7 @@ FILE(GLOB_RECURSE IFED_LIB_SOURCES
   ${CMAKE_SOURCE_DIR}/source/base/*.cc
   ${CMAKE_SOURCE_DIR}/source/structure/*.cc
   ${CMAKE_SOURCE_DIR}/source/fluid/*.cc
+  ${CMAKE_SOURCE_DIR}/source/coupling/*.cc
   ${CMAKE_SOURCE_DIR}/source/scene/*.cc)
 
 # The multigrid kernels at -O3 (after deal.II's -O2 in Release): GCC then

@@ -1,0 +1,108 @@
+// ifed-heart: spreading and interpolation between points and the fluid's
+// staggered grid, across MPI ranks.
+#ifndef ifed_coupling_mac_transfer_h
+#define ifed_coupling_mac_transfer_h
+
+#include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
+
+#include <ifed/coupling/kernel.h>
+#include <ifed/fluid/grid.h>
+
+#include <array>
+#include <map>
+#include <vector>
+
+namespace ifed
+{
+  namespace coupling
+  {
+    using dealii::Point;
+    using dealii::Tensor;
+
+    /** The grid the points meet: the fluid's layout, its lower corner and spacing. */
+    struct MacGrid
+    {
+      fluid::Layout         layout;
+      std::array<double, 3> lower;
+      double                h;
+    };
+
+    /**
+     * The discrete delta of a kernel on a MAC grid: each velocity component
+     * c lives at the faces normal to c (x_d = lower_d + (i_d + 1/2 [d != c]) h).
+     *
+     *   spread:      f_c(x) += sum_q V_qc delta_h(x - X_q)        (f: force per volume)
+     *   interpolate: U_qc    = sum_x u_c(x) delta_h(x - X_q) h^dim
+     *
+     * with delta_h(x) = prod_d phi(x_d / h) / h, so that the two are adjoint:
+     * sum_x f . u h^dim = sum_q V_q . U_q. The points are any rank's: each
+     * call routes them to the rank whose box holds them (after the periodic
+     * wrap), which spreads into a copy of its box widened by the kernel's
+     * reach (summed into the owners by Layout::accumulate_ghosts) or
+     * interpolates from ghosts filled to that reach, and returns the values
+     * to the rank that asked. Every rank calls (collective). A point must
+     * keep the kernel's support inside the domain at walls and open sides.
+     */
+    template <int dim>
+    class MacTransfer
+    {
+    public:
+      MacTransfer(const MacGrid &grid, const Kernel &kernel);
+
+      /**
+       * Add the spread values of this rank's points @p X with values @p V
+       * (N, or N/m in 2D: force, not density) to @p f, arrays on the grid's
+       * layout (owned entries are written, ghosts are left as they were).
+       */
+      void
+      spread(const std::vector<Point<dim>>     &X,
+             const std::vector<Tensor<1, dim>> &V,
+             std::array<std::vector<double>, 3> &f);
+
+      /** U at this rank's points @p X from @p u on the grid's layout (owned entries read). */
+      void
+      interpolate(const std::array<std::vector<double>, 3> &u,
+                  const std::vector<Point<dim>>             &X,
+                  std::vector<Tensor<1, dim>>               &U);
+
+      /**
+       * The index of the first point that comes closer to a wall or an open
+       * side than the kernel allows, over all ranks (-1: none), and its
+       * distance in cells. Collective.
+       */
+      long long
+      first_point_off_limits(const std::vector<Point<dim>> &X, double &distance_in_cells) const;
+
+      const Kernel &
+      kernel() const
+      {
+        return delta;
+      }
+
+    private:
+      /** Send this rank's points to the ranks that hold them; @p moved: the received ones. */
+      void
+      route(const std::vector<Point<dim>> &X, std::vector<Point<dim>> &moved);
+      /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the periodic box. */
+      int
+      owner(Point<dim> &x) const;
+      /** The stencil of component @p c at @p x: first indices and weights per direction. */
+      void
+      stencil(const Point<dim> &x, unsigned int c, std::array<int, 3> &first,
+              std::array<std::array<double, Kernel::max_support>, 3> &w) const;
+
+      const MacGrid                          grid;
+      const Kernel                           delta;
+      fluid::Layout                          wide;  ///< the box with the kernel's reach as ghosts
+      std::array<std::vector<int>, 3>        splits; ///< the boxes' lower ends per direction
+      std::map<std::array<int, 3>, int>      rank_of; ///< Cartesian coordinates of a box -> rank
+      std::array<std::vector<double>, 3>     work;
+      // the last routing: per destination rank the indices of this rank's points
+      std::vector<std::vector<std::size_t>>  sent;
+      std::vector<int>                       recv_counts;
+    };
+  } // namespace coupling
+} // namespace ifed
+
+#endif

@@ -1,0 +1,236 @@
+// ifed-heart: regularized delta kernels.
+#include <ifed/base/exceptions.h>
+#include <ifed/coupling/kernel.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace ifed
+{
+  namespace coupling
+  {
+    namespace
+    {
+      /** The second moment of IB_6 (Bao, Kaye & Peskin 2016). */
+      const double ib6_K = 59.0 / 60.0 * (1.0 - std::sqrt(1.0 - 3220.0 / 3481.0));
+
+      /** Solve the 5x5 system M y = b (partial pivoting); M and b are overwritten. */
+      void
+      solve5(double M[5][5], double b[5])
+      {
+        for (int c = 0; c < 5; ++c)
+          {
+            int p = c;
+            for (int r = c + 1; r < 5; ++r)
+              if (std::abs(M[r][c]) > std::abs(M[p][c]))
+                p = r;
+            std::swap(M[c], M[p]);
+            std::swap(b[c], b[p]);
+            for (int r = c + 1; r < 5; ++r)
+              {
+                const double f = M[r][c] / M[c][c];
+                for (int k = c; k < 5; ++k)
+                  M[r][k] -= f * M[c][k];
+                b[r] -= f * b[c];
+              }
+          }
+        for (int c = 4; c >= 0; --c)
+          {
+            for (int k = c + 1; k < 5; ++k)
+              b[c] -= M[c][k] * b[k];
+            b[c] /= M[c][c];
+          }
+      }
+
+      /**
+       * The linear conditions of IB_6 on the weights w_k at the distances
+       * d_k = r + 2 - k: sum, even-odd, first, second (K) and third moments.
+       * Row i, column k; @p rhs the right-hand sides.
+       */
+      void
+      ib6_conditions(const double r, double A[5][6], double rhs[5])
+      {
+        for (int k = 0; k < 6; ++k)
+          {
+            const double d = r + 2 - k;
+            A[0][k]        = 1;
+            A[1][k]        = (k % 2 == 0) ? 1 : 0;
+            A[2][k]        = d;
+            A[3][k]        = d * d;
+            A[4][k]        = d * d * d;
+          }
+        rhs[0] = 1;
+        rhs[1] = 0.5;
+        rhs[2] = 0;
+        rhs[3] = ib6_K;
+        rhs[4] = 0;
+      }
+
+      /** The IB_6 weights at r with the last one zero (r = 0: the kernel's support ends there). */
+      void
+      ib6_particular(const double r, double p[6], double n[6])
+      {
+        double A[5][6], rhs[5], M[5][5], b[5];
+        ib6_conditions(r, A, rhs);
+        // p: w_5 = 0; n: the null vector with n_5 = 1
+        for (int i = 0; i < 5; ++i)
+          {
+            for (int k = 0; k < 5; ++k)
+              M[i][k] = A[i][k];
+            b[i] = rhs[i];
+          }
+        solve5(M, b);
+        for (int k = 0; k < 5; ++k)
+          p[k] = b[k];
+        p[5] = 0;
+        for (int i = 0; i < 5; ++i)
+          {
+            for (int k = 0; k < 5; ++k)
+              M[i][k] = A[i][k];
+            b[i] = -A[i][5];
+          }
+        solve5(M, b);
+        for (int k = 0; k < 5; ++k)
+          n[k] = b[k];
+        n[5] = 1;
+      }
+
+      /** The sum of squares of IB_6: its value at r = 0. */
+      double
+      ib6_sum_of_squares()
+      {
+        double p[6], n[6], s = 0;
+        ib6_particular(0.0, p, n);
+        for (const double w : p)
+          s += w * w;
+        return s;
+      }
+    } // namespace
+
+    Kernel::Kernel(const std::string &name, const std::string &parameter)
+      : kernel_name(name)
+    {
+      if (name == "PIECEWISE_LINEAR")
+        type = Type::piecewise_linear, n_points = 2;
+      else if (name == "IB_3")
+        type = Type::ib_3, n_points = 3;
+      else if (name == "IB_4")
+        type = Type::ib_4, n_points = 4;
+      else if (name == "IB_6")
+        type = Type::ib_6, n_points = 6;
+      else if (name == "BSPLINE_3")
+        type = Type::bspline_3, n_points = 3;
+      else if (name == "BSPLINE_4")
+        type = Type::bspline_4, n_points = 4;
+      else
+        {
+          std::string all;
+          for (const auto &n : names())
+            all += (all.empty() ? "" : ", ") + n;
+          throw InputError(parameter + " = " + name + ": unknown kernel; the kernels are " + all);
+        }
+    }
+
+    std::vector<std::string>
+    Kernel::names()
+    {
+      return {"PIECEWISE_LINEAR", "IB_3", "IB_4", "IB_6", "BSPLINE_3", "BSPLINE_4"};
+    }
+
+    double
+    Kernel::value(const double x) const
+    {
+      const double r = std::abs(x);
+      switch (type)
+        {
+          case Type::piecewise_linear:
+            return r < 1 ? 1 - r : 0;
+          case Type::ib_3:
+            if (r < 0.5)
+              return (1 + std::sqrt(1 - 3 * r * r)) / 3;
+            if (r < 1.5)
+              return (5 - 3 * r - std::sqrt(std::max(0.0, 1 - 3 * (1 - r) * (1 - r)))) / 6;
+            return 0;
+          case Type::ib_4:
+            if (r < 1)
+              return (3 - 2 * r + std::sqrt(1 + 4 * r - 4 * r * r)) / 8;
+            if (r < 2)
+              return (5 - 2 * r - std::sqrt(std::max(0.0, -7 + 12 * r - 4 * r * r))) / 8;
+            return 0;
+          case Type::bspline_3:
+            if (r <= 0.5)
+              return 0.75 - r * r;
+            if (r <= 1.5)
+              return 0.5 * (1.5 - r) * (1.5 - r);
+            return 0;
+          case Type::bspline_4:
+            if (r <= 1)
+              return (4 - 6 * r * r + 3 * r * r * r) / 6;
+            if (r <= 2)
+              return (2 - r) * (2 - r) * (2 - r) / 6;
+            return 0;
+          case Type::ib_6:
+            {
+              if (r >= 3)
+                return 0;
+              // phi(x) is weight k of the shift s = x - floor(x) with
+              // x = s + 2 - k
+              const double s = x - std::floor(x);
+              const int    k = int(std::lround(s + 2 - x));
+              double       w[6];
+              ib6_weights(s, w);
+              return w[k];
+            }
+        }
+      return 0;
+    }
+
+    void
+    Kernel::ib6_weights(const double r, double *w) const
+    {
+      static const double C = ib6_sum_of_squares();
+      double              p[6], n[6];
+      ib6_particular(r, p, n);
+      // |p + t n|^2 = C; of the two roots, the kernel is the one whose
+      // smallest weight is largest (the nonnegative, Gaussian-like branch;
+      // at r = 0 it is t = 0)
+      double a = 0, b = 0, c = -C;
+      for (int k = 0; k < 6; ++k)
+        {
+          a += n[k] * n[k];
+          b += 2 * p[k] * n[k];
+          c += p[k] * p[k];
+        }
+      const double root = std::sqrt(std::max(0.0, b * b - 4 * a * c));
+      double       best = -1e300;
+      for (const double t : {(-b + root) / (2 * a), (-b - root) / (2 * a)})
+        {
+          double smallest = 1e300;
+          for (int k = 0; k < 6; ++k)
+            smallest = std::min(smallest, p[k] + t * n[k]);
+          if (smallest > best)
+            {
+              best = smallest;
+              for (int k = 0; k < 6; ++k)
+                w[k] = p[k] + t * n[k];
+            }
+        }
+    }
+
+    int
+    Kernel::weights(const double x, double *w) const
+    {
+      // the points i with |x - i| < support / 2
+      const int first = int(std::floor(x - 0.5 * n_points)) + 1;
+      if (type == Type::ib_6)
+        {
+          // first = floor(x) - 2: the weights of the shift in one solve
+          ib6_weights(x - std::floor(x), w);
+          return first;
+        }
+      for (unsigned int k = 0; k < n_points; ++k)
+        w[k] = value(x - (first + int(k)));
+      return first;
+    }
+  } // namespace coupling
+} // namespace ifed
