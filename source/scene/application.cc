@@ -210,6 +210,7 @@ namespace ifed
       if (std::find(selected.begin(), selected.end(), kind.name) != selected.end())
         names.push_back(kind.name);
     check_component_combination(names);
+    names = components_to_build(names);
     const SceneContext                      context{comm, &log, out_dir, directory_of(file)};
     std::vector<std::unique_ptr<Component>> parts;
     for (const auto &kind : component_kinds())

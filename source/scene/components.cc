@@ -2,6 +2,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <ifed/base/exceptions.h>
+#include <ifed/coupling/fsi_integrator.h>
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/navier_stokes.h>
 #include <ifed/scene/component.h>
@@ -96,6 +97,70 @@ namespace ifed
       bool                      started = false;
     };
 
+    /** The structure immersed in the fluid: one advance() is one FSI step. */
+    template <int dim>
+    class ImmersedStructure : public Component
+    {
+    public:
+      ImmersedStructure(const structure::StructureParameters &sp,
+                        const fluid::FluidParameters         &fp,
+                        const coupling::CouplingParameters   &cp,
+                        const SceneContext                   &context)
+        : integrator(sp, fp, cp, context.comm, *context.log)
+      {}
+      void
+      setup() override
+      {
+        integrator.setup();
+        started = true;
+      }
+      bool
+      finished() const override
+      {
+        return integrator.finished();
+      }
+      void
+      advance() override
+      {
+        integrator.advance();
+      }
+      void
+      finish() override
+      {
+        integrator.finish();
+      }
+      void
+      fill_summary(Summary &summary) const override
+      {
+        if (started)
+          integrator.fill_summary(summary);
+      }
+
+    private:
+      coupling::FsiIntegrator<dim> integrator;
+      bool                         started = false;
+    };
+
+    std::unique_ptr<Component>
+    create_coupling(dealii::ParameterHandler &prm, const SceneContext &context)
+    {
+      structure::StructureParameters sp;
+      sp.parse_parameters(prm, context.input_directory);
+      sp.output_directory = context.output_directory;
+      fluid::FluidParameters fp;
+      fp.parse_parameters(prm, context.input_directory);
+      fp.output_directory = context.output_directory;
+      coupling::CouplingParameters cp;
+      cp.parse_parameters(prm);
+      require(sp.dimension() == fp.dim,
+              "Components = structure, fluid, coupling: a " + std::to_string(sp.dimension()) +
+                "D structure (Structure/Mesh/Source = " + sp.mesh_source + ") cannot be immersed in a " +
+                std::to_string(fp.dim) + "D fluid (Fluid/Dimension = " + std::to_string(fp.dim) + ")");
+      if (fp.dim == 2)
+        return std::make_unique<ImmersedStructure<2>>(sp, fp, cp, context);
+      return std::make_unique<ImmersedStructure<3>>(sp, fp, cp, context);
+    }
+
     std::unique_ptr<Component>
     create_structure(dealii::ParameterHandler &prm, const SceneContext &context)
     {
@@ -135,7 +200,15 @@ namespace ifed
        [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &) {
          fluid::FluidParameters::declare_parameters(prm);
        },
-       create_fluid}};
+       create_fluid},
+      {"coupling",
+       "the IFED coupling of the structure and the fluid (subsection Coupling; needs structure and fluid "
+       "too): the structure moves with the fluid, its forces spread onto the grid, one explicit-midpoint "
+       "step per fluid time step",
+       [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &) {
+         coupling::CouplingParameters::declare_parameters(prm);
+       },
+       create_coupling}};
     return kinds;
   }
 
@@ -144,10 +217,22 @@ namespace ifed
   {
     const auto has = [&](const std::string &n) { return std::find(names.begin(), names.end(), n) != names.end(); };
     require(!names.empty(), "Components: the scene names no component");
+    require(!has("coupling") || (has("structure") && has("fluid")),
+            "Components: coupling immerses the structure in the fluid and needs both: set Components = "
+            "structure, fluid, coupling");
     // The quasi-static structure and the fluid have nothing to exchange
     // without the coupling: running both would be two unrelated solves.
-    require(!(has("structure") && has("fluid")),
-            "Components = structure, fluid: the structure and the fluid only run together through the "
-            "immersed coupling, which this version does not have yet; run them as separate scenes");
+    require(has("coupling") || !(has("structure") && has("fluid")),
+            "Components = structure, fluid: the structure and the fluid run together only through the "
+            "immersed coupling: set Components = structure, fluid, coupling");
+  }
+
+  std::vector<std::string>
+  components_to_build(const std::vector<std::string> &names)
+  {
+    // the coupling owns the structure part and the fluid it couples
+    if (std::find(names.begin(), names.end(), "coupling") != names.end())
+      return {"coupling"};
+    return names;
   }
 } // namespace ifed

@@ -4,6 +4,7 @@
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria.h>
 
 #include <ifed/base/exceptions.h>
 #include <ifed/structure/land_ellipsoid.h>
@@ -241,14 +242,15 @@ namespace ifed
           const unsigned int k  = 1u << p.global_refinements;
           GridGenerator::subdivided_hyper_rectangle_with_simplices(
             tria, {k * p.annulus_subdivisions[0], k * p.annulus_subdivisions[1]}, Point<2>(Ri, 0), Point<2>(Ro, pi / 2));
-          GridTools::transform([](const Point<2> &q) { return Point<2>(q[0] * std::cos(q[1]), q[0] * std::sin(q[1])); },
-                               tria);
+          const Point<2> centre(p.annulus_centre[0], p.annulus_centre[1]);
+          GridTools::transform(
+            [&](const Point<2> &q) { return centre + Point<2>(q[0] * std::cos(q[1]), q[0] * std::sin(q[1])); }, tria);
           const double tol = 1e-10 * Ro;
           for (const auto &cell : tria.active_cell_iterators())
             for (const auto f : cell->face_indices())
               if (cell->face(f)->at_boundary())
                 {
-                  const Point<2> a = cell->face(f)->vertex(0), b = cell->face(f)->vertex(1);
+                  const Tensor<1, 2> a = cell->face(f)->vertex(0) - centre, b = cell->face(f)->vertex(1) - centre;
                   types::boundary_id id = 0;
                   if (std::abs(a.norm() - Ri) < tol && std::abs(b.norm() - Ri) < tol)
                     id = 1;
@@ -259,6 +261,45 @@ namespace ifed
                   else if (std::abs(a[0]) < tol && std::abs(b[0]) < tol)
                     id = 4;
                   cell->face(f)->set_boundary_id(id);
+                }
+        }
+      else if (p.mesh_source == "ring")
+        {
+          // the polar grid of the whole annulus, its vertices shared across
+          // theta = 0 = 2 pi: built from vertex and cell lists
+          const double       pi = 3.14159265358979323846;
+          const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+          const unsigned int k  = 1u << p.global_refinements;
+          const unsigned int nr = k * p.annulus_subdivisions[0], nt = k * p.annulus_subdivisions[1];
+          require(nt >= 3, "Structure/Mesh/Annulus subdivisions: a ring needs at least 3 along the circle");
+          const Point<2>        centre(p.annulus_centre[0], p.annulus_centre[1]);
+          std::vector<Point<2>> vertices;
+          for (unsigned int it = 0; it < nt; ++it)
+            for (unsigned int ir = 0; ir <= nr; ++ir)
+              {
+                const double r = Ri + (Ro - Ri) * ir / nr, t = 2 * pi * it / nt;
+                vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+              }
+          const auto           index = [&](unsigned int ir, unsigned int it) { return (it % nt) * (nr + 1) + ir; };
+          std::vector<CellData<2>> cells;
+          for (unsigned int it = 0; it < nt; ++it)
+            for (unsigned int ir = 0; ir < nr; ++ir)
+              {
+                // two triangles per quadrilateral, counter-clockwise
+                CellData<2> a(3), b(3);
+                a.vertices = {index(ir, it), index(ir + 1, it), index(ir + 1, it + 1)};
+                b.vertices = {index(ir, it), index(ir + 1, it + 1), index(ir, it + 1)};
+                cells.push_back(a);
+                cells.push_back(b);
+              }
+          tria.create_triangulation(vertices, cells, SubCellData());
+          const double tol = 1e-10 * Ro;
+          for (const auto &cell : tria.active_cell_iterators())
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  const double ra = (cell->face(f)->vertex(0) - centre).norm();
+                  cell->face(f)->set_boundary_id(std::abs(ra - Ri) < tol ? 1 : 2);
                 }
         }
       else

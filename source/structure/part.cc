@@ -123,7 +123,7 @@ namespace ifed
       FEValues<dim>         fev(linear_mapping, *fe, support, update_quadrature_points);
       const bool            curve = parameters.degree == 2 && parameters.curved_geometry &&
                          (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered" ||
-                          parameters.mesh_source == "annulus");
+                          parameters.mesh_source == "annulus" || parameters.mesh_source == "ring");
       TrilinosWrappers::MPI::Vector        x(owned, comm);
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
       // Two passes over owned and ghost cells (every cell that shares an
@@ -160,8 +160,10 @@ namespace ifed
                           const Tensor<1, 2> e = face->vertex(1) - face->vertex(0), w = X - face->vertex(0);
                           if (std::abs(e[0] * w[1] - e[1] * w[0]) > 1e-8 * e.norm_square())
                             continue;
-                          const double R = parameters.annulus_radii[face->boundary_id() - 1] * parameters.length_unit;
-                          x[ind[i]]      = X[c] * R / X.norm();
+                          const double     R = parameters.annulus_radii[face->boundary_id() - 1] * parameters.length_unit;
+                          const Point<dim> O(parameters.annulus_centre[0] * parameters.length_unit,
+                                             parameters.annulus_centre[1] * parameters.length_unit);
+                          x[ind[i]] = O[c] + (X[c] - O[c]) * R / (X - O).norm();
                           break;
                         }
                     else

@@ -1157,7 +1157,10 @@ namespace ifed
             {
               if (r.load <= 0)
                 continue;
-              a       = r.probe_positions[0].norm();
+              const Point<3> O(parameters.annulus_centre[0] * parameters.length_unit,
+                               parameters.annulus_centre[1] * parameters.length_unit,
+                               0);
+              a       = (r.probe_positions[0] - O).norm();
               a_exact = thick_cylinder::inner_radius(r.load * parameters.pressure.at(1), A, B, mu);
               worst   = std::max(worst, std::abs(a - a_exact) / (a_exact - A));
             }

@@ -112,9 +112,9 @@ namespace ifed
         prm.enter_subsection("Mesh");
         prm.declare_entry("Source",
                           "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|rectangle|annulus"),
+                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|rectangle|annulus|ring"),
                           "3D: beam, lv_ellipsoid, lv_layered, file; 2D (plane "
-                          "strain, triangles): rectangle, annulus. "
+                          "strain, triangles): rectangle, annulus, ring. "
                           "beam: the Land 2015 problem-1 box, hexahedra split "
                           "into 5 tetrahedra each; lv_ellipsoid: the Land "
                           "2015 truncated ellipsoid meshed by gmsh from "
@@ -129,7 +129,13 @@ namespace ifed
                           "ids x=0: 1, x=L: 2, y=0: 3, y=W: 4); annulus: the "
                           "quarter annulus x, y >= 0 between the radii "
                           "<Annulus radii> (boundary ids: inner 1, outer 2, "
-                          "y=0: 3, x=0: 4), P2 nodes on the circles.");
+                          "y=0: 3, x=0: 4), P2 nodes on the circles; ring: the "
+                          "whole annulus around <Annulus centre> (boundary ids: "
+                          "inner 1, outer 2).");
+        prm.declare_entry("Annulus centre",
+                          "0, 0",
+                          Patterns::List(Patterns::Double(), 2, 2),
+                          "annulus, ring: the centre, in <Length unit>.");
         prm.declare_entry("Annulus radii",
                           "1, 2",
                           Patterns::List(Patterns::Double(0), 2, 2),
@@ -413,10 +419,12 @@ namespace ifed
         {
           const auto r = Utilities::split_string_list(prm.get("Annulus radii"));
           const auto n = Utilities::split_string_list(prm.get("Annulus subdivisions"));
+          const auto c = Utilities::split_string_list(prm.get("Annulus centre"));
           for (unsigned int d = 0; d < 2; ++d)
             {
               annulus_radii[d]        = std::stod(r[d]);
               annulus_subdivisions[d] = std::stoi(n[d]);
+              annulus_centre[d]       = std::stod(c[d]);
             }
           require(annulus_radii[0] < annulus_radii[1],
                   "Structure/Mesh/Annulus radii: the inner radius must be smaller than the outer one");

@@ -74,6 +74,10 @@ namespace ifed
    */
   void
   check_component_combination(const std::vector<std::string> &names);
+
+  /** The kinds a scene constructs for the names it gives (the coupling builds structure and fluid itself). */
+  std::vector<std::string>
+  components_to_build(const std::vector<std::string> &names);
 } // namespace ifed
 
 #endif

@@ -35,6 +35,7 @@ namespace ifed
       std::array<unsigned int, 3> beam_subdivisions{{10, 1, 1}};
       std::array<double, 2> annulus_radii{{1, 2}};
       std::array<unsigned int, 2> annulus_subdivisions{{4, 8}};
+      std::array<double, 2> annulus_centre{{0, 0}}; ///< in mesh units
       unsigned int          global_refinements = 0;
       unsigned int          layered_refinements = 1; ///< lv_layered: 2^r hexahedral layers through the wall
       double                length_unit = 1e-3; ///< metres per mesh unit
@@ -101,7 +102,7 @@ namespace ifed
       unsigned int
       dimension() const
       {
-        return (mesh_source == "rectangle" || mesh_source == "annulus") ? 2 : 3;
+        return (mesh_source == "rectangle" || mesh_source == "annulus" || mesh_source == "ring") ? 2 : 3;
       }
 
       /** Declare subsection "Structure" for the given material ids. */

@@ -1,0 +1,140 @@
+// ifed-heart: the immersed coupling of a structure part and the fluid, one
+// explicit-midpoint step at a time.
+#ifndef ifed_coupling_fsi_integrator_h
+#define ifed_coupling_fsi_integrator_h
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/parameter_handler.h>
+
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <ifed/base/summary.h>
+#include <ifed/coupling/mac_transfer.h>
+#include <ifed/fluid/fluid_parameters.h>
+#include <ifed/fluid/navier_stokes.h>
+#include <ifed/structure/force.h>
+#include <ifed/structure/part.h>
+#include <ifed/structure/structure_parameters.h>
+
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace ifed
+{
+  namespace coupling
+  {
+    /** Subsection Coupling. */
+    struct CouplingParameters
+    {
+      std::string  kernel      = "BSPLINE_3";
+      std::string  interaction = "nodal";
+      std::string  initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none
+      unsigned int series_interval = 1;
+      double       stability_constant = 1.25; ///< C of dt <= C h sqrt(rho / beta)
+      int          enclosed_boundary_id = -1;  ///< the area/volume inside this boundary is recorded
+
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    /**
+     * The IFED method with nodal coupling (Wells et al. 2023): the nodal load
+     * vector b of the part's forces is spread from the node positions, the
+     * fluid velocity is interpolated at the nodes, no mass solve. One step
+     * (the explicit midpoint rule of IBAMR's IBExplicitHierarchyIntegrator,
+     * the paper's scheme), with u the displacement, U the structure velocity
+     * and v the fluid velocity:
+     *   1. u* = u^n + dt/2 U^n (chi^{n+1/2} = X + u*);
+     *   2. b = forces at chi^{n+1/2}, t^{n+1/2};
+     *   3. f = S[chi^{n+1/2}] b into the fluid's body force;
+     *   4. the fluid step: v^{n+1}, p^{n+1/2};
+     *   5. U^{n+1/2} = J[chi^{n+1/2}] (v^n + v^{n+1})/2, u^{n+1} = u^n + dt U^{n+1/2};
+     *   6. U^{n+1} = J[chi^{n+1}] v^{n+1} for the next predictor and the outputs.
+     * The structure keeps its own partition (METIS), the fluid its boxes;
+     * MacTransfer routes the nodes to the boxes and the velocities back.
+     */
+    template <int dim>
+    class FsiIntegrator
+    {
+    public:
+      FsiIntegrator(const structure::StructureParameters &structure_parameters,
+                    const fluid::FluidParameters         &fluid_parameters,
+                    const CouplingParameters             &parameters,
+                    MPI_Comm                              comm,
+                    dealii::ConditionalOStream           &log);
+
+      /** The part, the forces, the fluid; the initial state; the checks of the time step. */
+      void
+      setup();
+      bool
+      finished() const
+      {
+        return fluid.finished();
+      }
+      /** One FSI step of the fluid's time step. */
+      void
+      advance();
+      void
+      finish();
+      void
+      fill_summary(Summary &summary) const;
+
+      /** Area (2D) or volume (3D) of the structure, int J dX. */
+      double
+      structure_measure() const;
+      /** Area or volume inside the boundary Enclosed boundary id (current configuration). */
+      double
+      enclosed_measure() const;
+
+    private:
+      /** Node positions chi = X + @p u at the owned nodes. */
+      std::vector<Point<dim>>
+      node_positions(const dealii::TrilinosWrappers::MPI::Vector &u) const;
+      /** Interpolate the fluid field @p v at the positions X + @p u into the nodal vector @p U. */
+      void
+      interpolate_velocity(const std::array<std::vector<double>, 3> &v,
+                           const dealii::TrilinosWrappers::MPI::Vector &u,
+                           dealii::TrilinosWrappers::MPI::Vector       &U);
+      void
+      check_state(const dealii::TrilinosWrappers::MPI::Vector &u);
+      void
+      record();
+      void
+      write_structure(unsigned int index);
+
+      const structure::StructureParameters sp;
+      const fluid::FluidParameters         fp;
+      const CouplingParameters             prm;
+      const MPI_Comm                       comm;
+      dealii::ConditionalOStream          &log;
+      std::ostringstream                   quiet;
+
+      structure::Part<dim>                   part;
+      structure::ForceSet<dim>               forces;
+      fluid::NavierStokes<dim>               fluid;
+      std::unique_ptr<MacTransfer<dim>>      transfer;
+      /** The dim DoFs of every locally owned node. */
+      std::vector<std::array<dealii::types::global_dof_index, dim>> nodes;
+      dealii::TrilinosWrappers::MPI::Vector displacement, velocity; ///< owned
+      dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
+      std::array<std::vector<double>, 3>     mean_velocity;
+
+      unsigned int n_steps = 0;
+      double       initial_measure = 0, initial_enclosed = 0;
+      double       max_total_force = 0, max_load = 0;
+      double       max_measure_drift = 0, max_enclosed_drift = 0, min_J = std::numeric_limits<double>::max();
+      double       force_seconds = 0, spread_seconds = 0, fluid_seconds = 0, interpolation_seconds = 0;
+      Tensor<1, dim> last_total_force;
+      CsvSeries      series;
+      std::vector<std::pair<double, std::string>> pvd_records;
+      unsigned int   vtu_count = 0;
+    };
+  } // namespace coupling
+} // namespace ifed
+
+#endif

@@ -1,0 +1,508 @@
+// ifed-heart: the explicit-midpoint IFED step with nodal coupling.
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/timer.h>
+
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe_field.h>
+
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <ifed/base/exceptions.h>
+#include <ifed/base/strings.h>
+#include <ifed/coupling/fsi_integrator.h>
+#include <ifed/structure/mesh.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace ifed
+{
+  namespace coupling
+  {
+    using namespace dealii;
+
+    void
+    CouplingParameters::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Coupling");
+      prm.declare_entry("Kernel",
+                        "BSPLINE_3",
+                        Patterns::Selection("PIECEWISE_LINEAR|IB_3|IB_4|IB_6|BSPLINE_3|BSPLINE_4"),
+                        "The regularized delta function of spreading and interpolation (BSPLINE_3: the paper's).");
+      prm.declare_entry("Interaction",
+                        "nodal",
+                        Patterns::Selection("nodal"),
+                        "nodal: spread the nodal load vector from the nodes and interpolate the velocity at "
+                        "the nodes, no mass solve (Wells et al. 2023; the paper's choice). The elemental "
+                        "coupling of Griffith & Luo 2017 comes in a later release.");
+      prm.declare_entry("Initial displacement",
+                        "",
+                        Patterns::Anything(),
+                        "The structure's initial displacement u(x, y[, z]) in m (dim expressions separated by "
+                        "';', of the reference position); empty: none. E.g. an ellipse from a circle: "
+                        "0; 0.15*(y-0.5)");
+      prm.declare_entry("Series interval",
+                        "1",
+                        Patterns::Integer(1),
+                        "Steps between rows of structure_series.csv.");
+      prm.declare_entry("Stability constant",
+                        "1.25",
+                        Patterns::Double(0),
+                        "C of the volumetric stability estimate dt <= C h sqrt(rho / Beta) of explicit "
+                        "coupling (the paper's 1.25); a Time step above it is refused before any work.");
+      prm.declare_entry("Enclosed boundary id",
+                        "-1",
+                        Patterns::Integer(-1, 254),
+                        "The area (2D) or volume (3D) inside this boundary of the structure (e.g. the inner "
+                        "surface of a ring) is recorded each step; -1: none.");
+      prm.leave_subsection();
+    }
+
+    void
+    CouplingParameters::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Coupling");
+      kernel               = prm.get("Kernel");
+      interaction          = prm.get("Interaction");
+      initial_displacement = prm.get("Initial displacement");
+      series_interval      = prm.get_integer("Series interval");
+      stability_constant   = prm.get_double("Stability constant");
+      enclosed_boundary_id = prm.get_integer("Enclosed boundary id");
+      prm.leave_subsection();
+    }
+
+    template <int dim>
+    FsiIntegrator<dim>::FsiIntegrator(const structure::StructureParameters &structure_parameters,
+                                      const fluid::FluidParameters         &fluid_parameters,
+                                      const CouplingParameters             &parameters,
+                                      const MPI_Comm                        comm,
+                                      ConditionalOStream                   &log)
+      : sp(structure_parameters)
+      , fp(fluid_parameters)
+      , prm(parameters)
+      , comm(comm)
+      , log(log)
+      , part(sp, comm)
+      , fluid(fp, comm, Utilities::MPI::this_mpi_process(comm) == 0 ? log.get_stream() : quiet)
+    {
+      require(!sp.mixed_pressure,
+              "Structure/Discretisation/Volumetric formulation = mixed is for quasi-static scenes; the coupling "
+              "takes pointwise or mean dilatation");
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::setup()
+    {
+      // explicit coupling is stable only below the volumetric estimate
+      double beta = 0;
+      for (const auto &m : sp.materials)
+        beta = std::max(beta, m.second.beta);
+      const double limit = prm.stability_constant * fp.h * std::sqrt(fp.density / beta);
+      if (fp.time_step > limit)
+        {
+          std::ostringstream s;
+          s << "Fluid/Time/Time step = " << fp.time_step << " is above the volumetric stability estimate of explicit "
+            << "coupling, Coupling/Stability constant * h * sqrt(rho / Beta) = " << prm.stability_constant << " * "
+            << fp.h << " * sqrt(" << fp.density << " / " << beta << ") = " << limit
+            << " s: use a Time step <= " << limit << " or a smaller Beta";
+          throw InputError(s.str());
+        }
+
+      {
+        Triangulation<dim> serial;
+        structure::build_serial_mesh(sp, sp.output_directory, comm, serial);
+        structure::check_mesh_against_parameters(serial, sp, sp.mesh_file.empty() ? sp.mesh_source : sp.mesh_file);
+        part.setup(serial);
+      }
+      forces.add(std::make_unique<structure::ElasticForce<dim>>(part, sp.active_tension, sp.mean_dilatation, false));
+      if (!sp.pressure.empty())
+        forces.add(std::make_unique<structure::FollowerPressure<dim>>(part, sp.pressure));
+      if (!sp.springs.empty())
+        forces.add(std::make_unique<structure::NormalSprings<dim>>(part, sp.springs));
+      require(sp.dirichlet.empty(),
+              "Structure/Boundary conditions/Dirichlet: an immersed structure has no fixed DoFs (hold it with "
+              "springs instead)");
+
+      // the owned nodes and their dim DoFs
+      {
+        std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
+        std::set<types::global_dof_index>    seen;
+        const unsigned int                   n_nodes = ind.size() / dim;
+        for (const auto &cell : part.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              cell->get_dof_indices(ind);
+              for (unsigned int node = 0; node < n_nodes; ++node)
+                {
+                  std::array<types::global_dof_index, dim> dofs;
+                  for (unsigned int c = 0; c < dim; ++c)
+                    dofs[c] = ind[part.fe->component_to_system_index(c, node)];
+                  if (part.owned.is_element(dofs[0]) && seen.insert(dofs[0]).second)
+                    nodes.push_back(dofs);
+                }
+            }
+      }
+
+      fluid.setup();
+      fluid.start_run(true);
+      transfer = std::make_unique<MacTransfer<dim>>(MacGrid{fluid.layout(), fluid.lower_corner(), fluid.cell_size()},
+                                                    Kernel(prm.kernel));
+      for (unsigned int c = 0; c < dim; ++c)
+        mean_velocity[c].assign(fluid.layout().size, 0.0);
+
+      displacement.reinit(part.owned, comm);
+      velocity.reinit(part.owned, comm);
+      load.reinit(part.owned, comm);
+      ghosted_u.reinit(part.owned, part.relevant, comm);
+      ghosted_v.reinit(part.owned, part.relevant, comm);
+      if (!trim(prm.initial_displacement).empty())
+        {
+          FunctionParser<dim> u0(dim);
+          try
+            {
+              u0.initialize(dim == 2 ? "x,y" : "x,y,z", prm.initial_displacement, {});
+            }
+          catch (...)
+            {
+              throw InputError("Coupling/Initial displacement: cannot parse <" + prm.initial_displacement +
+                               "> as " + std::to_string(dim) + " expressions in x, y" + (dim == 3 ? ", z" : ""));
+            }
+          VectorTools::interpolate(*part.mapping, part.dof_handler, u0, displacement);
+        }
+
+      std::vector<std::string> columns{"step", "t", dim == 2 ? "structure_area" : "structure_volume", "enclosed",
+                                       "kinetic_energy", "force_x", "force_y"};
+      if (dim == 3)
+        columns.push_back("force_z");
+      columns.push_back("min_J");
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        series = CsvSeries(sp.output_directory + "/structure_series.csv", columns);
+      check_state(displacement);
+      interpolate_velocity(fluid.state().u, displacement, velocity);
+      initial_measure  = structure_measure();
+      initial_enclosed = enclosed_measure();
+
+      record();
+      write_structure(vtu_count++);
+      log << "Coupling: " << Utilities::MPI::sum(nodes.size(), comm) << " nodes, nodal coupling, kernel "
+          << prm.kernel << ", dt = " << fp.time_step << "\n";
+    }
+
+    template <int dim>
+    std::vector<Point<dim>>
+    FsiIntegrator<dim>::node_positions(const TrilinosWrappers::MPI::Vector &u) const
+    {
+      std::vector<Point<dim>> X(nodes.size());
+      for (std::size_t q = 0; q < nodes.size(); ++q)
+        for (unsigned int c = 0; c < dim; ++c)
+          X[q][c] = part.reference_position[nodes[q][c]] + u[nodes[q][c]];
+      return X;
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::interpolate_velocity(const std::array<std::vector<double>, 3> &v,
+                                             const TrilinosWrappers::MPI::Vector     &u,
+                                             TrilinosWrappers::MPI::Vector           &U)
+    {
+      Timer                       timer;
+      std::vector<Tensor<1, dim>> values;
+      transfer->interpolate(v, node_positions(u), values);
+      for (std::size_t q = 0; q < nodes.size(); ++q)
+        for (unsigned int c = 0; c < dim; ++c)
+          U[nodes[q][c]] = values[q][c];
+      U.compress(VectorOperation::insert);
+      interpolation_seconds += timer.wall_time();
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::check_state(const TrilinosWrappers::MPI::Vector &u)
+    {
+      double     distance = 0;
+      const auto bad      = transfer->first_point_off_limits(node_positions(u), distance);
+      if (bad >= 0)
+        {
+          std::ostringstream s;
+          s << "Coupling: at step " << n_steps << " (t = " << fluid.time() << ") a structure node comes within "
+            << distance << " cells of a wall or open side of the fluid box; kernel " << prm.kernel << " needs "
+            << 0.5 * transfer->kernel().support() + 1.0
+            << ": the structure is leaving the fluid domain (enlarge the box or move the structure; the series "
+               "so far is kept)";
+          if (Utilities::MPI::this_mpi_process(comm) == 0)
+            series.flush();
+          throw InputError(s.str());
+        }
+      if (!std::isfinite(u.l2_norm()))
+        {
+          if (Utilities::MPI::this_mpi_process(comm) == 0)
+            series.flush();
+          throw InputError("Coupling: the structure's displacement is not finite at step " + std::to_string(n_steps) +
+                           "; reduce Fluid/Time/Time step (the series so far is kept)");
+        }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::advance()
+    {
+      const double dt = fluid.next_time_step();
+      const double t  = fluid.time();
+      // 1. predictor: chi^{n+1/2} = X + u^n + dt/2 U^n
+      TrilinosWrappers::MPI::Vector half(displacement);
+      half.add(0.5 * dt, velocity);
+      ghosted_u = half;
+      ghosted_v = velocity;
+      // 2. the forces at the midpoint
+      Timer timer;
+      part.set_time(t + 0.5 * dt);
+      try
+        {
+          forces.compute_force(part, ghosted_u, ghosted_v, t + 0.5 * dt, 1.0, load);
+        }
+      catch (const structure::NonPhysicalDeformation &e)
+        {
+          if (Utilities::MPI::this_mpi_process(comm) == 0)
+            series.flush();
+          throw InputError("Coupling: at step " + std::to_string(n_steps) + " (t = " + std::to_string(t) +
+                           ") the structure is inverted (" + e.what() +
+                           "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)");
+        }
+      force_seconds += timer.wall_time();
+      // 3. spread the nodal loads from the midpoint positions
+      timer.restart();
+      const std::vector<Point<dim>> X = node_positions(half);
+      std::vector<Tensor<1, dim>>   V(nodes.size());
+      for (std::size_t q = 0; q < nodes.size(); ++q)
+        for (unsigned int c = 0; c < dim; ++c)
+          V[q][c] = load[nodes[q][c]];
+      auto &f = fluid.body_force();
+      for (unsigned int c = 0; c < dim; ++c)
+        std::fill(f[c].begin(), f[c].end(), 0.0);
+      transfer->spread(X, V, f);
+      spread_seconds += timer.wall_time();
+      // 4. the fluid
+      timer.restart();
+      fluid.advance(dt);
+      fluid_seconds += timer.wall_time();
+      // 5. U^{n+1/2} at the midpoint, the corrector
+      const auto &v0 = fluid.start_of_step_velocity();
+      const auto &v1 = fluid.state().u;
+      for (unsigned int c = 0; c < dim; ++c)
+        for (std::size_t m = 0; m < v1[c].size(); ++m)
+          mean_velocity[c][m] = 0.5 * (v0[c][m] + v1[c][m]);
+      TrilinosWrappers::MPI::Vector U_half(part.owned, comm);
+      interpolate_velocity(mean_velocity, half, U_half);
+      displacement.add(dt, U_half);
+      ++n_steps;
+      check_state(displacement);
+      // 6. U^{n+1} at the new positions
+      interpolate_velocity(v1, displacement, velocity);
+      for (unsigned int c = 0; c < dim; ++c)
+        last_total_force[c] = 0;
+      for (const auto &node : nodes)
+        for (unsigned int c = 0; c < dim; ++c)
+          last_total_force[c] += load[node[c]];
+      for (unsigned int c = 0; c < dim; ++c)
+        last_total_force[c] = Utilities::MPI::sum(last_total_force[c], comm);
+      max_total_force = std::max(max_total_force, last_total_force.norm());
+      max_load        = std::max(max_load, load.linfty_norm());
+      if (n_steps % prm.series_interval == 0 || fluid.finished())
+        record();
+      if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)
+        write_structure(vtu_count++);
+    }
+
+    template <int dim>
+    double
+    FsiIntegrator<dim>::structure_measure() const
+    {
+      TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
+      u = displacement;
+      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values);
+      std::vector<Tensor<2, dim>> g(part.quadrature().size());
+      double                      V = 0;
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
+            for (unsigned int q = 0; q < g.size(); ++q)
+              V += determinant(unit_symmetric_tensor<dim>() + g[q]) * fev.JxW(q);
+          }
+      return Utilities::MPI::sum(V, comm);
+    }
+
+    template <int dim>
+    double
+    FsiIntegrator<dim>::enclosed_measure() const
+    {
+      if (prm.enclosed_boundary_id < 0)
+        return 0;
+      TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
+      u = displacement;
+      // -(1/dim) int chi . n da over the boundary, n da = J F^-T N dA the
+      // structure's outward normal (it points into the enclosed region)
+      FEFaceValues<dim> ffv(*part.mapping, *part.fe, part.face_quadrature(),
+                            update_values | update_gradients | update_normal_vectors | update_JxW_values |
+                              update_quadrature_points);
+      std::vector<Tensor<2, dim>> g(part.face_quadrature().size());
+      std::vector<Tensor<1, dim>> v(part.face_quadrature().size());
+      double                      A = 0;
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary() &&
+                cell->face(f)->boundary_id() == static_cast<types::boundary_id>(prm.enclosed_boundary_id))
+              {
+                ffv.reinit(cell, f);
+                ffv[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
+                ffv[FEValuesExtractors::Vector(0)].get_function_values(u, v);
+                for (unsigned int q = 0; q < g.size(); ++q)
+                  {
+                    const Tensor<2, dim> F   = unit_symmetric_tensor<dim>() + g[q];
+                    const Tensor<1, dim> nda = determinant(F) * (transpose(invert(F)) * ffv.normal_vector(q));
+                    const Tensor<1, dim> x   = ffv.quadrature_point(q) + v[q];
+                    A -= x * nda * ffv.JxW(q) / dim;
+                  }
+              }
+      return Utilities::MPI::sum(A, comm);
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::record()
+    {
+      const double measure  = structure_measure();
+      const double enclosed = enclosed_measure();
+      max_measure_drift     = std::max(max_measure_drift, std::abs(measure - initial_measure) / initial_measure);
+      if (prm.enclosed_boundary_id >= 0)
+        max_enclosed_drift = std::max(max_enclosed_drift, std::abs(enclosed - initial_enclosed) / initial_enclosed);
+      // kinetic energy with the fluid's density (a neutrally buoyant structure)
+      double ke = 0;
+      for (const auto &node : nodes)
+        for (unsigned int c = 0; c < dim; ++c)
+          ke += 0.5 * fp.density * part.lumped_mass[node[c]] * velocity[node[c]] * velocity[node[c]];
+      ke = Utilities::MPI::sum(ke, comm);
+      // the smallest J at the quadrature points
+      TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
+      u = displacement;
+      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients);
+      std::vector<Tensor<2, dim>> g(part.quadrature().size());
+      double                      J_min = std::numeric_limits<double>::max();
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
+            for (const auto &gq : g)
+              J_min = std::min(J_min, determinant(unit_symmetric_tensor<dim>() + gq));
+          }
+      J_min = Utilities::MPI::min(J_min, comm);
+      min_J = std::min(min_J, J_min);
+      std::vector<double> row{double(n_steps), fluid.time(), measure, enclosed, ke};
+      for (unsigned int c = 0; c < dim; ++c)
+        row.push_back(last_total_force[c]);
+      row.push_back(J_min);
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        {
+          series.add_row(row);
+          if (n_steps % (50 * prm.series_interval) == 0)
+            series.flush();
+        }
+      if (!(J_min > 0))
+        {
+          if (Utilities::MPI::this_mpi_process(comm) == 0)
+            series.flush();
+          throw InputError("Coupling: at step " + std::to_string(n_steps) + " the smallest J of the structure is " +
+                           std::to_string(J_min) +
+                           " <= 0 (inverted elements); reduce Fluid/Time/Time step (the series so far is kept)");
+        }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::write_structure(const unsigned int index)
+    {
+      if (!sp.write_vtu || !fp.write_vtu)
+        return;
+      // the deformed configuration: a mapping of the positions X + u
+      TrilinosWrappers::MPI::Vector x(part.owned, comm), chi(part.owned, part.relevant, comm),
+        u(part.owned, part.relevant, comm);
+      x = part.reference_position;
+      x.add(1.0, displacement);
+      chi = x;
+      u   = displacement;
+      const MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector> deformed(part.dof_handler, chi);
+      DataOut<dim>                                                 data_out;
+      data_out.attach_dof_handler(part.dof_handler);
+      std::vector<DataComponentInterpretation::DataComponentInterpretation> interpretation(
+        dim, DataComponentInterpretation::component_is_part_of_vector);
+      data_out.add_data_vector(u, std::vector<std::string>(dim, "displacement"), DataOut<dim>::type_dof_data,
+                               interpretation);
+      TrilinosWrappers::MPI::Vector v(part.owned, part.relevant, comm);
+      v = velocity;
+      data_out.add_data_vector(v, std::vector<std::string>(dim, "velocity"), DataOut<dim>::type_dof_data,
+                               interpretation);
+      data_out.build_patches(deformed, sp.degree);
+      const std::string name =
+        data_out.write_vtu_with_pvtu_record(sp.output_directory + "/", "structure", index, comm, 4);
+      pvd_records.emplace_back(fluid.time(), name);
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        {
+          std::ofstream pvd(sp.output_directory + "/structure.pvd");
+          DataOutBase::write_pvd_record(pvd, pvd_records);
+        }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::finish()
+    {
+      fluid.finish_run();
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        series.flush();
+      if (fp.vtu_interval == 0 || n_steps % fp.vtu_interval != 0)
+        write_structure(vtu_count++);
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::fill_summary(Summary &s) const
+    {
+      fluid.fill_summary(s);
+      const std::string measure = dim == 2 ? "area" : "volume";
+      s.set("fsi_steps", double(n_steps));
+      s.set("structure_nodes", double(Utilities::MPI::sum(nodes.size(), comm)));
+      s.set("structure_" + measure + "_initial", initial_measure);
+      s.set("structure_" + measure + "_final", structure_measure());
+      s.set("structure_" + measure + "_drift_max", max_measure_drift);
+      if (prm.enclosed_boundary_id >= 0)
+        {
+          s.set("enclosed_" + measure + "_initial", initial_enclosed);
+          s.set("enclosed_" + measure + "_final", enclosed_measure());
+          s.set("enclosed_" + measure + "_drift_max", max_enclosed_drift);
+        }
+      s.set("structure_min_J", min_J);
+      // the net force of the structure on the fluid, relative to the largest
+      // nodal load (0 for internal forces: momentum is conserved)
+      s.set("structure_net_force_relative_max", max_load > 0 ? max_total_force / max_load : 0.0);
+      double t[4] = {force_seconds, spread_seconds, fluid_seconds, interpolation_seconds};
+      MPI_Allreduce(MPI_IN_PLACE, t, 4, MPI_DOUBLE, MPI_MAX, comm);
+      const double n = std::max(1u, n_steps);
+      s.set("fsi_force_seconds_per_step", t[0] / n);
+      s.set("fsi_spread_seconds_per_step", t[1] / n);
+      s.set("fsi_fluid_seconds_per_step", t[2] / n);
+      s.set("fsi_interpolation_seconds_per_step", t[3] / n);
+    }
+
+    template class FsiIntegrator<2>;
+    template class FsiIntegrator<3>;
+  } // namespace coupling
+} // namespace ifed
