@@ -1178,11 +1178,13 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::errors(double &u_l2, double &u_linf, double &p_l2, double &p_linf) const
+    NavierStokes<dim>::errors(double &u_l2, double &u_linf, double &p_l2, double &p_linf, double *u_l1,
+                              double *p_l1) const
     {
       u_l2 = u_linf = p_l2 = p_linf = 0;
       const double cell_volume = std::pow(h, dim);
       double       s[4]        = {0, 0, 0, 0}; // u l2^2, u linf, p l2^2, p linf
+      double       l1[2]       = {0, 0};       // u, p
       std::unique_ptr<dealii::FunctionParser<dim>> eu;
       if (!trim(prm.exact_velocity).empty())
         {
@@ -1200,6 +1202,7 @@ namespace ifed
                   const double err = x.u[c][grid.index(i, j, k)] - eu->value(point(int(c), i, j, k), c);
                   s[0] += err * err * cell_volume;
                   s[1] = std::max(s[1], std::abs(err));
+                  l1[0] += std::abs(err) * cell_volume;
                 }
         }
       if (!trim(prm.exact_pressure).empty())
@@ -1224,6 +1227,7 @@ namespace ifed
             {
               s[2] += (d - shift) * (d - shift) * cell_volume;
               s[3] = std::max(s[3], std::abs(d - shift));
+              l1[1] += std::abs(d - shift) * cell_volume;
             }
         }
       double sum[2] = {s[0], s[2]}, mx[2] = {s[1], s[3]};
@@ -1233,6 +1237,11 @@ namespace ifed
       u_linf = mx[0];
       p_l2   = std::sqrt(sum[1]);
       p_linf = mx[1];
+      MPI_Allreduce(MPI_IN_PLACE, l1, 2, MPI_DOUBLE, MPI_SUM, comm);
+      if (u_l1)
+        *u_l1 = l1[0];
+      if (p_l1)
+        *p_l1 = l1[1];
     }
 
     template <int dim>
@@ -1763,15 +1772,17 @@ namespace ifed
           summary.set("profile_u_max_error", profile_errors[0]);
           summary.set("profile_v_max_error", profile_errors[1]);
         }
-      double u_l2, u_linf, p_l2, p_linf;
-      errors(u_l2, u_linf, p_l2, p_linf);
+      double u_l2, u_linf, p_l2, p_linf, u_l1, p_l1;
+      errors(u_l2, u_linf, p_l2, p_linf, &u_l1, &p_l1);
       if (!trim(prm.exact_velocity).empty())
         {
+          summary.set("velocity_error_l1", u_l1);
           summary.set("velocity_error_l2", u_l2);
           summary.set("velocity_error_linf", u_linf);
         }
       if (!trim(prm.exact_pressure).empty())
         {
+          summary.set("pressure_error_l1", p_l1);
           summary.set("pressure_error_l2", p_l2);
           summary.set("pressure_error_linf", p_linf);
         }

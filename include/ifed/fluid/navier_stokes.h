@@ -177,9 +177,14 @@ namespace ifed
       /** The same with max|u| given (saves a pass over the velocity). */
       double
       relative_divergence(double max_abs_velocity) const;
-      /** Errors against the scene's exact solution at the current time. */
+      /**
+       * Errors against the scene's exact solution at the current time (L2 and
+       * L1 with the cell volume as weight; the pressure's mean difference
+       * removed when the pressure is fixed only up to a constant).
+       */
       void
-      errors(double &u_l2, double &u_linf, double &p_l2, double &p_linf) const;
+      errors(double &u_l2, double &u_linf, double &p_l2, double &p_linf, double *u_l1 = nullptr,
+             double *p_l1 = nullptr) const;
 
       FluidTimes times;
 

@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""Verification and cost studies of the immersed coupling.
+
+Usage (from the repository root, after building in build/):
+  python3 contrib/benchmarks/fsi_study.py ring     # ring relaxation over N: conservation, cost per step, 1 and 2 ranks
+  python3 contrib/benchmarks/fsi_study.py kernels  # ring relaxation at 64^2 with every kernel
+  python3 contrib/benchmarks/fsi_study.py equilibrium  # stretched ring at equilibrium: u, p errors and orders over N
+Each prints a Markdown table and writes it to doc/tables/<study>.md with the
+command line that produced it.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+import ifedrun  # noqa: E402
+
+
+def fmt(x, digits=3):
+    if x is None:
+        return "-"
+    try:
+        return ("%." + str(digits) + "g") % x
+    except TypeError:
+        return str(x)
+
+
+def ring_case(n, kernel="BSPLINE_3", ranks=1):
+    """parameters/ring_relaxation_2d.prm at n^2 cells (mesh and dt scaled with h)."""
+    return ifedrun.run(
+        "ring_relaxation_2d.prm",
+        {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (max(1, n // 32), n),
+         "Structure/Write VTU": "false",
+         "Fluid/Cells": "%d, %d" % (n, n),
+         "Fluid/Time/Time step": repr(0.25 / n),
+         "Fluid/Output/Write VTU": "false",
+         "Coupling/Kernel": kernel},
+        "fsi_ring_%s_n%d_np%d" % (kernel, n, ranks), ranks=ranks)
+
+
+def per_cell_us(s, key, n):
+    v = s.get(key)
+    return None if v is None else v / (n * n) * 1e6
+
+
+def ring():
+    rows = []
+    for n in (32, 64, 128, 256):
+        for ranks in (1, 2):
+            s, wall, _ = ring_case(n, ranks=ranks)
+            step = sum(s.get(k, 0) for k in ("fsi_force_seconds_per_step", "fsi_spread_seconds_per_step",
+                                              "fsi_fluid_seconds_per_step", "fsi_interpolation_seconds_per_step"))
+            rows.append(["%d^2" % n, ranks, fmt(s.get("structure_nodes")), fmt(s.get("fsi_steps")),
+                         fmt(s.get("enclosed_area_drift_max")), fmt(s.get("structure_area_drift_max")),
+                         fmt(s.get("structure_net_force_relative_max")),
+                         fmt(step * 1e3), fmt(per_cell_us(s, "fsi_force_seconds_per_step", n)),
+                         fmt(per_cell_us(s, "fsi_spread_seconds_per_step", n)),
+                         fmt(per_cell_us(s, "fsi_interpolation_seconds_per_step", n)),
+                         fmt(per_cell_us(s, "fsi_fluid_seconds_per_step", n)),
+                         fmt(wall), "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]])
+    ifedrun.write_table("fsi_study.py", "ring", "fsi_ring",
+                        ["grid", "ranks", "nodes", "steps", "enclosed area drift (max)", "ring area drift (max)",
+                         "net force / max load", "ms per step", "force us/cell", "spread us/cell",
+                         "interpolation (2x) us/cell", "fluid us/cell", "wall (s)", "status"], rows,
+                        "Ring relaxation (parameters/ring_relaxation_2d.prm): P2 ring, n/32 x n quadrilaterals "
+                        "(node spacing ~h), nodal coupling, BSPLINE_3, dt = h/4, t = 0 to 0.5. Drifts: the "
+                        "largest relative change of the area inside the ring and of the ring's own area over "
+                        "the run (both conserved by an incompressible flow). Costs: seconds per step of each "
+                        "part, max over ranks, per fluid cell.")
+
+
+def kernels():
+    rows = []
+    for kernel in ("PIECEWISE_LINEAR", "IB_3", "IB_4", "IB_6", "BSPLINE_3", "BSPLINE_4"):
+        s, wall, _ = ring_case(64, kernel=kernel)
+        n = 64
+        rows.append([kernel, fmt(s.get("enclosed_area_drift_max")), fmt(s.get("structure_area_drift_max")),
+                     fmt(per_cell_us(s, "fsi_spread_seconds_per_step", n)),
+                     fmt(per_cell_us(s, "fsi_interpolation_seconds_per_step", n)), fmt(wall),
+                     "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]])
+    ifedrun.write_table("fsi_study.py", "kernels", "fsi_kernels",
+                        ["kernel", "enclosed area drift (max)", "ring area drift (max)", "spread us/cell",
+                         "interpolation (2x) us/cell", "wall (s)", "status"], rows,
+                        "Ring relaxation at 64^2 (as in fsi_ring), each kernel.")
+
+
+def equilibrium():
+    import math
+    rows = []
+    previous = None
+    for n in (32, 64, 128, 256):
+        s, wall, _ = ifedrun.run(
+            "ring_equilibrium_2d.prm",
+            {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (max(1, n // 32), n),
+             "Structure/Write VTU": "false",
+             "Fluid/Cells": "%d, %d" % (n, n),
+             "Fluid/Time/Time step": repr(0.25 / n),
+             "Fluid/Time/End time": repr(32 * 0.25 / 64),
+             "Fluid/Output/Write VTU": "false"},
+            "fsi_equilibrium_n%d" % n)
+        keys = ["velocity_error_l1", "velocity_error_l2", "velocity_error_linf",
+                "pressure_error_l1", "pressure_error_l2", "pressure_error_linf"]
+        e = [s.get(k) for k in keys]
+        orders = []
+        for k, v in enumerate(e):
+            if previous is None or not v or not previous[k]:
+                orders.append("")
+            else:
+                orders.append(fmt(math.log(previous[k] / v, 2), 2))
+        previous = e
+        row = ["%d^2" % n, fmt(s.get("fsi_steps"))]
+        for k in range(6):
+            row.append(fmt(e[k]) + (" (%s)" % orders[k] if orders[k] else ""))
+        row += [fmt(s.get("enclosed_area_drift_max")), fmt(wall),
+                "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]]
+        rows.append(row)
+    ifedrun.write_table("fsi_study.py", "equilibrium", "fsi_equilibrium",
+                        ["grid", "steps", "u L1", "u L2", "u Linf", "p L1", "p L2", "p Linf",
+                         "enclosed area drift", "wall (s)", "status"], rows,
+                        "Stretched ring at equilibrium (parameters/ring_equilibrium_2d.prm): exact u = 0 and p "
+                        "= s = 1.9571510427 Pa in the wall, 0 elsewhere (mean removed); P2 ring with n/32 x n "
+                        "quadrilaterals, nodal coupling, BSPLINE_3, dt = h/4, errors at t = 0.125. In "
+                        "parentheses: the observed order against the previous row.")
+
+
+if __name__ == "__main__":
+    study = sys.argv[1] if len(sys.argv) > 1 else "ring"
+    {"ring": ring, "kernels": kernels, "equilibrium": equilibrium}[study]()
