@@ -5,6 +5,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py ring     # ring relaxation over N: conservation, cost per step, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py kernels  # ring relaxation at 64^2 with every kernel
   python3 contrib/benchmarks/fsi_study.py equilibrium  # stretched ring at equilibrium: u, p errors and orders over N
+  python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
 Each prints a Markdown table and writes it to doc/tables/<study>.md with the
 command line that produced it.
 """
@@ -122,6 +123,51 @@ def equilibrium():
                         "parentheses: the observed order against the previous row.")
 
 
+def shell():
+    import math
+    rows = []
+    previous = None
+    for n, cells in ((32, 384), (48, 768), (64, 1536)):
+        for ranks in (1, 2):
+            s, wall, _ = ifedrun.run(
+                "shell_equilibrium_3d.prm",
+                {"Structure/Mesh/Shell cells": cells,
+                 "Structure/Write VTU": "false",
+                 "Fluid/Cells": "%d, %d, %d" % (n, n, n),
+                 "Fluid/Time/Time step": repr(0.25 / n),
+                 "Fluid/Time/End time": repr(0.0625),
+                 "Fluid/Output/Write VTU": "false"},
+                "fsi_shell_n%d_np%d" % (n, ranks), ranks=ranks, timeout=3600)
+            keys = ["velocity_error_l1", "velocity_error_l2", "pressure_error_l1", "pressure_error_l2",
+                    "pressure_error_linf"]
+            e = [s.get(k) for k in keys]
+            orders = [""] * len(e)
+            if ranks == 1:
+                if previous is not None:
+                    orders = [fmt(math.log(p / v) / math.log(n / previous[1]), 2) if p and v else ""
+                              for p, v in zip(previous[0], e)]
+                previous = (e, n)
+            step = sum(s.get(k, 0) for k in ("fsi_force_seconds_per_step", "fsi_spread_seconds_per_step",
+                                              "fsi_fluid_seconds_per_step", "fsi_interpolation_seconds_per_step"))
+            row = ["%d^3" % n, ranks, fmt(s.get("structure_nodes"))]
+            for k in range(len(e)):
+                row.append(fmt(e[k]) + (" (%s)" % orders[k] if orders[k] else ""))
+            row += [fmt(s.get("enclosed_volume_drift_max")), fmt(step * 1e3),
+                    fmt(s.get("fsi_force_seconds_per_step", 0) * 1e3),
+                    fmt((s.get("fsi_spread_seconds_per_step", 0) + s.get("fsi_interpolation_seconds_per_step", 0)) * 1e3),
+                    fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), fmt(wall),
+                    "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]]
+            rows.append(row)
+    ifedrun.write_table("fsi_study.py", "shell", "fsi_shell",
+                        ["grid", "ranks", "nodes", "u L1", "u L2", "p L1", "p L2", "p Linf", "enclosed volume drift",
+                         "ms per step", "force ms", "spread + 2 interpolations ms", "fluid ms", "wall (s)", "status"],
+                        rows,
+                        "Stretched spherical shell at equilibrium (parameters/shell_equilibrium_3d.prm): exact u = 0, "
+                        "p = 3 Beta ln(1.1) = 2.8593 Pa in the shell (mean removed); P2 tetrahedra (hyper_shell "
+                        "cells 384, 768, 1536: one layer through the wall, ~1.6 h along the spheres), nodal coupling, "
+                        "BSPLINE_3, dt = h/4, errors at t = 0.0625. Orders (parentheses) against the previous grid.")
+
+
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
-    {"ring": ring, "kernels": kernels, "equilibrium": equilibrium}[study]()
+    {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell}[study]()

@@ -88,6 +88,31 @@ namespace ifed
                     }
                 }
         }
+      else if (p.mesh_source == "shell")
+        {
+          // a cube-sphere shell of hexahedra, refined on its spheres, then
+          // 24 tetrahedra per hexahedron; the ids from the vertex radii
+          const Point<3>   centre(p.annulus_centre[0], p.annulus_centre[1], p.annulus_centre[2]);
+          const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+          Triangulation<3> hex;
+          GridGenerator::hyper_shell(hex, centre, Ri, Ro, p.shell_cells);
+          hex.refine_global(p.global_refinements);
+          GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
+          for (const auto &cell : tria.active_cell_iterators())
+            {
+              cell->set_material_id(0);
+              for (const auto f : cell->face_indices())
+                if (cell->face(f)->at_boundary())
+                  {
+                    // nearer the inner sphere than the outer one (the face
+                    // centres the conversion adds lie a little inside)
+                    bool inner = true;
+                    for (const auto v : cell->face(f)->vertex_indices())
+                      inner = inner && (cell->face(f)->vertex(v) - centre).norm() < 0.5 * (Ri + Ro);
+                    cell->face(f)->set_boundary_id(inner ? 1 : 2);
+                  }
+            }
+        }
       else if (p.mesh_source == "lv_layered")
         {
           // The Land 2015 truncated ellipsoid, structured: a half shell
@@ -202,7 +227,8 @@ namespace ifed
         }
       if (p.length_unit != 1.0)
         GridTools::scale(p.length_unit, tria);
-      tria.refine_global(p.global_refinements);
+      if (p.mesh_source != "shell") // the shell is refined on its spheres above
+        tria.refine_global(p.global_refinements);
     }
 
     void

@@ -123,7 +123,8 @@ namespace ifed
       FEValues<dim>         fev(linear_mapping, *fe, support, update_quadrature_points);
       const bool            curve = parameters.degree == 2 && parameters.curved_geometry &&
                          (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered" ||
-                          parameters.mesh_source == "annulus" || parameters.mesh_source == "ring");
+                          parameters.mesh_source == "annulus" || parameters.mesh_source == "ring" ||
+                          parameters.mesh_source == "shell");
       TrilinosWrappers::MPI::Vector        x(owned, comm);
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
       // Two passes over owned and ghost cells (every cell that shares an
@@ -182,6 +183,17 @@ namespace ifed
                             cross_product_3d(face->vertex(1) - face->vertex(0), face->vertex(2) - face->vertex(0));
                           if (std::abs(nrm * (X - face->vertex(0))) > 1e-8 * nrm.norm() * face->diameter())
                             continue;
+                          if (parameters.mesh_source == "shell")
+                            {
+                              // the inner (endo id) or outer sphere
+                              const double R = parameters.annulus_radii[id == parameters.endo_id ? 0 : 1] *
+                                               parameters.length_unit;
+                              Point<dim> O;
+                              for (unsigned int d = 0; d < dim; ++d)
+                                O[d] = parameters.annulus_centre[d] * parameters.length_unit;
+                              x[ind[i]] = O[c] + (X[c] - O[c]) * R / (X - O).norm();
+                              break;
+                            }
                           const double t = id == parameters.endo_id ? 0.0 : 1.0;
                           x[ind[i]] = land_ellipsoid::project(X, t, parameters.cavity_base)[c];
                           break;

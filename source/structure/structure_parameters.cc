@@ -112,8 +112,8 @@ namespace ifed
         prm.enter_subsection("Mesh");
         prm.declare_entry("Source",
                           "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|rectangle|annulus|ring"),
-                          "3D: beam, lv_ellipsoid, lv_layered, file; 2D (plane "
+                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|rectangle|annulus|ring"),
+                          "3D: beam, lv_ellipsoid, lv_layered, file, shell; 2D (plane "
                           "strain, triangles): rectangle, annulus, ring. "
                           "beam: the Land 2015 problem-1 box, hexahedra split "
                           "into 5 tetrahedra each; lv_ellipsoid: the Land "
@@ -131,11 +131,21 @@ namespace ifed
                           "<Annulus radii> (boundary ids: inner 1, outer 2, "
                           "y=0: 3, x=0: 4), P2 nodes on the circles; ring: the "
                           "whole annulus around <Annulus centre> (boundary ids: "
-                          "inner 1, outer 2).");
+                          "inner 1, outer 2); shell: the spherical shell between "
+                          "the radii <Annulus radii> around <Annulus centre>, the "
+                          "6 hexahedra of a cube-sphere refined <Global "
+                          "refinements> times on the spheres, 24 tetrahedra per "
+                          "hexahedron (boundary ids: inner 1, outer 2), P2 nodes "
+                          "on the spheres.");
+        prm.declare_entry("Shell cells",
+                          "6",
+                          Patterns::Selection("6|12|24|48|96|192|384|768|1536"),
+                          "shell: the hexahedra of deal.II's hyper_shell before refinement (24, 48 and "
+                          "192 2^m: one layer through the wall, finer along the spheres).");
         prm.declare_entry("Annulus centre",
                           "0, 0",
-                          Patterns::List(Patterns::Double(), 2, 2),
-                          "annulus, ring: the centre, in <Length unit>.");
+                          Patterns::List(Patterns::Double(), 2, 3),
+                          "annulus, ring (x, y), shell (x, y, z): the centre, in <Length unit>.");
         prm.declare_entry("Annulus radii",
                           "1, 2",
                           Patterns::List(Patterns::Double(0), 2, 2),
@@ -424,8 +434,10 @@ namespace ifed
             {
               annulus_radii[d]        = std::stod(r[d]);
               annulus_subdivisions[d] = std::stoi(n[d]);
-              annulus_centre[d]       = std::stod(c[d]);
             }
+          for (unsigned int d = 0; d < 3; ++d)
+            annulus_centre[d] = d < c.size() ? std::stod(c[d]) : 0.0;
+          shell_cells = prm.get_integer("Shell cells");
           require(annulus_radii[0] < annulus_radii[1],
                   "Structure/Mesh/Annulus radii: the inner radius must be smaller than the outer one");
         }
@@ -436,7 +448,7 @@ namespace ifed
           require(std::abs(length_unit - 1e-3) < 1e-15,
                   "Structure/Mesh/Length unit must be mm for Source = " + mesh_source +
                     " (the Land ellipsoid, its fibres and curved geometry are in mm)");
-        if (mesh_source != "beam" && mesh_source != "lv_layered" && dimension() == 3)
+        if (mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && dimension() == 3)
           {
             require(!mesh_file.empty(),
                     "Structure/Mesh/File: empty, but Source = " + mesh_source +
