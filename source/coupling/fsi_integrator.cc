@@ -177,7 +177,11 @@ namespace ifed
         }
 
       std::vector<std::string> columns{"step", "t", dim == 2 ? "structure_area" : "structure_volume", "enclosed",
-                                       "kinetic_energy", "force_x", "force_y"};
+                                       "kinetic_energy", "centroid_x", "centroid_y"};
+      if (dim == 3)
+        columns.push_back("centroid_z");
+      columns.push_back("force_x");
+      columns.push_back("force_y");
       if (dim == 3)
         columns.push_back("force_z");
       columns.push_back("min_J");
@@ -321,22 +325,34 @@ namespace ifed
 
     template <int dim>
     double
-    FsiIntegrator<dim>::structure_measure() const
+    FsiIntegrator<dim>::structure_measure(Point<dim> *centroid) const
     {
       TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
       u = displacement;
-      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values);
+      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(),
+                        update_values | update_gradients | update_JxW_values | update_quadrature_points);
       std::vector<Tensor<2, dim>> g(part.quadrature().size());
+      std::vector<Tensor<1, dim>> v(part.quadrature().size());
       double                      V = 0;
+      Tensor<1, dim>              first_moment;
       for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             fev.reinit(cell);
             fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
+            fev[FEValuesExtractors::Vector(0)].get_function_values(u, v);
             for (unsigned int q = 0; q < g.size(); ++q)
-              V += determinant(unit_symmetric_tensor<dim>() + g[q]) * fev.JxW(q);
+              {
+                const double dV = determinant(unit_symmetric_tensor<dim>() + g[q]) * fev.JxW(q);
+                V += dV;
+                first_moment += (fev.quadrature_point(q) + v[q]) * dV;
+              }
           }
-      return Utilities::MPI::sum(V, comm);
+      V = Utilities::MPI::sum(V, comm);
+      if (centroid)
+        for (unsigned int d = 0; d < dim; ++d)
+          (*centroid)[d] = Utilities::MPI::sum(first_moment[d], comm) / V;
+      return V;
     }
 
     template <int dim>
@@ -379,7 +395,8 @@ namespace ifed
     void
     FsiIntegrator<dim>::record()
     {
-      const double measure  = structure_measure();
+      Point<dim>   centroid;
+      const double measure  = structure_measure(&centroid);
       const double enclosed = enclosed_measure();
       max_measure_drift     = std::max(max_measure_drift, std::abs(measure - initial_measure) / initial_measure);
       if (prm.enclosed_boundary_id >= 0)
@@ -407,6 +424,8 @@ namespace ifed
       J_min = Utilities::MPI::min(J_min, comm);
       min_J = std::min(min_J, J_min);
       std::vector<double> row{double(n_steps), fluid.time(), measure, enclosed, ke};
+      for (unsigned int d = 0; d < dim; ++d)
+        row.push_back(centroid[d]);
       for (unsigned int c = 0; c < dim; ++c)
         row.push_back(last_total_force[c]);
       row.push_back(J_min);
@@ -481,7 +500,10 @@ namespace ifed
       s.set("fsi_steps", double(n_steps));
       s.set("structure_nodes", double(Utilities::MPI::sum(nodes.size(), comm)));
       s.set("structure_" + measure + "_initial", initial_measure);
-      s.set("structure_" + measure + "_final", structure_measure());
+      Point<dim> centroid;
+      s.set("structure_" + measure + "_final", structure_measure(&centroid));
+      for (unsigned int d = 0; d < dim; ++d)
+        s.set(std::string("structure_centroid_") + "xyz"[d] + "_final", centroid[d]);
       s.set("structure_" + measure + "_drift_max", max_measure_drift);
       if (prm.enclosed_boundary_id >= 0)
         {

@@ -113,6 +113,23 @@ namespace ifed
                   }
             }
         }
+      else if (p.mesh_source == "ball")
+        {
+          // deal.II's ball refined on its sphere, 24 tetrahedra per
+          // hexahedron, boundary id 2 (the outer radius)
+          const Point<3>   centre(p.annulus_centre[0], p.annulus_centre[1], p.annulus_centre[2]);
+          Triangulation<3> hex;
+          GridGenerator::hyper_ball(hex, centre, p.annulus_radii[1]);
+          hex.refine_global(p.global_refinements);
+          GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
+          for (const auto &cell : tria.active_cell_iterators())
+            {
+              cell->set_material_id(0);
+              for (const auto f : cell->face_indices())
+                if (cell->face(f)->at_boundary())
+                  cell->face(f)->set_boundary_id(2);
+            }
+        }
       else if (p.mesh_source == "lv_layered")
         {
           // The Land 2015 truncated ellipsoid, structured: a half shell
@@ -227,7 +244,7 @@ namespace ifed
         }
       if (p.length_unit != 1.0)
         GridTools::scale(p.length_unit, tria);
-      if (p.mesh_source != "shell") // the shell is refined on its spheres above
+      if (p.mesh_source != "shell" && p.mesh_source != "ball") // refined on their spheres above
         tria.refine_global(p.global_refinements);
     }
 
@@ -327,6 +344,21 @@ namespace ifed
                   const double ra = (cell->face(f)->vertex(0) - centre).norm();
                   cell->face(f)->set_boundary_id(std::abs(ra - Ri) < tol ? 1 : 2);
                 }
+        }
+      else if (p.mesh_source == "disk")
+        {
+          // deal.II's ball, refined on its circle, 8 triangles per
+          // quadrilateral; the P2 nodes on the circle are moved onto it by
+          // the part (boundary id 2: the outer radius)
+          const Point<2>   centre(p.annulus_centre[0], p.annulus_centre[1]);
+          Triangulation<2> quads;
+          GridGenerator::hyper_ball(quads, centre, p.annulus_radii[1]);
+          quads.refine_global(p.global_refinements);
+          GridGenerator::convert_hypercube_to_simplex_mesh(quads, tria);
+          for (const auto &cell : tria.active_cell_iterators())
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                cell->face(f)->set_boundary_id(2);
         }
       else
         throw InputError("Structure/Mesh/Source = " + p.mesh_source + " is not a 2D mesh source");

@@ -124,7 +124,8 @@ namespace ifed
       const bool            curve = parameters.degree == 2 && parameters.curved_geometry &&
                          (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered" ||
                           parameters.mesh_source == "annulus" || parameters.mesh_source == "ring" ||
-                          parameters.mesh_source == "shell");
+                          parameters.mesh_source == "disk" || parameters.mesh_source == "shell" ||
+                          parameters.mesh_source == "ball");
       TrilinosWrappers::MPI::Vector        x(owned, comm);
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
       // Two passes over owned and ghost cells (every cell that shares an
@@ -183,7 +184,7 @@ namespace ifed
                             cross_product_3d(face->vertex(1) - face->vertex(0), face->vertex(2) - face->vertex(0));
                           if (std::abs(nrm * (X - face->vertex(0))) > 1e-8 * nrm.norm() * face->diameter())
                             continue;
-                          if (parameters.mesh_source == "shell")
+                          if (parameters.mesh_source == "shell" || parameters.mesh_source == "ball")
                             {
                               // the inner (endo id) or outer sphere
                               const double R = parameters.annulus_radii[id == parameters.endo_id ? 0 : 1] *

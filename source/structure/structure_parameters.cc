@@ -112,9 +112,9 @@ namespace ifed
         prm.enter_subsection("Mesh");
         prm.declare_entry("Source",
                           "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|rectangle|annulus|ring"),
-                          "3D: beam, lv_ellipsoid, lv_layered, file, shell; 2D (plane "
-                          "strain, triangles): rectangle, annulus, ring. "
+                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|ball|rectangle|annulus|ring|disk"),
+                          "3D: beam, lv_ellipsoid, lv_layered, file, shell, ball; 2D (plane "
+                          "strain, triangles): rectangle, annulus, ring, disk. "
                           "beam: the Land 2015 problem-1 box, hexahedra split "
                           "into 5 tetrahedra each; lv_ellipsoid: the Land "
                           "2015 truncated ellipsoid meshed by gmsh from "
@@ -131,12 +131,18 @@ namespace ifed
                           "<Annulus radii> (boundary ids: inner 1, outer 2, "
                           "y=0: 3, x=0: 4), P2 nodes on the circles; ring: the "
                           "whole annulus around <Annulus centre> (boundary ids: "
-                          "inner 1, outer 2); shell: the spherical shell between "
+                          "inner 1, outer 2); disk: the disc of radius the second "
+                          "entry of <Annulus radii> around <Annulus centre>, "
+                          "deal.II's 5-quadrilateral ball refined <Global "
+                          "refinements> times, 8 triangles per quadrilateral "
+                          "(boundary id 2); shell: the spherical shell between "
                           "the radii <Annulus radii> around <Annulus centre>, the "
                           "6 hexahedra of a cube-sphere refined <Global "
                           "refinements> times on the spheres, 24 tetrahedra per "
                           "hexahedron (boundary ids: inner 1, outer 2), P2 nodes "
-                          "on the spheres.");
+                          "on the spheres; ball: the 3D disk, deal.II's 7-hexahedron "
+                          "ball refined <Global refinements> times, 24 tetrahedra "
+                          "per hexahedron (boundary id 2).");
         prm.declare_entry("Shell cells",
                           "6",
                           Patterns::Selection("6|12|24|48|96|192|384|768|1536"),
@@ -448,7 +454,8 @@ namespace ifed
           require(std::abs(length_unit - 1e-3) < 1e-15,
                   "Structure/Mesh/Length unit must be mm for Source = " + mesh_source +
                     " (the Land ellipsoid, its fibres and curved geometry are in mm)");
-        if (mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && dimension() == 3)
+        if (mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && mesh_source != "ball" &&
+            dimension() == 3)
           {
             require(!mesh_file.empty(),
                     "Structure/Mesh/File: empty, but Source = " + mesh_source +

@@ -84,9 +84,9 @@ namespace ifed
       void
       fill_summary(Summary &summary) const;
 
-      /** Area (2D) or volume (3D) of the structure, int J dX. */
+      /** Area (2D) or volume (3D) of the structure, int J dX, and its centroid if asked. */
       double
-      structure_measure() const;
+      structure_measure(Point<dim> *centroid = nullptr) const;
       /** Area or volume inside the boundary Enclosed boundary id (current configuration). */
       double
       enclosed_measure() const;

@@ -103,7 +103,10 @@ namespace ifed
       unsigned int
       dimension() const
       {
-        return (mesh_source == "rectangle" || mesh_source == "annulus" || mesh_source == "ring") ? 2 : 3;
+        return (mesh_source == "rectangle" || mesh_source == "annulus" || mesh_source == "ring" ||
+                mesh_source == "disk") ?
+                 2 :
+                 3;
       }
 
       /** Declare subsection "Structure" for the given material ids. */
