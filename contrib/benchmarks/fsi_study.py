@@ -6,6 +6,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py kernels  # ring relaxation at 64^2 with every kernel
   python3 contrib/benchmarks/fsi_study.py equilibrium  # stretched ring at equilibrium: u, p errors and orders over N
   python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
+  python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (lumped, consistent) over N
 Each prints a Markdown table and writes it to doc/tables/<study>.md with the
 command line that produced it.
 """
@@ -168,6 +169,38 @@ def shell():
                         "BSPLINE_3, dt = h/4, errors at t = 0.0625. Orders (parentheses) against the previous grid.")
 
 
+def coupling():
+    rows = []
+    for interaction, mass in (("nodal", "lumped"), ("elemental", "lumped"), ("elemental", "consistent")):
+        for n in (32, 64, 128):
+            s, wall, _ = ifedrun.run(
+                "ring_equilibrium_2d.prm",
+                {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (max(1, n // 32), n),
+                 "Structure/Write VTU": "false",
+                 "Fluid/Cells": "%d, %d" % (n, n),
+                 "Fluid/Time/Time step": repr(0.25 / n),
+                 "Fluid/Time/End time": repr(32 * 0.25 / 64),
+                 "Fluid/Output/Write VTU": "false",
+                 "Coupling/Interaction": interaction,
+                 "Coupling/Mass matrix": mass},
+                "fsi_coupling_%s_%s_n%d" % (interaction, mass, n))
+            points = s.get("elemental_points", s.get("structure_nodes"))
+            rows.append([interaction + ("" if interaction == "nodal" else " " + mass), "%d^2" % n, fmt(points),
+                         fmt(s.get("velocity_error_l1")), fmt(s.get("velocity_error_l2")),
+                         fmt(s.get("pressure_error_l1")), fmt(s.get("pressure_error_l2")),
+                         fmt(s.get("enclosed_area_drift_max")), fmt(s.get("spread_force_error_max")),
+                         fmt((s.get("fsi_spread_seconds_per_step", 0) + s.get("fsi_interpolation_seconds_per_step", 0)) * 1e3),
+                         fmt(wall), "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]])
+    ifedrun.write_table("fsi_study.py", "coupling", "fsi_coupling",
+                        ["coupling", "grid", "interaction points", "u L1", "u L2", "p L1", "p L2",
+                         "enclosed area drift", "spread force error", "spread + 2 interpolations ms/step",
+                         "wall (s)", "status"], rows,
+                        "The stretched ring at equilibrium (as in fsi_equilibrium): nodal coupling against the "
+                        "elemental coupling of Griffith & Luo 2017 (Point density 2, lumped or consistent mass "
+                        "matrix), BSPLINE_3, P2, dt = h/4, t = 0.125. Spread force error: |sum_x f h^2 - sum_i b_i| "
+                        "/ sum_i |b_i|, the largest over the steps.")
+
+
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
-    {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell}[study]()
+    {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling}[study]()

@@ -6,6 +6,13 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_fe_field.h>
 
+#include <deal.II/dofs/dof_tools.h>
+
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
 
@@ -36,10 +43,23 @@ namespace ifed
                         "The regularized delta function of spreading and interpolation (BSPLINE_3: the paper's).");
       prm.declare_entry("Interaction",
                         "nodal",
-                        Patterns::Selection("nodal"),
+                        Patterns::Selection("nodal|elemental"),
                         "nodal: spread the nodal load vector from the nodes and interpolate the velocity at "
-                        "the nodes, no mass solve (Wells et al. 2023; the paper's choice). The elemental "
-                        "coupling of Griffith & Luo 2017 comes in a later release.");
+                        "the nodes, no mass solve (Wells et al. 2023; the paper's choice). elemental (Griffith "
+                        "& Luo 2017): the force density F = M^-1 b spread from Gauss points chosen per "
+                        "deformed element (Point density), the velocity by an L2 projection.");
+      prm.declare_entry("Point density",
+                        "2",
+                        Patterns::Double(0),
+                        "elemental: Gauss points per fluid cell along an element: an element whose deformed "
+                        "size is d fluid cells gets max(ceil(density d), degree + 1) points per direction "
+                        "(IBAMR's IB_point_density).");
+      prm.declare_entry("Mass matrix",
+                        "lumped",
+                        Patterns::Selection("lumped|consistent"),
+                        "elemental: the mass matrix of the force-density and velocity projections, the "
+                        "nodal-quadrature lumped one (a division) or the consistent one (CG, Jacobi, "
+                        "tolerance 1e-12).");
       prm.declare_entry("Initial displacement",
                         "",
                         Patterns::Anything(),
@@ -69,6 +89,8 @@ namespace ifed
       prm.enter_subsection("Coupling");
       kernel               = prm.get("Kernel");
       interaction          = prm.get("Interaction");
+      point_density        = prm.get_double("Point density");
+      consistent_mass      = prm.get("Mass matrix") == "consistent";
       initial_displacement = prm.get("Initial displacement");
       series_interval      = prm.get_integer("Series interval");
       stability_constant   = prm.get_double("Stability constant");
@@ -156,6 +178,35 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         mean_velocity[c].assign(fluid.layout().size, 0.0);
 
+      if (prm.interaction == "elemental" && prm.consistent_mass)
+        {
+          TrilinosWrappers::SparsityPattern sp_mass(part.owned, part.owned, part.relevant, comm);
+          DoFTools::make_sparsity_pattern(part.dof_handler, sp_mass, AffineConstraints<double>(), false,
+                                          Utilities::MPI::this_mpi_process(comm));
+          sp_mass.compress();
+          mass_matrix.reinit(sp_mass);
+          const QGaussSimplex<dim> quad(sp.degree + 1);
+          FEValues<dim>            fev(*part.mapping, *part.fe, quad, update_values | update_JxW_values);
+          const unsigned int       n = part.fe->n_dofs_per_cell();
+          FullMatrix<double>       M(n, n);
+          std::vector<types::global_dof_index> ind(n);
+          for (const auto &cell : part.dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                fev.reinit(cell);
+                M = 0;
+                for (unsigned int q = 0; q < quad.size(); ++q)
+                  for (unsigned int i = 0; i < n; ++i)
+                    for (unsigned int j = 0; j < n; ++j)
+                      if (part.component[i] == part.component[j])
+                        M(i, j) += fev.shape_value_component(i, q, part.component[i]) *
+                                   fev.shape_value_component(j, q, part.component[j]) * fev.JxW(q);
+                cell->get_dof_indices(ind);
+                mass_matrix.add(ind, M);
+              }
+          mass_matrix.compress(VectorOperation::add);
+        }
+
       displacement.reinit(part.owned, comm);
       velocity.reinit(part.owned, comm);
       load.reinit(part.owned, comm);
@@ -194,7 +245,8 @@ namespace ifed
 
       record();
       write_structure(vtu_count++);
-      log << "Coupling: " << Utilities::MPI::sum(nodes.size(), comm) << " nodes, nodal coupling, kernel "
+      log << "Coupling: " << Utilities::MPI::sum(nodes.size(), comm) << " nodes, " << prm.interaction
+          << " coupling, kernel "
           << prm.kernel << ", dt = " << fp.time_step << "\n";
     }
 
@@ -215,7 +267,13 @@ namespace ifed
                                              const TrilinosWrappers::MPI::Vector     &u,
                                              TrilinosWrappers::MPI::Vector           &U)
     {
-      Timer                       timer;
+      Timer timer;
+      if (prm.interaction == "elemental")
+        {
+          interpolate_elemental(v, u, U);
+          interpolation_seconds += timer.wall_time();
+          return;
+        }
       std::vector<Tensor<1, dim>> values;
       transfer->interpolate(v, node_positions(u), values);
       for (std::size_t q = 0; q < nodes.size(); ++q)
@@ -289,8 +347,40 @@ namespace ifed
       auto &f = fluid.body_force();
       for (unsigned int c = 0; c < dim; ++c)
         std::fill(f[c].begin(), f[c].end(), 0.0);
-      transfer->spread(X, V, f);
+      if (prm.interaction == "elemental")
+        spread_elemental(half);
+      else
+        transfer->spread(X, V, f);
       spread_seconds += timer.wall_time();
+      // the total force on the grid against the total nodal load (equal for
+      // nodal coupling and for the consistent elemental projection)
+      {
+        double grid_total[3] = {0, 0, 0}, load_total[3] = {0, 0, 0}, load_size = 0;
+        for (unsigned int c = 0; c < dim; ++c)
+          {
+            fluid::Index3 b, e;
+            fluid.layout().owned_range(int(c), b, e);
+            for (int k = b[2]; k < e[2]; ++k)
+              for (int j = b[1]; j < e[1]; ++j)
+                for (int i = b[0]; i < e[0]; ++i)
+                  grid_total[c] += f[c][fluid.layout().index(i, j, k)];
+            grid_total[c] *= std::pow(fluid.cell_size(), dim);
+          }
+        for (const auto &node : nodes)
+          for (unsigned int c = 0; c < dim; ++c)
+            {
+              load_total[c] += load[node[c]];
+              load_size += std::abs(load[node[c]]);
+            }
+        MPI_Allreduce(MPI_IN_PLACE, grid_total, 3, MPI_DOUBLE, MPI_SUM, comm);
+        MPI_Allreduce(MPI_IN_PLACE, load_total, 3, MPI_DOUBLE, MPI_SUM, comm);
+        load_size = Utilities::MPI::sum(load_size, comm);
+        double d  = 0;
+        for (unsigned int c = 0; c < dim; ++c)
+          d = std::max(d, std::abs(grid_total[c] - load_total[c]));
+        if (load_size > 0)
+          max_spread_error = std::max(max_spread_error, d / load_size);
+      }
       // 4. the fluid
       timer.restart();
       fluid.advance(dt);
@@ -321,6 +411,199 @@ namespace ifed
         record();
       if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)
         write_structure(vtu_count++);
+    }
+
+    template <int dim>
+    const FEValues<dim> &
+    FsiIntegrator<dim>::element_values(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                                       const double                                          size_in_cells)
+    {
+      const unsigned int m =
+        std::max(sp.degree + 1, (unsigned int)std::ceil(prm.point_density * size_in_cells - 1e-12));
+      auto &fev = element_rules[m];
+      if (!fev)
+        {
+          // symmetric rules with positive weights while they exist (7 points
+          // per direction in 2D, 5 in 3D), then a collapsed Gauss rule
+          Quadrature<dim> rule;
+          if (m <= (dim == 2 ? 7u : 5u))
+            rule = QWitherdenVincentSimplex<dim>(m);
+          else
+            {
+              const QGauss<1>         g(m);
+              std::vector<Point<dim>> points;
+              std::vector<double>     weights;
+              for (unsigned int a = 0; a < m; ++a)
+                for (unsigned int b = 0; b < m; ++b)
+                  for (unsigned int c = 0; c < (dim == 3 ? m : 1u); ++c)
+                    {
+                      const double s0 = g.point(a)[0], s1 = g.point(b)[0], s2 = dim == 3 ? g.point(c)[0] : 0.0;
+                      Point<dim>   x;
+                      x[0] = s0;
+                      x[1] = s1 * (1 - s0);
+                      double w = g.weight(a) * g.weight(b) * (1 - s0);
+                      if (dim == 3)
+                        {
+                          x[dim - 1] = s2 * (1 - s0) * (1 - s1);
+                          w *= g.weight(c) * (1 - s0) * (1 - s1);
+                        }
+                      points.push_back(x);
+                      weights.push_back(w);
+                    }
+              rule = Quadrature<dim>(points, weights);
+            }
+          fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, rule, update_values | update_JxW_values);
+        }
+      fev->reinit(cell);
+      return *fev;
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::elemental_points(
+      const TrilinosWrappers::MPI::Vector &u,
+      std::vector<Point<dim>>             &X,
+      const std::function<void(const typename DoFHandler<dim>::active_cell_iterator &, const FEValues<dim> &,
+                               std::size_t)> &visit)
+    {
+      X.clear();
+      const unsigned int n = part.fe->n_dofs_per_cell();
+      Vector<double>     x_local(n), u_local(n);
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            cell->get_dof_values(part.reference_position, x_local);
+            cell->get_dof_values(u, u_local);
+            x_local += u_local;
+            // the deformed element's size: its largest vertex distance
+            // (vertex DoFs come first in FE_SimplexP)
+            double size = 0;
+            for (unsigned int a = 0; a <= dim; ++a)
+              for (unsigned int b = a + 1; b <= dim; ++b)
+                {
+                  double d2 = 0;
+                  for (unsigned int c = 0; c < dim; ++c)
+                    {
+                      const double d = x_local(part.fe->component_to_system_index(c, a)) -
+                                       x_local(part.fe->component_to_system_index(c, b));
+                      d2 += d * d;
+                    }
+                  size = std::max(size, std::sqrt(d2));
+                }
+            const FEValues<dim> &fev   = element_values(cell, size / fluid.cell_size());
+            const std::size_t    first = X.size();
+            for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+              {
+                Point<dim> x;
+                for (unsigned int i = 0; i < n; ++i)
+                  x[part.component[i]] += x_local(i) * fev.shape_value_component(i, q, part.component[i]);
+                X.push_back(x);
+              }
+            visit(cell, fev, first);
+          }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::mass_solve(const TrilinosWrappers::MPI::Vector &b, TrilinosWrappers::MPI::Vector &x)
+    {
+      if (!prm.consistent_mass)
+        {
+          for (const auto i : part.owned)
+            x[i] = b[i] / part.lumped_mass[i];
+          x.compress(VectorOperation::insert);
+          return;
+        }
+      SolverControl                               control(1000, 1e-12 * b.l2_norm());
+      SolverCG<TrilinosWrappers::MPI::Vector>     cg(control);
+      TrilinosWrappers::PreconditionJacobi        jacobi;
+      jacobi.initialize(mass_matrix);
+      x = 0;
+      cg.solve(mass_matrix, x, b, jacobi);
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::spread_elemental(const TrilinosWrappers::MPI::Vector &u)
+    {
+      // F = M^-1 b, evaluated at the points, times their JxW
+      TrilinosWrappers::MPI::Vector F(part.owned, comm), Fg(part.owned, part.relevant, comm),
+        ug(part.owned, part.relevant, comm);
+      mass_solve(load, F);
+      Fg = F;
+      ug = u;
+      const unsigned int          n = part.fe->n_dofs_per_cell();
+      Vector<double>              F_local(n);
+      std::vector<Tensor<1, dim>> V;
+      std::vector<Point<dim>>     X;
+      elemental_points(ug, X, [&](const auto &cell, const FEValues<dim> &fev, const std::size_t first) {
+        cell->get_dof_values(Fg, F_local);
+        V.resize(first + fev.n_quadrature_points);
+        for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+          {
+            Tensor<1, dim> v;
+            for (unsigned int i = 0; i < n; ++i)
+              v[part.component[i]] += F_local(i) * fev.shape_value_component(i, q, part.component[i]);
+            V[first + q] = v * fev.JxW(q);
+          }
+      });
+      elemental_points_total = Utilities::MPI::sum((unsigned long long)X.size(), comm);
+      transfer->spread(X, V, fluid.body_force());
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::interpolate_elemental(const std::array<std::vector<double>, 3> &v,
+                                              const TrilinosWrappers::MPI::Vector     &u,
+                                              TrilinosWrappers::MPI::Vector           &U)
+    {
+      // U = M^-1 RHS, RHS_i = sum_q phi_i(X_q) u(chi(X_q)) JxW_q
+      TrilinosWrappers::MPI::Vector ug(part.owned, part.relevant, comm), rhs(part.owned, comm);
+      ug = u;
+      std::vector<Point<dim>> X;
+      std::vector<std::pair<typename DoFHandler<dim>::active_cell_iterator, std::size_t>> cells;
+      std::vector<const FEValues<dim> *>                                                   rules;
+      elemental_points(ug, X, [&](const auto &cell, const FEValues<dim> &fev, const std::size_t first) {
+        cells.emplace_back(cell, first);
+        rules.push_back(&fev);
+      });
+      std::vector<Tensor<1, dim>> values;
+      transfer->interpolate(v, X, values);
+      const unsigned int                   n = part.fe->n_dofs_per_cell();
+      Vector<double>                       local(n);
+      std::vector<types::global_dof_index> ind(n);
+      Vector<double>                       x_local(n), u_local(n);
+      for (std::size_t k = 0; k < cells.size(); ++k)
+        {
+          // the rule of this cell again (FEValues objects are shared by size)
+          const auto &cell = cells[k].first;
+          cell->get_dof_values(part.reference_position, x_local);
+          cell->get_dof_values(ug, u_local);
+          x_local += u_local;
+          double size = 0;
+          for (unsigned int a = 0; a <= dim; ++a)
+            for (unsigned int b = a + 1; b <= dim; ++b)
+              {
+                double d2 = 0;
+                for (unsigned int c = 0; c < dim; ++c)
+                  {
+                    const double d = x_local(part.fe->component_to_system_index(c, a)) -
+                                     x_local(part.fe->component_to_system_index(c, b));
+                    d2 += d * d;
+                  }
+                size = std::max(size, std::sqrt(d2));
+              }
+          const FEValues<dim> &fev = element_values(cell, size / fluid.cell_size());
+          local                    = 0;
+          for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+            for (unsigned int i = 0; i < n; ++i)
+              local(i) += fev.shape_value_component(i, q, part.component[i]) *
+                          values[cells[k].second + q][part.component[i]] * fev.JxW(q);
+          cell->get_dof_indices(ind);
+          rhs.add(ind, local);
+        }
+      rhs.compress(VectorOperation::add);
+      mass_solve(rhs, U);
     }
 
     template <int dim>
@@ -512,9 +795,13 @@ namespace ifed
           s.set("enclosed_" + measure + "_drift_max", max_enclosed_drift);
         }
       s.set("structure_min_J", min_J);
+      if (prm.interaction == "elemental")
+        s.set("elemental_points", double(elemental_points_total));
       // the net force of the structure on the fluid, relative to the largest
       // nodal load (0 for internal forces: momentum is conserved)
       s.set("structure_net_force_relative_max", max_load > 0 ? max_total_force / max_load : 0.0);
+      // |sum_x f h^dim - sum_i b_i| / sum_i |b_i|, the largest over the steps
+      s.set("spread_force_error_max", max_spread_error);
       double t[4] = {force_seconds, spread_seconds, fluid_seconds, interpolation_seconds};
       MPI_Allreduce(MPI_IN_PLACE, t, 4, MPI_DOUBLE, MPI_MAX, comm);
       const double n = std::max(1u, n_steps);

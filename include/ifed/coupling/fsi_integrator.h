@@ -6,7 +6,10 @@
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
 
+#include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
+
+#include <deal.II/fe/fe_values.h>
 
 #include <ifed/base/summary.h>
 #include <ifed/coupling/mac_transfer.h>
@@ -16,7 +19,9 @@
 #include <ifed/structure/part.h>
 #include <ifed/structure/structure_parameters.h>
 
+#include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -31,6 +36,8 @@ namespace ifed
     {
       std::string  kernel      = "BSPLINE_3";
       std::string  interaction = "nodal";
+      double       point_density = 2;         ///< elemental: points per fluid cell along an element
+      bool         consistent_mass = false;   ///< elemental: consistent (CG) or lumped mass solves
       std::string  initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none
       unsigned int series_interval = 1;
       double       stability_constant = 1.25; ///< C of dt <= C h sqrt(rho / beta)
@@ -102,6 +109,31 @@ namespace ifed
                            dealii::TrilinosWrappers::MPI::Vector       &U);
       void
       check_state(const dealii::TrilinosWrappers::MPI::Vector &u);
+
+      // elemental coupling (Griffith & Luo 2017)
+      /** The quadrature of an element whose deformed size is @p size_in_cells fluid cells. */
+      const dealii::FEValues<dim> &
+      element_values(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double size_in_cells);
+      /**
+       * The interaction points of every owned cell at the positions X + @p u
+       * (ghosted): their positions, and per cell the first point and the
+       * FEValues (reinit'ed in turn by @p visit).
+       */
+      void
+      elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u,
+                       std::vector<Point<dim>>                     &X,
+                       const std::function<void(const typename dealii::DoFHandler<dim>::active_cell_iterator &,
+                                                const dealii::FEValues<dim> &, std::size_t)> &visit);
+      /** Solve M x = b with the lumped or the consistent mass matrix (unit density). */
+      void
+      mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b, dealii::TrilinosWrappers::MPI::Vector &x);
+      /** Spread the force density of the nodal load @p load_vector from the positions X + @p u. */
+      void
+      spread_elemental(const dealii::TrilinosWrappers::MPI::Vector &u);
+      void
+      interpolate_elemental(const std::array<std::vector<double>, 3> &v,
+                            const dealii::TrilinosWrappers::MPI::Vector &u,
+                            dealii::TrilinosWrappers::MPI::Vector       &U);
       void
       record();
       void
@@ -123,10 +155,13 @@ namespace ifed
       dealii::TrilinosWrappers::MPI::Vector displacement, velocity; ///< owned
       dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
       std::array<std::vector<double>, 3>     mean_velocity;
+      std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>> element_rules; ///< by points per direction
+      dealii::TrilinosWrappers::SparseMatrix mass_matrix;            ///< consistent, unit density
+      unsigned long long                     elemental_points_total = 0;
 
       unsigned int n_steps = 0;
       double       initial_measure = 0, initial_enclosed = 0;
-      double       max_total_force = 0, max_load = 0;
+      double       max_total_force = 0, max_load = 0, max_spread_error = 0;
       double       max_measure_drift = 0, max_enclosed_drift = 0, min_J = std::numeric_limits<double>::max();
       double       force_seconds = 0, spread_seconds = 0, fluid_seconds = 0, interpolation_seconds = 0;
       Tensor<1, dim> last_total_force;
