@@ -459,6 +459,27 @@ namespace ifed
     }
 
     template <int dim>
+    double
+    FsiIntegrator<dim>::deformed_size(const Vector<double> &x_local) const
+    {
+      // the largest vertex distance (vertex DoFs come first in FE_SimplexP)
+      double size = 0;
+      for (unsigned int a = 0; a <= dim; ++a)
+        for (unsigned int b = a + 1; b <= dim; ++b)
+          {
+            double d2 = 0;
+            for (unsigned int c = 0; c < dim; ++c)
+              {
+                const double d =
+                  x_local(part.fe->component_to_system_index(c, a)) - x_local(part.fe->component_to_system_index(c, b));
+                d2 += d * d;
+              }
+            size = std::max(size, std::sqrt(d2));
+          }
+      return size;
+    }
+
+    template <int dim>
     void
     FsiIntegrator<dim>::elemental_points(
       const TrilinosWrappers::MPI::Vector &u,
@@ -475,22 +496,7 @@ namespace ifed
             cell->get_dof_values(part.reference_position, x_local);
             cell->get_dof_values(u, u_local);
             x_local += u_local;
-            // the deformed element's size: its largest vertex distance
-            // (vertex DoFs come first in FE_SimplexP)
-            double size = 0;
-            for (unsigned int a = 0; a <= dim; ++a)
-              for (unsigned int b = a + 1; b <= dim; ++b)
-                {
-                  double d2 = 0;
-                  for (unsigned int c = 0; c < dim; ++c)
-                    {
-                      const double d = x_local(part.fe->component_to_system_index(c, a)) -
-                                       x_local(part.fe->component_to_system_index(c, b));
-                      d2 += d * d;
-                    }
-                  size = std::max(size, std::sqrt(d2));
-                }
-            const FEValues<dim> &fev   = element_values(cell, size / fluid.cell_size());
+            const FEValues<dim> &fev   = element_values(cell, deformed_size(x_local) / fluid.cell_size());
             const std::size_t    first = X.size();
             for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
               {
@@ -580,20 +586,7 @@ namespace ifed
           cell->get_dof_values(part.reference_position, x_local);
           cell->get_dof_values(ug, u_local);
           x_local += u_local;
-          double size = 0;
-          for (unsigned int a = 0; a <= dim; ++a)
-            for (unsigned int b = a + 1; b <= dim; ++b)
-              {
-                double d2 = 0;
-                for (unsigned int c = 0; c < dim; ++c)
-                  {
-                    const double d = x_local(part.fe->component_to_system_index(c, a)) -
-                                     x_local(part.fe->component_to_system_index(c, b));
-                    d2 += d * d;
-                  }
-                size = std::max(size, std::sqrt(d2));
-              }
-          const FEValues<dim> &fev = element_values(cell, size / fluid.cell_size());
+          const FEValues<dim> &fev = element_values(cell, deformed_size(x_local) / fluid.cell_size());
           local                    = 0;
           for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
             for (unsigned int i = 0; i < n; ++i)

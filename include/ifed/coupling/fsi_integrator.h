@@ -111,6 +111,9 @@ namespace ifed
       check_state(const dealii::TrilinosWrappers::MPI::Vector &u);
 
       // elemental coupling (Griffith & Luo 2017)
+      /** The size of a deformed element from its positions at the DoFs: its largest vertex distance. */
+      double
+      deformed_size(const dealii::Vector<double> &x_local) const;
       /** The quadrature of an element whose deformed size is @p size_in_cells fluid cells. */
       const dealii::FEValues<dim> &
       element_values(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double size_in_cells);
