@@ -745,6 +745,39 @@ namespace ifed
       v = velocity;
       data_out.add_data_vector(v, std::vector<std::string>(dim, "velocity"), DataOut<dim>::type_dof_data,
                                interpretation);
+      // per cell: the mean J, the mean fibre direction (reference), the material
+      Vector<float>              J_cell(part.tria.n_active_cells()), material(part.tria.n_active_cells());
+      std::vector<Vector<float>> fibre(3, Vector<float>(part.tria.n_active_cells()));
+      {
+        FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values);
+        std::vector<Tensor<2, dim>> g(part.quadrature().size());
+        for (const auto &cell : part.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fev.reinit(cell);
+              fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
+              double J = 0, V = 0;
+              for (unsigned int q = 0; q < g.size(); ++q)
+                {
+                  J += determinant(unit_symmetric_tensor<dim>() + g[q]) * fev.JxW(q);
+                  V += fev.JxW(q);
+                }
+              J_cell[cell->active_cell_index()]   = J / V;
+              material[cell->active_cell_index()] = cell->material_id();
+              Tensor<1, 3> f;
+              for (const auto &frame : part.fibre_frames(cell))
+                f += frame.f;
+              if (f.norm() > 0)
+                f /= f.norm();
+              for (unsigned int d = 0; d < 3; ++d)
+                fibre[d][cell->active_cell_index()] = f[d];
+            }
+      }
+      data_out.add_data_vector(J_cell, "J");
+      data_out.add_data_vector(material, "material_id");
+      data_out.add_data_vector(fibre[0], "fibre_x");
+      data_out.add_data_vector(fibre[1], "fibre_y");
+      data_out.add_data_vector(fibre[2], "fibre_z");
       data_out.build_patches(deformed, sp.degree);
       const std::string name =
         data_out.write_vtu_with_pvtu_record(sp.output_directory + "/", "structure", index, comm, 4);
