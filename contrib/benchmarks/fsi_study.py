@@ -7,6 +7,8 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py equilibrium  # stretched ring at equilibrium: u, p errors and orders over N
   python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (lumped, consistent) over N
+  python3 contrib/benchmarks/fsi_study.py trade    # the ring at equilibrium at 64^2: mesh factor x kernel x coupling, error against cost
+                                                   # (with matplotlib, e.g. /usr/bin/python3 on Debian: also doc/fsi_trade.png)
 Each prints a Markdown table and writes it to doc/tables/<study>.md with the
 command line that produced it.
 """
@@ -201,6 +203,65 @@ def coupling():
                         "/ sum_i |b_i|, the largest over the steps.")
 
 
+def trade():
+    """Mesh factor (P2 element size / h along the ring) x kernel x coupling on the ring at equilibrium, 64^2."""
+    rows, points = [], []
+    n = 64
+    circumference = 2 * 3.141592653589793 * 0.28125 * 1.1  # mid-radius, deformed
+    wall = 0.0625 * 1.1
+    for mfac in (0.5, 1, 2, 4):
+        n_theta = max(8, int(round(circumference * n / mfac)))
+        n_r = max(1, int(round(wall * n / mfac)))
+        for kernel in ("BSPLINE_3", "IB_4"):
+            for interaction, mass in (("nodal", "lumped"), ("elemental", "consistent")):
+                s, wall_s, _ = ifedrun.run(
+                    "ring_equilibrium_2d.prm",
+                    {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (n_r, n_theta),
+                     "Structure/Write VTU": "false",
+                     "Fluid/Output/Write VTU": "false",
+                     "Coupling/Kernel": kernel,
+                     "Coupling/Interaction": interaction,
+                     "Coupling/Mass matrix": mass},
+                    "fsi_trade_m%g_%s_%s" % (mfac, kernel, interaction))
+                ok = s.get("_returncode") == 0
+                step = sum(s.get(k, 0) for k in ("fsi_force_seconds_per_step", "fsi_spread_seconds_per_step",
+                                                  "fsi_fluid_seconds_per_step", "fsi_interpolation_seconds_per_step"))
+                label = "%s %s MFAC %g" % (kernel, interaction, mfac)
+                rows.append([mfac, "%d x %d" % (n_r, n_theta), kernel, interaction, fmt(s.get("velocity_error_l2")),
+                             fmt(s.get("pressure_error_l1")), fmt(s.get("enclosed_area_drift_max")),
+                             fmt(step * 1e3), fmt(wall_s),
+                             "ok" if ok else "stopped: " + s.get("_stderr", "")[:80]])
+                if ok and s.get("pressure_error_l1"):
+                    points.append((step * 1e3, s["pressure_error_l1"], label, interaction, kernel))
+    ifedrun.write_table("fsi_study.py", "trade", "fsi_trade",
+                        ["mesh factor", "quads (radial x circumferential)", "kernel", "coupling", "u L2", "p L1",
+                         "enclosed area drift", "ms per step", "wall (s)", "status"], rows,
+                        "The stretched ring at equilibrium at 64^2 (parameters/ring_equilibrium_2d.prm), 32 steps: "
+                        "mesh factor = P2 element size / h along the ring (node spacing is half of it); elemental: "
+                        "Point density 2, consistent mass. Cost: seconds per FSI step on one rank.")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("(no matplotlib: no PNG)")
+        return
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for cost, err, label, interaction, kernel in points:
+        ax.scatter(cost, err, marker="o" if interaction == "nodal" else "s",
+                   color="C0" if kernel == "BSPLINE_3" else "C1")
+        ax.annotate(label.split(" MFAC ")[1], (cost, err), fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("ms per FSI step (1 rank)")
+    ax.set_ylabel("pressure error L1")
+    ax.set_title("ring at equilibrium, 64^2: circles nodal, squares elemental; blue BSPLINE_3, orange IB_4;\n"
+                 "labels: mesh factor", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_trade.png"), dpi=120)
+
+
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
-    {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling}[study]()
+    {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
+     "trade": trade}[study]()
