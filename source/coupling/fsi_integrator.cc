@@ -414,9 +414,9 @@ namespace ifed
     }
 
     template <int dim>
-    const FEValues<dim> &
-    FsiIntegrator<dim>::element_values(const typename DoFHandler<dim>::active_cell_iterator &cell,
-                                       const double                                          size_in_cells)
+    typename FsiIntegrator<dim>::ElementRule
+    FsiIntegrator<dim>::element_rule(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                                     const double                                          size_in_cells)
     {
       const unsigned int m =
         std::max(sp.degree + 1, (unsigned int)std::ceil(prm.point_density * size_in_cells - 1e-12));
@@ -453,9 +453,22 @@ namespace ifed
               rule = Quadrature<dim>(points, weights);
             }
           fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, rule, update_values | update_JxW_values);
+          // the shape values do not depend on the cell (FE_SimplexP)
+          fev->reinit(cell);
+          FullMatrix<double> &phi = rule_shape_values[m];
+          phi.reinit(fev->n_quadrature_points, part.fe->n_dofs_per_cell());
+          for (unsigned int q = 0; q < fev->n_quadrature_points; ++q)
+            for (unsigned int i = 0; i < part.fe->n_dofs_per_cell(); ++i)
+              phi(q, i) = fev->shape_value_component(i, q, part.component[i]);
         }
-      fev->reinit(cell);
-      return *fev;
+      auto &entry = cell_JxW[cell->active_cell_index()];
+      if (entry.first != m)
+        {
+          fev->reinit(cell);
+          entry.first = m;
+          entry.second.assign(fev->get_JxW_values().begin(), fev->get_JxW_values().end());
+        }
+      return ElementRule{&rule_shape_values[m], &entry.second};
     }
 
     template <int dim>
@@ -484,10 +497,12 @@ namespace ifed
     FsiIntegrator<dim>::elemental_points(
       const TrilinosWrappers::MPI::Vector &u,
       std::vector<Point<dim>>             &X,
-      const std::function<void(const typename DoFHandler<dim>::active_cell_iterator &, const FEValues<dim> &,
+      const std::function<void(const typename DoFHandler<dim>::active_cell_iterator &, const ElementRule &,
                                std::size_t)> &visit)
     {
       X.clear();
+      if (cell_JxW.empty())
+        cell_JxW.assign(part.tria.n_active_cells(), {0u, {}});
       const unsigned int n = part.fe->n_dofs_per_cell();
       Vector<double>     x_local(n), u_local(n);
       for (const auto &cell : part.dof_handler.active_cell_iterators())
@@ -496,16 +511,17 @@ namespace ifed
             cell->get_dof_values(part.reference_position, x_local);
             cell->get_dof_values(u, u_local);
             x_local += u_local;
-            const FEValues<dim> &fev   = element_values(cell, deformed_size(x_local) / fluid.cell_size());
-            const std::size_t    first = X.size();
-            for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+            const ElementRule  rule  = element_rule(cell, deformed_size(x_local) / fluid.cell_size());
+            const std::size_t  first = X.size();
+            const auto        &phi   = *rule.phi;
+            for (unsigned int q = 0; q < phi.m(); ++q)
               {
                 Point<dim> x;
                 for (unsigned int i = 0; i < n; ++i)
-                  x[part.component[i]] += x_local(i) * fev.shape_value_component(i, q, part.component[i]);
+                  x[part.component[i]] += x_local(i) * phi(q, i);
                 X.push_back(x);
               }
-            visit(cell, fev, first);
+            visit(cell, rule, first);
           }
     }
 
@@ -542,15 +558,16 @@ namespace ifed
       Vector<double>              F_local(n);
       std::vector<Tensor<1, dim>> V;
       std::vector<Point<dim>>     X;
-      elemental_points(ug, X, [&](const auto &cell, const FEValues<dim> &fev, const std::size_t first) {
+      elemental_points(ug, X, [&](const auto &cell, const ElementRule &rule, const std::size_t first) {
         cell->get_dof_values(Fg, F_local);
-        V.resize(first + fev.n_quadrature_points);
-        for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+        const auto &phi = *rule.phi;
+        V.resize(first + phi.m());
+        for (unsigned int q = 0; q < phi.m(); ++q)
           {
             Tensor<1, dim> v;
             for (unsigned int i = 0; i < n; ++i)
-              v[part.component[i]] += F_local(i) * fev.shape_value_component(i, q, part.component[i]);
-            V[first + q] = v * fev.JxW(q);
+              v[part.component[i]] += F_local(i) * phi(q, i);
+            V[first + q] = v * (*rule.JxW)[q];
           }
       });
       elemental_points_total = Utilities::MPI::sum((unsigned long long)X.size(), comm);
@@ -568,31 +585,25 @@ namespace ifed
       ug = u;
       std::vector<Point<dim>> X;
       std::vector<std::pair<typename DoFHandler<dim>::active_cell_iterator, std::size_t>> cells;
-      std::vector<const FEValues<dim> *>                                                   rules;
-      elemental_points(ug, X, [&](const auto &cell, const FEValues<dim> &fev, const std::size_t first) {
+      std::vector<ElementRule>                                                             rules;
+      elemental_points(ug, X, [&](const auto &cell, const ElementRule &rule, const std::size_t first) {
         cells.emplace_back(cell, first);
-        rules.push_back(&fev);
+        rules.push_back(rule);
       });
       std::vector<Tensor<1, dim>> values;
       transfer->interpolate(v, X, values);
       const unsigned int                   n = part.fe->n_dofs_per_cell();
       Vector<double>                       local(n);
       std::vector<types::global_dof_index> ind(n);
-      Vector<double>                       x_local(n), u_local(n);
       for (std::size_t k = 0; k < cells.size(); ++k)
         {
-          // the rule of this cell again (FEValues objects are shared by size)
-          const auto &cell = cells[k].first;
-          cell->get_dof_values(part.reference_position, x_local);
-          cell->get_dof_values(ug, u_local);
-          x_local += u_local;
-          const FEValues<dim> &fev = element_values(cell, deformed_size(x_local) / fluid.cell_size());
-          local                    = 0;
-          for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+          const auto &phi = *rules[k].phi;
+          const auto &JxW = *rules[k].JxW;
+          local           = 0;
+          for (unsigned int q = 0; q < phi.m(); ++q)
             for (unsigned int i = 0; i < n; ++i)
-              local(i) += fev.shape_value_component(i, q, part.component[i]) *
-                          values[cells[k].second + q][part.component[i]] * fev.JxW(q);
-          cell->get_dof_indices(ind);
+              local(i) += phi(q, i) * values[cells[k].second + q][part.component[i]] * JxW[q];
+          cells[k].first->get_dof_indices(ind);
           rhs.add(ind, local);
         }
       rhs.compress(VectorOperation::add);

@@ -11,6 +11,8 @@
 
 #include <deal.II/fe/fe_values.h>
 
+#include <deal.II/lac/full_matrix.h>
+
 #include <ifed/base/summary.h>
 #include <ifed/coupling/mac_transfer.h>
 #include <ifed/fluid/fluid_parameters.h>
@@ -114,19 +116,29 @@ namespace ifed
       /** The size of a deformed element from its positions at the DoFs: its largest vertex distance. */
       double
       deformed_size(const dealii::Vector<double> &x_local) const;
-      /** The quadrature of an element whose deformed size is @p size_in_cells fluid cells. */
-      const dealii::FEValues<dim> &
-      element_values(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double size_in_cells);
+      /** The rule of an element: its shape values phi(q, i) and its reference JxW. */
+      struct ElementRule
+      {
+        const dealii::FullMatrix<double> *phi;
+        const std::vector<double>        *JxW;
+      };
+      /**
+       * The quadrature of @p cell when its deformed size is @p size_in_cells
+       * fluid cells. The shape values are cached per rule and the reference
+       * JxW per cell (recomputed only when the cell's rule changes).
+       */
+      ElementRule
+      element_rule(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double size_in_cells);
       /**
        * The interaction points of every owned cell at the positions X + @p u
-       * (ghosted): their positions, and per cell the first point and the
-       * FEValues (reinit'ed in turn by @p visit).
+       * (ghosted): their positions, and per cell its rule and first point
+       * (handed to @p visit).
        */
       void
       elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u,
                        std::vector<Point<dim>>                     &X,
                        const std::function<void(const typename dealii::DoFHandler<dim>::active_cell_iterator &,
-                                                const dealii::FEValues<dim> &, std::size_t)> &visit);
+                                                const ElementRule &, std::size_t)> &visit);
       /** Solve M x = b with the lumped or the consistent mass matrix (unit density). */
       void
       mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b, dealii::TrilinosWrappers::MPI::Vector &x);
@@ -159,6 +171,8 @@ namespace ifed
       dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
       std::array<std::vector<double>, 3>     mean_velocity;
       std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>> element_rules; ///< by points per direction
+      std::map<unsigned int, dealii::FullMatrix<double>>              rule_shape_values; ///< by points per direction
+      std::vector<std::pair<unsigned int, std::vector<double>>>       cell_JxW; ///< by active cell: rule, JxW
       dealii::TrilinosWrappers::SparseMatrix mass_matrix;            ///< consistent, unit density
       unsigned long long                     elemental_points_total = 0;
 
