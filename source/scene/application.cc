@@ -39,7 +39,7 @@ namespace ifed
                         "structure",
                         dealii::Patterns::MultipleSelection(names),
                         "The components this scene builds; nothing else is constructed." + doc +
-                          " The coupling and circulation components come in later releases.");
+                          " The circulation components come in a later release.");
       prm.declare_entry("Output directory",
                         "output",
                         dealii::Patterns::Anything(),

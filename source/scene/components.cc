@@ -189,8 +189,9 @@ namespace ifed
   {
     static const std::vector<ComponentKind> kinds{
       {"structure",
-       "the heart-wall mechanics alone, quasi-static Newton-Krylov through the load levels "
-       "(subsection Structure; 2D plane strain for Mesh/Source = rectangle or annulus)",
+       "the heart-wall mechanics (subsection Structure): alone, quasi-static Newton-Krylov through the "
+       "load levels; with coupling, the immersed part; 2D plane strain for the mesh sources rectangle, "
+       "annulus, ring and disk",
        [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &ids) {
          structure::StructureParameters::declare_parameters(prm, ids);
        },
