@@ -337,6 +337,21 @@ namespace ifed
                            "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)");
         }
       force_seconds += timer.wall_time();
+      // the net force of the structure on the fluid (0 for internal forces)
+      load_size = 0;
+      for (unsigned int c = 0; c < dim; ++c)
+        last_total_force[c] = 0;
+      for (const auto &node : nodes)
+        for (unsigned int c = 0; c < dim; ++c)
+          {
+            last_total_force[c] += load[node[c]];
+            load_size += std::abs(load[node[c]]);
+          }
+      for (unsigned int c = 0; c < dim; ++c)
+        last_total_force[c] = Utilities::MPI::sum(last_total_force[c], comm);
+      load_size       = Utilities::MPI::sum(load_size, comm);
+      max_total_force = std::max(max_total_force, last_total_force.norm());
+      max_load        = std::max(max_load, load.linfty_norm());
       // 3. spread the nodal loads from the midpoint positions
       timer.restart();
       const std::vector<Point<dim>> X = node_positions(half);
@@ -352,35 +367,7 @@ namespace ifed
       else
         transfer->spread(X, V, f);
       spread_seconds += timer.wall_time();
-      // the total force on the grid against the total nodal load (equal for
-      // nodal coupling and for the consistent elemental projection)
-      {
-        double grid_total[3] = {0, 0, 0}, load_total[3] = {0, 0, 0}, load_size = 0;
-        for (unsigned int c = 0; c < dim; ++c)
-          {
-            fluid::Index3 b, e;
-            fluid.layout().owned_range(int(c), b, e);
-            for (int k = b[2]; k < e[2]; ++k)
-              for (int j = b[1]; j < e[1]; ++j)
-                for (int i = b[0]; i < e[0]; ++i)
-                  grid_total[c] += f[c][fluid.layout().index(i, j, k)];
-            grid_total[c] *= std::pow(fluid.cell_size(), dim);
-          }
-        for (const auto &node : nodes)
-          for (unsigned int c = 0; c < dim; ++c)
-            {
-              load_total[c] += load[node[c]];
-              load_size += std::abs(load[node[c]]);
-            }
-        MPI_Allreduce(MPI_IN_PLACE, grid_total, 3, MPI_DOUBLE, MPI_SUM, comm);
-        MPI_Allreduce(MPI_IN_PLACE, load_total, 3, MPI_DOUBLE, MPI_SUM, comm);
-        load_size = Utilities::MPI::sum(load_size, comm);
-        double d  = 0;
-        for (unsigned int c = 0; c < dim; ++c)
-          d = std::max(d, std::abs(grid_total[c] - load_total[c]));
-        if (load_size > 0)
-          max_spread_error = std::max(max_spread_error, d / load_size);
-      }
+      record_spread_error(f);
       // 4. the fluid
       timer.restart();
       fluid.advance(dt);
@@ -398,15 +385,6 @@ namespace ifed
       check_state(displacement);
       // 6. U^{n+1} at the new positions
       interpolate_velocity(v1, displacement, velocity);
-      for (unsigned int c = 0; c < dim; ++c)
-        last_total_force[c] = 0;
-      for (const auto &node : nodes)
-        for (unsigned int c = 0; c < dim; ++c)
-          last_total_force[c] += load[node[c]];
-      for (unsigned int c = 0; c < dim; ++c)
-        last_total_force[c] = Utilities::MPI::sum(last_total_force[c], comm);
-      max_total_force = std::max(max_total_force, last_total_force.norm());
-      max_load        = std::max(max_load, load.linfty_norm());
       if (n_steps % prm.series_interval == 0 || fluid.finished())
         record();
       if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)
@@ -611,8 +589,33 @@ namespace ifed
     }
 
     template <int dim>
+    void
+    FsiIntegrator<dim>::record_spread_error(const std::array<std::vector<double>, 3> &f)
+    {
+      // the total force on the grid against the total nodal load (equal for
+      // nodal coupling and for the consistent elemental projection)
+      double grid_total[3] = {0, 0, 0};
+      for (unsigned int c = 0; c < dim; ++c)
+        {
+          fluid::Index3 b, e;
+          fluid.layout().owned_range(int(c), b, e);
+          for (int k = b[2]; k < e[2]; ++k)
+            for (int j = b[1]; j < e[1]; ++j)
+              for (int i = b[0]; i < e[0]; ++i)
+                grid_total[c] += f[c][fluid.layout().index(i, j, k)];
+          grid_total[c] *= std::pow(fluid.cell_size(), dim);
+        }
+      MPI_Allreduce(MPI_IN_PLACE, grid_total, 3, MPI_DOUBLE, MPI_SUM, comm);
+      double d = 0;
+      for (unsigned int c = 0; c < dim; ++c)
+        d = std::max(d, std::abs(grid_total[c] - last_total_force[c]));
+      if (load_size > 0)
+        max_spread_error = std::max(max_spread_error, d / load_size);
+    }
+
+    template <int dim>
     double
-    FsiIntegrator<dim>::structure_measure(Point<dim> *centroid) const
+    FsiIntegrator<dim>::structure_measure(Point<dim> *centroid, double *smallest_J) const
     {
       TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
       u = displacement;
@@ -620,7 +623,7 @@ namespace ifed
                         update_values | update_gradients | update_JxW_values | update_quadrature_points);
       std::vector<Tensor<2, dim>> g(part.quadrature().size());
       std::vector<Tensor<1, dim>> v(part.quadrature().size());
-      double                      V = 0;
+      double                      V = 0, J_min = std::numeric_limits<double>::max();
       Tensor<1, dim>              first_moment;
       for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
@@ -630,7 +633,9 @@ namespace ifed
             fev[FEValuesExtractors::Vector(0)].get_function_values(u, v);
             for (unsigned int q = 0; q < g.size(); ++q)
               {
-                const double dV = determinant(unit_symmetric_tensor<dim>() + g[q]) * fev.JxW(q);
+                const double J  = determinant(unit_symmetric_tensor<dim>() + g[q]);
+                const double dV = J * fev.JxW(q);
+                J_min           = std::min(J_min, J);
                 V += dV;
                 first_moment += (fev.quadrature_point(q) + v[q]) * dV;
               }
@@ -639,6 +644,8 @@ namespace ifed
       if (centroid)
         for (unsigned int d = 0; d < dim; ++d)
           (*centroid)[d] = Utilities::MPI::sum(first_moment[d], comm) / V;
+      if (smallest_J)
+        *smallest_J = Utilities::MPI::min(J_min, comm);
       return V;
     }
 
@@ -683,7 +690,8 @@ namespace ifed
     FsiIntegrator<dim>::record()
     {
       Point<dim>   centroid;
-      const double measure  = structure_measure(&centroid);
+      double       J_min    = 0;
+      const double measure  = structure_measure(&centroid, &J_min);
       const double enclosed = enclosed_measure();
       max_measure_drift     = std::max(max_measure_drift, std::abs(measure - initial_measure) / initial_measure);
       if (prm.enclosed_boundary_id >= 0)
@@ -694,21 +702,6 @@ namespace ifed
         for (unsigned int c = 0; c < dim; ++c)
           ke += 0.5 * fp.density * part.lumped_mass[node[c]] * velocity[node[c]] * velocity[node[c]];
       ke = Utilities::MPI::sum(ke, comm);
-      // the smallest J at the quadrature points
-      TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
-      u = displacement;
-      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients);
-      std::vector<Tensor<2, dim>> g(part.quadrature().size());
-      double                      J_min = std::numeric_limits<double>::max();
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            fev.reinit(cell);
-            fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
-            for (const auto &gq : g)
-              J_min = std::min(J_min, determinant(unit_symmetric_tensor<dim>() + gq));
-          }
-      J_min = Utilities::MPI::min(J_min, comm);
       min_J = std::min(min_J, J_min);
       std::vector<double> row{double(n_steps), fluid.time(), measure, enclosed, ke};
       for (unsigned int d = 0; d < dim; ++d)
@@ -775,11 +768,7 @@ namespace ifed
                 }
               J_cell[cell->active_cell_index()]   = J / V;
               material[cell->active_cell_index()] = cell->material_id();
-              Tensor<1, 3> f;
-              for (const auto &frame : part.fibre_frames(cell))
-                f += frame.f;
-              if (f.norm() > 0)
-                f /= f.norm();
+              const Tensor<1, 3> f = part.mean_fibre_direction(cell);
               for (unsigned int d = 0; d < 3; ++d)
                 fibre[d][cell->active_cell_index()] = f[d];
             }

@@ -9,6 +9,27 @@ namespace ifed
 {
   namespace coupling
   {
+    namespace
+    {
+      /** MPI_Alltoallv of doubles, the displacements from the counts. */
+      std::vector<double>
+      exchange(const std::vector<double> &out, const std::vector<int> &send_counts, const std::vector<int> &recv_counts,
+               const MPI_Comm comm)
+      {
+        const std::size_t n = send_counts.size();
+        std::vector<int>  sdispl(n + 1, 0), rdispl(n + 1, 0);
+        for (std::size_t r = 0; r < n; ++r)
+          {
+            sdispl[r + 1] = sdispl[r] + send_counts[r];
+            rdispl[r + 1] = rdispl[r] + recv_counts[r];
+          }
+        std::vector<double> in(rdispl[n]);
+        MPI_Alltoallv(out.data(), send_counts.data(), sdispl.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
+                      rdispl.data(), MPI_DOUBLE, comm);
+        return in;
+      }
+    } // namespace
+
     template <int dim>
     MacTransfer<dim>::MacTransfer(const MacGrid &grid_, const Kernel &kernel)
       : grid(grid_)
@@ -39,6 +60,7 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         work[c].assign(wide.size, 0.0);
       sent.resize(boxes.size());
+      send_counts.resize(boxes.size());
       recv_counts.resize(boxes.size());
     }
 
@@ -88,29 +110,16 @@ namespace ifed
     void
     MacTransfer<dim>::route(const std::vector<Point<dim>> &X, std::vector<Point<dim>> &moved)
     {
-      const MPI_Comm comm    = grid.layout.comm;
-      const int      n_ranks = int(sent.size());
+      const int n_ranks = int(sent.size());
       for (auto &s : sent)
         s.clear();
       std::vector<Point<dim>> wrapped(X);
       for (std::size_t q = 0; q < X.size(); ++q)
         sent[owner(wrapped[q])].push_back(q);
-      std::vector<int> send_counts(n_ranks), sdispl(n_ranks + 1, 0), rdispl(n_ranks + 1, 0);
       for (int r = 0; r < n_ranks; ++r)
         send_counts[r] = int(sent[r].size()) * dim;
-      MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm);
-      for (int r = 0; r < n_ranks; ++r)
-        {
-          sdispl[r + 1] = sdispl[r] + send_counts[r];
-          rdispl[r + 1] = rdispl[r] + recv_counts[r];
-        }
-      std::vector<double> out(sdispl[n_ranks]), in(rdispl[n_ranks]);
-      for (int r = 0; r < n_ranks; ++r)
-        for (std::size_t m = 0; m < sent[r].size(); ++m)
-          for (unsigned int d = 0; d < dim; ++d)
-            out[sdispl[r] + m * dim + d] = wrapped[sent[r][m]][d];
-      MPI_Alltoallv(out.data(), send_counts.data(), sdispl.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
-                    rdispl.data(), MPI_DOUBLE, comm);
+      MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, grid.layout.comm);
+      const std::vector<double> in = exchange(pack(wrapped), send_counts, recv_counts, grid.layout.comm);
       moved.resize(in.size() / dim);
       for (std::size_t q = 0; q < moved.size(); ++q)
         for (unsigned int d = 0; d < dim; ++d)
@@ -118,30 +127,29 @@ namespace ifed
     }
 
     template <int dim>
+    template <class Values>
+    std::vector<double>
+    MacTransfer<dim>::pack(const Values &values) const
+    {
+      // in the order of the last routing: by destination rank, then as sent
+      std::vector<double> out;
+      out.reserve(std::size_t(dim) * values.size());
+      for (const auto &to_rank : sent)
+        for (const std::size_t q : to_rank)
+          for (unsigned int d = 0; d < dim; ++d)
+            out.push_back(values[q][d]);
+      return out;
+    }
+
+    template <int dim>
     void
     MacTransfer<dim>::spread(const std::vector<Point<dim>> &X, const std::vector<Tensor<1, dim>> &V,
                              std::array<std::vector<double>, 3> &f)
     {
-      const MPI_Comm comm    = grid.layout.comm;
-      const int      n_ranks = int(sent.size());
       // the points and, in the same order, their values
       std::vector<Point<dim>> Xr;
       route(X, Xr);
-      std::vector<int> send_counts(n_ranks), rcounts(n_ranks), sdispl(n_ranks + 1, 0), rdispl(n_ranks + 1, 0);
-      for (int r = 0; r < n_ranks; ++r)
-        {
-          send_counts[r] = int(sent[r].size()) * dim;
-          rcounts[r]     = recv_counts[r];
-          sdispl[r + 1]  = sdispl[r] + send_counts[r];
-          rdispl[r + 1]  = rdispl[r] + rcounts[r];
-        }
-      std::vector<double> out(sdispl[n_ranks]), in(rdispl[n_ranks]);
-      for (int r = 0; r < n_ranks; ++r)
-        for (std::size_t m = 0; m < sent[r].size(); ++m)
-          for (unsigned int d = 0; d < dim; ++d)
-            out[sdispl[r] + m * dim + d] = V[sent[r][m]][d];
-      MPI_Alltoallv(out.data(), send_counts.data(), sdispl.data(), MPI_DOUBLE, in.data(), rcounts.data(),
-                    rdispl.data(), MPI_DOUBLE, comm);
+      const std::vector<double> in = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
 
       const double                                           scale = 1.0 / std::pow(grid.h, dim);
       std::array<int, 3>                                     first;
@@ -179,8 +187,6 @@ namespace ifed
     MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u, const std::vector<Point<dim>> &X,
                                   std::vector<Tensor<1, dim>> &U)
     {
-      const MPI_Comm comm    = grid.layout.comm;
-      const int      n_ranks = int(sent.size());
       for (unsigned int c = 0; c < dim; ++c)
         {
           std::fill(work[c].begin(), work[c].end(), 0.0);
@@ -216,22 +222,13 @@ namespace ifed
             values[q * dim + c] = sum;
           }
       // back to the ranks that asked, in the order they sent
-      std::vector<int> send_counts(n_ranks), rcounts(n_ranks), sdispl(n_ranks + 1, 0), rdispl(n_ranks + 1, 0);
-      for (int r = 0; r < n_ranks; ++r)
-        {
-          send_counts[r] = recv_counts[r];
-          rcounts[r]     = int(sent[r].size()) * dim;
-          sdispl[r + 1]  = sdispl[r] + send_counts[r];
-          rdispl[r + 1]  = rdispl[r] + rcounts[r];
-        }
-      std::vector<double> in(rdispl[n_ranks]);
-      MPI_Alltoallv(values.data(), send_counts.data(), sdispl.data(), MPI_DOUBLE, in.data(), rcounts.data(),
-                    rdispl.data(), MPI_DOUBLE, comm);
+      const std::vector<double> in = exchange(values, recv_counts, send_counts, grid.layout.comm);
       U.resize(X.size());
-      for (int r = 0; r < n_ranks; ++r)
-        for (std::size_t m = 0; m < sent[r].size(); ++m)
+      std::size_t m = 0;
+      for (const auto &to_rank : sent)
+        for (const std::size_t q : to_rank)
           for (unsigned int d = 0; d < dim; ++d)
-            U[sent[r][m]][d] = in[rdispl[r] + m * dim + d];
+            U[q][d] = in[m++];
     }
 
     template <int dim>

@@ -41,6 +41,40 @@ namespace ifed
                   "> (is the gmsh package installed?); see <" + msh +
                   ".log>");
       }
+
+      /**
+       * The beam (3D) or rectangle (2D): the first dim entries of Beam size and
+       * Beam subdivisions, simplices; boundary ids x=0: 1, x=L: 2, y=0: 3, ...
+       * (colorize = true is not implemented for simplices in 9.4.1: the ids
+       * come from the face centres).
+       */
+      template <int dim>
+      void
+      build_box(const StructureParameters &p, Triangulation<dim> &tria)
+      {
+        Point<dim>                p1;
+        std::vector<unsigned int> reps(dim);
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            p1[d]   = p.beam_size[d];
+            reps[d] = p.beam_subdivisions[d];
+          }
+        GridGenerator::subdivided_hyper_rectangle_with_simplices(tria, reps, Point<dim>(), p1);
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                const Point<dim> c   = cell->face(f)->center();
+                const double     tol = 1e-8 * p.beam_size[0];
+                for (unsigned int d = 0; d < dim; ++d)
+                  {
+                    if (std::abs(c[d]) < tol)
+                      cell->face(f)->set_boundary_id(1 + 2 * d);
+                    else if (std::abs(c[d] - p.beam_size[d]) < tol)
+                      cell->face(f)->set_boundary_id(2 + 2 * d);
+                  }
+              }
+      }
     } // namespace
 
     template <int dim>
@@ -63,30 +97,7 @@ namespace ifed
     {
       if (p.mesh_source == "beam")
         {
-          const Point<3> p0;
-          const Point<3> p1(p.beam_size[0], p.beam_size[1], p.beam_size[2]);
-          std::vector<unsigned int> reps(p.beam_subdivisions.begin(),
-                                         p.beam_subdivisions.end());
-          GridGenerator::subdivided_hyper_rectangle_with_simplices(tria,
-                                                                   reps,
-                                                                   p0,
-                                                                   p1);
-          // colorize = true is not implemented for simplices in 9.4.1: set
-          // the ids from the face centres.
-          for (const auto &cell : tria.active_cell_iterators())
-            for (const auto f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                {
-                  const Point<3> c   = cell->face(f)->center();
-                  const double   tol = 1e-8 * p.beam_size[0];
-                  for (unsigned int d = 0; d < 3; ++d)
-                    {
-                      if (std::abs(c[d]) < tol)
-                        cell->face(f)->set_boundary_id(1 + 2 * d);
-                      else if (std::abs(c[d] - p.beam_size[d]) < tol)
-                        cell->face(f)->set_boundary_id(2 + 2 * d);
-                    }
-                }
+          build_box(p, tria);
         }
       else if (p.mesh_source == "shell")
         {
@@ -256,22 +267,7 @@ namespace ifed
     {
       if (p.mesh_source == "rectangle")
         {
-          GridGenerator::subdivided_hyper_rectangle_with_simplices(
-            tria, {p.beam_subdivisions[0], p.beam_subdivisions[1]}, Point<2>(), Point<2>(p.beam_size[0], p.beam_size[1]));
-          for (const auto &cell : tria.active_cell_iterators())
-            for (const auto f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                {
-                  const Point<2> c   = cell->face(f)->center();
-                  const double   tol = 1e-8 * p.beam_size[0];
-                  for (unsigned int d = 0; d < 2; ++d)
-                    {
-                      if (std::abs(c[d]) < tol)
-                        cell->face(f)->set_boundary_id(1 + 2 * d);
-                      else if (std::abs(c[d] - p.beam_size[d]) < tol)
-                        cell->face(f)->set_boundary_id(2 + 2 * d);
-                    }
-                }
+          build_box(p, tria);
         }
       else if (p.mesh_source == "annulus")
         {

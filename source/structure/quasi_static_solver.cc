@@ -970,11 +970,7 @@ namespace ifed
             material[cell->active_cell_index()] = cell->material_id();
             rank[cell->active_cell_index()] =
               Utilities::MPI::this_mpi_process(comm);
-            Tensor<1, 3> f;
-            for (const auto &fr : part.fibre_frames(cell))
-              f += fr.f;
-            if (f.norm() > 0)
-              f /= f.norm();
+            const Tensor<1, 3> f = part.mean_fibre_direction(cell);
             for (unsigned int d = 0; d < 3; ++d)
               fibre[d][cell->active_cell_index()] = f[d];
           }

@@ -93,9 +93,9 @@ namespace ifed
       void
       fill_summary(Summary &summary) const;
 
-      /** Area (2D) or volume (3D) of the structure, int J dX, and its centroid if asked. */
+      /** Area (2D) or volume (3D) of the structure, int J dX; its centroid and smallest J if asked. */
       double
-      structure_measure(Point<dim> *centroid = nullptr) const;
+      structure_measure(Point<dim> *centroid = nullptr, double *smallest_J = nullptr) const;
       /** Area or volume inside the boundary Enclosed boundary id (current configuration). */
       double
       enclosed_measure() const;
@@ -149,6 +149,9 @@ namespace ifed
       interpolate_elemental(const std::array<std::vector<double>, 3> &v,
                             const dealii::TrilinosWrappers::MPI::Vector &u,
                             dealii::TrilinosWrappers::MPI::Vector       &U);
+      /** The largest |sum_x f h^dim - sum_i b_i| / sum_i |b_i| so far, with @p f the spread force. */
+      void
+      record_spread_error(const std::array<std::vector<double>, 3> &f);
       void
       record();
       void
@@ -179,6 +182,7 @@ namespace ifed
       unsigned int n_steps = 0;
       double       initial_measure = 0, initial_enclosed = 0;
       double       max_total_force = 0, max_load = 0, max_spread_error = 0;
+      double       load_size = 0; ///< sum_i |b_i| of the last step
       double       max_measure_drift = 0, max_enclosed_drift = 0, min_J = std::numeric_limits<double>::max();
       double       force_seconds = 0, spread_seconds = 0, fluid_seconds = 0, interpolation_seconds = 0;
       Tensor<1, dim> last_total_force;

@@ -84,6 +84,10 @@ namespace ifed
       /** Send this rank's points to the ranks that hold them; @p moved: the received ones. */
       void
       route(const std::vector<Point<dim>> &X, std::vector<Point<dim>> &moved);
+      /** The @p values of this rank's points (dim entries each) in the order of the last routing. */
+      template <class Values>
+      std::vector<double>
+      pack(const Values &values) const;
       /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the periodic box. */
       int
       owner(Point<dim> &x) const;
@@ -100,7 +104,7 @@ namespace ifed
       std::array<std::vector<double>, 3>     work;
       // the last routing: per destination rank the indices of this rank's points
       std::vector<std::vector<std::size_t>>  sent;
-      std::vector<int>                       recv_counts;
+      std::vector<int>                       send_counts, recv_counts; ///< doubles per rank (dim per point)
     };
   } // namespace coupling
 } // namespace ifed

@@ -89,6 +89,16 @@ namespace ifed
         return dim == 3 ? fibres.at(cell->active_cell_index()) : frames[cell->active_cell_index()];
       }
 
+      /** The mean fibre direction of a locally owned cell, normalised (for output). */
+      Tensor<1, 3>
+      mean_fibre_direction(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+      {
+        Tensor<1, 3> f;
+        for (const auto &frame : fibre_frames(cell))
+          f += frame.f;
+        return f.norm() > 0 ? f / f.norm() : f;
+      }
+
       /** The quadrature of the forces (QGaussSimplex of Quadrature points). */
       const Quadrature<dim> &
       quadrature() const
