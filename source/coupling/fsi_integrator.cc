@@ -239,7 +239,8 @@ namespace ifed
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         series = CsvSeries(sp.output_directory + "/structure_series.csv", columns);
       check_state(displacement);
-      interpolate_velocity(fluid.state().u, displacement, velocity);
+      prepare_points(displacement);
+      interpolate_velocity(fluid.state().u, velocity);
       initial_measure  = structure_measure();
       initial_enclosed = enclosed_measure();
 
@@ -263,23 +264,37 @@ namespace ifed
 
     template <int dim>
     void
+    FsiIntegrator<dim>::prepare_points(const TrilinosWrappers::MPI::Vector &u)
+    {
+      if (prm.interaction == "elemental")
+        {
+          TrilinosWrappers::MPI::Vector ug(part.owned, part.relevant, comm);
+          ug = u;
+          elemental_points(ug);
+          elemental_points_total = Utilities::MPI::sum((unsigned long long)points.X.size(), comm);
+        }
+      else
+        points.X = node_positions(u);
+      transfer->prepare(points.X);
+    }
+
+    template <int dim>
+    void
     FsiIntegrator<dim>::interpolate_velocity(const std::array<std::vector<double>, 3> &v,
-                                             const TrilinosWrappers::MPI::Vector     &u,
                                              TrilinosWrappers::MPI::Vector           &U)
     {
       Timer timer;
       if (prm.interaction == "elemental")
+        interpolate_elemental(v, U);
+      else
         {
-          interpolate_elemental(v, u, U);
-          interpolation_seconds += timer.wall_time();
-          return;
+          std::vector<Tensor<1, dim>> values;
+          transfer->interpolate(v, values);
+          for (std::size_t q = 0; q < nodes.size(); ++q)
+            for (unsigned int c = 0; c < dim; ++c)
+              U[nodes[q][c]] = values[q][c];
+          U.compress(VectorOperation::insert);
         }
-      std::vector<Tensor<1, dim>> values;
-      transfer->interpolate(v, node_positions(u), values);
-      for (std::size_t q = 0; q < nodes.size(); ++q)
-        for (unsigned int c = 0; c < dim; ++c)
-          U[nodes[q][c]] = values[q][c];
-      U.compress(VectorOperation::insert);
       interpolation_seconds += timer.wall_time();
     }
 
@@ -352,20 +367,25 @@ namespace ifed
       load_size       = Utilities::MPI::sum(load_size, comm);
       max_total_force = std::max(max_total_force, last_total_force.norm());
       max_load        = std::max(max_load, load.linfty_norm());
-      // 3. spread the nodal loads from the midpoint positions
+      // 3. spread the nodal loads from the midpoint positions (their
+      // routing and stencils also serve the corrector's interpolation)
       timer.restart();
-      const std::vector<Point<dim>> X = node_positions(half);
-      std::vector<Tensor<1, dim>>   V(nodes.size());
-      for (std::size_t q = 0; q < nodes.size(); ++q)
-        for (unsigned int c = 0; c < dim; ++c)
-          V[q][c] = load[nodes[q][c]];
+      prepare_points(half);
+      routing_seconds += timer.wall_time();
+      timer.restart();
       auto &f = fluid.body_force();
       for (unsigned int c = 0; c < dim; ++c)
         std::fill(f[c].begin(), f[c].end(), 0.0);
       if (prm.interaction == "elemental")
-        spread_elemental(half);
+        spread_elemental();
       else
-        transfer->spread(X, V, f);
+        {
+          std::vector<Tensor<1, dim>> V(nodes.size());
+          for (std::size_t q = 0; q < nodes.size(); ++q)
+            for (unsigned int c = 0; c < dim; ++c)
+              V[q][c] = load[nodes[q][c]];
+          transfer->spread(V, f);
+        }
       spread_seconds += timer.wall_time();
       record_spread_error(f);
       // 4. the fluid
@@ -379,12 +399,15 @@ namespace ifed
         for (std::size_t m = 0; m < v1[c].size(); ++m)
           mean_velocity[c][m] = 0.5 * (v0[c][m] + v1[c][m]);
       TrilinosWrappers::MPI::Vector U_half(part.owned, comm);
-      interpolate_velocity(mean_velocity, half, U_half);
+      interpolate_velocity(mean_velocity, U_half);
       displacement.add(dt, U_half);
       ++n_steps;
       check_state(displacement);
       // 6. U^{n+1} at the new positions
-      interpolate_velocity(v1, displacement, velocity);
+      timer.restart();
+      prepare_points(displacement);
+      routing_seconds += timer.wall_time();
+      interpolate_velocity(v1, velocity);
       if (n_steps % prm.series_interval == 0 || fluid.finished())
         record();
       if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)
@@ -472,13 +495,12 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::elemental_points(
-      const TrilinosWrappers::MPI::Vector &u,
-      std::vector<Point<dim>>             &X,
-      const std::function<void(const typename DoFHandler<dim>::active_cell_iterator &, const ElementRule &,
-                               std::size_t)> &visit)
+    FsiIntegrator<dim>::elemental_points(const TrilinosWrappers::MPI::Vector &u)
     {
-      X.clear();
+      points.X.clear();
+      points.cells.clear();
+      points.first.clear();
+      points.rules.clear();
       if (cell_JxW.empty())
         cell_JxW.assign(part.tria.n_active_cells(), {0u, {}});
       const unsigned int n = part.fe->n_dofs_per_cell();
@@ -489,17 +511,18 @@ namespace ifed
             cell->get_dof_values(part.reference_position, x_local);
             cell->get_dof_values(u, u_local);
             x_local += u_local;
-            const ElementRule  rule  = element_rule(cell, deformed_size(x_local) / fluid.cell_size());
-            const std::size_t  first = X.size();
-            const auto        &phi   = *rule.phi;
+            const ElementRule rule = element_rule(cell, deformed_size(x_local) / fluid.cell_size());
+            points.cells.push_back(cell);
+            points.first.push_back(points.X.size());
+            points.rules.push_back(rule);
+            const auto &phi = *rule.phi;
             for (unsigned int q = 0; q < phi.m(); ++q)
               {
                 Point<dim> x;
                 for (unsigned int i = 0; i < n; ++i)
                   x[part.component[i]] += x_local(i) * phi(q, i);
-                X.push_back(x);
+                points.X.push_back(x);
               }
-            visit(cell, rule, first);
           }
     }
 
@@ -524,64 +547,52 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::spread_elemental(const TrilinosWrappers::MPI::Vector &u)
+    FsiIntegrator<dim>::spread_elemental()
     {
       // F = M^-1 b, evaluated at the points, times their JxW
-      TrilinosWrappers::MPI::Vector F(part.owned, comm), Fg(part.owned, part.relevant, comm),
-        ug(part.owned, part.relevant, comm);
+      TrilinosWrappers::MPI::Vector F(part.owned, comm), Fg(part.owned, part.relevant, comm);
       mass_solve(load, F);
       Fg = F;
-      ug = u;
       const unsigned int          n = part.fe->n_dofs_per_cell();
       Vector<double>              F_local(n);
-      std::vector<Tensor<1, dim>> V;
-      std::vector<Point<dim>>     X;
-      elemental_points(ug, X, [&](const auto &cell, const ElementRule &rule, const std::size_t first) {
-        cell->get_dof_values(Fg, F_local);
-        const auto &phi = *rule.phi;
-        V.resize(first + phi.m());
-        for (unsigned int q = 0; q < phi.m(); ++q)
-          {
-            Tensor<1, dim> v;
-            for (unsigned int i = 0; i < n; ++i)
-              v[part.component[i]] += F_local(i) * phi(q, i);
-            V[first + q] = v * (*rule.JxW)[q];
-          }
-      });
-      elemental_points_total = Utilities::MPI::sum((unsigned long long)X.size(), comm);
-      transfer->spread(X, V, fluid.body_force());
+      std::vector<Tensor<1, dim>> V(points.X.size());
+      for (std::size_t k = 0; k < points.cells.size(); ++k)
+        {
+          points.cells[k]->get_dof_values(Fg, F_local);
+          const auto &phi = *points.rules[k].phi;
+          const auto &JxW = *points.rules[k].JxW;
+          for (unsigned int q = 0; q < phi.m(); ++q)
+            {
+              Tensor<1, dim> v;
+              for (unsigned int i = 0; i < n; ++i)
+                v[part.component[i]] += F_local(i) * phi(q, i);
+              V[points.first[k] + q] = v * JxW[q];
+            }
+        }
+      transfer->spread(V, fluid.body_force());
     }
 
     template <int dim>
     void
     FsiIntegrator<dim>::interpolate_elemental(const std::array<std::vector<double>, 3> &v,
-                                              const TrilinosWrappers::MPI::Vector     &u,
                                               TrilinosWrappers::MPI::Vector           &U)
     {
       // U = M^-1 RHS, RHS_i = sum_q phi_i(X_q) u(chi(X_q)) JxW_q
-      TrilinosWrappers::MPI::Vector ug(part.owned, part.relevant, comm), rhs(part.owned, comm);
-      ug = u;
-      std::vector<Point<dim>> X;
-      std::vector<std::pair<typename DoFHandler<dim>::active_cell_iterator, std::size_t>> cells;
-      std::vector<ElementRule>                                                             rules;
-      elemental_points(ug, X, [&](const auto &cell, const ElementRule &rule, const std::size_t first) {
-        cells.emplace_back(cell, first);
-        rules.push_back(rule);
-      });
-      std::vector<Tensor<1, dim>> values;
-      transfer->interpolate(v, X, values);
+      TrilinosWrappers::MPI::Vector rhs(part.owned, comm);
+      std::vector<Tensor<1, dim>>   values;
+      transfer->interpolate(v, values);
       const unsigned int                   n = part.fe->n_dofs_per_cell();
       Vector<double>                       local(n);
       std::vector<types::global_dof_index> ind(n);
-      for (std::size_t k = 0; k < cells.size(); ++k)
+      for (std::size_t k = 0; k < points.cells.size(); ++k)
         {
-          const auto &phi = *rules[k].phi;
-          const auto &JxW = *rules[k].JxW;
+          const auto &phi = *points.rules[k].phi;
+          const auto &JxW = *points.rules[k].JxW;
           local           = 0;
           for (unsigned int q = 0; q < phi.m(); ++q)
             for (unsigned int i = 0; i < n; ++i)
-              local(i) += phi(q, i) * values[cells[k].second + q][part.component[i]] * JxW[q];
-          cells[k].first->get_dof_indices(ind);
+              local(i) += phi(q, i) * values[points.first[k] + q][part.component[i]] * JxW[q];
+          points.cells[k]->get_dof_indices(ind);
           rhs.add(ind, local);
         }
       rhs.compress(VectorOperation::add);
@@ -828,13 +839,15 @@ namespace ifed
       s.set("structure_net_force_relative_max", max_load > 0 ? max_total_force / max_load : 0.0);
       // |sum_x f h^dim - sum_i b_i| / sum_i |b_i|, the largest over the steps
       s.set("spread_force_error_max", max_spread_error);
-      double t[4] = {force_seconds, spread_seconds, fluid_seconds, interpolation_seconds};
-      MPI_Allreduce(MPI_IN_PLACE, t, 4, MPI_DOUBLE, MPI_MAX, comm);
+      double t[5] = {force_seconds, spread_seconds, fluid_seconds, interpolation_seconds, routing_seconds};
+      MPI_Allreduce(MPI_IN_PLACE, t, 5, MPI_DOUBLE, MPI_MAX, comm);
       const double n = std::max(1u, n_steps);
       s.set("fsi_force_seconds_per_step", t[0] / n);
       s.set("fsi_spread_seconds_per_step", t[1] / n);
       s.set("fsi_fluid_seconds_per_step", t[2] / n);
       s.set("fsi_interpolation_seconds_per_step", t[3] / n);
+      // the interaction points, their routing and their stencils (twice per step)
+      s.set("fsi_routing_seconds_per_step", t[4] / n);
     }
 
     template class FsiIntegrator<2>;

@@ -105,6 +105,14 @@ namespace ifed
           s += w * w;
         return s;
       }
+
+      /** floor(x) as an int without a library call (baseline x86-64 has no rounding instruction). */
+      inline int
+      floor_of(const double x)
+      {
+        const int i = int(x);
+        return x < i ? i - 1 : i;
+      }
     } // namespace
 
     Kernel::Kernel(const std::string &name, const std::string &parameter)
@@ -220,16 +228,55 @@ namespace ifed
     int
     Kernel::weights(const double x, double *w) const
     {
-      // the points i with |x - i| < support / 2
-      const int first = int(std::floor(x - 0.5 * n_points)) + 1;
-      if (type == Type::ib_6)
+      // the points i with |x - i| < support / 2, in closed form per shift:
+      // even supports from r = x - floor(x) in [0, 1), odd ones from the
+      // offset t in [-1/2, 1/2) of x from its nearest point (one square root
+      // at most, where value() needs one per weight)
+      const int    first = floor_of(x - 0.5 * n_points) + 1;
+      const double r     = x - floor_of(x);
+      const double t  = x - (first + 1);
+      switch (type)
         {
-          // first = floor(x) - 2: the weights of the shift in one solve
-          ib6_weights(x - std::floor(x), w);
-          return first;
+          case Type::piecewise_linear:
+            w[0] = 1 - r;
+            w[1] = r;
+            break;
+          case Type::ib_4:
+            {
+              const double q = std::sqrt(std::max(0.0, 1 + 4 * r - 4 * r * r));
+              w[0]           = (3 - 2 * r - q) / 8;
+              w[1]           = (3 - 2 * r + q) / 8;
+              w[2]           = (1 + 2 * r + q) / 8;
+              w[3]           = (1 + 2 * r - q) / 8;
+              break;
+            }
+          case Type::bspline_4:
+            {
+              const double s = 1 - r;
+              w[0]           = s * s * s / 6;
+              w[1]           = (4 - 6 * r * r + 3 * r * r * r) / 6;
+              w[2]           = (4 - 6 * s * s + 3 * s * s * s) / 6;
+              w[3]           = r * r * r / 6;
+              break;
+            }
+          case Type::ib_3:
+            {
+              const double q = std::sqrt(std::max(0.0, 1 - 3 * t * t));
+              w[0]           = (2 - 3 * t - q) / 6;
+              w[1]           = (1 + q) / 3;
+              w[2]           = (2 + 3 * t - q) / 6;
+              break;
+            }
+          case Type::bspline_3:
+            w[0] = 0.5 * (0.5 - t) * (0.5 - t);
+            w[1] = 0.75 - t * t;
+            w[2] = 0.5 * (0.5 + t) * (0.5 + t);
+            break;
+          case Type::ib_6:
+            // first = floor(x) - 2: the weights of the shift in one solve
+            ib6_weights(r, w);
+            break;
         }
-      for (unsigned int k = 0; k < n_points; ++k)
-        w[k] = value(x - (first + int(k)));
       return first;
     }
   } // namespace coupling

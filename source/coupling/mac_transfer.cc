@@ -36,26 +36,32 @@ namespace ifed
       , delta(kernel)
       , wide(grid_.layout.with_ghost(kernel.reach()))
     {
-      const auto boxes = grid.layout.boxes();
+      const auto                      boxes = grid.layout.boxes();
+      std::array<std::vector<int>, 3> splits; // the boxes' lower ends per direction
       for (unsigned int d = 0; d < dim; ++d)
         {
           for (const auto &b : boxes)
             splits[d].push_back(b[0][d]);
           std::sort(splits[d].begin(), splits[d].end());
           splits[d].erase(std::unique(splits[d].begin(), splits[d].end()), splits[d].end());
+          n_boxes[d] = int(splits[d].size());
+          box_of_cell[d].resize(grid.layout.n[d]);
+          for (int i = 0; i < grid.layout.n[d]; ++i)
+            box_of_cell[d][i] = int(std::upper_bound(splits[d].begin(), splits[d].end(), i) - splits[d].begin()) - 1;
         }
+      rank_of.assign(std::size_t(n_boxes[0]) * n_boxes[1] * n_boxes[2], -1);
       for (std::size_t r = 0; r < boxes.size(); ++r)
         {
           std::array<int, 3> coords{{0, 0, 0}};
           for (unsigned int d = 0; d < dim; ++d)
             {
-              coords[d] = int(std::lower_bound(splits[d].begin(), splits[d].end(), boxes[r][0][d]) - splits[d].begin());
+              coords[d] = box_of_cell[d][boxes[r][0][d]];
               require(boxes[r][1][d] - boxes[r][0][d] >= kernel.reach(),
                       "Coupling/Kernel = " + kernel.name() + ": a fluid box of " +
                         std::to_string(boxes[r][1][d] - boxes[r][0][d]) + " cells is thinner than the kernel's reach of " +
                         std::to_string(kernel.reach()) + " cells; use fewer MPI ranks or more fluid cells");
             }
-          rank_of[coords] = int(r);
+          rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) * n_boxes[0] + coords[0]] = int(r);
         }
       for (unsigned int c = 0; c < dim; ++c)
         work[c].assign(wide.size, 0.0);
@@ -81,29 +87,9 @@ namespace ifed
             }
           int cell = int(std::floor((x[d] - grid.lower[d]) / grid.h));
           cell     = std::min(std::max(cell, 0), grid.layout.n[d] - 1);
-          coords[d] = int(std::upper_bound(splits[d].begin(), splits[d].end(), cell) - splits[d].begin()) - 1;
+          coords[d] = box_of_cell[d][cell];
         }
-      return rank_of.at(coords);
-    }
-
-    template <int dim>
-    void
-    MacTransfer<dim>::stencil(const Point<dim> &x, const unsigned int c, std::array<int, 3> &first,
-                              std::array<std::array<double, Kernel::max_support>, 3> &w) const
-    {
-      first = {{0, 0, 0}};
-      for (unsigned int d = 0; d < 3; ++d)
-        {
-          if (d >= dim)
-            {
-              w[d][0] = 1;
-              continue;
-            }
-          // grid coordinate: faces normal to c sit at integers along c and
-          // at half-integers across it
-          const double xi = (x[d] - grid.lower[d]) / grid.h - (d == c ? 0.0 : 0.5);
-          first[d]        = delta.weights(xi, w[d].data());
-        }
+      return rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) * n_boxes[0] + coords[0]];
     }
 
     template <int dim>
@@ -143,34 +129,72 @@ namespace ifed
 
     template <int dim>
     void
-    MacTransfer<dim>::spread(const std::vector<Point<dim>> &X, const std::vector<Tensor<1, dim>> &V,
-                             std::array<std::vector<double>, 3> &f)
+    MacTransfer<dim>::prepare(const std::vector<Point<dim>> &X)
     {
-      // the points and, in the same order, their values
       std::vector<Point<dim>> Xr;
       route(X, Xr);
-      const std::vector<double> in = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
+      n_received        = Xr.size();
+      const unsigned int s = delta.support();
+      for (unsigned int c = 0; c < dim; ++c)
+        {
+          first_entry[c].resize(n_received);
+          stencil_weights[c].resize(n_received * dim * s);
+          for (std::size_t q = 0; q < n_received; ++q)
+            {
+              std::array<int, 3> first{{0, 0, 0}};
+              double            *w = &stencil_weights[c][q * dim * s];
+              for (unsigned int d = 0; d < dim; ++d)
+                {
+                  // grid coordinate: faces normal to c sit at integers along
+                  // c and at half-integers across it
+                  const double xi = (Xr[q][d] - grid.lower[d]) / grid.h - (d == c ? 0.0 : 0.5);
+                  first[d]        = delta.weights(xi, w + d * s);
+                }
+              first_entry[c][q] = wide.index(first[0], first[1], first[2]);
+            }
+        }
+    }
 
-      const double                                           scale = 1.0 / std::pow(grid.h, dim);
-      std::array<int, 3>                                     first;
-      std::array<std::array<double, Kernel::max_support>, 3> w;
-      const int                                              s  = int(delta.support());
-      const int                                              sz = dim == 3 ? s : 1;
+    namespace
+    {
+      /**
+       * The tensor-product stencil of one point: visit(offset, weight) for
+       * every touched entry, offset from the first one in a layout with
+       * strides @p sy, @p sz.
+       */
+      template <int dim, class Visit>
+      inline void
+      for_stencil(const double *w, const int s, const std::size_t sy, const std::size_t sz, const Visit &visit)
+      {
+        const double *wx = w, *wy = w + s, *wz = w + 2 * s;
+        for (int k = 0; k < (dim == 3 ? s : 1); ++k)
+          for (int j = 0; j < s; ++j)
+            visit(j * sy + k * sz, wy[j] * (dim == 3 ? wz[k] : 1.0), wx);
+      }
+    } // namespace
+
+    template <int dim>
+    void
+    MacTransfer<dim>::spread(const std::vector<Tensor<1, dim>> &V, std::array<std::vector<double>, 3> &f)
+    {
+      const std::vector<double> in    = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
+      const double              scale = 1.0 / std::pow(grid.h, dim);
+      const int                 s     = int(delta.support());
       for (unsigned int c = 0; c < dim; ++c)
         {
           std::fill(work[c].begin(), work[c].end(), 0.0);
-          for (std::size_t q = 0; q < Xr.size(); ++q)
+          double *data = work[c].data();
+          for (std::size_t q = 0; q < n_received; ++q)
             {
-              stencil(Xr[q], c, first, w);
-              const double v = in[q * dim + c] * scale;
-              for (int k = 0; k < sz; ++k)
-                for (int j = 0; j < s; ++j)
-                  {
-                    const double wjk = v * w[1][j] * w[2][k];
-                    double      *row = &work[c][wide.index(first[0], first[1] + j, first[2] + k)];
-                    for (int i = 0; i < s; ++i)
-                      row[i] += wjk * w[0][i];
-                  }
+              const double v    = in[q * dim + c] * scale;
+              double      *base = data + first_entry[c][q];
+              for_stencil<dim>(&stencil_weights[c][q * dim * s], s, wide.stride[1], wide.stride[2],
+                               [&](const std::size_t offset, const double wyz, const double *wx) {
+                                 double      *row = base + offset;
+                                 const double vw  = v * wyz;
+                                 for (int i = 0; i < s; ++i)
+                                   row[i] += vw * wx[i];
+                               });
             }
           wide.accumulate_ghosts(work[c]);
           fluid::Index3 b, e;
@@ -184,8 +208,7 @@ namespace ifed
 
     template <int dim>
     void
-    MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u, const std::vector<Point<dim>> &X,
-                                  std::vector<Tensor<1, dim>> &U)
+    MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u, std::vector<Tensor<1, dim>> &U)
     {
       for (unsigned int c = 0; c < dim; ++c)
         {
@@ -198,37 +221,52 @@ namespace ifed
                 work[c][wide.index(i, j, k)] = u[c][grid.layout.index(i, j, k)];
           wide.exchange(work[c]);
         }
-      std::vector<Point<dim>> Xr;
-      route(X, Xr);
-      std::vector<double>                                    values(Xr.size() * dim);
-      std::array<int, 3>                                     first;
-      std::array<std::array<double, Kernel::max_support>, 3> w;
-      const int                                              s  = int(delta.support());
-      const int                                              sz = dim == 3 ? s : 1;
-      for (std::size_t q = 0; q < Xr.size(); ++q)
+      std::vector<double> values(n_received * dim);
+      const int           s = int(delta.support());
+      for (std::size_t q = 0; q < n_received; ++q)
         for (unsigned int c = 0; c < dim; ++c)
           {
-            stencil(Xr[q], c, first, w);
-            double sum = 0;
-            for (int k = 0; k < sz; ++k)
-              for (int j = 0; j < s; ++j)
-                {
-                  const double *row = &work[c][wide.index(first[0], first[1] + j, first[2] + k)];
-                  double        r   = 0;
-                  for (int i = 0; i < s; ++i)
-                    r += row[i] * w[0][i];
-                  sum += r * w[1][j] * w[2][k];
-                }
+            const double *base = work[c].data() + first_entry[c][q];
+            double        sum  = 0;
+            for_stencil<dim>(&stencil_weights[c][q * dim * s], s, wide.stride[1], wide.stride[2],
+                             [&](const std::size_t offset, const double wyz, const double *wx) {
+                               const double *row = base + offset;
+                               double        r   = 0;
+                               for (int i = 0; i < s; ++i)
+                                 r += row[i] * wx[i];
+                               sum += r * wyz;
+                             });
             values[q * dim + c] = sum;
           }
       // back to the ranks that asked, in the order they sent
       const std::vector<double> in = exchange(values, recv_counts, send_counts, grid.layout.comm);
-      U.resize(X.size());
+      std::size_t               n_sent = 0;
+      for (const auto &to_rank : sent)
+        n_sent += to_rank.size();
+      U.resize(n_sent);
       std::size_t m = 0;
       for (const auto &to_rank : sent)
         for (const std::size_t q : to_rank)
           for (unsigned int d = 0; d < dim; ++d)
             U[q][d] = in[m++];
+    }
+
+    template <int dim>
+    void
+    MacTransfer<dim>::spread(const std::vector<Point<dim>> &X, const std::vector<Tensor<1, dim>> &V,
+                             std::array<std::vector<double>, 3> &f)
+    {
+      prepare(X);
+      spread(V, f);
+    }
+
+    template <int dim>
+    void
+    MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u, const std::vector<Point<dim>> &X,
+                                  std::vector<Tensor<1, dim>> &U)
+    {
+      prepare(X);
+      interpolate(u, U);
     }
 
     template <int dim>

@@ -104,11 +104,17 @@ namespace ifed
       /** Node positions chi = X + @p u at the owned nodes. */
       std::vector<Point<dim>>
       node_positions(const dealii::TrilinosWrappers::MPI::Vector &u) const;
-      /** Interpolate the fluid field @p v at the positions X + @p u into the nodal vector @p U. */
+      /**
+       * The interaction points at the positions X + @p u (the nodes, or the
+       * elemental quadrature points), routed with their stencils
+       * (MacTransfer::prepare): the spread and the interpolations that
+       * follow work on them.
+       */
       void
-      interpolate_velocity(const std::array<std::vector<double>, 3> &v,
-                           const dealii::TrilinosWrappers::MPI::Vector &u,
-                           dealii::TrilinosWrappers::MPI::Vector       &U);
+      prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u);
+      /** Interpolate the fluid field @p v at the prepared points into the nodal vector @p U. */
+      void
+      interpolate_velocity(const std::array<std::vector<double>, 3> &v, dealii::TrilinosWrappers::MPI::Vector &U);
       void
       check_state(const dealii::TrilinosWrappers::MPI::Vector &u);
 
@@ -129,26 +135,17 @@ namespace ifed
        */
       ElementRule
       element_rule(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double size_in_cells);
-      /**
-       * The interaction points of every owned cell at the positions X + @p u
-       * (ghosted): their positions, and per cell its rule and first point
-       * (handed to @p visit).
-       */
+      /** The interaction points of every owned cell at the positions X + @p u (ghosted), into `points`. */
       void
-      elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u,
-                       std::vector<Point<dim>>                     &X,
-                       const std::function<void(const typename dealii::DoFHandler<dim>::active_cell_iterator &,
-                                                const ElementRule &, std::size_t)> &visit);
+      elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u);
       /** Solve M x = b with the lumped or the consistent mass matrix (unit density). */
       void
       mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b, dealii::TrilinosWrappers::MPI::Vector &x);
-      /** Spread the force density of the nodal load @p load_vector from the positions X + @p u. */
+      /** Spread the force density of the nodal load from the prepared points. */
       void
-      spread_elemental(const dealii::TrilinosWrappers::MPI::Vector &u);
+      spread_elemental();
       void
-      interpolate_elemental(const std::array<std::vector<double>, 3> &v,
-                            const dealii::TrilinosWrappers::MPI::Vector &u,
-                            dealii::TrilinosWrappers::MPI::Vector       &U);
+      interpolate_elemental(const std::array<std::vector<double>, 3> &v, dealii::TrilinosWrappers::MPI::Vector &U);
       /** The largest |sum_x f h^dim - sum_i b_i| / sum_i |b_i| so far, with @p f the spread force. */
       void
       record_spread_error(const std::array<std::vector<double>, 3> &f);
@@ -178,13 +175,22 @@ namespace ifed
       std::vector<std::pair<unsigned int, std::vector<double>>>       cell_JxW; ///< by active cell: rule, JxW
       dealii::TrilinosWrappers::SparseMatrix mass_matrix;            ///< consistent, unit density
       unsigned long long                     elemental_points_total = 0;
+      /** The prepared interaction points; elemental: per owned cell its rule and first point. */
+      struct InteractionPoints
+      {
+        std::vector<Point<dim>>                                          X;
+        std::vector<typename dealii::DoFHandler<dim>::active_cell_iterator> cells;
+        std::vector<std::size_t>                                         first;
+        std::vector<ElementRule>                                         rules;
+      } points;
 
       unsigned int n_steps = 0;
       double       initial_measure = 0, initial_enclosed = 0;
       double       max_total_force = 0, max_load = 0, max_spread_error = 0;
       double       load_size = 0; ///< sum_i |b_i| of the last step
       double       max_measure_drift = 0, max_enclosed_drift = 0, min_J = std::numeric_limits<double>::max();
-      double       force_seconds = 0, spread_seconds = 0, fluid_seconds = 0, interpolation_seconds = 0;
+      double       force_seconds = 0, routing_seconds = 0, spread_seconds = 0, fluid_seconds = 0,
+                   interpolation_seconds = 0;
       Tensor<1, dim> last_total_force;
       CsvSeries      series;
       std::vector<std::pair<double, std::string>> pvd_records;

@@ -10,7 +10,6 @@
 #include <ifed/fluid/grid.h>
 
 #include <array>
-#include <map>
 #include <vector>
 
 namespace ifed
@@ -51,16 +50,33 @@ namespace ifed
       MacTransfer(const MacGrid &grid, const Kernel &kernel);
 
       /**
-       * Add the spread values of this rank's points @p X with values @p V
-       * (N, or N/m in 2D: force, not density) to @p f, arrays on the grid's
-       * layout (owned entries are written, ghosts are left as they were).
+       * Route this rank's points @p X to the ranks whose boxes hold them and
+       * compute their stencils there: the spread and interpolate calls
+       * without positions work on these points until the next prepare().
+       * Collective.
        */
+      void
+      prepare(const std::vector<Point<dim>> &X);
+
+      /**
+       * Add the spread values @p V of the prepared points (N, or N/m in 2D:
+       * force, not density) to @p f, arrays on the grid's layout (owned
+       * entries are written, ghosts are left as they were).
+       */
+      void
+      spread(const std::vector<Tensor<1, dim>> &V, std::array<std::vector<double>, 3> &f);
+
+      /** U at the prepared points from @p u on the grid's layout (owned entries read). */
+      void
+      interpolate(const std::array<std::vector<double>, 3> &u, std::vector<Tensor<1, dim>> &U);
+
+      /** prepare(X), then spread(V, f). */
       void
       spread(const std::vector<Point<dim>>     &X,
              const std::vector<Tensor<1, dim>> &V,
              std::array<std::vector<double>, 3> &f);
 
-      /** U at this rank's points @p X from @p u on the grid's layout (owned entries read). */
+      /** prepare(X), then interpolate(u, U). */
       void
       interpolate(const std::array<std::vector<double>, 3> &u,
                   const std::vector<Point<dim>>             &X,
@@ -91,20 +107,22 @@ namespace ifed
       /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the periodic box. */
       int
       owner(Point<dim> &x) const;
-      /** The stencil of component @p c at @p x: first indices and weights per direction. */
-      void
-      stencil(const Point<dim> &x, unsigned int c, std::array<int, 3> &first,
-              std::array<std::array<double, Kernel::max_support>, 3> &w) const;
 
       const MacGrid                          grid;
       const Kernel                           delta;
       fluid::Layout                          wide;  ///< the box with the kernel's reach as ghosts
-      std::array<std::vector<int>, 3>        splits; ///< the boxes' lower ends per direction
-      std::map<std::array<int, 3>, int>      rank_of; ///< Cartesian coordinates of a box -> rank
+      std::array<std::vector<int>, 3>        box_of_cell; ///< per direction: cell -> box coordinate
+      std::array<int, 3>                     n_boxes{{1, 1, 1}};
+      std::vector<int>                       rank_of; ///< box coordinates (lexicographic) -> rank
       std::array<std::vector<double>, 3>     work;
       // the last routing: per destination rank the indices of this rank's points
       std::vector<std::vector<std::size_t>>  sent;
       std::vector<int>                       send_counts, recv_counts; ///< doubles per rank (dim per point)
+      // the stencils of the received points: per component the index in
+      // `wide` of the first touched entry and dim x support weights
+      std::size_t                            n_received = 0;
+      std::array<std::vector<std::size_t>, 3> first_entry;
+      std::array<std::vector<double>, 3>     stencil_weights;
     };
   } // namespace coupling
 } // namespace ifed
