@@ -38,6 +38,13 @@ OPTION(IFED_O3_MULTIGRID "Compile source/fluid/multigrid.cc with -O3 in Release"
 IF(CMAKE_BUILD_TYPE STREQUAL "Release" AND IFED_O3_MULTIGRID)
   SET_SOURCE_FILES_PROPERTIES(${CMAKE_SOURCE_DIR}/source/fluid/multigrid.cc PROPERTIES COMPILE_OPTIONS "-O3")
 ENDIF()
+# The kernel weights and the spread/interpolation loops of the coupling at
+# -O3 without errno from sqrt (no code here reads errno): GCC then
+# vectorizes the weights of a batch of points (doc/performance.md).
+IF(CMAKE_BUILD_TYPE STREQUAL "Release")
+  SET_SOURCE_FILES_PROPERTIES(${CMAKE_SOURCE_DIR}/source/coupling/kernel.cc
+    ${CMAKE_SOURCE_DIR}/source/coupling/mac_transfer.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+ENDIF()
 ADD_LIBRARY(ifed-lib SHARED ${IFED_LIB_SOURCES})
 TARGET_INCLUDE_DIRECTORIES(ifed-lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 TARGET_COMPILE_DEFINITIONS(ifed-lib PUBLIC IFED_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -33,6 +33,64 @@ namespace ifed
   {
     using namespace dealii;
 
+    namespace
+    {
+      /** The collapsed (Duffy) m^dim Gauss rule on the unit simplex. */
+      template <int dim>
+      Quadrature<dim>
+      collapsed_gauss_rule(const unsigned int m)
+      {
+        const QGauss<1>         g(m);
+        std::vector<Point<dim>> points;
+        std::vector<double>     weights;
+        for (unsigned int a = 0; a < m; ++a)
+          for (unsigned int b = 0; b < m; ++b)
+            for (unsigned int c = 0; c < (dim == 3 ? m : 1u); ++c)
+              {
+                const double s0 = g.point(a)[0], s1 = g.point(b)[0], s2 = dim == 3 ? g.point(c)[0] : 0.0;
+                Point<dim>   x;
+                x[0]     = s0;
+                x[1]     = s1 * (1 - s0);
+                double w = g.weight(a) * g.weight(b) * (1 - s0);
+                if (dim == 3)
+                  {
+                    x[dim - 1] = s2 * (1 - s0) * (1 - s1);
+                    w *= g.weight(c) * (1 - s0) * (1 - s1);
+                  }
+                points.push_back(x);
+                weights.push_back(w);
+              }
+        return Quadrature<dim>(points, weights);
+      }
+
+      /**
+       * The interaction rule with the spacing of m Gauss points per
+       * direction and the fewest points: a symmetric Witherden-Vincent rule
+       * with positive weights (up to 7 points per direction in 2D, 5 in 3D),
+       * on the simplex or on its 2^dim, 4^dim, ... congruent sub-simplices,
+       * or the collapsed Gauss rule.
+       */
+      template <int dim>
+      Quadrature<dim>
+      interaction_rule(const unsigned int m)
+      {
+        const unsigned int max_symmetric = dim == 2 ? 7u : 5u;
+        if (m <= max_symmetric)
+          return QWitherdenVincentSimplex<dim>(m);
+        Quadrature<dim> best = collapsed_gauss_rule<dim>(m);
+        for (unsigned int copies = 2; copies <= 8; copies *= 2)
+          {
+            const unsigned int m_sub = (m + copies - 1) / copies;
+            if (m_sub > max_symmetric)
+              continue;
+            const QIteratedSimplex<dim> iterated(QWitherdenVincentSimplex<dim>(m_sub), copies);
+            if (iterated.size() < best.size())
+              best = iterated;
+          }
+        return best;
+      }
+    } // namespace
+
     void
     CouplingParameters::declare_parameters(ParameterHandler &prm)
     {
@@ -205,10 +263,13 @@ namespace ifed
                 mass_matrix.add(ind, M);
               }
           mass_matrix.compress(VectorOperation::add);
+          mass_preconditioner.initialize(mass_matrix);
         }
 
       displacement.reinit(part.owned, comm);
       velocity.reinit(part.owned, comm);
+      half_velocity.reinit(part.owned, comm);
+      force_density.reinit(part.owned, comm);
       load.reinit(part.owned, comm);
       ghosted_u.reinit(part.owned, part.relevant, comm);
       ghosted_v.reinit(part.owned, part.relevant, comm);
@@ -398,9 +459,8 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         for (std::size_t m = 0; m < v1[c].size(); ++m)
           mean_velocity[c][m] = 0.5 * (v0[c][m] + v1[c][m]);
-      TrilinosWrappers::MPI::Vector U_half(part.owned, comm);
-      interpolate_velocity(mean_velocity, U_half);
-      displacement.add(dt, U_half);
+      interpolate_velocity(mean_velocity, half_velocity);
+      displacement.add(dt, half_velocity);
       ++n_steps;
       check_state(displacement);
       // 6. U^{n+1} at the new positions
@@ -424,35 +484,7 @@ namespace ifed
       auto &fev = element_rules[m];
       if (!fev)
         {
-          // symmetric rules with positive weights while they exist (7 points
-          // per direction in 2D, 5 in 3D), then a collapsed Gauss rule
-          Quadrature<dim> rule;
-          if (m <= (dim == 2 ? 7u : 5u))
-            rule = QWitherdenVincentSimplex<dim>(m);
-          else
-            {
-              const QGauss<1>         g(m);
-              std::vector<Point<dim>> points;
-              std::vector<double>     weights;
-              for (unsigned int a = 0; a < m; ++a)
-                for (unsigned int b = 0; b < m; ++b)
-                  for (unsigned int c = 0; c < (dim == 3 ? m : 1u); ++c)
-                    {
-                      const double s0 = g.point(a)[0], s1 = g.point(b)[0], s2 = dim == 3 ? g.point(c)[0] : 0.0;
-                      Point<dim>   x;
-                      x[0] = s0;
-                      x[1] = s1 * (1 - s0);
-                      double w = g.weight(a) * g.weight(b) * (1 - s0);
-                      if (dim == 3)
-                        {
-                          x[dim - 1] = s2 * (1 - s0) * (1 - s1);
-                          w *= g.weight(c) * (1 - s0) * (1 - s1);
-                        }
-                      points.push_back(x);
-                      weights.push_back(w);
-                    }
-              rule = Quadrature<dim>(points, weights);
-            }
+          const Quadrature<dim> rule = interaction_rule<dim>(m);
           fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, rule, update_values | update_JxW_values);
           // the shape values do not depend on the cell (FE_SimplexP)
           fev->reinit(cell);
@@ -537,12 +569,13 @@ namespace ifed
           x.compress(VectorOperation::insert);
           return;
         }
+      // x comes in as the last step's solution of the same system: a close
+      // first guess, so CG needs few iterations to the tolerance
       SolverControl                               control(1000, 1e-12 * b.l2_norm());
       SolverCG<TrilinosWrappers::MPI::Vector>     cg(control);
-      TrilinosWrappers::PreconditionJacobi        jacobi;
-      jacobi.initialize(mass_matrix);
-      x = 0;
-      cg.solve(mass_matrix, x, b, jacobi);
+      cg.solve(mass_matrix, x, b, mass_preconditioner);
+      mass_cg_iterations += control.last_step();
+      ++mass_solves;
     }
 
     template <int dim>
@@ -550,9 +583,9 @@ namespace ifed
     FsiIntegrator<dim>::spread_elemental()
     {
       // F = M^-1 b, evaluated at the points, times their JxW
-      TrilinosWrappers::MPI::Vector F(part.owned, comm), Fg(part.owned, part.relevant, comm);
-      mass_solve(load, F);
-      Fg = F;
+      TrilinosWrappers::MPI::Vector Fg(part.owned, part.relevant, comm);
+      mass_solve(load, force_density);
+      Fg = force_density;
       const unsigned int          n = part.fe->n_dofs_per_cell();
       Vector<double>              F_local(n);
       std::vector<Tensor<1, dim>> V(points.X.size());
@@ -833,7 +866,11 @@ namespace ifed
         }
       s.set("structure_min_J", min_J);
       if (prm.interaction == "elemental")
-        s.set("elemental_points", double(elemental_points_total));
+        {
+          s.set("elemental_points", double(elemental_points_total));
+          if (prm.consistent_mass)
+            s.set("elemental_mass_cg_iterations_mean", mass_solves > 0 ? double(mass_cg_iterations) / mass_solves : 0.0);
+        }
       // the net force of the structure on the fluid, relative to the largest
       // nodal load (0 for internal forces: momentum is conserved)
       s.set("structure_net_force_relative_max", max_load > 0 ? max_total_force / max_load : 0.0);

@@ -225,59 +225,149 @@ namespace ifed
         }
     }
 
+    namespace
+    {
+      /**
+       * The weights of one point in closed form per shift: even supports from
+       * r = x - floor(x) in [0, 1), odd ones from the offset t in [-1/2, 1/2)
+       * of x from its nearest point (one square root at most, where value()
+       * needs one per weight). Returns the first index, floor(x - support/2) + 1.
+       */
+      constexpr int
+      support_of(const int type)
+      {
+        return type == 0 ? 2 : (type == 1 || type == 4) ? 3 : 4;
+      }
+
+      /**
+       * The first index, floor(x - support/2) + 1, and the shift @p r in
+       * [0, 1): x - floor(x) for even supports, x - 1/2 - floor(x - 1/2) for
+       * odd ones (whose nearest point, first + 1, is at the offset r - 1/2).
+       */
+      template <int type>
+      inline int
+      first_and_shift(const double x, double &r)
+      {
+        constexpr int support = support_of(type);
+        const int     base    = floor_of(support % 2 == 0 ? x : x - 0.5);
+        r                     = support % 2 == 0 ? x - base : x - 0.5 - base;
+        return support % 2 == 0 ? base - support / 2 + 1 : base;
+      }
+
+      /**
+       * The weights of the shift r in closed form (one square root at most,
+       * where value() needs one per weight).
+       */
+      template <int type>
+      inline void
+      shift_weights(const double r, double *w)
+      {
+        if constexpr (type == 0) // PIECEWISE_LINEAR
+          {
+            w[0] = 1 - r;
+            w[1] = r;
+          }
+        else if constexpr (type == 1) // IB_3, t the offset from the nearest point
+          {
+            const double t = r - 0.5;
+            const double q = std::sqrt(std::max(0.0, 1 - 3 * t * t));
+            w[0]           = (2 - 3 * t - q) / 6;
+            w[1]           = (1 + q) / 3;
+            w[2]           = (2 + 3 * t - q) / 6;
+          }
+        else if constexpr (type == 2) // IB_4
+          {
+            const double q = std::sqrt(std::max(0.0, 1 + 4 * r - 4 * r * r));
+            w[0]           = (3 - 2 * r - q) / 8;
+            w[1]           = (3 - 2 * r + q) / 8;
+            w[2]           = (1 + 2 * r + q) / 8;
+            w[3]           = (1 + 2 * r - q) / 8;
+          }
+        else if constexpr (type == 3) // BSPLINE_4
+          {
+            const double s = 1 - r;
+            w[0]           = s * s * s / 6;
+            w[1]           = (4 - 6 * r * r + 3 * r * r * r) / 6;
+            w[2]           = (4 - 6 * s * s + 3 * s * s * s) / 6;
+            w[3]           = r * r * r / 6;
+          }
+        else // BSPLINE_3
+          {
+            const double t = r - 0.5;
+            w[0]           = 0.5 * (0.5 - t) * (0.5 - t);
+            w[1]           = 0.75 - t * t;
+            w[2]           = 0.5 * (0.5 + t) * (0.5 + t);
+          }
+      }
+
+      template <int type>
+      inline int
+      closed_form_weights(const double x, double *w)
+      {
+        double    r;
+        const int first = first_and_shift<type>(x, r);
+        shift_weights<type>(r, w);
+        return first;
+      }
+
+      template <int type>
+      void
+      closed_form_weights(const std::size_t n, const double *x, int *first, double *w)
+      {
+        // the shifts first, then the weights in a loop without branches
+        // that the compiler vectorizes
+        std::vector<double> r(n);
+        for (std::size_t q = 0; q < n; ++q)
+          first[q] = first_and_shift<type>(x[q], r[q]);
+        constexpr int support = support_of(type);
+        for (std::size_t q = 0; q < n; ++q)
+          shift_weights<type>(r[q], w + q * support);
+      }
+    } // namespace
+
     int
     Kernel::weights(const double x, double *w) const
     {
-      // the points i with |x - i| < support / 2, in closed form per shift:
-      // even supports from r = x - floor(x) in [0, 1), odd ones from the
-      // offset t in [-1/2, 1/2) of x from its nearest point (one square root
-      // at most, where value() needs one per weight)
-      const int    first = floor_of(x - 0.5 * n_points) + 1;
-      const double r     = x - floor_of(x);
-      const double t  = x - (first + 1);
       switch (type)
         {
           case Type::piecewise_linear:
-            w[0] = 1 - r;
-            w[1] = r;
-            break;
-          case Type::ib_4:
-            {
-              const double q = std::sqrt(std::max(0.0, 1 + 4 * r - 4 * r * r));
-              w[0]           = (3 - 2 * r - q) / 8;
-              w[1]           = (3 - 2 * r + q) / 8;
-              w[2]           = (1 + 2 * r + q) / 8;
-              w[3]           = (1 + 2 * r - q) / 8;
-              break;
-            }
-          case Type::bspline_4:
-            {
-              const double s = 1 - r;
-              w[0]           = s * s * s / 6;
-              w[1]           = (4 - 6 * r * r + 3 * r * r * r) / 6;
-              w[2]           = (4 - 6 * s * s + 3 * s * s * s) / 6;
-              w[3]           = r * r * r / 6;
-              break;
-            }
+            return closed_form_weights<0>(x, w);
           case Type::ib_3:
-            {
-              const double q = std::sqrt(std::max(0.0, 1 - 3 * t * t));
-              w[0]           = (2 - 3 * t - q) / 6;
-              w[1]           = (1 + q) / 3;
-              w[2]           = (2 + 3 * t - q) / 6;
-              break;
-            }
+            return closed_form_weights<1>(x, w);
+          case Type::ib_4:
+            return closed_form_weights<2>(x, w);
+          case Type::bspline_4:
+            return closed_form_weights<3>(x, w);
           case Type::bspline_3:
-            w[0] = 0.5 * (0.5 - t) * (0.5 - t);
-            w[1] = 0.75 - t * t;
-            w[2] = 0.5 * (0.5 + t) * (0.5 + t);
-            break;
+            return closed_form_weights<4>(x, w);
           case Type::ib_6:
-            // first = floor(x) - 2: the weights of the shift in one solve
-            ib6_weights(r, w);
             break;
         }
-      return first;
+      // first = floor(x) - 2: the weights of the shift in one solve
+      ib6_weights(x - floor_of(x), w);
+      return floor_of(x) - 2;
+    }
+
+    void
+    Kernel::weights(const std::size_t n, const double *x, int *first, double *w) const
+    {
+      switch (type)
+        {
+          case Type::piecewise_linear:
+            return closed_form_weights<0>(n, x, first, w);
+          case Type::ib_3:
+            return closed_form_weights<1>(n, x, first, w);
+          case Type::ib_4:
+            return closed_form_weights<2>(n, x, first, w);
+          case Type::bspline_4:
+            return closed_form_weights<3>(n, x, first, w);
+          case Type::bspline_3:
+            return closed_form_weights<4>(n, x, first, w);
+          case Type::ib_6:
+            for (std::size_t q = 0; q < n; ++q)
+              first[q] = weights(x[q], w + q * n_points);
+            return;
+        }
     }
   } // namespace coupling
 } // namespace ifed

@@ -85,7 +85,8 @@ namespace ifed
                 s += L;
               x[d] = grid.lower[d] + s;
             }
-          int cell = int(std::floor((x[d] - grid.lower[d]) / grid.h));
+          // (clamped below, so truncation towards zero is enough)
+          int cell = int((x[d] - grid.lower[d]) / grid.h);
           cell     = std::min(std::max(cell, 0), grid.layout.n[d] - 1);
           coords[d] = box_of_cell[d][cell];
         }
@@ -133,45 +134,57 @@ namespace ifed
     {
       std::vector<Point<dim>> Xr;
       route(X, Xr);
-      n_received        = Xr.size();
+      n_received           = Xr.size();
       const unsigned int s = delta.support();
+      std::vector<double> xi(n_received);
+      std::array<std::vector<int>, 3> first;
       for (unsigned int c = 0; c < dim; ++c)
         {
-          first_entry[c].resize(n_received);
-          stencil_weights[c].resize(n_received * dim * s);
-          for (std::size_t q = 0; q < n_received; ++q)
+          stencil_weights[c].resize(dim * n_received * s);
+          for (unsigned int d = 0; d < dim; ++d)
             {
-              std::array<int, 3> first{{0, 0, 0}};
-              double            *w = &stencil_weights[c][q * dim * s];
-              for (unsigned int d = 0; d < dim; ++d)
-                {
-                  // grid coordinate: faces normal to c sit at integers along
-                  // c and at half-integers across it
-                  const double xi = (Xr[q][d] - grid.lower[d]) / grid.h - (d == c ? 0.0 : 0.5);
-                  first[d]        = delta.weights(xi, w + d * s);
-                }
-              first_entry[c][q] = wide.index(first[0], first[1], first[2]);
+              // grid coordinate: faces normal to c sit at integers along c
+              // and at half-integers across it
+              const double shift = d == c ? 0.0 : 0.5;
+              for (std::size_t q = 0; q < n_received; ++q)
+                xi[q] = (Xr[q][d] - grid.lower[d]) / grid.h - shift;
+              first[d].resize(n_received);
+              delta.weights(n_received, xi.data(), first[d].data(), &stencil_weights[c][d * n_received * s]);
             }
+          first_entry[c].resize(n_received);
+          for (std::size_t q = 0; q < n_received; ++q)
+            first_entry[c][q] = wide.index(first[0][q], dim > 1 ? first[1][q] : 0, dim > 2 ? first[2][q] : 0);
         }
     }
 
     namespace
     {
       /**
-       * The tensor-product stencil of one point: visit(offset, weight) for
-       * every touched entry, offset from the first one in a layout with
-       * strides @p sy, @p sz.
+       * The tensor-product stencil of one point: visit(offset, weight_yz, wx)
+       * for every row of touched entries, offset from the first one in a
+       * layout with strides @p sy, @p sz; @p w[d] the point's weights along d.
        */
       template <int dim, class Visit>
       inline void
-      for_stencil(const double *w, const int s, const std::size_t sy, const std::size_t sz, const Visit &visit)
+      for_stencil(const std::array<const double *, 3> &w, const int s, const std::size_t sy, const std::size_t sz,
+                  const Visit &visit)
       {
-        const double *wx = w, *wy = w + s, *wz = w + 2 * s;
         for (int k = 0; k < (dim == 3 ? s : 1); ++k)
           for (int j = 0; j < s; ++j)
-            visit(j * sy + k * sz, wy[j] * (dim == 3 ? wz[k] : 1.0), wx);
+            visit(j * sy + k * sz, w[1][j] * (dim == 3 ? w[2][k] : 1.0), w[0]);
       }
     } // namespace
+
+    template <int dim>
+    std::array<const double *, 3>
+    MacTransfer<dim>::point_weights(const unsigned int c, const std::size_t q) const
+    {
+      const std::size_t             s = delta.support();
+      std::array<const double *, 3> w{{nullptr, nullptr, nullptr}};
+      for (unsigned int d = 0; d < dim; ++d)
+        w[d] = &stencil_weights[c][(d * n_received + q) * s];
+      return w;
+    }
 
     template <int dim>
     void
@@ -188,7 +201,7 @@ namespace ifed
             {
               const double v    = in[q * dim + c] * scale;
               double      *base = data + first_entry[c][q];
-              for_stencil<dim>(&stencil_weights[c][q * dim * s], s, wide.stride[1], wide.stride[2],
+              for_stencil<dim>(point_weights(c, q), s, wide.stride[1], wide.stride[2],
                                [&](const std::size_t offset, const double wyz, const double *wx) {
                                  double      *row = base + offset;
                                  const double vw  = v * wyz;
@@ -228,7 +241,7 @@ namespace ifed
           {
             const double *base = work[c].data() + first_entry[c][q];
             double        sum  = 0;
-            for_stencil<dim>(&stencil_weights[c][q * dim * s], s, wide.stride[1], wide.stride[2],
+            for_stencil<dim>(point_weights(c, q), s, wide.stride[1], wide.stride[2],
                              [&](const std::size_t offset, const double wyz, const double *wx) {
                                const double *row = base + offset;
                                double        r   = 0;

@@ -75,6 +75,69 @@ namespace ifed
                   }
               }
       }
+
+      /**
+       * The disc of radius R = <Annulus radii>[1] as K concentric rings of
+       * vertices (ring k at radius k R / K with 6k vertices, the centre as
+       * ring 0); the band between two rings is triangulated by walking both
+       * rings in angle, the shorter diagonal first, so every triangle is
+       * near-equilateral. Boundary id 2 on the circle.
+       */
+      void
+      build_polar_disk(const StructureParameters &p, Triangulation<2> &tria)
+      {
+        const double pi = 3.14159265358979323846;
+        const double R  = p.annulus_radii[1];
+        require(R > 0, "Structure/Mesh/Annulus radii: polar_disk needs a positive outer radius");
+        require(p.gmsh_mesh_size > 0 && p.gmsh_mesh_size <= R,
+                "Structure/Mesh/Mesh size = " + std::to_string(p.gmsh_mesh_size) +
+                  ": polar_disk needs an edge length in (0, R]");
+        const unsigned int K = std::max(1u, (unsigned int)std::lround(R / p.gmsh_mesh_size));
+        require(K <= 2000, "Structure/Mesh/Mesh size: polar_disk would need more than 2000 rings");
+        const Point<2>            centre(p.annulus_centre[0], p.annulus_centre[1]);
+        std::vector<Point<2>>     vertices{centre};
+        std::vector<unsigned int> ring_start{0, 1};
+        for (unsigned int k = 1; k <= K; ++k)
+          {
+            for (unsigned int j = 0; j < 6 * k; ++j)
+              {
+                const double r = R * k / K, t = 2 * pi * j / (6 * k);
+                vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+              }
+            ring_start.push_back(ring_start.back() + 6 * k);
+          }
+        std::vector<CellData<2>> cells;
+        const auto               triangle = [&](unsigned int a, unsigned int b, unsigned int c) {
+          CellData<2> t(3);
+          t.vertices = {a, b, c};
+          cells.push_back(t);
+        };
+        for (unsigned int k = 0; k < K; ++k)
+          {
+            // inner ring k (n_a vertices, 1 for the centre), outer ring k + 1:
+            // each step closes a triangle with the next vertex of one ring,
+            // the one whose new diagonal is shorter (as Delaunay would)
+            const unsigned int n_a = k == 0 ? 1 : 6 * k, n_b = 6 * (k + 1);
+            const auto         a = [&](unsigned int i) { return ring_start[k] + i % n_a; };
+            const auto         b = [&](unsigned int j) { return ring_start[k + 1] + j % n_b; };
+            unsigned int       i = 0, j = 0;
+            const unsigned int i_end = k == 0 ? 0 : n_a;
+            while (i < i_end || j < n_b)
+              {
+                const bool outer = i == i_end || (j < n_b && vertices[a(i)].distance(vertices[b(j + 1)]) <=
+                                                               vertices[a(i + 1)].distance(vertices[b(j)]));
+                if (outer)
+                  triangle(a(i), b(j), b(j + 1)), ++j;
+                else
+                  triangle(a(i), b(j), a(i + 1)), ++i;
+              }
+          }
+        tria.create_triangulation(vertices, cells, SubCellData());
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              cell->face(f)->set_boundary_id(2);
+      }
     } // namespace
 
     template <int dim>
@@ -356,6 +419,8 @@ namespace ifed
               if (cell->face(f)->at_boundary())
                 cell->face(f)->set_boundary_id(2);
         }
+      else if (p.mesh_source == "polar_disk")
+        build_polar_disk(p, tria);
       else
         throw InputError("Structure/Mesh/Source = " + p.mesh_source + " is not a 2D mesh source");
       if (p.length_unit != 1.0)

@@ -124,7 +124,8 @@ namespace ifed
       const bool            curve = parameters.degree == 2 && parameters.curved_geometry &&
                          (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered" ||
                           parameters.mesh_source == "annulus" || parameters.mesh_source == "ring" ||
-                          parameters.mesh_source == "disk" || parameters.mesh_source == "shell" ||
+                          parameters.mesh_source == "disk" || parameters.mesh_source == "polar_disk" ||
+                          parameters.mesh_source == "shell" ||
                           parameters.mesh_source == "ball");
       TrilinosWrappers::MPI::Vector        x(owned, comm);
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());

@@ -112,9 +112,9 @@ namespace ifed
         prm.enter_subsection("Mesh");
         prm.declare_entry("Source",
                           "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|ball|rectangle|annulus|ring|disk"),
+                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|ball|rectangle|annulus|ring|disk|polar_disk"),
                           "3D: beam, lv_ellipsoid, lv_layered, file, shell, ball; 2D (plane "
-                          "strain, triangles): rectangle, annulus, ring, disk. "
+                          "strain, triangles): rectangle, annulus, ring, disk, polar_disk. "
                           "beam: the Land 2015 problem-1 box, hexahedra split "
                           "into 5 tetrahedra each; lv_ellipsoid: the Land "
                           "2015 truncated ellipsoid meshed by gmsh from "
@@ -135,7 +135,11 @@ namespace ifed
                           "entry of <Annulus radii> around <Annulus centre>, "
                           "deal.II's 5-quadrilateral ball refined <Global "
                           "refinements> times, 8 triangles per quadrilateral "
-                          "(boundary id 2); shell: the spherical shell between "
+                          "(boundary id 2); polar_disk: the same disc as "
+                          "concentric rings of near-equilateral triangles of "
+                          "edge ~<Mesh size> (K = R / Mesh size rounded rings, "
+                          "ring k with 6k vertices, 6 K^2 triangles; boundary "
+                          "id 2); shell: the spherical shell between "
                           "the radii <Annulus radii> around <Annulus centre>, the "
                           "6 hexahedra of a cube-sphere refined <Global "
                           "refinements> times on the spheres, 24 tetrahedra per "
@@ -179,7 +183,8 @@ namespace ifed
                           "2",
                           Patterns::Double(0),
                           "gmsh element size for .geo geometries and "
-                          "lv_ellipsoid, in <Length unit>.");
+                          "lv_ellipsoid, the triangle edge of polar_disk, in "
+                          "<Length unit>.");
         prm.declare_entry("Beam size",
                           "10, 1, 1",
                           Patterns::List(Patterns::Double(0), 3, 3),

@@ -6,6 +6,7 @@
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
 
+#include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
@@ -138,7 +139,7 @@ namespace ifed
       /** The interaction points of every owned cell at the positions X + @p u (ghosted), into `points`. */
       void
       elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u);
-      /** Solve M x = b with the lumped or the consistent mass matrix (unit density). */
+      /** Solve M x = b with the lumped or the consistent mass matrix (unit density); @p x: the first guess. */
       void
       mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b, dealii::TrilinosWrappers::MPI::Vector &x);
       /** Spread the force density of the nodal load from the prepared points. */
@@ -174,7 +175,11 @@ namespace ifed
       std::map<unsigned int, dealii::FullMatrix<double>>              rule_shape_values; ///< by points per direction
       std::vector<std::pair<unsigned int, std::vector<double>>>       cell_JxW; ///< by active cell: rule, JxW
       dealii::TrilinosWrappers::SparseMatrix mass_matrix;            ///< consistent, unit density
+      dealii::TrilinosWrappers::PreconditionIC mass_preconditioner; ///< incomplete Cholesky (per rank)
+      /** U^{n+1/2} and (elemental) the force density of the last step: first guesses of the mass solves. */
+      dealii::TrilinosWrappers::MPI::Vector half_velocity, force_density;
       unsigned long long                     elemental_points_total = 0;
+      unsigned long long                     mass_cg_iterations = 0, mass_solves = 0;
       /** The prepared interaction points; elemental: per owned cell its rule and first point. */
       struct InteractionPoints
       {

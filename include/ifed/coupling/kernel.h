@@ -3,6 +3,7 @@
 #define ifed_coupling_kernel_h
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,13 @@ namespace ifed
        */
       int
       weights(double x, double *w) const;
+
+      /**
+       * weights() of @p n points at once: x[q] -> first[q] and w[q * support()
+       * + k] (a loop the compiler can vectorize).
+       */
+      void
+      weights(std::size_t n, const double *x, int *first, double *w) const;
 
       static constexpr unsigned int max_support = 6;
 

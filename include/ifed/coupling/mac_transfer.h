@@ -107,6 +107,9 @@ namespace ifed
       /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the periodic box. */
       int
       owner(Point<dim> &x) const;
+      /** The weights of received point @p q for component @p c along each direction. */
+      std::array<const double *, 3>
+      point_weights(unsigned int c, std::size_t q) const;
 
       const MacGrid                          grid;
       const Kernel                           delta;
@@ -119,7 +122,8 @@ namespace ifed
       std::vector<std::vector<std::size_t>>  sent;
       std::vector<int>                       send_counts, recv_counts; ///< doubles per rank (dim per point)
       // the stencils of the received points: per component the index in
-      // `wide` of the first touched entry and dim x support weights
+      // `wide` of the first touched entry, and the weights (direction-major:
+      // [d][q][k])
       std::size_t                            n_received = 0;
       std::array<std::vector<std::size_t>, 3> first_entry;
       std::array<std::vector<double>, 3>     stencil_weights;

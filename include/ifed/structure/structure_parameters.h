@@ -99,12 +99,12 @@ namespace ifed
       bool        write_vtu = true;
       std::string output_directory;
 
-      /** 2 for the plane-strain mesh sources (rectangle, annulus), else 3. */
+      /** 2 for the plane-strain mesh sources (rectangle, annulus, ring, disk, polar_disk), else 3. */
       unsigned int
       dimension() const
       {
         return (mesh_source == "rectangle" || mesh_source == "annulus" || mesh_source == "ring" ||
-                mesh_source == "disk") ?
+                mesh_source == "disk" || mesh_source == "polar_disk") ?
                  2 :
                  3;
       }
