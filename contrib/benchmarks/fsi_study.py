@@ -7,7 +7,9 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py equilibrium  # stretched ring at equilibrium: u, p errors and orders over N
   python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (lumped, consistent) over N
-  python3 contrib/benchmarks/fsi_study.py trade    # the ring at equilibrium at 64^2: mesh factor x kernel x coupling, error against cost
+  python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
+  python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
+  python3 contrib/benchmarks/fsi_study.py trade    # ex0 smooth: N x mesh factor x kernel x coupling, error against cost, Pareto front
                                                    # (with matplotlib, e.g. /usr/bin/python3 on Debian: also doc/fsi_trade.png)
 Each prints a Markdown table and writes it to doc/tables/<study>.md with the
 command line that produced it.
@@ -41,6 +43,19 @@ def ring_case(n, kernel="BSPLINE_3", ranks=1):
         "fsi_ring_%s_n%d_np%d" % (kernel, n, ranks), ranks=ranks)
 
 
+STEP_KEYS = ("fsi_force_seconds_per_step", "fsi_routing_seconds_per_step", "fsi_spread_seconds_per_step",
+             "fsi_fluid_seconds_per_step", "fsi_interpolation_seconds_per_step")
+
+
+def step_seconds(s):
+    """Seconds per FSI step: force, routing, spread, fluid and the two interpolations."""
+    return sum(s.get(k, 0) for k in STEP_KEYS)
+
+
+def status(s):
+    return "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]
+
+
 def per_cell_us(s, key, n):
     v = s.get(key)
     return None if v is None else v / (n * n) * 1e6
@@ -51,19 +66,20 @@ def ring():
     for n in (32, 64, 128, 256):
         for ranks in (1, 2):
             s, wall, _ = ring_case(n, ranks=ranks)
-            step = sum(s.get(k, 0) for k in ("fsi_force_seconds_per_step", "fsi_spread_seconds_per_step",
-                                              "fsi_fluid_seconds_per_step", "fsi_interpolation_seconds_per_step"))
+            step = step_seconds(s)
             rows.append(["%d^2" % n, ranks, fmt(s.get("structure_nodes")), fmt(s.get("fsi_steps")),
                          fmt(s.get("enclosed_area_drift_max")), fmt(s.get("structure_area_drift_max")),
                          fmt(s.get("structure_net_force_relative_max")),
                          fmt(step * 1e3), fmt(per_cell_us(s, "fsi_force_seconds_per_step", n)),
+                         fmt(per_cell_us(s, "fsi_routing_seconds_per_step", n)),
                          fmt(per_cell_us(s, "fsi_spread_seconds_per_step", n)),
                          fmt(per_cell_us(s, "fsi_interpolation_seconds_per_step", n)),
                          fmt(per_cell_us(s, "fsi_fluid_seconds_per_step", n)),
                          fmt(wall), "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]])
     ifedrun.write_table("fsi_study.py", "ring", "fsi_ring",
                         ["grid", "ranks", "nodes", "steps", "enclosed area drift (max)", "ring area drift (max)",
-                         "net force / max load", "ms per step", "force us/cell", "spread us/cell",
+                         "net force / max load", "ms per step", "force us/cell", "routing (2x) us/cell",
+                         "spread us/cell",
                          "interpolation (2x) us/cell", "fluid us/cell", "wall (s)", "status"], rows,
                         "Ring relaxation (parameters/ring_relaxation_2d.prm): P2 ring, n/32 x n quadrilaterals "
                         "(node spacing ~h), nodal coupling, BSPLINE_3, dt = h/4, t = 0 to 0.5. Drifts: the "
@@ -150,8 +166,7 @@ def shell():
                     orders = [fmt(math.log(p / v) / math.log(n / previous[1]), 2) if p and v else ""
                               for p, v in zip(previous[0], e)]
                 previous = (e, n)
-            step = sum(s.get(k, 0) for k in ("fsi_force_seconds_per_step", "fsi_spread_seconds_per_step",
-                                              "fsi_fluid_seconds_per_step", "fsi_interpolation_seconds_per_step"))
+            step = step_seconds(s)
             row = ["%d^3" % n, ranks, fmt(s.get("structure_nodes"))]
             for k in range(len(e)):
                 row.append(fmt(e[k]) + (" (%s)" % orders[k] if orders[k] else ""))
@@ -203,42 +218,140 @@ def coupling():
                         "/ sum_i |b_i|, the largest over the steps.")
 
 
-def trade():
-    """Mesh factor (P2 element size / h along the ring) x kernel x coupling on the ring at equilibrium, 64^2."""
-    rows, points = [], []
-    n = 64
-    circumference = 2 * 3.141592653589793 * 0.28125 * 1.1  # mid-radius, deformed
-    wall = 0.0625 * 1.1
-    for mfac in (0.5, 1, 2, 4):
-        n_theta = max(8, int(round(circumference * n / mfac)))
-        n_r = max(1, int(round(wall * n / mfac)))
-        for kernel in ("BSPLINE_3", "IB_4"):
-            for interaction, mass in (("nodal", "lumped"), ("elemental", "consistent")):
-                s, wall_s, _ = ifedrun.run(
-                    "ring_equilibrium_2d.prm",
-                    {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (n_r, n_theta),
-                     "Structure/Write VTU": "false",
-                     "Fluid/Output/Write VTU": "false",
-                     "Coupling/Kernel": kernel,
-                     "Coupling/Interaction": interaction,
-                     "Coupling/Mass matrix": mass},
-                    "fsi_trade_m%g_%s_%s" % (mfac, kernel, interaction))
-                ok = s.get("_returncode") == 0
-                step = sum(s.get(k, 0) for k in ("fsi_force_seconds_per_step", "fsi_spread_seconds_per_step",
-                                                  "fsi_fluid_seconds_per_step", "fsi_interpolation_seconds_per_step"))
-                label = "%s %s MFAC %g" % (kernel, interaction, mfac)
-                rows.append([mfac, "%d x %d" % (n_r, n_theta), kernel, interaction, fmt(s.get("velocity_error_l2")),
-                             fmt(s.get("pressure_error_l1")), fmt(s.get("enclosed_area_drift_max")),
-                             fmt(step * 1e3), fmt(wall_s),
-                             "ok" if ok else "stopped: " + s.get("_stderr", "")[:80]])
-                if ok and s.get("pressure_error_l1"):
-                    points.append((step * 1e3, s["pressure_error_l1"], label, interaction, kernel))
-    ifedrun.write_table("fsi_study.py", "trade", "fsi_trade",
-                        ["mesh factor", "quads (radial x circumferential)", "kernel", "coupling", "u L2", "p L1",
+def tension_case(n, case, interaction, mfac, kernel="IB_4", steps=None, name=None, ranks=1):
+    """parameters/ring_tension_2d.prm (IBAMR ex0) at n^2 with P2 elements of mfac h along the ring."""
+    circumference = 2 * 3.141592653589793 * 0.28125
+    n_theta = max(8, int(round(circumference * n / mfac)))
+    n_r = max(1, int(round(0.0625 * n / mfac)))
+    dt = 0.25 / n
+    overrides = {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (n_r, n_theta),
+                 "Structure/Write VTU": "false",
+                 "Fluid/Cells": "%d, %d" % (n, n),
+                 "Fluid/Time/Time step": repr(dt),
+                 "Fluid/Time/End time": repr(dt * (steps if steps else n / 2)),
+                 "Fluid/Output/Write VTU": "false",
+                 "Coupling/Kernel": kernel,
+                 "Coupling/Interaction": interaction}
+    if case == "smooth":
+        # P = (mu/w) F e_s (x) e_s: fibres along the ring only
+        overrides["Structure/Material 0/a"] = "0"
+        overrides["Structure/Material 0/a_f"] = "0.016"
+        overrides["Fluid/Exact solution/Pressure"] = (
+            "(sqrt((x-0.5)^2+(y-0.5)^2) < 0.25) ? 4 : ((sqrt((x-0.5)^2+(y-0.5)^2) <= 0.3125) ? "
+            "64*(0.3125-sqrt((x-0.5)^2+(y-0.5)^2)) : 0)")
+    return ifedrun.run("ring_tension_2d.prm", overrides,
+                       name or "fsi_tension_%s_%s_m%g_%s_n%d_np%d" % (case, interaction, mfac, kernel, n, ranks),
+                       ranks=ranks)
+
+
+def tension():
+    """IBAMR ex0: smooth and sharp case, nodal (mesh factor 2) and elemental (mesh factor 4), over N."""
+    import math
+    rows = []
+    keys = ["velocity_error_l1", "velocity_error_l2", "velocity_error_linf",
+            "pressure_error_l1", "pressure_error_l2", "pressure_error_linf"]
+    for case in ("smooth", "sharp"):
+        for interaction, mfac in (("nodal", 2), ("elemental", 4)):
+            previous = None
+            for n in (32, 64, 128, 256):
+                s, wall, _ = tension_case(n, case, interaction, mfac)
+                e = [s.get(k) for k in keys]
+                row = [case, "%s (mesh factor %g)" % (interaction, mfac), "%d^2" % n, fmt(s.get("fsi_steps"))]
+                for k in range(len(keys)):
+                    order = ""
+                    if previous is not None and e[k] and previous[k]:
+                        order = " (%s)" % fmt(math.log(previous[k] / e[k], 2), 2)
+                    row.append(fmt(e[k]) + order)
+                previous = e
+                row += [fmt(s.get("enclosed_area_drift_max")), fmt(step_seconds(s) * 1e3), fmt(wall), status(s)]
+                rows.append(row)
+    ifedrun.write_table("fsi_study.py", "tension", "fsi_tension",
+                        ["case", "coupling", "grid", "steps", "u L1", "u L2", "u Linf", "p L1", "p L2", "p Linf",
                          "enclosed area drift", "ms per step", "wall (s)", "status"], rows,
-                        "The stretched ring at equilibrium at 64^2 (parameters/ring_equilibrium_2d.prm), 32 steps: "
-                        "mesh factor = P2 element size / h along the ring (node spacing is half of it); elemental: "
-                        "Point density 2, consistent mass. Cost: seconds per FSI step on one rank.")
+                        "IBAMR's ex0 (parameters/ring_tension_2d.prm): the ring of linear fibres P = (mu/w) F "
+                        "(sharp) or P = (mu/w) F e_s e_s (smooth) at equilibrium, exact u = 0 and the piecewise "
+                        "pressure (mean removed); P2 triangles, IB_4, dt = h/4, N/2 steps (t = 0.125); elemental: "
+                        "Point density 2, consistent mass. Orders (parentheses) against the previous grid.")
+
+
+def median(values):
+    v = sorted(values)
+    return v[len(v) // 2]
+
+
+def ibamr():
+    """The issue's IBAMR configurations: ex0 (ring, 128^2) and ex4 (disk in the cavity, 64^2), per-step costs."""
+    rows = []
+    cases = []
+    # ex0: 128^2, P2 triangles at mesh factor 4 (QUAD9 in IBAMR), IB_4, elemental, point density 2, dt = h/4
+    cases.append(("ex0 ring, 128^2, mesh factor 4, elemental", 34.4, lambda r, k: tension_case(
+        128, "sharp", "elemental", 4, steps=32, name="fsi_ibamr_ex0_np%d_%d" % (r, k), ranks=r)))
+    # ex4: 64^2, polar_disk of edge 2h (mesh factor 2, TRI6 in IBAMR), IB_4, elemental, point density 3, dt = h/32
+    ex4 = {"Structure/Mesh/Source": "polar_disk", "Structure/Mesh/Mesh size": "0.03125",
+           "Structure/Write VTU": "false", "Fluid/Output/Write VTU": "false",
+           "Fluid/Time/Time step": "0.00048828125", "Fluid/Time/End time": "0.125",
+           "Coupling/Kernel": "IB_4", "Coupling/Interaction": "elemental", "Coupling/Point density": "3",
+           "Coupling/Mass matrix": "consistent"}
+    cases.append(("ex4 disk, 64^2, mesh factor 2, elemental", 10.8, lambda r, k: ifedrun.run(
+        "disk_cavity_2d.prm", ex4, "fsi_ibamr_ex4_np%d_%d" % (r, k), ranks=r)))
+    nodal4 = dict(ex4)
+    nodal4["Coupling/Interaction"] = "nodal"
+    cases.append(("ex4 disk, 64^2, mesh factor 2, nodal", 10.8, lambda r, k: ifedrun.run(
+        "disk_cavity_2d.prm", nodal4, "fsi_ibamr_ex4n_np%d_%d" % (r, k), ranks=r)))
+    for label, reference_ms, run in cases:
+        for ranks in (1, 2):
+            runs = [run(ranks, k)[0] for k in range(3)]
+            parts = {key: median([r.get(key, 0) for r in runs]) * 1e3 for key in STEP_KEYS}
+            total = median([step_seconds(r) for r in runs]) * 1e3
+            points = runs[0].get("elemental_points", runs[0].get("structure_nodes"))
+            rows.append([label, ranks, fmt(points)] + [fmt(parts[k]) for k in STEP_KEYS] +
+                        [fmt(total), fmt(reference_ms), fmt(reference_ms / total, 2) if ranks == 1 else "",
+                         fmt((parts[STEP_KEYS[0]] + parts[STEP_KEYS[1]] + parts[STEP_KEYS[2]] +
+                              parts[STEP_KEYS[4]]) / parts[STEP_KEYS[3]], 2), status(runs[0])])
+    ifedrun.write_table("fsi_study.py", "ibamr", "fsi_ibamr",
+                        ["configuration", "ranks", "interaction points", "force ms", "routing (2x) ms", "spread ms",
+                         "fluid ms", "interpolation (2x) ms", "total ms per step", "IBAMR ms per step (1 rank)",
+                         "IBAMR / ours", "coupling / fluid", "status"], rows,
+                        "The issue's IBAMR figures (one rank, this machine kind) against our step on the same grid, "
+                        "dt, kernel and coupling: ex0 = parameters/ring_tension_2d.prm at 128^2 (P2 triangles of 4h "
+                        "along the ring for IBAMR's QUAD9 at mesh factor 4, 32 steps); ex4 = parameters/"
+                        "disk_cavity_2d.prm with Source = polar_disk of edge 2h (IBAMR: Triangle's TRI6 of edge "
+                        "~2h), 256 steps of h/32. Medians of three runs of each part (summary.json); coupling = "
+                        "force + routing + spread + interpolation.")
+
+
+def trade():
+    """Mesh factor x kernel x coupling x N on IBAMR's ex0 ring (smooth case): error against cost."""
+    rows, points = [], []
+    kernels = ("PIECEWISE_LINEAR", "IB_3", "IB_4", "BSPLINE_3", "IB_6")
+    for n in (32, 64, 128):
+        for mfac in (0.5, 1, 2, 4):
+            for kernel in kernels:
+                for interaction in ("nodal", "elemental"):
+                    s, wall_s, _ = tension_case(n, "smooth", interaction, mfac, kernel=kernel, steps=16,
+                                                name="fsi_trade_n%d_m%g_%s_%s" % (n, mfac, kernel, interaction))
+                    ok = s.get("_returncode") == 0
+                    step = step_seconds(s)
+                    rows.append(["%d^2" % n, mfac, kernel, interaction, fmt(s.get("velocity_error_l2")),
+                                 fmt(s.get("pressure_error_l1")), fmt(s.get("enclosed_area_drift_max")),
+                                 fmt(step * 1e3), fmt(wall_s), status(s)])
+                    if ok and s.get("pressure_error_l1"):
+                        points.append((step * 1e3, s["pressure_error_l1"], n, mfac, kernel, interaction, len(rows) - 1))
+    # the Pareto front: no other setting is both cheaper and more accurate
+    for cost, err, n, mfac, kernel, interaction, row in points:
+        dominated = any(c <= cost and e < err or c < cost and e <= err for c, e, *_ in points)
+        rows[row].insert(-1, "" if dominated else "front")
+    for row in rows:
+        if len(row) == 10:
+            row.insert(-1, "")
+    ifedrun.write_table("fsi_study.py", "trade", "fsi_trade",
+                        ["grid", "mesh factor", "kernel", "coupling", "u L2", "p L1", "enclosed area drift",
+                         "ms per step", "wall (s)", "Pareto", "status"], rows,
+                        "IBAMR's ex0 ring, smooth case (parameters/ring_tension_2d.prm with a = 0, a_f = 0.016), 16 "
+                        "steps of h/4: mesh factor = P2 element size / h along the ring (node spacing is half of it); "
+                        "elemental: Point density 2, consistent mass. Cost: seconds per FSI step on one rank (one run "
+                        "each: +-20 % noise on this machine). Pareto 'front': no other setting is both cheaper and "
+                        "more accurate in p L1.")
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -246,17 +359,21 @@ def trade():
     except ImportError:
         print("(no matplotlib: no PNG)")
         return
-    fig, ax = plt.subplots(figsize=(7, 5))
-    for cost, err, label, interaction, kernel in points:
-        ax.scatter(cost, err, marker="o" if interaction == "nodal" else "s",
-                   color="C0" if kernel == "BSPLINE_3" else "C1")
-        ax.annotate(label.split(" MFAC ")[1], (cost, err), fontsize=7)
+    fig, ax = plt.subplots(figsize=(8, 6))
+    sizes = {32: 12, 64: 30, 128: 60}
+    for cost, err, n, mfac, kernel, interaction, _ in points:
+        ax.scatter(cost, err, s=sizes[n], marker="o" if interaction == "nodal" else "s",
+                   color="C%d" % kernels.index(kernel), alpha=0.8)
+    for k, kernel in enumerate(kernels):
+        ax.scatter([], [], color="C%d" % k, label=kernel)
+    ax.scatter([], [], marker="o", color="grey", label="nodal")
+    ax.scatter([], [], marker="s", color="grey", label="elemental")
+    ax.legend(fontsize=7)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("ms per FSI step (1 rank)")
     ax.set_ylabel("pressure error L1")
-    ax.set_title("ring at equilibrium, 64^2: circles nodal, squares elemental; blue BSPLINE_3, orange IB_4;\n"
-                 "labels: mesh factor", fontsize=9)
+    ax.set_title("IBAMR ex0 ring (smooth), N = 32, 64, 128 (marker size), mesh factor 0.5-4", fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_trade.png"), dpi=120)
 
@@ -264,4 +381,4 @@ def trade():
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
-     "trade": trade}[study]()
+     "trade": trade, "tension": tension, "ibamr": ibamr}[study]()

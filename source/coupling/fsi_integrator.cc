@@ -793,9 +793,12 @@ namespace ifed
       v = velocity;
       data_out.add_data_vector(v, std::vector<std::string>(dim, "velocity"), DataOut<dim>::type_dof_data,
                                interpretation);
-      // per cell: the mean J, the mean fibre direction (reference), the material
-      Vector<float>              J_cell(part.tria.n_active_cells()), material(part.tria.n_active_cells());
-      std::vector<Vector<float>> fibre(3, Vector<float>(part.tria.n_active_cells()));
+      // per cell: the mean J, the mean Cauchy stress of the law (pointwise
+      // volumetric part), the mean fibre direction (reference), the material
+      const unsigned int         n_cells = part.tria.n_active_cells();
+      Vector<float>              J_cell(n_cells), material(n_cells);
+      std::vector<Vector<float>> fibre(3, Vector<float>(n_cells)), stress(6, Vector<float>(n_cells));
+      const unsigned int         stress_i[6] = {0, 1, 2, 0, 0, 1}, stress_j[6] = {0, 1, 2, 1, 2, 2};
       {
         FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values);
         std::vector<Tensor<2, dim>> g(part.quadrature().size());
@@ -804,12 +807,28 @@ namespace ifed
             {
               fev.reinit(cell);
               fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
-              double J = 0, V = 0;
+              const unsigned int id  = cell->material_id();
+              const auto        &Gs  = part.reference_gradients(cell);
+              double             J = 0, V = 0;
+              Tensor<2, 3>       sigma;
               for (unsigned int q = 0; q < g.size(); ++q)
                 {
-                  J += determinant(unit_symmetric_tensor<dim>() + g[q]) * fev.JxW(q);
+                  const Tensor<2, dim> F  = unit_symmetric_tensor<dim>() + g[q];
+                  const double         Jq = determinant(F);
+                  Tensor<2, 3>         P, F3 = unit_symmetric_tensor<3>();
+                  for (unsigned int a = 0; a < dim; ++a)
+                    for (unsigned int b = 0; b < dim; ++b)
+                      F3[a][b] = F[a][b];
+                  structure::mesh_stress<dim>(part.material(id), F, Gs.empty() ? nullptr : &Gs[q],
+                                              part.fibre_frames(cell)[q], part.active_fibre_strain(id), 0.0, P,
+                                              nullptr);
+                  sigma += (P * transpose(F3)) * fev.JxW(q); // J sigma = P F^T
+                  J += Jq * fev.JxW(q);
                   V += fev.JxW(q);
                 }
+              // the mean over the deformed cell: int sigma dx / int dx
+              for (unsigned int k = 0; k < 6; ++k)
+                stress[k][cell->active_cell_index()] = sigma[stress_i[k]][stress_j[k]] / J;
               J_cell[cell->active_cell_index()]   = J / V;
               material[cell->active_cell_index()] = cell->material_id();
               const Tensor<1, 3> f = part.mean_fibre_direction(cell);
@@ -818,6 +837,10 @@ namespace ifed
             }
       }
       data_out.add_data_vector(J_cell, "J");
+      const char *stress_names[6] = {"stress_xx", "stress_yy", "stress_zz", "stress_xy", "stress_xz", "stress_yz"};
+      for (unsigned int k = 0; k < 6; ++k)
+        if (dim == 3 || k <= 3)
+          data_out.add_data_vector(stress[k], stress_names[k]);
       data_out.add_data_vector(material, "material_id");
       data_out.add_data_vector(fibre[0], "fibre_x");
       data_out.add_data_vector(fibre[1], "fibre_y");

@@ -64,6 +64,42 @@ namespace ifed
     }
 
     template <int dim>
+    void
+    mesh_stress(const Material &mat, const Tensor<2, dim> &F, const Tensor<2, dim> *G_dim, const FibreFrame &frame,
+                const double gamma_f, const double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A)
+    {
+      if (!G_dim)
+        {
+          if (A)
+            mat.stress_and_tangent(embed(F), frame, gamma_f, Ta, P, *A);
+          else
+            P = mat.stress(embed(F), frame, gamma_f, Ta);
+          return;
+        }
+      // the energy per mesh volume W(F G) / det G: P = P(F G) G^T / det G,
+      // dP_iJ/dF_kL = A_iMkN(F G) G_JM G_LN / det G
+      const Tensor<2, 3> G     = embed(*G_dim);
+      const double       scale = 1.0 / determinant(G);
+      Tensor<2, 3>       P_ref;
+      Tensor<4, 3>       A_ref;
+      if (A)
+        mat.stress_and_tangent(embed(F) * G, frame, gamma_f, Ta, P_ref, A_ref);
+      else
+        P_ref = mat.stress(embed(F) * G, frame, gamma_f, Ta);
+      P = scale * P_ref * transpose(G);
+      if (!A)
+        return;
+      *A = 0;
+      for (unsigned int i = 0; i < 3; ++i)
+        for (unsigned int J = 0; J < 3; ++J)
+          for (unsigned int k = 0; k < 3; ++k)
+            for (unsigned int L = 0; L < 3; ++L)
+              for (unsigned int M = 0; M < 3; ++M)
+                for (unsigned int N = 0; N < 3; ++N)
+                  (*A)[i][J][k][L] += scale * A_ref[i][M][k][N] * G[J][M] * G[L][N];
+    }
+
+    template <int dim>
     ElasticForce<dim>::ElasticForce(const Part<dim> &part, const double active_tension, const bool mean_dilatation,
                                     const bool isochoric_only)
       : part(part)
@@ -101,16 +137,13 @@ namespace ifed
         }
       Tensor<2, 3> P;
       Tensor<4, 3> A;
+      const auto &Gs = part.reference_gradients(state.cell);
       for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
         {
           const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + gradient(fev, comp, state.displacement, q);
+          mesh_stress(mat, F, Gs.empty() ? nullptr : &Gs[q], frames[q], gamma_f, Ta, P, K ? &A : nullptr);
           if (K)
-            {
-              mat.stress_and_tangent(embed(F), frames[q], gamma_f, Ta, P, A);
-              tangents[q] = A;
-            }
-          else
-            P = mat.stress(embed(F), frames[q], gamma_f, Ta);
+            tangents[q] = A;
           const double JxW = fev.JxW(q);
           for (unsigned int i = 0; i < n; ++i)
             dN[i] = fev.shape_grad_component(i, q, comp[i]);
@@ -352,6 +385,12 @@ namespace ifed
     template void
     add_cofactor_derivative<3>(FullMatrix<double> &, double, double, const Tensor<2, 3> &,
                                const std::vector<Tensor<1, 3>> &, const std::vector<unsigned int> &, double);
+    template void
+    mesh_stress<2>(const Material &, const Tensor<2, 2> &, const Tensor<2, 2> *, const FibreFrame &, double, double,
+                   Tensor<2, 3> &, Tensor<4, 3> *);
+    template void
+    mesh_stress<3>(const Material &, const Tensor<2, 3> &, const Tensor<2, 3> *, const FibreFrame &, double, double,
+                   Tensor<2, 3> &, Tensor<4, 3> *);
     template class ElasticForce<2>;
     template class ElasticForce<3>;
     template class FollowerPressure<2>;

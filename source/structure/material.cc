@@ -187,6 +187,13 @@ namespace ifed
                     m.a_f / 3.0 * (I4 - 1.0) * (I4 - 1.0) * (I4 - 1.0);
                 break;
               }
+
+            case Law::linear_fibres:
+              // Peskin's linear fibres of zero rest length (the classic IB
+              // elasticity, IBAMR's ring examples): the unmodified invariants,
+              // in tension and in compression
+              W = 0.5 * m.a * (CE[0][0] + CE[1][1] + CE[2][2] - 3.0) + 0.5 * m.a_f * (quad(CE, fr.f, fr.f) - 1.0);
+              break;
           }
 
         W += VolumetricEnergy::energy(m.beta, J);
@@ -290,7 +297,8 @@ namespace ifed
           {"holzapfel_ogden", Law::holzapfel_ogden},
           {"augustin", Law::augustin},
           {"hgo_murdock", Law::hgo_murdock},
-          {"chordae", Law::chordae}};
+          {"chordae", Law::chordae},
+          {"linear_fibres", Law::linear_fibres}};
         return names;
       }
 
@@ -316,6 +324,8 @@ namespace ifed
             return a;
           case Law::hgo_murdock:
             return 2.0 * a * b;
+          case Law::linear_fibres:
+            return a > 0 ? a : a_f;
           case Law::guccione:
             return 0.5 * a * b_t;
         }
@@ -383,7 +393,9 @@ namespace ifed
                         "",
                         Patterns::Anything(),
                         "Strain-energy law, one of " + joined_keys(laws) +
-                          ". Empty: the preset's law.");
+                          ". Empty: the preset's law. linear_fibres: W = a/2 (I1 - 3) + "
+                          "a_f/2 (I4f - 1) + U(J) in the unmodified invariants, P = a F + a_f F f f^T "
+                          "(Peskin's linear fibres of zero rest length).");
       const char *constants[][2] = {
         {"a", "isotropic stiffness a (Guccione: C), kPa"},
         {"b", "isotropic exponent b, dimensionless"},
@@ -407,7 +419,7 @@ namespace ifed
                         "4.0e4",
                         Patterns::Double(),
                         "Bulk modulus beta of U(J) = beta (J ln J - J + 1), "
-                        "kPa. Must be > 0.");
+                        "kPa. Must be > 0 (>= 0 for linear_fibres).");
       prm.declare_entry("Fibres tension only",
                         "",
                         Patterns::Anything(),
@@ -503,10 +515,22 @@ namespace ifed
         require(v > 0.0,
                 where + "/" + name + ": must be > 0 for law " + p.law_name);
       };
-      positive(p.a, "a (kPa)");
-      positive(p.beta, "Beta (kPa)");
+      if (p.law == Law::linear_fibres)
+        {
+          // no volumetric energy needed (Beta = 0), and either part may be off
+          require(p.a >= 0 && p.a_f >= 0 && p.a + p.a_f > 0,
+                  where + ": law linear_fibres needs a >= 0 and a_f >= 0, not both 0");
+          require(p.beta >= 0, where + "/Beta (kPa): must be >= 0 for law linear_fibres");
+        }
+      else
+        {
+          positive(p.a, "a (kPa)");
+          positive(p.beta, "Beta (kPa)");
+        }
       switch (p.law)
         {
+          case Law::linear_fibres:
+            break;
           case Law::guccione:
             positive(p.b_f, "b_f");
             positive(p.b_t, "b_t");

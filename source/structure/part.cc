@@ -1,4 +1,5 @@
 // ifed-heart: a structure part (mesh, FE, reference geometry, fibres, mass).
+#include <deal.II/base/function_parser.h>
 #include <deal.II/base/quadrature_lib.h>
 
 #include <deal.II/dofs/dof_tools.h>
@@ -17,6 +18,7 @@
 #include <ifed/structure/part.h>
 
 #include <cmath>
+#include <sstream>
 
 namespace ifed
 {
@@ -109,6 +111,7 @@ namespace ifed
       setup_reference_position();
       setup_fibres();
       setup_lumped_mass();
+      setup_reference_gradients();
     }
 
     template <int dim>
@@ -229,6 +232,56 @@ namespace ifed
           frame.n = cross_product_3d(frame.f, frame.s);
           frames.assign(tria.n_active_cells(), std::vector<FibreFrame>(cell_quadrature->size(), frame));
         }
+    }
+
+    template <int dim>
+    void
+    Part<dim>::setup_reference_gradients()
+    {
+      if (parameters.reference_gradient.empty())
+        return;
+      const std::string where = "Structure/Mesh/Reference gradient";
+      std::vector<std::string> rows = Utilities::split_string_list(parameters.reference_gradient, ';');
+      require(rows.size() == dim * dim, where + ": needs " + std::to_string(dim * dim) +
+                                          " expressions separated by ';' (row by row), got " +
+                                          std::to_string(rows.size()));
+      FunctionParser<dim> G_of(dim * dim);
+      try
+        {
+          G_of.initialize(dim == 2 ? "x,y" : "x,y,z", rows, std::map<std::string, double>{{"pi", numbers::PI}});
+        }
+      catch (...)
+        {
+          throw InputError(where + ": cannot parse <" + parameters.reference_gradient + "> as expressions in x, y" +
+                           (dim == 3 ? ", z" : ""));
+        }
+      FEValues<dim> fev(*mapping, *fe, *cell_quadrature, update_quadrature_points);
+      gradients.assign(tria.n_active_cells(), {});
+      Vector<double> value(dim * dim);
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            auto &G = gradients[cell->active_cell_index()];
+            G.resize(fev.n_quadrature_points);
+            for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+              {
+                // the expressions are in the mesh's length unit
+                Point<dim> X = fev.quadrature_point(q);
+                X /= parameters.length_unit;
+                G_of.vector_value(X, value);
+                for (unsigned int a = 0; a < dim; ++a)
+                  for (unsigned int b = 0; b < dim; ++b)
+                    G[q][a][b] = value(a * dim + b);
+                if (!(determinant(G[q]) > 0) || !std::isfinite(determinant(G[q])))
+                  {
+                    std::ostringstream m;
+                    m << where << ": det G = " << determinant(G[q]) << " at the mesh point (" << X
+                      << "); G must be invertible and keep the orientation (det G > 0)";
+                    throw InputError(m.str());
+                  }
+              }
+          }
     }
 
     template <int dim>

@@ -198,6 +198,17 @@ namespace ifed
                           "0",
                           Patterns::Integer(0, 6),
                           "Uniform refinements (each splits a tet into 8).");
+        prm.declare_entry("Reference gradient",
+                          "",
+                          Patterns::Anything(),
+                          "The gradient G = dX_mesh/dX_ref of the map from the stress-free reference "
+                          "configuration to the mesh, as dim x dim expressions in x, y (z) of the mesh "
+                          "point, row by row, separated by ';' (in <Length unit>; empty: the mesh is "
+                          "the reference). The laws see F G, the force comes from the energy per mesh "
+                          "volume W(F G) / det G (P G^T / det G), and the fibre directions are those "
+                          "of the reference: a pre-stressed structure (IBAMR's ring example: the strip "
+                          "[0, 2 pi R] x [0, w] rolled onto the ring, parameters/ring_tension_2d.prm). "
+                          "Pointwise volumetric formulation only.");
         prm.declare_entry("Length unit",
                           "mm",
                           Patterns::Selection("mm|m"),
@@ -426,6 +437,7 @@ namespace ifed
         gmsh_mesh_size   = prm.get_double("Mesh size");
         layered_refinements = prm.get_integer("Layered refinements");
         length_unit_name = prm.get("Length unit");
+        reference_gradient = prm.get("Reference gradient");
         length_unit      = (length_unit_name == "mm" ? units::mm : 1.0);
         {
           const auto s = Utilities::split_string_list(prm.get("Beam size"));
@@ -482,6 +494,9 @@ namespace ifed
         curved_geometry = prm.get_bool("Curved geometry");
         mean_dilatation = prm.get("Volumetric formulation") == "mean dilatation";
         mixed_pressure  = prm.get("Volumetric formulation") == "mixed";
+        require(reference_gradient.empty() || (!mean_dilatation && !mixed_pressure),
+                "Structure/Mesh/Reference gradient works with Structure/Volumetric formulation = "
+                "pointwise only");
         require(!mixed_pressure || degree == 2,
                 "Structure/Volumetric formulation = mixed needs Structure/Element "
                 "degree = 2 (Taylor-Hood P2-P1); P1-P1 is not inf-sup stable. Use "

@@ -18,7 +18,9 @@
 //    total force is -p times the deformed area times e_x;
 //  - tethers and damping: a uniform gap or velocity gives kappa gap V,
 //    -eta U V;
-//  - the nodal-quadrature lumped mass sums to the volume per component.
+//  - the nodal-quadrature lumped mass sums to the volume per component;
+//  - with a reference gradient G (Structure/Mesh/Reference gradient) the
+//    same identities hold for the energy sum int W(F G) / det G dX.
 // Tolerances: finite differences with e = 1e-6 have a truncation error of
 // O(e^2 |u'''|) ~ 1e-12 and a round-off error of ~ 1e-16 |E| / e ~ 1e-10
 // relative, so 1e-6 relative is a safe bound that a wrong derivative (an
@@ -159,7 +161,14 @@ namespace
               for (unsigned int a = 0; a < dim; ++a)
                 for (unsigned int b = 0; b < dim; ++b)
                   F[a][b] += grads[q][a][b];
-              E += mat.energy(F, part.fibre_frames(cell)[q], part.active_fibre_strain(0), 0.0) * fev.JxW(q);
+              // a reference gradient G: the energy per mesh volume W(F G) / det G
+              Tensor<2, 3> G     = unit_symmetric_tensor<3>();
+              const auto  &Gs    = part.reference_gradients(cell);
+              for (unsigned int a = 0; a < dim && !Gs.empty(); ++a)
+                for (unsigned int b = 0; b < dim; ++b)
+                  G[a][b] = Gs[q][a][b];
+              E += mat.energy(F * G, part.fibre_frames(cell)[q], part.active_fibre_strain(0), 0.0) /
+                   determinant(G) * fev.JxW(q);
               V += fev.JxW(q);
               v += determinant(F) * fev.JxW(q);
             }
@@ -233,20 +242,26 @@ namespace
 
   template <int dim>
   void
-  check(const unsigned int degree, const std::string &law, const bool mean_dilatation)
+  check(const unsigned int degree, const std::string &law, const bool mean_dilatation,
+        const std::string &reference_gradient = "")
   {
-    const MPI_Comm            comm = MPI_COMM_WORLD;
-    const StructureParameters prm  = parameters<dim>(degree, law);
-    Part<dim>                 part(prm, comm);
+    const MPI_Comm      comm = MPI_COMM_WORLD;
+    StructureParameters prm  = parameters<dim>(degree, law);
+    prm.reference_gradient   = reference_gradient;
+    prm.length_unit          = 1.0; // the box is in metres, and so are the expressions of G
+    Part<dim> part(prm, comm);
     part.setup(box_mesh<dim>());
     const std::string name = std::to_string(dim) + "D P" + std::to_string(degree) + " " + law +
-                             (mean_dilatation ? " mean dilatation" : " pointwise");
+                             (mean_dilatation ? " mean dilatation" : " pointwise") +
+                             (reference_gradient.empty() ? "" : " with a reference gradient");
     ForceSet<dim> elastic;
     elastic.add(std::make_unique<ElasticForce<dim>>(part, 0.0, mean_dilatation, false));
 
     TrilinosWrappers::MPI::Vector u, d, zero, b(part.owned, comm), bp(part.owned, comm), bm(part.owned, comm);
     interpolate(part, Functions::ZeroFunction<dim>(dim), zero);
     // the reference state carries the fibre prestrain: b = 0 only without it
+    // (and without a reference gradient, which pre-stresses the mesh)
+    if (reference_gradient.empty())
     {
       StructureParameters free = prm;
       free.materials[0].prestrain_gamma_f = 0;
@@ -460,6 +475,9 @@ main(int argc, char **argv)
       check<3>(degree, "neo_hookean", true);
       check<2>(degree, "atria", false);
       check<3>(degree, "atria", false);
+      // a smooth, non-symmetric reference gradient (det G in [0.99, 1.24] in 2D, [0.90, 1.08] in 3D)
+      check<2>(degree, "atria", false, "1.1 + 0.1*y; 0.2*x; -0.1; 0.9 + 0.05*x");
+      check<3>(degree, "atria", false, "1.1 + 0.1*y; 0.2*x; 0; -0.1; 0.9 + 0.05*x; 0.1*z; 0; 0.1; 1 - 0.1*x");
       check_homogeneous<2>(degree);
       check_homogeneous<3>(degree);
     }

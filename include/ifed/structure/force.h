@@ -60,6 +60,17 @@ namespace ifed
      * With @p isochoric_only the law has no U(J) (the mixed formulation adds
      * it through its pressure).
      */
+    /**
+     * The first Piola-Kirchhoff stress P (and, with @p A, dP/dF) of a law per
+     * mesh volume at the displacement gradient's F (2D: plane strain, in 3x3);
+     * with a reference gradient @p G (Part::reference_gradients, nullptr:
+     * none) the energy is W(F G) / det G, so P = P(F G) G^T / det G.
+     */
+    template <int dim>
+    void
+    mesh_stress(const Material &mat, const Tensor<2, dim> &F, const Tensor<2, dim> *G, const FibreFrame &frame,
+                double gamma_f, double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A);
+
     template <int dim>
     class ElasticForce : public ForceContribution<dim>
     {

@@ -39,7 +39,8 @@ namespace ifed
       holzapfel_ogden, ///< orthotropic HO with dispersion (ventricles)
       augustin,        ///< transversely isotropic HO with dispersion (atria)
       hgo_murdock,     ///< two fibre families at +-theta_f (valves)
-      chordae          ///< a/2 (I1bar-3) + a_f/3 (I4f* - 1)^3
+      chordae,         ///< a/2 (I1bar-3) + a_f/3 (I4f* - 1)^3
+      linear_fibres    ///< a/2 (I1 - 3) + a_f/2 (I4f - 1), unmodified: P = a F + a_f F f (x) f
     };
 
     /**

@@ -89,6 +89,18 @@ namespace ifed
         return dim == 3 ? fibres.at(cell->active_cell_index()) : frames[cell->active_cell_index()];
       }
 
+      /**
+       * G = dX_mesh/dX_ref at the quadrature points of a locally owned cell
+       * (Structure/Mesh/Reference gradient), or empty if the mesh is the
+       * stress-free reference.
+       */
+      const std::vector<Tensor<2, dim>> &
+      reference_gradients(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+      {
+        static const std::vector<Tensor<2, dim>> none;
+        return gradients.empty() ? none : gradients[cell->active_cell_index()];
+      }
+
       /** The mean fibre direction of a locally owned cell, normalised (for output). */
       Tensor<1, 3>
       mean_fibre_direction(const typename DoFHandler<dim>::active_cell_iterator &cell) const
@@ -152,12 +164,15 @@ namespace ifed
       setup_fibres();
       void
       setup_lumped_mass();
+      void
+      setup_reference_gradients();
 
       std::unique_ptr<Quadrature<dim>>       cell_quadrature;
       std::unique_ptr<Quadrature<dim - 1>>   boundary_quadrature;
       std::map<unsigned int, Material>       materials, isochoric_materials;
       std::map<unsigned int, double>         gamma_f;
       std::vector<std::vector<FibreFrame>>   frames;
+      std::vector<std::vector<Tensor<2, dim>>> gradients; ///< by active cell (owned cells filled)
       double                                 current_time = 0;
     };
   } // namespace structure

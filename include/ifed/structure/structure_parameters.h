@@ -30,6 +30,7 @@ namespace ifed
       // Mesh
       std::string           mesh_source = "beam"; ///< beam|lv_ellipsoid|file
       std::string           mesh_file;            ///< resolved path (.msh or .geo)
+      std::string           reference_gradient;   ///< G = dX_mesh/dX_ref expressions; empty: identity
       double                gmsh_mesh_size = 2.0; ///< in mesh length units
       std::array<double, 3> beam_size{{10, 1, 1}};
       std::array<unsigned int, 3> beam_subdivisions{{10, 1, 1}};
