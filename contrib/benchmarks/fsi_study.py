@@ -206,11 +206,12 @@ def coupling():
                          fmt(s.get("velocity_error_l1")), fmt(s.get("velocity_error_l2")),
                          fmt(s.get("pressure_error_l1")), fmt(s.get("pressure_error_l2")),
                          fmt(s.get("enclosed_area_drift_max")), fmt(s.get("spread_force_error_max")),
-                         fmt((s.get("fsi_spread_seconds_per_step", 0) + s.get("fsi_interpolation_seconds_per_step", 0)) * 1e3),
+                         fmt((step_seconds(s) - s.get("fsi_force_seconds_per_step", 0) -
+                              s.get("fsi_fluid_seconds_per_step", 0)) * 1e3),
                          fmt(wall), "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]])
     ifedrun.write_table("fsi_study.py", "coupling", "fsi_coupling",
                         ["coupling", "grid", "interaction points", "u L1", "u L2", "p L1", "p L2",
-                         "enclosed area drift", "spread force error", "spread + 2 interpolations ms/step",
+                         "enclosed area drift", "spread force error", "routing + spread + 2 interpolations ms/step",
                          "wall (s)", "status"], rows,
                         "The stretched ring at equilibrium (as in fsi_equilibrium): nodal coupling against the "
                         "elemental coupling of Griffith & Luo 2017 (Point density 2, lumped or consistent mass "

@@ -105,6 +105,13 @@ namespace ifed
         sent[owner(wrapped[q])].push_back(q);
       for (int r = 0; r < n_ranks; ++r)
         send_counts[r] = int(sent[r].size()) * dim;
+      if (n_ranks == 1)
+        {
+          // every point stays, in its order
+          recv_counts = send_counts;
+          moved       = std::move(wrapped);
+          return;
+        }
       MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, grid.layout.comm);
       const std::vector<double> in = exchange(pack(wrapped), send_counts, recv_counts, grid.layout.comm);
       moved.resize(in.size() / dim);
