@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace ifed
 {
@@ -167,55 +168,91 @@ namespace ifed
     namespace
     {
       /**
-       * The tensor-product stencil of one point: visit(offset, weight_yz, wx)
-       * for every row of touched entries, offset from the first one in a
-       * layout with strides @p sy, @p sz; @p w[d] the point's weights along d.
+       * The tensor-product stencils of n points of one component, support S
+       * known at compile time (the loops unroll): add v_q w(q) into @p data
+       * (spread) or return sum w(q) data (interpolate), with the weights of
+       * point q along d at w + (d n + q) S and its first entry first[q].
        */
-      template <int dim, class Visit>
-      inline void
-      for_stencil(const std::array<const double *, 3> &w, const int s, const std::size_t sy, const std::size_t sz,
-                  const Visit &visit)
+      template <int dim, int S>
+      void
+      spread_points(const std::size_t n, const std::size_t *first, const double *w, const double *v,
+                    const unsigned int v_stride, const std::size_t sy, const std::size_t sz, double *data)
       {
-        for (int k = 0; k < (dim == 3 ? s : 1); ++k)
-          for (int j = 0; j < s; ++j)
-            visit(j * sy + k * sz, w[1][j] * (dim == 3 ? w[2][k] : 1.0), w[0]);
+        for (std::size_t q = 0; q < n; ++q)
+          {
+            const double *wx = w + q * S, *wy = w + (n + q) * S, *wz = dim == 3 ? w + (2 * n + q) * S : nullptr;
+            double       *base = data + first[q];
+            const double  vq   = v[q * v_stride];
+            for (int k = 0; k < (dim == 3 ? S : 1); ++k)
+              for (int j = 0; j < S; ++j)
+                {
+                  double      *row = base + j * sy + k * sz;
+                  const double vw  = vq * wy[j] * (dim == 3 ? wz[k] : 1.0);
+                  for (int i = 0; i < S; ++i)
+                    row[i] += vw * wx[i];
+                }
+          }
+      }
+
+      template <int dim, int S>
+      void
+      interpolate_points(const std::size_t n, const std::size_t *first, const double *w, const double *data,
+                         const std::size_t sy, const std::size_t sz, double *values, const unsigned int stride)
+      {
+        for (std::size_t q = 0; q < n; ++q)
+          {
+            const double *wx = w + q * S, *wy = w + (n + q) * S, *wz = dim == 3 ? w + (2 * n + q) * S : nullptr;
+            const double *base = data + first[q];
+            double        sum  = 0;
+            for (int k = 0; k < (dim == 3 ? S : 1); ++k)
+              for (int j = 0; j < S; ++j)
+                {
+                  const double *row = base + j * sy + k * sz;
+                  double        r   = 0;
+                  for (int i = 0; i < S; ++i)
+                    r += row[i] * wx[i];
+                  sum += r * wy[j] * (dim == 3 ? wz[k] : 1.0);
+                }
+            values[q * stride] = sum;
+          }
+      }
+
+      /** f<S>() for the support of the kernels (2, 3, 4, 6). */
+      template <class F>
+      void
+      with_support(const unsigned int s, const F &f)
+      {
+        switch (s)
+          {
+            case 2:
+              return f(std::integral_constant<int, 2>());
+            case 3:
+              return f(std::integral_constant<int, 3>());
+            case 4:
+              return f(std::integral_constant<int, 4>());
+            default:
+              return f(std::integral_constant<int, 6>());
+          }
       }
     } // namespace
-
-    template <int dim>
-    std::array<const double *, 3>
-    MacTransfer<dim>::point_weights(const unsigned int c, const std::size_t q) const
-    {
-      const std::size_t             s = delta.support();
-      std::array<const double *, 3> w{{nullptr, nullptr, nullptr}};
-      for (unsigned int d = 0; d < dim; ++d)
-        w[d] = &stencil_weights[c][(d * n_received + q) * s];
-      return w;
-    }
 
     template <int dim>
     void
     MacTransfer<dim>::spread(const std::vector<Tensor<1, dim>> &V, std::array<std::vector<double>, 3> &f)
     {
-      const std::vector<double> in    = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
-      const double              scale = 1.0 / std::pow(grid.h, dim);
-      const int                 s     = int(delta.support());
+      std::vector<double> in    = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
+      const double        scale = 1.0 / std::pow(grid.h, dim);
+      const unsigned int  s     = delta.support();
+      for (double &v : in)
+        v *= scale;
       for (unsigned int c = 0; c < dim; ++c)
         {
           std::fill(work[c].begin(), work[c].end(), 0.0);
-          double *data = work[c].data();
-          for (std::size_t q = 0; q < n_received; ++q)
-            {
-              const double v    = in[q * dim + c] * scale;
-              double      *base = data + first_entry[c][q];
-              for_stencil<dim>(point_weights(c, q), s, wide.stride[1], wide.stride[2],
-                               [&](const std::size_t offset, const double wyz, const double *wx) {
-                                 double      *row = base + offset;
-                                 const double vw  = v * wyz;
-                                 for (int i = 0; i < s; ++i)
-                                   row[i] += vw * wx[i];
-                               });
-            }
+          with_support(s, [&](auto S) {
+            spread_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), stencil_weights[c].data(),
+                                                   in.data() + c, dim, wide.stride[1], wide.stride[2],
+                                                   work[c].data());
+          });
           wide.accumulate_ghosts(work[c]);
           fluid::Index3 b, e;
           grid.layout.owned_range(int(c), b, e);
@@ -242,22 +279,12 @@ namespace ifed
           wide.exchange(work[c]);
         }
       std::vector<double> values(n_received * dim);
-      const int           s = int(delta.support());
-      for (std::size_t q = 0; q < n_received; ++q)
-        for (unsigned int c = 0; c < dim; ++c)
-          {
-            const double *base = work[c].data() + first_entry[c][q];
-            double        sum  = 0;
-            for_stencil<dim>(point_weights(c, q), s, wide.stride[1], wide.stride[2],
-                             [&](const std::size_t offset, const double wyz, const double *wx) {
-                               const double *row = base + offset;
-                               double        r   = 0;
-                               for (int i = 0; i < s; ++i)
-                                 r += row[i] * wx[i];
-                               sum += r * wyz;
-                             });
-            values[q * dim + c] = sum;
-          }
+      for (unsigned int c = 0; c < dim; ++c)
+        with_support(delta.support(), [&](auto S) {
+          interpolate_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), stencil_weights[c].data(),
+                                                      work[c].data(), wide.stride[1], wide.stride[2],
+                                                      values.data() + c, dim);
+        });
       // back to the ranks that asked, in the order they sent
       const std::vector<double> in = exchange(values, recv_counts, send_counts, grid.layout.comm);
       std::size_t               n_sent = 0;

@@ -77,6 +77,38 @@ namespace ifed
       }
 
       /**
+       * Triangles between an inner circle of @p n_a vertices from index @p a0
+       * (n_a = 1: the centre) and an outer one of @p n_b from @p b0, both in
+       * counter-clockwise order: each step closes a triangle with the next
+       * vertex of one circle, the one whose new diagonal is shorter (as
+       * Delaunay would), so any counts and angular offsets give well-shaped
+       * triangles.
+       */
+      void
+      triangulate_band(const std::vector<Point<2>> &vertices, const unsigned int a0, const unsigned int n_a,
+                       const unsigned int b0, const unsigned int n_b, std::vector<CellData<2>> &cells)
+      {
+        const auto triangle = [&](unsigned int a, unsigned int b, unsigned int c) {
+          CellData<2> t(3);
+          t.vertices = {a, b, c};
+          cells.push_back(t);
+        };
+        const auto         a     = [&](unsigned int i) { return a0 + i % n_a; };
+        const auto         b     = [&](unsigned int j) { return b0 + j % n_b; };
+        const unsigned int i_end = n_a == 1 ? 0 : n_a;
+        unsigned int       i = 0, j = 0;
+        while (i < i_end || j < n_b)
+          {
+            const bool outer = i == i_end || (j < n_b && vertices[a(i)].distance(vertices[b(j + 1)]) <=
+                                                           vertices[a(i + 1)].distance(vertices[b(j)]));
+            if (outer)
+              triangle(a(i), b(j), b(j + 1)), ++j;
+            else
+              triangle(a(i), b(j), a(i + 1)), ++i;
+          }
+      }
+
+      /**
        * The disc of radius R = <Annulus radii>[1] as K concentric rings of
        * vertices (ring k at radius k R / K with 6k vertices, the centre as
        * ring 0); the band between two rings is triangulated by walking both
@@ -107,31 +139,8 @@ namespace ifed
             ring_start.push_back(ring_start.back() + 6 * k);
           }
         std::vector<CellData<2>> cells;
-        const auto               triangle = [&](unsigned int a, unsigned int b, unsigned int c) {
-          CellData<2> t(3);
-          t.vertices = {a, b, c};
-          cells.push_back(t);
-        };
         for (unsigned int k = 0; k < K; ++k)
-          {
-            // inner ring k (n_a vertices, 1 for the centre), outer ring k + 1:
-            // each step closes a triangle with the next vertex of one ring,
-            // the one whose new diagonal is shorter (as Delaunay would)
-            const unsigned int n_a = k == 0 ? 1 : 6 * k, n_b = 6 * (k + 1);
-            const auto         a = [&](unsigned int i) { return ring_start[k] + i % n_a; };
-            const auto         b = [&](unsigned int j) { return ring_start[k + 1] + j % n_b; };
-            unsigned int       i = 0, j = 0;
-            const unsigned int i_end = k == 0 ? 0 : n_a;
-            while (i < i_end || j < n_b)
-              {
-                const bool outer = i == i_end || (j < n_b && vertices[a(i)].distance(vertices[b(j + 1)]) <=
-                                                               vertices[a(i + 1)].distance(vertices[b(j)]));
-                if (outer)
-                  triangle(a(i), b(j), b(j + 1)), ++j;
-                else
-                  triangle(a(i), b(j), a(i + 1)), ++i;
-              }
-          }
+          triangulate_band(vertices, ring_start[k], k == 0 ? 1 : 6 * k, ring_start[k + 1], 6 * (k + 1), cells);
         tria.create_triangulation(vertices, cells, SubCellData());
         for (const auto &cell : tria.active_cell_iterators())
           for (const auto f : cell->face_indices())
@@ -375,25 +384,41 @@ namespace ifed
           const unsigned int nr = k * p.annulus_subdivisions[0], nt = k * p.annulus_subdivisions[1];
           require(nt >= 3, "Structure/Mesh/Annulus subdivisions: a ring needs at least 3 along the circle");
           const Point<2>        centre(p.annulus_centre[0], p.annulus_centre[1]);
-          std::vector<Point<2>> vertices;
-          for (unsigned int it = 0; it < nt; ++it)
-            for (unsigned int ir = 0; ir <= nr; ++ir)
-              {
-                const double r = Ri + (Ro - Ri) * ir / nr, t = 2 * pi * it / nt;
-                vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
-              }
-          const auto           index = [&](unsigned int ir, unsigned int it) { return (it % nt) * (nr + 1) + ir; };
+          std::vector<Point<2>>    vertices;
           std::vector<CellData<2>> cells;
-          for (unsigned int it = 0; it < nt; ++it)
-            for (unsigned int ir = 0; ir < nr; ++ir)
-              {
-                // two triangles per quadrilateral, counter-clockwise
-                CellData<2> a(3), b(3);
-                a.vertices = {index(ir, it), index(ir + 1, it), index(ir + 1, it + 1)};
-                b.vertices = {index(ir, it), index(ir + 1, it + 1), index(ir, it + 1)};
-                cells.push_back(a);
-                cells.push_back(b);
-              }
+          if (p.ring_layers == "staggered")
+            {
+              // circle ir turned by half a cell for odd ir: near-equilateral
+              // triangles when the radial spacing is ~0.87 of the arc
+              for (unsigned int ir = 0; ir <= nr; ++ir)
+                for (unsigned int it = 0; it < nt; ++it)
+                  {
+                    const double r = Ri + (Ro - Ri) * ir / nr, t = 2 * pi * (it + 0.5 * (ir % 2)) / nt;
+                    vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+                  }
+              for (unsigned int ir = 0; ir < nr; ++ir)
+                triangulate_band(vertices, ir * nt, nt, (ir + 1) * nt, nt, cells);
+            }
+          else
+            {
+              for (unsigned int it = 0; it < nt; ++it)
+                for (unsigned int ir = 0; ir <= nr; ++ir)
+                  {
+                    const double r = Ri + (Ro - Ri) * ir / nr, t = 2 * pi * it / nt;
+                    vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+                  }
+              const auto index = [&](unsigned int ir, unsigned int it) { return (it % nt) * (nr + 1) + ir; };
+              for (unsigned int it = 0; it < nt; ++it)
+                for (unsigned int ir = 0; ir < nr; ++ir)
+                  {
+                    // two triangles per quadrilateral, counter-clockwise
+                    CellData<2> a(3), b(3);
+                    a.vertices = {index(ir, it), index(ir + 1, it), index(ir + 1, it + 1)};
+                    b.vertices = {index(ir, it), index(ir + 1, it + 1), index(ir, it + 1)};
+                    cells.push_back(a);
+                    cells.push_back(b);
+                  }
+            }
           tria.create_triangulation(vertices, cells, SubCellData());
           const double tol = 1e-10 * Ro;
           for (const auto &cell : tria.active_cell_iterators())

@@ -165,6 +165,13 @@ namespace ifed
                           Patterns::List(Patterns::Integer(1), 2, 2),
                           "annulus: quadrilaterals across the wall and along "
                           "the quarter circle (each split into 2 triangles).");
+        prm.declare_entry("Ring layers",
+                          "aligned",
+                          Patterns::Selection("aligned|staggered"),
+                          "ring: aligned, the polar grid's quadrilaterals split into 2 right "
+                          "triangles each; staggered, every other circle of vertices turned by half a "
+                          "cell and the bands triangulated by the shorter diagonal (near-equilateral "
+                          "triangles when the radial spacing is ~0.87 of the arc).");
         prm.declare_entry("Layered refinements",
                           "1",
                           Patterns::Integer(1, 4),
@@ -438,6 +445,7 @@ namespace ifed
         layered_refinements = prm.get_integer("Layered refinements");
         length_unit_name = prm.get("Length unit");
         reference_gradient = prm.get("Reference gradient");
+        ring_layers        = prm.get("Ring layers");
         length_unit      = (length_unit_name == "mm" ? units::mm : 1.0);
         {
           const auto s = Utilities::split_string_list(prm.get("Beam size"));

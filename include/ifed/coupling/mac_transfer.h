@@ -107,9 +107,6 @@ namespace ifed
       /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the periodic box. */
       int
       owner(Point<dim> &x) const;
-      /** The weights of received point @p q for component @p c along each direction. */
-      std::array<const double *, 3>
-      point_weights(unsigned int c, std::size_t q) const;
 
       const MacGrid                          grid;
       const Kernel                           delta;

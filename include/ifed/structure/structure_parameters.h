@@ -36,6 +36,7 @@ namespace ifed
       std::array<unsigned int, 3> beam_subdivisions{{10, 1, 1}};
       std::array<double, 2> annulus_radii{{1, 2}};
       std::array<unsigned int, 2> annulus_subdivisions{{4, 8}};
+      std::string           ring_layers = "aligned"; ///< ring: aligned | staggered circles of vertices
       std::array<double, 3> annulus_centre{{0, 0, 0}}; ///< in mesh units
       unsigned int          shell_cells = 6;
       unsigned int          global_refinements = 0;
