@@ -3,6 +3,7 @@
 
 #include <ifed/base/exceptions.h>
 #include <ifed/base/strings.h>
+#include <ifed/base/units.h>
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/grid.h>
 
@@ -147,6 +148,13 @@ namespace ifed
                         "stabilisation (a damping force on re-entering flow).");
       prm.declare_entry("Open region pressures", "", Patterns::Anything(),
                         "'name: expression; ...' pressure [Pa] of each open region (default 0).");
+      prm.declare_entry("Windkessels", "", Patterns::Anything(),
+                        "Three-element Windkessels on open regions (3D), 'region: R_c, R_p, C[, p0]; ...' "
+                        "with R_c, R_p in mmHg s/mL, C in mL/mmHg and the initial compliance pressure p0 "
+                        "in mmHg (default 0): C dp/dt + p/R_p = Q with Q the region's outflow, and the "
+                        "region's pressure p + R_c Q. Updated after each step from that step's outflow "
+                        "(exact for Q linear over the step), so a step sees the pressure of the step "
+                        "before (a lag of one step). The region's Open region pressure must be left unset.");
       prm.declare_entry("Backflow width", "2", Patterns::Double(0),
                         "Width of the backflow stabilisation zone [cells].");
       prm.leave_subsection();
@@ -411,6 +419,37 @@ namespace ifed
                 found                 = true;
               }
           require(found, "Fluid/Boundary/Open region pressures: no open region named <" + name + ">");
+        }
+      for (const auto &entry : dealii::Utilities::split_string_list(prm.get("Windkessels"), ';'))
+        {
+          if (trim(entry).empty())
+            continue;
+          const std::string where = "Fluid/Boundary/Windkessels";
+          const auto        colon = entry.find(':');
+          require(colon != std::string::npos, where + ": <" + entry + "> is not 'region: R_c, R_p, C[, p0]'");
+          WindkesselSpec w;
+          w.region = trim(entry.substr(0, colon));
+          const auto v = numbers(entry.substr(colon + 1), where + " (" + w.region + ")");
+          require(v.size() == 3 || v.size() == 4,
+                  where + ": Windkessel <" + w.region + "> needs R_c, R_p, C and optionally p0");
+          require(dim == 3, where + ": Windkessels need a 3D fluid (their units are mL and mmHg)");
+          const OpenRegion *region = nullptr;
+          for (const auto &r : regions)
+            if (r.name == w.region)
+              region = &r;
+          require(region != nullptr, where + ": no open region named <" + w.region +
+                                       "> (a Windkessel sits on an open region of Fluid/Boundary/Open regions)");
+          require(trim(region->pressure_expression) == "0",
+                  where + ": region <" + w.region + "> has an Open region pressure as well; give one or the other");
+          require(v[0] >= 0, where + ": R_c of <" + w.region + "> must be >= 0");
+          require(v[1] > 0 && v[2] > 0, where + ": R_p and C of <" + w.region + "> must be > 0");
+          for (const auto &other : windkessels)
+            require(other.region != w.region, where + ": two Windkessels on region <" + w.region + ">");
+          w.R_c = v[0] * units::mmHg / units::mL;
+          w.R_p = v[1] * units::mmHg / units::mL;
+          w.C   = v[2] * units::mL / units::mmHg;
+          w.p0  = v.size() == 4 ? v[3] * units::mmHg : 0.0;
+          windkessels.push_back(w);
         }
       backflow_width = prm.get_double("Backflow width");
       prm.leave_subsection();

@@ -3,6 +3,7 @@
 #include <deal.II/base/point.h>
 
 #include <ifed/base/exceptions.h>
+#include <ifed/base/units.h>
 #include <ifed/base/strings.h>
 #include <ifed/fluid/navier_stokes.h>
 
@@ -310,6 +311,14 @@ namespace ifed
       for (const auto &r : prm.regions)
         region_functions.push_back(
           make_function(r.pressure_expression, 1, "Fluid/Boundary: pressure of open region <" + r.name + ">"));
+      for (const auto &w : prm.windkessels)
+        {
+          windkessels.emplace_back(w.region, w.R_c, w.R_p, w.C, w.p0);
+          for (unsigned int r = 0; r < prm.regions.size(); ++r)
+            if (prm.regions[r].name == w.region)
+              windkessel_region.push_back(r);
+          windkessel_flow.push_back(0.0);
+        }
       if (!trim(prm.body_force).empty())
         force_function = make_function(prm.body_force, dim, "Fluid/Body force");
       if (!trim(prm.source).empty())
@@ -1584,6 +1593,14 @@ namespace ifed
             columns.push_back("probe" + std::to_string(q) + "_" + v);
       for (const auto &r : prm.flux_regions)
         columns.push_back("flux_" + r);
+      for (unsigned int w = 0; w < windkessels.size(); ++w)
+        {
+          for (const char *v : {"_Q_mL_per_s", "_p_wk_mmHg", "_p_mmHg"})
+            columns.push_back(windkessels[w].region() + v);
+          // the region's pressure at the start: p0 + R_c Q with the initial outflow
+          windkessel_flow[w] = flux(windkessels[w].region());
+          set_region_pressure(windkessel_region[w], windkessels[w].boundary_pressure(windkessel_flow[w]));
+        }
       if (root)
         series = CsvSeries(prm.output_directory + "/fluid_series.csv", columns);
 
@@ -1665,6 +1682,7 @@ namespace ifed
           throw InputError(s.str());
         }
       const unsigned int last_its = step(dt_n);
+      update_windkessels(dt_n);
       // mass balance: net outflow through the sides against the sources
       {
         double net = 0, gross = 0;
@@ -1713,6 +1731,12 @@ namespace ifed
             }
           for (const auto &r : prm.flux_regions)
             row.push_back(flux(r));
+          for (unsigned int w = 0; w < windkessels.size(); ++w)
+            {
+              row.push_back(windkessel_flow[w] / units::mL);
+              row.push_back(windkessels[w].pressure() / units::mmHg);
+              row.push_back(windkessels[w].boundary_pressure(windkessel_flow[w]) / units::mmHg);
+            }
           if (root)
             series.add_row(row);
           if (write_files && n_steps % (50 * prm.series_interval) == 0)
@@ -1720,6 +1744,19 @@ namespace ifed
         }
       if (prm.vtu_interval > 0)
         output(false);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::update_windkessels(const double dt)
+    {
+      for (unsigned int w = 0; w < windkessels.size(); ++w)
+        {
+          const double Q = flux(windkessels[w].region());
+          windkessels[w].advance(dt, windkessel_flow[w], Q);
+          windkessel_flow[w] = Q;
+          set_region_pressure(windkessel_region[w], windkessels[w].boundary_pressure(Q));
+        }
     }
 
     template <int dim>
@@ -1824,6 +1861,12 @@ namespace ifed
       unsigned long rounds = Layout::message_rounds;
       MPI_Allreduce(MPI_IN_PLACE, &rounds, 1, MPI_UNSIGNED_LONG, MPI_MAX, comm);
       summary.set("fluid_message_rounds_per_step", n_steps ? double(rounds) / n_steps : 0.0);
+      for (unsigned int w = 0; w < windkessels.size(); ++w)
+        {
+          const std::string key = "windkessel_" + windkessels[w].region();
+          summary.set(key + "_Q_mL_per_s_final", windkessel_flow[w] / units::mL);
+          summary.set(key + "_p_wk_mmHg_final", windkessels[w].pressure() / units::mmHg);
+        }
     }
 
     template class NavierStokes<2>;

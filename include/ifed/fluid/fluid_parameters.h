@@ -43,6 +43,13 @@ namespace ifed
       contains(const std::array<double, 3> &x, unsigned int dim) const;
     };
 
+    /** A three-element Windkessel on an open region (SI: Pa s/m^3, m^3/Pa, Pa). */
+    struct WindkesselSpec
+    {
+      std::string region;
+      double      R_c = 0, R_p = 0, C = 0, p0 = 0;
+    };
+
     struct FluidParameters
     {
       static void
@@ -71,6 +78,7 @@ namespace ifed
       std::array<std::string, 6> side_type;     // wall, periodic, open
       std::array<std::string, 6> side_velocity; // wall velocity expressions ("a; b; c")
       std::vector<OpenRegion>    regions;
+      std::vector<WindkesselSpec> windkessels;
       std::array<bool, 3>        periodic{{false, false, false}};
       double                     backflow_width = 2; // cells
 

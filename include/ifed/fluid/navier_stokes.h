@@ -18,6 +18,7 @@
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/grid.h>
 #include <ifed/fluid/multigrid.h>
+#include <ifed/fluid/windkessel.h>
 
 #include <array>
 #include <map>
@@ -119,6 +120,12 @@ namespace ifed
       /** Override the pressure of open region @p r from now on. */
       void
       set_region_pressure(unsigned int r, double value);
+      /**
+       * Advance the Windkessels over the step just taken (@p dt) from their
+       * regions' outflow and set the regions' pressures for the next step.
+       */
+      void
+      update_windkessels(double dt);
       /** Outward flux through an open region or a side ("x+"). */
       double
       flux(const std::string &region) const;
@@ -293,6 +300,10 @@ namespace ifed
       std::vector<double>   region_pressure;
       std::vector<bool>     region_overridden;
       std::vector<std::unique_ptr<dealii::FunctionParser<dim>>> region_functions;
+      // the Windkessels of Fluid/Boundary/Windkessels: model, open region index, last outflow (m^3/s)
+      std::vector<Windkessel>   windkessels;
+      std::vector<unsigned int> windkessel_region;
+      std::vector<double>       windkessel_flow;
       std::array<std::unique_ptr<dealii::FunctionParser<dim>>, 6> wall_functions;
       std::unique_ptr<dealii::FunctionParser<dim>> force_function, source_function;
       std::map<std::string, double>               constants;
