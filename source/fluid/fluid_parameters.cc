@@ -102,6 +102,15 @@ namespace ifed
                         "t + dt/2; the coupling adds its spread force to this.");
       prm.declare_entry("Source", "", Patterns::Anything(),
                         "Divergence source q(x, y, z, t) [1/s] (div u = q); empty: none.");
+      prm.declare_entry("Pressure sources", "", Patterns::Anything(),
+                        "Pressure-driven sources (3D; the paper's venous return), 'name: x, y, z, "
+                        "radius, R, L, p_source[, Q0]; ...': L dQ/dt + R Q = p_source - p, p the "
+                        "pressure averaged over the source's ball with its cosine weight, and the "
+                        "flow Q enters as a divergence source of that weight (radius in m, at least "
+                        "2 cells, the ball inside the box). R in mmHg s/mL, L in mmHg s^2/mL or as a "
+                        "multiple of the time step ('300 dt'), p_source in mmHg, Q0 (initial flow) in "
+                        "mL/s. Q is advanced by backward Euler before each step from the pressure of "
+                        "the step before. The flow must leave through open sides or regions.");
       prm.declare_entry("Convection", "cui", Patterns::Selection("none|centred|upwind|cui"),
                         "Convective term (advective form) u . grad u: centred (second order, "
                         "no dissipation), upwind (first order), cui (limited third-order "
@@ -260,6 +269,7 @@ namespace ifed
       initial_velocity = prm.get("Initial velocity");
       body_force       = prm.get("Body force");
       source           = prm.get("Source");
+      const std::string pressure_sources_text = prm.get("Pressure sources");
       convection_name  = prm.get("Convection");
       convection       = convection_name == "none"    ? Convection::none :
                          convection_name == "centred" ? Convection::centred :
@@ -513,6 +523,52 @@ namespace ifed
           require(centreline_profiles, "Fluid/Output/Reference profiles needs Centreline profiles = true");
         }
       prm.leave_subsection();
+
+      // pressure sources (after the time step, which L may refer to)
+      for (const auto &entry : dealii::Utilities::split_string_list(pressure_sources_text, ';'))
+        {
+          if (trim(entry).empty())
+            continue;
+          const std::string where = "Fluid/Pressure sources";
+          const auto        colon = entry.find(':');
+          require(colon != std::string::npos,
+                  where + ": <" + entry + "> is not 'name: x, y, z, radius, R, L, p_source[, Q0]'");
+          PressureSourceSpec src;
+          src.name = trim(entry.substr(0, colon));
+          auto fields = dealii::Utilities::split_string_list(entry.substr(colon + 1), ',');
+          require(fields.size() == 7 || fields.size() == 8,
+                  where + ": source <" + src.name + "> needs x, y, z, radius, R, L, p_source and optionally Q0");
+          require(dim == 3, where + ": pressure sources need a 3D fluid (their units are mL and mmHg)");
+          // L as 'k dt': k time steps
+          std::string L_text   = trim(fields[5]);
+          double      L_factor = units::mmHg / units::mL;
+          if (L_text.size() > 2 && L_text.substr(L_text.size() - 2) == "dt")
+            {
+              L_text   = trim(L_text.substr(0, L_text.size() - 2));
+              L_factor *= time_step;
+            }
+          fields[5]    = L_text;
+          std::string joined;
+          for (const auto &f : fields)
+            joined += (joined.empty() ? "" : ",") + f;
+          const auto v = numbers(joined, where + " (" + src.name + ")");
+          for (unsigned int d = 0; d < 3; ++d)
+            src.centre[d] = v[d];
+          src.radius   = v[3];
+          src.R        = v[4] * units::mmHg / units::mL;
+          src.L        = v[5] * L_factor;
+          src.p_source = v[6] * units::mmHg;
+          src.Q0       = fields.size() == 8 ? v[7] * units::mL : 0.0;
+          require(src.radius >= 2 * h, where + ": the radius of <" + src.name + "> must be at least 2 cells (" +
+                                         std::to_string(2 * h) + " m)");
+          for (unsigned int d = 0; d < 3; ++d)
+            require(src.centre[d] - src.radius >= lower[d] && src.centre[d] + src.radius <= upper[d],
+                    where + ": the ball of <" + src.name + "> leaves the box");
+          require(src.R > 0 && src.L >= 0, where + ": R of <" + src.name + "> must be > 0 and L >= 0");
+          for (const auto &other : pressure_sources)
+            require(other.name != src.name, where + ": two sources are named <" + src.name + ">");
+          pressure_sources.push_back(src);
+        }
 
       prm.enter_subsection("Exact solution");
       exact_velocity = prm.get("Velocity");

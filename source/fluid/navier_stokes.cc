@@ -311,6 +311,32 @@ namespace ifed
       for (const auto &r : prm.regions)
         region_functions.push_back(
           make_function(r.pressure_expression, 1, "Fluid/Boundary: pressure of open region <" + r.name + ">"));
+      for (const auto &src : prm.pressure_sources)
+        {
+          source_models.emplace_back(src.name, src.centre, src.radius, src.R, src.L, src.p_source, src.Q0);
+          std::vector<std::pair<std::size_t, double>> cells;
+          double                                      sum = 0;
+          Index3                                      b, e;
+          grid.owned_range(-1, b, e);
+          for (int k = b[2]; k < e[2]; ++k)
+            for (int j = b[1]; j < e[1]; ++j)
+              for (int i = b[0]; i < e[0]; ++i)
+                {
+                  const double w = source_models.back().weight(position(-1, i, j, k), dim);
+                  if (w > 0)
+                    {
+                      cells.emplace_back(grid.index(i, j, k), w);
+                      sum += w * std::pow(h, dim);
+                    }
+                }
+          sum = dealii::Utilities::MPI::sum(sum, comm);
+          for (auto &c : cells)
+            c.second /= sum;
+          source_cells.push_back(cells);
+          source_pressure.push_back(0.0);
+        }
+      require(prm.pressure_sources.empty() || !pressure_singular,
+              "Fluid/Pressure sources: the flow of a source must leave the box, but it has no open side or region");
       for (const auto &w : prm.windkessels)
         {
           windkessels.emplace_back(w.region, w.R_c, w.R_p, w.C, w.p0);
@@ -1030,6 +1056,7 @@ namespace ifed
           source_function->set_time(t + 0.5 * dt);
           sample(*source_function, -1, 0, scene_source);
         }
+      add_pressure_sources(scene_source);
 
       // explicit part: rho/dt u^n + mu/2 L u^n + f
       for (unsigned int c = 0; c < dim; ++c)
@@ -1593,6 +1620,9 @@ namespace ifed
             columns.push_back("probe" + std::to_string(q) + "_" + v);
       for (const auto &r : prm.flux_regions)
         columns.push_back("flux_" + r);
+      for (const auto &src : source_models)
+        for (const char *v : {"_Q_mL_per_s", "_p_sampled_mmHg"})
+          columns.push_back(src.name() + v);
       for (unsigned int w = 0; w < windkessels.size(); ++w)
         {
           for (const char *v : {"_Q_mL_per_s", "_p_wk_mmHg", "_p_mmHg"})
@@ -1681,6 +1711,7 @@ namespace ifed
             series.flush();
           throw InputError(s.str());
         }
+      update_pressure_sources(dt_n);
       const unsigned int last_its = step(dt_n);
       update_windkessels(dt_n);
       // mass balance: net outflow through the sides against the sources
@@ -1731,6 +1762,11 @@ namespace ifed
             }
           for (const auto &r : prm.flux_regions)
             row.push_back(flux(r));
+          for (unsigned int src = 0; src < source_models.size(); ++src)
+            {
+              row.push_back(source_models[src].flow() / units::mL);
+              row.push_back(source_pressure[src] / units::mmHg);
+            }
           for (unsigned int w = 0; w < windkessels.size(); ++w)
             {
               row.push_back(windkessel_flow[w] / units::mL);
@@ -1744,6 +1780,31 @@ namespace ifed
         }
       if (prm.vtu_interval > 0)
         output(false);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::update_pressure_sources(const double dt)
+    {
+      for (unsigned int s = 0; s < source_models.size(); ++s)
+        {
+          // the weighted mean of p^{n-1/2} over the ball
+          double p_mean = 0;
+          for (const auto &c : source_cells[s])
+            p_mean += c.second * x.p[c.first];
+          p_mean = dealii::Utilities::MPI::sum(p_mean * std::pow(h, dim), comm);
+          source_pressure[s] = p_mean;
+          source_models[s].advance(dt, p_mean);
+        }
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::add_pressure_sources(std::vector<double> &q) const
+    {
+      for (unsigned int s = 0; s < source_models.size(); ++s)
+        for (const auto &c : source_cells[s])
+          q[c.first] += source_models[s].flow() * c.second;
     }
 
     template <int dim>
@@ -1861,6 +1922,12 @@ namespace ifed
       unsigned long rounds = Layout::message_rounds;
       MPI_Allreduce(MPI_IN_PLACE, &rounds, 1, MPI_UNSIGNED_LONG, MPI_MAX, comm);
       summary.set("fluid_message_rounds_per_step", n_steps ? double(rounds) / n_steps : 0.0);
+      for (unsigned int src = 0; src < source_models.size(); ++src)
+        {
+          const std::string key = "source_" + source_models[src].name();
+          summary.set(key + "_Q_mL_per_s_final", source_models[src].flow() / units::mL);
+          summary.set(key + "_p_sampled_mmHg_final", source_pressure[src] / units::mmHg);
+        }
       for (unsigned int w = 0; w < windkessels.size(); ++w)
         {
           const std::string key = "windkessel_" + windkessels[w].region();

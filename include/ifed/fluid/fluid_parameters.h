@@ -50,6 +50,14 @@ namespace ifed
       double      R_c = 0, R_p = 0, C = 0, p0 = 0;
     };
 
+    /** A pressure-driven source (SI: m, Pa s/m^3, Pa s^2/m^3, Pa, m^3/s). */
+    struct PressureSourceSpec
+    {
+      std::string           name;
+      std::array<double, 3> centre{{0, 0, 0}};
+      double                radius = 0, R = 0, L = 0, p_source = 0, Q0 = 0;
+    };
+
     struct FluidParameters
     {
       static void
@@ -79,6 +87,7 @@ namespace ifed
       std::array<std::string, 6> side_velocity; // wall velocity expressions ("a; b; c")
       std::vector<OpenRegion>    regions;
       std::vector<WindkesselSpec> windkessels;
+      std::vector<PressureSourceSpec> pressure_sources;
       std::array<bool, 3>        periodic{{false, false, false}};
       double                     backflow_width = 2; // cells
 

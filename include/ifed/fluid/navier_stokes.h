@@ -18,6 +18,7 @@
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/grid.h>
 #include <ifed/fluid/multigrid.h>
+#include <ifed/fluid/pressure_source.h>
 #include <ifed/fluid/windkessel.h>
 
 #include <array>
@@ -126,6 +127,12 @@ namespace ifed
        */
       void
       update_windkessels(double dt);
+      /** Sample the pressure over each source's ball and advance its flow to the end of a step of @p dt. */
+      void
+      update_pressure_sources(double dt);
+      /** Add the pressure sources' divergence Q w to @p q (cells). */
+      void
+      add_pressure_sources(std::vector<double> &q) const;
       /** Outward flux through an open region or a side ("x+"). */
       double
       flux(const std::string &region) const;
@@ -304,6 +311,12 @@ namespace ifed
       std::vector<Windkessel>   windkessels;
       std::vector<unsigned int> windkessel_region;
       std::vector<double>       windkessel_flow;
+      // the pressure-driven sources of Fluid/Pressure sources: model, owned
+      // cells of their ball with the normalised weight (sum w h^dim = 1), the
+      // last sampled pressure (Pa)
+      std::vector<PressureSource>                                source_models;
+      std::vector<std::vector<std::pair<std::size_t, double>>>   source_cells;
+      std::vector<double>                                        source_pressure;
       std::array<std::unique_ptr<dealii::FunctionParser<dim>>, 6> wall_functions;
       std::unique_ptr<dealii::FunctionParser<dim>> force_function, source_function;
       std::map<std::string, double>               constants;
