@@ -206,6 +206,10 @@ namespace ifed
                         "fluid.xdmf (for large grids; ParaView and VisIt read both).");
       prm.declare_entry("VTU interval", "0", Patterns::Integer(0), "Steps between VTU files (0: first and last step only).");
       prm.declare_entry("Series interval", "1", Patterns::Integer(1), "Steps between rows of fluid_series.csv.");
+      prm.declare_entry("Progress", "auto", Patterns::Selection("auto|off"),
+                        "auto: rank 0 shows one line, refreshed about twice a second, with the step, the "
+                        "simulated time, steps per second and the estimated time to End time, when its "
+                        "standard output is a terminal (never in files or pipes); off: never.");
       prm.declare_entry("Probes", "", Patterns::Anything(),
                         "Points 'x, y[, z]; ...' where p and u are written to fluid_series.csv.");
       prm.declare_entry("Flux regions", "", Patterns::Anything(),
@@ -483,6 +487,7 @@ namespace ifed
       hdf5_output     = prm.get("Format") == "hdf5";
       vtu_interval    = prm.get_integer("VTU interval");
       series_interval = prm.get_integer("Series interval");
+      progress_line   = prm.get("Progress") == "auto";
       for (const auto &entry : dealii::Utilities::split_string_list(prm.get("Probes"), ';'))
         {
           if (trim(entry).empty())

@@ -7,7 +7,10 @@
 #include <ifed/base/strings.h>
 #include <ifed/fluid/navier_stokes.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -1612,6 +1615,8 @@ namespace ifed
       int rank_in_comm = 0;
       MPI_Comm_rank(comm, &rank_in_comm);
       writer          = rank_in_comm == 0 && write_files;
+      progress        = prm.progress_line && rank_in_comm == 0 && isatty(STDOUT_FILENO);
+      progress_t0     = t;
       const bool root = writer;
       std::vector<std::string> columns{"step", "t", "dt", "krylov_its", "cfl", "kinetic_energy", "relative_divergence"};
       for (unsigned int q = 0; q < prm.probes.size(); ++q)
@@ -1780,6 +1785,38 @@ namespace ifed
         }
       if (prm.vtu_interval > 0)
         output(false);
+      if (progress)
+        show_progress(false);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::show_progress(const bool done)
+    {
+      const double now =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+      if (progress_start == 0)
+        progress_start = progress_last = now;
+      if (!done && now - progress_last < 0.5)
+        return;
+      progress_last = now;
+      std::ostringstream line;
+      if (!done)
+        {
+          const double elapsed = std::max(now - progress_start, 1e-9);
+          const double rate    = (t - progress_t0) / elapsed; // simulated seconds per wall second
+          line << "step " << n_steps << "  t = " << std::setprecision(6) << t << " s  " << std::setprecision(3)
+               << n_steps / elapsed << " steps/s";
+          if (rate > 0)
+            line << "  ETA " << std::setprecision(3) << (prm.end_time - t) / rate << " s";
+        }
+      // the line in place: carriage return, the text, blanks over a longer old one
+      std::string text = line.str();
+      const std::size_t width = text.size();
+      if (text.size() < progress_width)
+        text.append(progress_width - text.size(), ' ');
+      progress_width = width;
+      std::cout << '\r' << text << (done ? "\r" : "") << std::flush;
     }
 
     template <int dim>
@@ -1825,6 +1862,8 @@ namespace ifed
     NavierStokes<dim>::finish_run()
     {
       const bool root = writer;
+      if (progress)
+        show_progress(true);
       if (write_files)
         collective_output(comm, root, prm.output_directory, [&]() { series.flush(); });
       if (prm.vtu_interval == 0 || n_steps % prm.vtu_interval != 0)

@@ -107,6 +107,7 @@ namespace ifed
       bool                       write_vtu = true;
       bool                       hdf5_output = false;
       unsigned int               series_interval = 1;
+      bool                       progress_line = true; ///< Output/Progress = auto (only on a terminal)
       std::vector<std::array<double, 3>> probes;
       std::vector<std::string>   flux_regions;
       bool                       centreline_profiles = false;

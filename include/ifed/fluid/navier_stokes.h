@@ -285,6 +285,13 @@ namespace ifed
       bool                  have_history = false;
       // the state of a run (start_run() ... finish_run())
       bool                  write_files = false, writer = false; ///< writer: rank 0 writes files
+      // the progress line on a terminal: shown at all, wall time of the start and the last refresh, width
+      bool                  progress = false;
+      double                progress_start = 0, progress_last = 0, progress_t0 = 0;
+      std::size_t           progress_width = 0;
+      /** Refresh the progress line (at most twice a second); @p done: clear it. */
+      void
+      show_progress(bool done);
       unsigned int          vtu_count = 0;
       double                eps = 0, umax = 0; ///< end-time tolerance; max |u| of the current state
 
