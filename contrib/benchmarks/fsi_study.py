@@ -56,6 +56,18 @@ def status(s):
     return "ok" if s.get("_returncode") == 0 else "stopped: " + s.get("_stderr", "")[:80]
 
 
+def equilibrium_case(n, extra, name):
+    """parameters/ring_equilibrium_2d.prm at n^2 cells (mesh and dt scaled with h, t = 0.125), plus @extra."""
+    overrides = {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (max(1, n // 32), n),
+                 "Structure/Write VTU": "false",
+                 "Fluid/Cells": "%d, %d" % (n, n),
+                 "Fluid/Time/Time step": repr(0.25 / n),
+                 "Fluid/Time/End time": repr(32 * 0.25 / 64),
+                 "Fluid/Output/Write VTU": "false"}
+    overrides.update(extra)
+    return ifedrun.run("ring_equilibrium_2d.prm", overrides, name)
+
+
 def per_cell_us(s, key, n):
     v = s.get(key)
     return None if v is None else v / (n * n) * 1e6
@@ -108,15 +120,7 @@ def equilibrium():
     rows = []
     previous = None
     for n in (32, 64, 128, 256):
-        s, wall, _ = ifedrun.run(
-            "ring_equilibrium_2d.prm",
-            {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (max(1, n // 32), n),
-             "Structure/Write VTU": "false",
-             "Fluid/Cells": "%d, %d" % (n, n),
-             "Fluid/Time/Time step": repr(0.25 / n),
-             "Fluid/Time/End time": repr(32 * 0.25 / 64),
-             "Fluid/Output/Write VTU": "false"},
-            "fsi_equilibrium_n%d" % n)
+        s, wall, _ = equilibrium_case(n, {}, "fsi_equilibrium_n%d" % n)
         keys = ["velocity_error_l1", "velocity_error_l2", "velocity_error_linf",
                 "pressure_error_l1", "pressure_error_l2", "pressure_error_linf"]
         e = [s.get(k) for k in keys]
@@ -190,17 +194,8 @@ def coupling():
     rows = []
     for interaction, mass in (("nodal", "lumped"), ("elemental", "lumped"), ("elemental", "consistent")):
         for n in (32, 64, 128):
-            s, wall, _ = ifedrun.run(
-                "ring_equilibrium_2d.prm",
-                {"Structure/Mesh/Annulus subdivisions": "%d, %d" % (max(1, n // 32), n),
-                 "Structure/Write VTU": "false",
-                 "Fluid/Cells": "%d, %d" % (n, n),
-                 "Fluid/Time/Time step": repr(0.25 / n),
-                 "Fluid/Time/End time": repr(32 * 0.25 / 64),
-                 "Fluid/Output/Write VTU": "false",
-                 "Coupling/Interaction": interaction,
-                 "Coupling/Mass matrix": mass},
-                "fsi_coupling_%s_%s_n%d" % (interaction, mass, n))
+            s, wall, _ = equilibrium_case(n, {"Coupling/Interaction": interaction, "Coupling/Mass matrix": mass},
+                                          "fsi_coupling_%s_%s_n%d" % (interaction, mass, n))
             points = s.get("elemental_points", s.get("structure_nodes"))
             rows.append([interaction + ("" if interaction == "nodal" else " " + mass), "%d^2" % n, fmt(points),
                          fmt(s.get("velocity_error_l1")), fmt(s.get("velocity_error_l2")),

@@ -116,8 +116,8 @@ namespace ifed
                         "lumped",
                         Patterns::Selection("lumped|consistent"),
                         "elemental: the mass matrix of the force-density and velocity projections, the "
-                        "nodal-quadrature lumped one (a division) or the consistent one (CG, Jacobi, "
-                        "tolerance 1e-12).");
+                        "nodal-quadrature lumped one (a division) or the consistent one (CG with an "
+                        "incomplete Cholesky preconditioner from the last step's solution, tolerance 1e-12).");
       prm.declare_entry("Initial displacement",
                         "",
                         Patterns::Anything(),
@@ -332,7 +332,6 @@ namespace ifed
           TrilinosWrappers::MPI::Vector ug(part.owned, part.relevant, comm);
           ug = u;
           elemental_points(ug);
-          elemental_points_total = Utilities::MPI::sum((unsigned long long)points.X.size(), comm);
         }
       else
         points.X = node_positions(u);
@@ -890,7 +889,7 @@ namespace ifed
       s.set("structure_min_J", min_J);
       if (prm.interaction == "elemental")
         {
-          s.set("elemental_points", double(elemental_points_total));
+          s.set("elemental_points", double(Utilities::MPI::sum((unsigned long long)points.X.size(), comm)));
           if (prm.consistent_mass)
             s.set("elemental_mass_cg_iterations_mean", mass_solves > 0 ? double(mass_cg_iterations) / mass_solves : 0.0);
         }

@@ -22,7 +22,6 @@
 #include <ifed/structure/part.h>
 #include <ifed/structure/structure_parameters.h>
 
-#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -178,7 +177,6 @@ namespace ifed
       dealii::TrilinosWrappers::PreconditionIC mass_preconditioner; ///< incomplete Cholesky (per rank)
       /** U^{n+1/2} and (elemental) the force density of the last step: first guesses of the mass solves. */
       dealii::TrilinosWrappers::MPI::Vector half_velocity, force_density;
-      unsigned long long                     elemental_points_total = 0;
       unsigned long long                     mass_cg_iterations = 0, mass_solves = 0;
       /** The prepared interaction points; elemental: per owned cell its rule and first point. */
       struct InteractionPoints
