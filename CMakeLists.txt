@@ -43,7 +43,7 @@ ENDIF()
 # vectorizes the weights of a batch of points (doc/performance.md).
 IF(CMAKE_BUILD_TYPE STREQUAL "Release")
   SET_SOURCE_FILES_PROPERTIES(${CMAKE_SOURCE_DIR}/source/coupling/kernel.cc
-    ${CMAKE_SOURCE_DIR}/source/coupling/mac_transfer.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+    ${CMAKE_SOURCE_DIR}/source/coupling/mac_transfer.cc ${CMAKE_SOURCE_DIR}/source/coupling/mass_solver.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 ENDIF()
 ADD_LIBRARY(ifed-lib SHARED ${IFED_LIB_SOURCES})
 TARGET_INCLUDE_DIRECTORIES(ifed-lib PUBLIC ${CMAKE_SOURCE_DIR}/include)

@@ -9,12 +9,14 @@
 #include <deal.II/dofs/dof_tools.h>
 
 #include <deal.II/lac/affine_constraints.h>
-#include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
+
+#include <Epetra_Export.h>
+#include <Epetra_Vector.h>
 
 #include <ifed/base/exceptions.h>
 #include <ifed/base/strings.h>
@@ -116,8 +118,8 @@ namespace ifed
                         "lumped",
                         Patterns::Selection("lumped|consistent"),
                         "elemental: the mass matrix of the force-density and velocity projections, the "
-                        "nodal-quadrature lumped one (a division) or the consistent one (CG with an "
-                        "incomplete Cholesky preconditioner from the last step's solution, tolerance 1e-12).");
+                        "nodal-quadrature lumped one (a division) or the consistent one (Jacobi-preconditioned "
+                        "CG from the extrapolation of the last two steps' solutions, tolerance 1e-12).");
       prm.declare_entry("Initial displacement",
                         "",
                         Patterns::Anything(),
@@ -174,6 +176,9 @@ namespace ifed
               "Structure/Discretisation/Volumetric formulation = mixed is for quasi-static scenes; the coupling "
               "takes pointwise or mean dilatation");
     }
+
+    template <int dim>
+    FsiIntegrator<dim>::~FsiIntegrator() = default;
 
     template <int dim>
     void
@@ -239,10 +244,15 @@ namespace ifed
       if (prm.interaction == "elemental" && prm.consistent_mass)
         {
           TrilinosWrappers::SparsityPattern sp_mass(part.owned, part.owned, part.relevant, comm);
-          DoFTools::make_sparsity_pattern(part.dof_handler, sp_mass, AffineConstraints<double>(), false,
+          // the components do not couple: no stored zeros in the matrix and its factor
+          Table<2, DoFTools::Coupling> coupling(dim, dim);
+          for (unsigned int c = 0; c < dim; ++c)
+            for (unsigned int d = 0; d < dim; ++d)
+              coupling(c, d) = c == d ? DoFTools::always : DoFTools::none;
+          DoFTools::make_sparsity_pattern(part.dof_handler, coupling, sp_mass, AffineConstraints<double>(), false,
                                           Utilities::MPI::this_mpi_process(comm));
           sp_mass.compress();
-          mass_matrix.reinit(sp_mass);
+          TrilinosWrappers::SparseMatrix mass_matrix(sp_mass);
           const QGaussSimplex<dim> quad(sp.degree + 1);
           FEValues<dim>            fev(*part.mapping, *part.fe, quad, update_values | update_JxW_values);
           const unsigned int       n = part.fe->n_dofs_per_cell();
@@ -263,7 +273,7 @@ namespace ifed
                 mass_matrix.add(ind, M);
               }
           mass_matrix.compress(VectorOperation::add);
-          mass_preconditioner.initialize(mass_matrix);
+          mass_solver.initialize(part, mass_matrix);
         }
 
       displacement.reinit(part.owned, comm);
@@ -273,6 +283,10 @@ namespace ifed
       load.reinit(part.owned, comm);
       ghosted_u.reinit(part.owned, part.relevant, comm);
       ghosted_v.reinit(part.owned, part.relevant, comm);
+      ghosted_work.reinit(part.owned, part.relevant, comm);
+      load_scratch.reinit(part.owned, comm);
+      if (prm.interaction == "elemental")
+        setup_cell_dofs();
       if (!trim(prm.initial_displacement).empty())
         {
           FunctionParser<dim> u0(dim);
@@ -301,7 +315,7 @@ namespace ifed
         series = CsvSeries(sp.output_directory + "/structure_series.csv", columns);
       check_state(displacement);
       prepare_points(displacement);
-      interpolate_velocity(fluid.state().u, velocity);
+      interpolate_velocity(fluid.state().u, velocity, velocity_history);
       initial_measure  = structure_measure();
       initial_enclosed = enclosed_measure();
 
@@ -329,9 +343,8 @@ namespace ifed
     {
       if (prm.interaction == "elemental")
         {
-          TrilinosWrappers::MPI::Vector ug(part.owned, part.relevant, comm);
-          ug = u;
-          elemental_points(ug);
+          ghosted_work = u;
+          elemental_points(ghosted_work);
         }
       else
         points.X = node_positions(u);
@@ -341,11 +354,12 @@ namespace ifed
     template <int dim>
     void
     FsiIntegrator<dim>::interpolate_velocity(const std::array<std::vector<double>, 3> &v,
-                                             TrilinosWrappers::MPI::Vector           &U)
+                                             TrilinosWrappers::MPI::Vector           &U,
+                                             SolveHistory                            &history)
     {
       Timer timer;
       if (prm.interaction == "elemental")
-        interpolate_elemental(v, U);
+        interpolate_elemental(v, U, history);
       else
         {
           std::vector<Tensor<1, dim>> values;
@@ -458,7 +472,7 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         for (std::size_t m = 0; m < v1[c].size(); ++m)
           mean_velocity[c][m] = 0.5 * (v0[c][m] + v1[c][m]);
-      interpolate_velocity(mean_velocity, half_velocity);
+      interpolate_velocity(mean_velocity, half_velocity, half_velocity_history);
       displacement.add(dt, half_velocity);
       ++n_steps;
       check_state(displacement);
@@ -466,7 +480,7 @@ namespace ifed
       timer.restart();
       prepare_points(displacement);
       routing_seconds += timer.wall_time();
-      interpolate_velocity(v1, velocity);
+      interpolate_velocity(v1, velocity, velocity_history);
       if (n_steps % prm.series_interval == 0 || fluid.finished())
         record();
       if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)
@@ -487,11 +501,11 @@ namespace ifed
           fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, rule, update_values | update_JxW_values);
           // the shape values do not depend on the cell (FE_SimplexP)
           fev->reinit(cell);
-          FullMatrix<double> &phi = rule_shape_values[m];
-          phi.reinit(fev->n_quadrature_points, part.fe->n_dofs_per_cell());
+          std::vector<double> &N = rule_shape_values[m];
+          N.resize(fev->n_quadrature_points * n_cell_nodes);
           for (unsigned int q = 0; q < fev->n_quadrature_points; ++q)
-            for (unsigned int i = 0; i < part.fe->n_dofs_per_cell(); ++i)
-              phi(q, i) = fev->shape_value_component(i, q, part.component[i]);
+            for (unsigned int a = 0; a < n_cell_nodes; ++a)
+              N[q * n_cell_nodes + a] = fev->shape_value_component(part.fe->component_to_system_index(0, a), q, 0);
         }
       auto &entry = cell_JxW[cell->active_cell_index()];
       if (entry.first != m)
@@ -505,20 +519,16 @@ namespace ifed
 
     template <int dim>
     double
-    FsiIntegrator<dim>::deformed_size(const Vector<double> &x_local) const
+    FsiIntegrator<dim>::deformed_size(const double *x) const
     {
-      // the largest vertex distance (vertex DoFs come first in FE_SimplexP)
+      // the largest vertex distance (vertex nodes come first in FE_SimplexP)
       double size = 0;
       for (unsigned int a = 0; a <= dim; ++a)
         for (unsigned int b = a + 1; b <= dim; ++b)
           {
             double d2 = 0;
             for (unsigned int c = 0; c < dim; ++c)
-              {
-                const double d =
-                  x_local(part.fe->component_to_system_index(c, a)) - x_local(part.fe->component_to_system_index(c, b));
-                d2 += d * d;
-              }
+              d2 += (x[a * dim + c] - x[b * dim + c]) * (x[a * dim + c] - x[b * dim + c]);
             size = std::max(size, std::sqrt(d2));
           }
       return size;
@@ -526,41 +536,67 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::elemental_points(const TrilinosWrappers::MPI::Vector &u)
+    FsiIntegrator<dim>::setup_cell_dofs()
     {
-      points.X.clear();
-      points.cells.clear();
-      points.first.clear();
-      points.rules.clear();
-      if (cell_JxW.empty())
-        cell_JxW.assign(part.tria.n_active_cells(), {0u, {}});
-      const unsigned int n = part.fe->n_dofs_per_cell();
-      Vector<double>     x_local(n), u_local(n);
+      n_cell_nodes = part.fe->n_dofs_per_cell() / dim;
+      owned_cells.clear();
+      cell_dofs.clear();
+      const Epetra_BlockMap               &map = ghosted_work.trilinos_partitioner();
+      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
       for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
-            cell->get_dof_values(part.reference_position, x_local);
-            cell->get_dof_values(u, u_local);
-            x_local += u_local;
-            const ElementRule rule = element_rule(cell, deformed_size(x_local) / fluid.cell_size());
-            points.cells.push_back(cell);
-            points.first.push_back(points.X.size());
-            points.rules.push_back(rule);
-            const auto &phi = *rule.phi;
-            for (unsigned int q = 0; q < phi.m(); ++q)
-              {
-                Point<dim> x;
-                for (unsigned int i = 0; i < n; ++i)
-                  x[part.component[i]] += x_local(i) * phi(q, i);
-                points.X.push_back(x);
-              }
+            owned_cells.push_back(cell);
+            cell->get_dof_indices(ind);
+            for (unsigned int a = 0; a < n_cell_nodes; ++a)
+              for (unsigned int c = 0; c < dim; ++c)
+                cell_dofs.push_back(
+                  map.LID(static_cast<TrilinosWrappers::types::int_type>(ind[part.fe->component_to_system_index(c, a)])));
           }
+      AssertThrow(map.SameAs(part.reference_position.trilinos_partitioner()), ExcInternalError());
+      ghost_sums     = std::make_unique<Epetra_Vector>(map);
+      ghost_to_owned = std::make_unique<Epetra_Export>(map, load.trilinos_partitioner());
+      cell_JxW.assign(part.tria.n_active_cells(), {0u, {}});
     }
 
     template <int dim>
     void
-    FsiIntegrator<dim>::mass_solve(const TrilinosWrappers::MPI::Vector &b, TrilinosWrappers::MPI::Vector &x)
+    FsiIntegrator<dim>::elemental_points(const TrilinosWrappers::MPI::Vector &u)
     {
+      points.X.clear();
+      points.first.clear();
+      points.rules.clear();
+      const double *X0 = part.reference_position.trilinos_vector()[0];
+      const double *du = u.trilinos_vector()[0];
+      const unsigned int  n = n_cell_nodes * dim;
+      std::vector<double> x(n);
+      for (std::size_t k = 0; k < owned_cells.size(); ++k)
+        {
+          const int *dofs = &cell_dofs[k * n];
+          for (unsigned int i = 0; i < n; ++i)
+            x[i] = X0[dofs[i]] + du[dofs[i]];
+          const ElementRule rule = element_rule(owned_cells[k], deformed_size(x.data()) / fluid.cell_size());
+          points.first.push_back(points.X.size());
+          points.rules.push_back(rule);
+          const double *N = rule.N->data();
+          for (unsigned int q = 0; q < rule.n_points(); ++q, N += n_cell_nodes)
+            {
+              Point<dim> X;
+              for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                for (unsigned int c = 0; c < dim; ++c)
+                  X[c] += N[a] * x[a * dim + c];
+              points.X.push_back(X);
+            }
+        }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::mass_solve(const TrilinosWrappers::MPI::Vector &b,
+                                   TrilinosWrappers::MPI::Vector       &x,
+                                   SolveHistory                        &history)
+    {
+      Timer timer;
       if (!prm.consistent_mass)
         {
           for (const auto i : part.owned)
@@ -568,12 +604,23 @@ namespace ifed
           x.compress(VectorOperation::insert);
           return;
         }
-      // x comes in as the last step's solution of the same system: a close
-      // first guess, so CG needs few iterations to the tolerance
-      SolverControl                               control(1000, 1e-12 * b.l2_norm());
-      SolverCG<TrilinosWrappers::MPI::Vector>     cg(control);
-      cg.solve(mass_matrix, x, b, mass_preconditioner);
-      mass_cg_iterations += control.last_step();
+      // x comes in as the last step's solution of the same system; with the
+      // one before it, the first guess 2 x^n - x^{n-1} is closer by a
+      // factor of order dt, so CG needs fewer iterations to the tolerance
+      if (history.n_solutions >= 2)
+        {
+          x.sadd(2.0, -1.0, history.previous);          // 2 x^n - x^{n-1}
+          history.previous.sadd(0.5, 0.5, x);           // x^n
+        }
+      else
+        {
+          if (history.n_solutions == 0)
+            history.previous.reinit(x);
+          history.previous = x;
+        }
+      ++history.n_solutions;
+      mass_cg_iterations += mass_solver.solve(b, x, 1e-12);
+      mass_solve_seconds += timer.wall_time();
       ++mass_solves;
     }
 
@@ -582,22 +629,25 @@ namespace ifed
     FsiIntegrator<dim>::spread_elemental()
     {
       // F = M^-1 b, evaluated at the points, times their JxW
-      TrilinosWrappers::MPI::Vector Fg(part.owned, part.relevant, comm);
-      mass_solve(load, force_density);
-      Fg = force_density;
-      const unsigned int          n = part.fe->n_dofs_per_cell();
-      Vector<double>              F_local(n);
+      mass_solve(load, force_density, force_density_history);
+      ghosted_work                  = force_density;
+      const double       *F         = ghosted_work.trilinos_vector()[0];
+      const unsigned int  n         = n_cell_nodes * dim;
       std::vector<Tensor<1, dim>> V(points.X.size());
-      for (std::size_t k = 0; k < points.cells.size(); ++k)
+      std::vector<double>         F_cell(n);
+      for (std::size_t k = 0; k < owned_cells.size(); ++k)
         {
-          points.cells[k]->get_dof_values(Fg, F_local);
-          const auto &phi = *points.rules[k].phi;
-          const auto &JxW = *points.rules[k].JxW;
-          for (unsigned int q = 0; q < phi.m(); ++q)
+          const int *dofs = &cell_dofs[k * n];
+          for (unsigned int i = 0; i < n; ++i)
+            F_cell[i] = F[dofs[i]];
+          const auto   &JxW = *points.rules[k].JxW;
+          const double *N   = points.rules[k].N->data();
+          for (unsigned int q = 0; q < JxW.size(); ++q, N += n_cell_nodes)
             {
               Tensor<1, dim> v;
-              for (unsigned int i = 0; i < n; ++i)
-                v[part.component[i]] += F_local(i) * phi(q, i);
+              for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                for (unsigned int c = 0; c < dim; ++c)
+                  v[c] += N[a] * F_cell[a * dim + c];
               V[points.first[k] + q] = v * JxW[q];
             }
         }
@@ -607,28 +657,37 @@ namespace ifed
     template <int dim>
     void
     FsiIntegrator<dim>::interpolate_elemental(const std::array<std::vector<double>, 3> &v,
-                                              TrilinosWrappers::MPI::Vector           &U)
+                                              TrilinosWrappers::MPI::Vector           &U,
+                                              SolveHistory                            &history)
     {
-      // U = M^-1 RHS, RHS_i = sum_q phi_i(X_q) u(chi(X_q)) JxW_q
-      TrilinosWrappers::MPI::Vector rhs(part.owned, comm);
-      std::vector<Tensor<1, dim>>   values;
+      // U = M^-1 RHS, RHS_i = sum_q phi_i(X_q) u(chi(X_q)) JxW_q, summed on
+      // the ghosted layout and exported to the owners
+      std::vector<Tensor<1, dim>> values;
       transfer->interpolate(v, values);
-      const unsigned int                   n = part.fe->n_dofs_per_cell();
-      Vector<double>                       local(n);
-      std::vector<types::global_dof_index> ind(n);
-      for (std::size_t k = 0; k < points.cells.size(); ++k)
+      ghost_sums->PutScalar(0.0);
+      double            *sums = ghost_sums->Values();
+      const unsigned int n    = n_cell_nodes * dim;
+      std::vector<double> local(n);
+      for (std::size_t k = 0; k < owned_cells.size(); ++k)
         {
-          const auto &phi = *points.rules[k].phi;
-          const auto &JxW = *points.rules[k].JxW;
-          local           = 0;
-          for (unsigned int q = 0; q < phi.m(); ++q)
-            for (unsigned int i = 0; i < n; ++i)
-              local(i) += phi(q, i) * values[points.first[k] + q][part.component[i]] * JxW[q];
-          points.cells[k]->get_dof_indices(ind);
-          rhs.add(ind, local);
+          const auto   &JxW = *points.rules[k].JxW;
+          const double *N   = points.rules[k].N->data();
+          std::fill(local.begin(), local.end(), 0.0);
+          for (unsigned int q = 0; q < JxW.size(); ++q, N += n_cell_nodes)
+            {
+              const Tensor<1, dim> w = values[points.first[k] + q] * JxW[q];
+              for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                for (unsigned int c = 0; c < dim; ++c)
+                  local[a * dim + c] += N[a] * w[c];
+            }
+          const int *dofs = &cell_dofs[k * n];
+          for (unsigned int i = 0; i < n; ++i)
+            sums[dofs[i]] += local[i];
         }
-      rhs.compress(VectorOperation::add);
-      mass_solve(rhs, U);
+      TrilinosWrappers::MPI::Vector &rhs = load_scratch;
+      rhs.trilinos_vector().PutScalar(0.0);
+      rhs.trilinos_vector().Export(*ghost_sums, *ghost_to_owned, Add);
+      mass_solve(rhs, U, history);
     }
 
     template <int dim>
@@ -898,8 +957,9 @@ namespace ifed
       s.set("structure_net_force_relative_max", max_load > 0 ? max_total_force / max_load : 0.0);
       // |sum_x f h^dim - sum_i b_i| / sum_i |b_i|, the largest over the steps
       s.set("spread_force_error_max", max_spread_error);
-      double t[5] = {force_seconds, spread_seconds, fluid_seconds, interpolation_seconds, routing_seconds};
-      MPI_Allreduce(MPI_IN_PLACE, t, 5, MPI_DOUBLE, MPI_MAX, comm);
+      double t[6] = {force_seconds, spread_seconds, fluid_seconds, interpolation_seconds, routing_seconds,
+                     mass_solve_seconds};
+      MPI_Allreduce(MPI_IN_PLACE, t, 6, MPI_DOUBLE, MPI_MAX, comm);
       const double n = std::max(1u, n_steps);
       s.set("fsi_force_seconds_per_step", t[0] / n);
       s.set("fsi_spread_seconds_per_step", t[1] / n);
@@ -907,6 +967,8 @@ namespace ifed
       s.set("fsi_interpolation_seconds_per_step", t[3] / n);
       // the interaction points, their routing and their stencils (twice per step)
       s.set("fsi_routing_seconds_per_step", t[4] / n);
+      // elemental: the mass solves (within spread and interpolation)
+      s.set("fsi_mass_solve_seconds_per_step", t[5] / n);
     }
 
     template class FsiIntegrator<2>;

@@ -76,20 +76,24 @@ namespace ifed
     MacTransfer<dim>::owner(Point<dim> &x) const
     {
       std::array<int, 3> coords{{0, 0, 0}};
+      const double       inverse_h = 1.0 / grid.h;
       for (unsigned int d = 0; d < dim; ++d)
         {
-          const double L = grid.layout.n[d] * grid.h;
-          if (grid.layout.periodic[d])
+          double s = (x[d] - grid.lower[d]) * inverse_h; // in cells
+          if (grid.layout.periodic[d] && !(s >= 0 && s < grid.layout.n[d]))
             {
-              double s = std::fmod(x[d] - grid.lower[d], L);
-              if (s < 0)
-                s += L;
-              x[d] = grid.lower[d] + s;
+              const double L = grid.layout.n[d] * grid.h;
+              double       w = std::fmod(x[d] - grid.lower[d], L);
+              if (w < 0)
+                w += L;
+              x[d] = grid.lower[d] + w;
+              s    = w * inverse_h;
             }
+          if (rank_of.size() == 1)
+            continue;
           // (clamped below, so truncation towards zero is enough)
-          int cell = int((x[d] - grid.lower[d]) / grid.h);
-          cell     = std::min(std::max(cell, 0), grid.layout.n[d] - 1);
-          coords[d] = box_of_cell[d][cell];
+          const int cell = std::min(std::max(int(s), 0), grid.layout.n[d] - 1);
+          coords[d]      = box_of_cell[d][cell];
         }
       return rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) * n_boxes[0] + coords[0]];
     }

@@ -6,7 +6,6 @@
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
 
-#include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
@@ -16,6 +15,7 @@
 
 #include <ifed/base/summary.h>
 #include <ifed/coupling/mac_transfer.h>
+#include <ifed/coupling/mass_solver.h>
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/navier_stokes.h>
 #include <ifed/structure/force.h>
@@ -28,6 +28,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+class Epetra_Export;
+class Epetra_Vector;
 
 namespace ifed
 {
@@ -76,6 +79,7 @@ namespace ifed
                     const CouplingParameters             &parameters,
                     MPI_Comm                              comm,
                     dealii::ConditionalOStream           &log);
+      ~FsiIntegrator();
 
       /** The part, the forces, the fluid; the initial state; the checks of the time step. */
       void
@@ -112,21 +116,33 @@ namespace ifed
        */
       void
       prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u);
+      /** The last solution but one of a mass solve repeated every step (first guesses by extrapolation). */
+      struct SolveHistory
+      {
+        dealii::TrilinosWrappers::MPI::Vector previous;
+        unsigned int                          n_solutions = 0;
+      };
       /** Interpolate the fluid field @p v at the prepared points into the nodal vector @p U. */
       void
-      interpolate_velocity(const std::array<std::vector<double>, 3> &v, dealii::TrilinosWrappers::MPI::Vector &U);
+      interpolate_velocity(const std::array<std::vector<double>, 3> &v,
+                           dealii::TrilinosWrappers::MPI::Vector    &U,
+                           SolveHistory                             &history);
       void
       check_state(const dealii::TrilinosWrappers::MPI::Vector &u);
 
       // elemental coupling (Griffith & Luo 2017)
-      /** The size of a deformed element from its positions at the DoFs: its largest vertex distance. */
+      /** The size of a deformed element from its node positions x[a * dim + c]: its largest vertex distance. */
       double
-      deformed_size(const dealii::Vector<double> &x_local) const;
-      /** The rule of an element: its shape values phi(q, i) and its reference JxW. */
+      deformed_size(const double *x) const;
+      /** The rule of an element: its scalar shape values N[q * n_nodes + a] and its reference JxW. */
       struct ElementRule
       {
-        const dealii::FullMatrix<double> *phi;
-        const std::vector<double>        *JxW;
+        const std::vector<double> *N;
+        const std::vector<double> *JxW;
+        unsigned int               n_points() const
+        {
+          return JxW->size();
+        }
       };
       /**
        * The quadrature of @p cell when its deformed size is @p size_in_cells
@@ -138,14 +154,26 @@ namespace ifed
       /** The interaction points of every owned cell at the positions X + @p u (ghosted), into `points`. */
       void
       elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u);
+      /**
+       * The owned cells and, per cell k, the local index (in the ghosted
+       * vectors' storage) of the DoF of node a and component c at
+       * cell_dofs[(k n_nodes + a) dim + c]; the export that sums a ghosted
+       * array into the owned vector.
+       */
+      void
+      setup_cell_dofs();
       /** Solve M x = b with the lumped or the consistent mass matrix (unit density); @p x: the first guess. */
       void
-      mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b, dealii::TrilinosWrappers::MPI::Vector &x);
+      mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b,
+                 dealii::TrilinosWrappers::MPI::Vector       &x,
+                 SolveHistory                                &history);
       /** Spread the force density of the nodal load from the prepared points. */
       void
       spread_elemental();
       void
-      interpolate_elemental(const std::array<std::vector<double>, 3> &v, dealii::TrilinosWrappers::MPI::Vector &U);
+      interpolate_elemental(const std::array<std::vector<double>, 3> &v,
+                            dealii::TrilinosWrappers::MPI::Vector    &U,
+                            SolveHistory                             &history);
       /** The largest |sum_x f h^dim - sum_i b_i| / sum_i |b_i| so far, with @p f the spread force. */
       void
       record_spread_error(const std::array<std::vector<double>, 3> &f);
@@ -169,20 +197,26 @@ namespace ifed
       std::vector<std::array<dealii::types::global_dof_index, dim>> nodes;
       dealii::TrilinosWrappers::MPI::Vector displacement, velocity; ///< owned
       dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
+      /** elemental: scratch on the ghosted layout (positions, force density). */
+      dealii::TrilinosWrappers::MPI::Vector ghosted_work, load_scratch;
+      std::vector<typename dealii::DoFHandler<dim>::active_cell_iterator> owned_cells;
+      std::vector<int>                       cell_dofs;
+      unsigned int                           n_cell_nodes = 0;
+      std::unique_ptr<Epetra_Export>         ghost_to_owned;
+      std::unique_ptr<Epetra_Vector>         ghost_sums; ///< on the ghosted layout
       std::array<std::vector<double>, 3>     mean_velocity;
       std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>> element_rules; ///< by points per direction
-      std::map<unsigned int, dealii::FullMatrix<double>>              rule_shape_values; ///< by points per direction
+      std::map<unsigned int, std::vector<double>>                     rule_shape_values; ///< by points per direction
       std::vector<std::pair<unsigned int, std::vector<double>>>       cell_JxW; ///< by active cell: rule, JxW
-      dealii::TrilinosWrappers::SparseMatrix mass_matrix;            ///< consistent, unit density
-      dealii::TrilinosWrappers::PreconditionIC mass_preconditioner; ///< incomplete Cholesky (per rank)
+      MassSolver<dim>                        mass_solver;
       /** U^{n+1/2} and (elemental) the force density of the last step: first guesses of the mass solves. */
       dealii::TrilinosWrappers::MPI::Vector half_velocity, force_density;
       unsigned long long                     mass_cg_iterations = 0, mass_solves = 0;
+      SolveHistory                           force_density_history, half_velocity_history, velocity_history;
       /** The prepared interaction points; elemental: per owned cell its rule and first point. */
       struct InteractionPoints
       {
         std::vector<Point<dim>>                                          X;
-        std::vector<typename dealii::DoFHandler<dim>::active_cell_iterator> cells;
         std::vector<std::size_t>                                         first;
         std::vector<ElementRule>                                         rules;
       } points;
@@ -192,7 +226,7 @@ namespace ifed
       double       max_total_force = 0, max_load = 0, max_spread_error = 0;
       double       load_size = 0; ///< sum_i |b_i| of the last step
       double       max_measure_drift = 0, max_enclosed_drift = 0, min_J = std::numeric_limits<double>::max();
-      double       force_seconds = 0, routing_seconds = 0, spread_seconds = 0, fluid_seconds = 0,
+      double       force_seconds = 0, routing_seconds = 0, spread_seconds = 0, fluid_seconds = 0, mass_solve_seconds = 0,
                    interpolation_seconds = 0;
       Tensor<1, dim> last_total_force;
       CsvSeries      series;

@@ -1,0 +1,70 @@
+// ifed-heart: solves with the consistent mass matrix of a vector-valued
+// part, as one scalar matrix applied to all components at once.
+#ifndef ifed_coupling_mass_solver_h
+#define ifed_coupling_mass_solver_h
+
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <ifed/structure/part.h>
+
+#include <vector>
+
+namespace ifed
+{
+  namespace coupling
+  {
+    /**
+     * M x = b for the consistent mass matrix of unit density of a part's
+     * vector space, whose components do not couple: M = M_s (x) I with M_s
+     * the scalar mass matrix. M_s is stored once per rank over its owned
+     * nodes (rows) and their neighbours (columns, ghosts after the owned
+     * ones), the vectors node-major, so a product reads each entry once for
+     * all dim components. Jacobi-preconditioned CG, the same iteration on
+     * any number of ranks (the answers differ by round-off only).
+     */
+    template <int dim>
+    class MassSolver
+    {
+    public:
+      /**
+       * Take M_s from @p M, the assembled consistent mass matrix of @p part
+       * (no coupling between components: its component-0 rows).
+       */
+      void
+      initialize(const structure::Part<dim> &part, const dealii::TrilinosWrappers::SparseMatrix &M);
+
+      /**
+       * Solve to |b - M x| <= @p relative_tolerance |b| from the first
+       * guess in @p x; returns the CG iterations.
+       */
+      unsigned int
+      solve(const dealii::TrilinosWrappers::MPI::Vector &b,
+            dealii::TrilinosWrappers::MPI::Vector       &x,
+            double                                       relative_tolerance);
+
+    private:
+      /** q = M_s p on the owned nodes (p with its ghost nodes filled). */
+      void
+      multiply(std::vector<double> &p, std::vector<double> &q);
+      /** The ghost-node entries of @p p from their owners. */
+      void
+      fill_ghosts(std::vector<double> &p);
+      double
+      dot(const std::vector<double> &a, const std::vector<double> &b) const;
+
+      MPI_Comm                              comm;
+      std::size_t                           n_owned = 0, n_nodes = 0; ///< owned nodes, owned + ghost nodes
+      std::vector<int>                      owned_lid;   ///< [n dim + c]: LID in an owned vector
+      std::vector<int>                      ghosted_lid; ///< [n dim + c]: LID in a ghosted vector
+      std::vector<std::size_t>              row_start;
+      std::vector<unsigned int>             column;
+      std::vector<double>                   value, inverse_diagonal;
+      std::vector<double>                   r, z, p, q;
+      dealii::TrilinosWrappers::MPI::Vector owned_scratch, ghosted_scratch;
+      bool                                  has_ghosts = false;
+    };
+  } // namespace coupling
+} // namespace ifed
+
+#endif
