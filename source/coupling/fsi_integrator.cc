@@ -16,6 +16,7 @@
 #include <deal.II/numerics/vector_tools.h>
 
 #include <Epetra_Export.h>
+#include <Epetra_Import.h>
 #include <Epetra_Vector.h>
 
 #include <ifed/base/exceptions.h>
@@ -327,6 +328,18 @@ namespace ifed
     }
 
     template <int dim>
+    void
+    FsiIntegrator<dim>::import_ghosts(const TrilinosWrappers::MPI::Vector &owned, TrilinosWrappers::MPI::Vector &ghosted)
+    {
+      if (!owned_to_ghosted)
+        owned_to_ghosted =
+          std::make_unique<Epetra_Import>(ghosted.trilinos_partitioner(), owned.trilinos_partitioner());
+      Assert(ghosted.trilinos_partitioner().SameAs(owned_to_ghosted->TargetMap()), ExcInternalError());
+      const int error = ghosted.trilinos_vector().Import(owned.trilinos_vector(), *owned_to_ghosted, Insert);
+      AssertThrow(error == 0, ExcTrilinosError(error));
+    }
+
+    template <int dim>
     std::vector<Point<dim>>
     FsiIntegrator<dim>::node_positions(const TrilinosWrappers::MPI::Vector &u) const
     {
@@ -343,7 +356,7 @@ namespace ifed
     {
       if (prm.interaction == "elemental")
         {
-          ghosted_work = u;
+          import_ghosts(u, ghosted_work);
           elemental_points(ghosted_work);
         }
       else
@@ -408,8 +421,8 @@ namespace ifed
       // 1. predictor: chi^{n+1/2} = X + u^n + dt/2 U^n
       TrilinosWrappers::MPI::Vector half(displacement);
       half.add(0.5 * dt, velocity);
-      ghosted_u = half;
-      ghosted_v = velocity;
+      import_ghosts(half, ghosted_u);
+      import_ghosts(velocity, ghosted_v);
       // 2. the forces at the midpoint
       Timer timer;
       part.set_time(t + 0.5 * dt);
@@ -630,9 +643,9 @@ namespace ifed
     {
       // F = M^-1 b, evaluated at the points, times their JxW
       mass_solve(load, force_density, force_density_history);
-      ghosted_work                  = force_density;
-      const double       *F         = ghosted_work.trilinos_vector()[0];
-      const unsigned int  n         = n_cell_nodes * dim;
+      import_ghosts(force_density, ghosted_work);
+      const double      *F = ghosted_work.trilinos_vector()[0];
+      const unsigned int n = n_cell_nodes * dim;
       std::vector<Tensor<1, dim>> V(points.X.size());
       std::vector<double>         F_cell(n);
       for (std::size_t k = 0; k < owned_cells.size(); ++k)

@@ -2,6 +2,9 @@
 #include <deal.II/base/mpi.h>
 
 #include <ifed/base/exceptions.h>
+
+#include <Epetra_Import.h>
+#include <Epetra_Vector.h>
 #include <ifed/coupling/mass_solver.h>
 
 #include <cmath>
@@ -12,6 +15,12 @@ namespace ifed
   namespace coupling
   {
     using namespace dealii;
+
+    template <int dim>
+    MassSolver<dim>::MassSolver() = default;
+
+    template <int dim>
+    MassSolver<dim>::~MassSolver() = default;
 
     template <int dim>
     void
@@ -77,6 +86,9 @@ namespace ifed
           AssertThrow(inverse_diagonal[n] > 0, ExcInternalError());
         }
       has_ghosts = Utilities::MPI::max(int(n_nodes > n_owned), comm) > 0;
+      owned_values   = std::make_unique<Epetra_Vector>(owned_map);
+      ghosted_values = std::make_unique<Epetra_Vector>(ghosted_map);
+      importer       = std::make_unique<Epetra_Import>(ghosted_map, owned_map);
       for (auto *v : {&r, &z, &p, &q})
         v->assign(n_nodes * dim, 0.0);
     }
@@ -87,11 +99,11 @@ namespace ifed
     {
       if (!has_ghosts)
         return;
-      double *owned = owned_scratch.trilinos_vector()[0];
+      double *owned = owned_values->Values();
       for (std::size_t i = 0; i < n_owned * dim; ++i)
         owned[owned_lid[i]] = v[i];
-      ghosted_scratch    = owned_scratch;
-      const double *all  = ghosted_scratch.trilinos_vector()[0];
+      ghosted_values->Import(*owned_values, *importer, Insert);
+      const double *all = ghosted_values->Values();
       for (std::size_t i = n_owned * dim; i < n_nodes * dim; ++i)
         v[i] = all[ghosted_lid[i]];
     }

@@ -30,6 +30,7 @@
 #include <vector>
 
 class Epetra_Export;
+class Epetra_Import;
 class Epetra_Vector;
 
 namespace ifed
@@ -105,6 +106,13 @@ namespace ifed
       enclosed_measure() const;
 
     private:
+      /**
+       * @p ghosted = @p owned with the ghost entries from their owners, by one
+       * import plan kept for all the part's vectors (deal.II's assignment
+       * builds a new plan every time).
+       */
+      void
+      import_ghosts(const dealii::TrilinosWrappers::MPI::Vector &owned, dealii::TrilinosWrappers::MPI::Vector &ghosted);
       /** Node positions chi = X + @p u at the owned nodes. */
       std::vector<Point<dim>>
       node_positions(const dealii::TrilinosWrappers::MPI::Vector &u) const;
@@ -203,6 +211,7 @@ namespace ifed
       std::vector<int>                       cell_dofs;
       unsigned int                           n_cell_nodes = 0;
       std::unique_ptr<Epetra_Export>         ghost_to_owned;
+      std::unique_ptr<Epetra_Import>         owned_to_ghosted;
       std::unique_ptr<Epetra_Vector>         ghost_sums; ///< on the ghosted layout
       std::array<std::vector<double>, 3>     mean_velocity;
       std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>> element_rules; ///< by points per direction

@@ -8,7 +8,11 @@
 
 #include <ifed/structure/part.h>
 
+#include <memory>
 #include <vector>
+
+class Epetra_Import;
+class Epetra_Vector;
 
 namespace ifed
 {
@@ -27,6 +31,8 @@ namespace ifed
     class MassSolver
     {
     public:
+      MassSolver();
+      ~MassSolver();
       /**
        * Take M_s from @p M, the assembled consistent mass matrix of @p part
        * (no coupling between components: its component-0 rows).
@@ -61,7 +67,9 @@ namespace ifed
       std::vector<unsigned int>             column;
       std::vector<double>                   value, inverse_diagonal;
       std::vector<double>                   r, z, p, q;
-      dealii::TrilinosWrappers::MPI::Vector owned_scratch, ghosted_scratch;
+      dealii::TrilinosWrappers::MPI::Vector owned_scratch, ghosted_scratch; ///< their maps
+      std::unique_ptr<Epetra_Vector>        owned_values, ghosted_values;
+      std::unique_ptr<Epetra_Import>        importer; ///< owned -> ghosted
       bool                                  has_ghosts = false;
     };
   } // namespace coupling
