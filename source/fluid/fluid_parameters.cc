@@ -211,7 +211,16 @@ namespace ifed
                         "simulated time, steps per second and the estimated time to End time, when its "
                         "standard output is a terminal (never in files or pipes); off: never.");
       prm.declare_entry("Probes", "", Patterns::Anything(),
-                        "Points 'x, y[, z]; ...' where p and u are written to fluid_series.csv.");
+                        "Points '[name:] x, y[, z]; ...' where p and u are written to fluid_series.csv "
+                        "(columns <name>_p, <name>_u, ...; unnamed: probe<index>_p, ...).");
+      prm.declare_entry("Flow meters", "", Patterns::Anything(),
+                        "Planar surfaces anywhere in the box whose flow Q = int u.n dS [m^3/s; 2D: m^2/s] "
+                        "and volume (the trapezoid rule over the series rows) are written to "
+                        "fluid_series.csv (meter_<name>_Q, meter_<name>_volume): 'name: disc, centre, "
+                        "normal, radius' (3D: cx, cy, cz, nx, ny, nz, R; 2D: a segment cx, cy, nx, ny, "
+                        "half length) or 'name: polygon, vertices' (3D: x1, y1, z1, x2, ..., planar, "
+                        "counter-clockwise about the normal; 2D: a segment x1, y1, x2, y2 with the normal "
+                        "to the right of its direction), separated by ';'.");
       prm.declare_entry("Flux regions", "", Patterns::Anything(),
                         "Open regions or sides ('x+', ...) whose outward flux [m^3/s] is written "
                         "to fluid_series.csv.");
@@ -492,7 +501,9 @@ namespace ifed
         {
           if (trim(entry).empty())
             continue;
-          const auto v = numbers(entry, "Fluid/Output/Probes");
+          const auto  colon = entry.find(':');
+          std::string name  = colon == std::string::npos ? "probe" + std::to_string(probes.size()) : trim(entry.substr(0, colon));
+          const auto  v     = numbers(colon == std::string::npos ? entry : entry.substr(colon + 1), "Fluid/Output/Probes");
           require(v.size() == dim, "Fluid/Output/Probes: <" + entry + "> needs " + std::to_string(dim) + " coordinates");
           std::array<double, 3> x{{0, 0, 0}};
           for (unsigned int d = 0; d < dim; ++d)
@@ -500,7 +511,55 @@ namespace ifed
               x[d] = v[d];
               require(x[d] >= lower[d] && x[d] <= upper[d], "Fluid/Output/Probes: <" + entry + "> lies outside the box");
             }
+          require(!name.empty(), "Fluid/Output/Probes: <" + entry + "> has an empty name");
           probes.push_back(x);
+          probe_names.push_back(name);
+        }
+      for (const auto &entry : dealii::Utilities::split_string_list(prm.get("Flow meters"), ';'))
+        {
+          if (trim(entry).empty())
+            continue;
+          const std::string where = "Fluid/Output/Flow meters: <" + trim(entry) + ">";
+          const auto        colon = entry.find(':');
+          require(colon != std::string::npos, where + " needs the form 'name: disc, ...' or 'name: polygon, ...'");
+          FlowMeterSpec m;
+          m.name                  = trim(entry.substr(0, colon));
+          const auto fields       = dealii::Utilities::split_string_list(entry.substr(colon + 1), ',');
+          require(!m.name.empty() && !fields.empty(), where + " needs a name and a shape");
+          const std::string shape = trim(fields[0]);
+          require(shape == "disc" || shape == "polygon", where + ": the shape is 'disc' or 'polygon', not <" + shape + ">");
+          std::string rest;
+          for (std::size_t i = 1; i < fields.size(); ++i)
+            rest += (i > 1 ? "," : "") + fields[i];
+          const auto v = numbers(rest, "Fluid/Output/Flow meters");
+          m.polygon    = shape == "polygon";
+          if (!m.polygon)
+            {
+              require(v.size() == 2 * dim + 1, where + ": a disc needs " + std::to_string(2 * dim + 1) +
+                                                 " numbers (centre, normal, " + (dim == 2 ? "half length)" : "radius)"));
+              for (unsigned int d = 0; d < dim; ++d)
+                {
+                  m.centre[d] = v[d];
+                  m.normal[d] = v[dim + d];
+                }
+              m.radius = v[2 * dim];
+            }
+          else
+            {
+              require(v.size() % dim == 0, where + ": the vertices need " + std::to_string(dim) + " coordinates each");
+              for (std::size_t i = 0; i < v.size(); i += dim)
+                {
+                  std::array<double, 3> x{{0, 0, 0}};
+                  for (unsigned int d = 0; d < dim; ++d)
+                    x[d] = v[i + d];
+                  m.vertices.push_back(x);
+                }
+            }
+          const std::string problem = flow_meter_problem(m, lower, upper, dim);
+          require(problem.empty(), where + ": " + problem);
+          for (const auto &other : flow_meters)
+            require(other.name != m.name, where + ": the name " + m.name + " is used twice");
+          flow_meters.push_back(m);
         }
       for (const auto &entry : dealii::Utilities::split_string_list(prm.get("Flux regions"), ';'))
         {

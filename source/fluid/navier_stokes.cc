@@ -1138,10 +1138,9 @@ namespace ifed
     }
 
     template <int dim>
-    std::array<double, 4>
-    NavierStokes<dim>::probe(const std::array<double, 3> &q) const
+    bool
+    NavierStokes<dim>::owns_point(const std::array<double, 3> &q) const
     {
-      // owner: the rank whose box holds the cell around q
       bool mine = true;
       for (unsigned int d = 0; d < dim; ++d)
         {
@@ -1149,33 +1148,62 @@ namespace ifed
           cell     = std::min(std::max(cell, 0), grid.n[d] - 1);
           mine     = mine && cell >= grid.begin[d] && cell < grid.end[d];
         }
+      return mine;
+    }
+
+    template <int dim>
+    double
+    NavierStokes<dim>::interpolate_at(const std::vector<double> &a, const int c, const std::array<double, 3> &q) const
+    {
+      int    i0[3] = {0, 0, 0};
+      double w[3]  = {0, 0, 0};
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          const double s = (q[d] - prm.lower[d]) / h - (int(d) == c ? 0.0 : 0.5);
+          // stay inside the stored band (points outside the box are clamped)
+          i0[d] = std::min(std::max(int(std::floor(s)), grid.lo[d]), grid.lo[d] + grid.ext[d] - 2);
+          w[d]  = std::min(std::max(s - i0[d], 0.0), 1.0);
+        }
+      double s = 0;
+      for (int kk = 0; kk < (dim == 3 ? 2 : 1); ++kk)
+        for (int jj = 0; jj < 2; ++jj)
+          for (int ii = 0; ii < 2; ++ii)
+            {
+              const double wt =
+                (ii ? w[0] : 1 - w[0]) * (jj ? w[1] : 1 - w[1]) * (dim == 3 ? (kk ? w[2] : 1 - w[2]) : 1.0);
+              s += wt * a[grid.index(i0[0] + ii, i0[1] + jj, i0[2] + kk)];
+            }
+      return s;
+    }
+
+    template <int dim>
+    std::array<double, 4>
+    NavierStokes<dim>::probe(const std::array<double, 3> &q) const
+    {
       std::array<double, 4> v{{0, 0, 0, 0}};
-      if (mine)
+      if (owns_point(q))
         for (int c = -1; c < dim; ++c)
-          {
-            const std::vector<double> &a = c < 0 ? x.p : x.u[c];
-            int                        i0[3] = {0, 0, 0};
-            double                     w[3]  = {0, 0, 0};
-            for (unsigned int d = 0; d < dim; ++d)
-              {
-                const double s = (q[d] - prm.lower[d]) / h - (int(d) == c ? 0.0 : 0.5);
-                // stay inside the stored band (points outside the box are clamped)
-                i0[d] = std::min(std::max(int(std::floor(s)), grid.lo[d]), grid.lo[d] + grid.ext[d] - 2);
-                w[d]  = std::min(std::max(s - i0[d], 0.0), 1.0);
-              }
-            double s = 0;
-            for (int kk = 0; kk < (dim == 3 ? 2 : 1); ++kk)
-              for (int jj = 0; jj < 2; ++jj)
-                for (int ii = 0; ii < 2; ++ii)
-                  {
-                    const double wt = (ii ? w[0] : 1 - w[0]) * (jj ? w[1] : 1 - w[1]) *
-                                      (dim == 3 ? (kk ? w[2] : 1 - w[2]) : 1.0);
-                    s += wt * a[grid.index(i0[0] + ii, i0[1] + jj, i0[2] + kk)];
-                  }
-            v[c + 1] = s;
-          }
+          v[c + 1] = interpolate_at(c < 0 ? x.p : x.u[c], c, q);
       MPI_Allreduce(MPI_IN_PLACE, v.data(), 4, MPI_DOUBLE, MPI_SUM, comm);
       return v;
+    }
+
+    template <int dim>
+    std::vector<double>
+    NavierStokes<dim>::meter_flows() const
+    {
+      std::vector<double> Q(meters.size(), 0.0);
+      for (std::size_t m = 0; m < meters.size(); ++m)
+        {
+          const auto &X = meters[m].points();
+          const auto &w = meters[m].weighted_normals();
+          for (std::size_t q = 0; q < X.size(); ++q)
+            if (owns_point(X[q]))
+              for (unsigned int c = 0; c < dim; ++c)
+                Q[m] += w[q][c] * interpolate_at(x.u[c], int(c), X[q]);
+        }
+      MPI_Allreduce(MPI_IN_PLACE, Q.data(), int(Q.size()), MPI_DOUBLE, MPI_SUM, comm);
+      return Q;
     }
 
     template <int dim>
@@ -1622,9 +1650,21 @@ namespace ifed
       for (unsigned int q = 0; q < prm.probes.size(); ++q)
         for (const char *v : {"p", "u", "v", "w"})
           if (std::string(v) != "w" || dim == 3)
-            columns.push_back("probe" + std::to_string(q) + "_" + v);
+            columns.push_back(prm.probe_names[q] + "_" + v);
       for (const auto &r : prm.flux_regions)
         columns.push_back("flux_" + r);
+      meters.clear();
+      for (const auto &spec : prm.flow_meters)
+        {
+          meters.emplace_back(spec, h, dim);
+          columns.push_back("meter_" + spec.name + "_Q");
+          columns.push_back("meter_" + spec.name + "_volume");
+        }
+      {
+        const auto Q = meter_flows();
+        for (std::size_t m = 0; m < meters.size(); ++m)
+          meters[m].sample(t, Q[m]);
+      }
       for (const auto &src : source_models)
         for (const char *v : {"_Q_mL_per_s", "_p_sampled_mmHg"})
           columns.push_back(src.name() + v);
@@ -1767,6 +1807,13 @@ namespace ifed
             }
           for (const auto &r : prm.flux_regions)
             row.push_back(flux(r));
+          const auto Q = meter_flows();
+          for (std::size_t m = 0; m < meters.size(); ++m)
+            {
+              meters[m].sample(t, Q[m]);
+              row.push_back(meters[m].flow());
+              row.push_back(meters[m].volume());
+            }
           for (unsigned int src = 0; src < source_models.size(); ++src)
             {
               row.push_back(source_models[src].flow() / units::mL);
@@ -1931,12 +1978,18 @@ namespace ifed
       for (unsigned int q = 0; q < prm.probes.size(); ++q)
         {
           const auto v = probe(prm.probes[q]);
-          summary.set("probe" + std::to_string(q) + "_p", v[0]);
+          summary.set(prm.probe_names[q] + "_p", v[0]);
           for (unsigned int c = 0; c < dim; ++c)
-            summary.set("probe" + std::to_string(q) + "_" + std::string(1, "uvw"[c]), v[c + 1]);
+            summary.set(prm.probe_names[q] + "_" + std::string(1, "uvw"[c]), v[c + 1]);
         }
       for (const auto &r : prm.flux_regions)
         summary.set("flux_" + r, flux(r));
+      // the flow and volume at the last series row
+      for (const auto &m : meters)
+        {
+          summary.set("meter_" + m.name() + "_Q", m.flow());
+          summary.set("meter_" + m.name() + "_volume", m.volume());
+        }
       // time split (max over ranks)
       double tm[7] = {times.step, times.convection, times.helmholtz, times.poisson, times.exchange,
                       times.operator_apply, times.krylov};

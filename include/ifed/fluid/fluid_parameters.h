@@ -4,6 +4,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <ifed/fluid/flow_meter.h>
+
 #include <array>
 #include <string>
 #include <vector>
@@ -109,6 +111,8 @@ namespace ifed
       unsigned int               series_interval = 1;
       bool                       progress_line = true; ///< Output/Progress = auto (only on a terminal)
       std::vector<std::array<double, 3>> probes;
+      std::vector<std::string>   probe_names; ///< "probe<q>" or the name given
+      std::vector<FlowMeterSpec> flow_meters;
       std::vector<std::string>   flux_regions;
       bool                       centreline_profiles = false;
       std::string                reference_profiles, reference_column;

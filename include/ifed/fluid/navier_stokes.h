@@ -18,6 +18,7 @@
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/grid.h>
 #include <ifed/fluid/multigrid.h>
+#include <ifed/fluid/flow_meter.h>
 #include <ifed/fluid/pressure_source.h>
 #include <ifed/fluid/windkessel.h>
 
@@ -139,6 +140,9 @@ namespace ifed
       /** p and u at a point (all ranks get the value). */
       std::array<double, 4>
       probe(const std::array<double, 3> &x) const;
+      /** The flow through each of Fluid/Output/Flow meters now (all ranks get the values). */
+      std::vector<double>
+      meter_flows() const;
 
       /** The velocity u^n at the start of the last step (its ghosts filled, like state()). */
       const std::array<std::vector<double>, 3> &
@@ -204,6 +208,13 @@ namespace ifed
 
     private:
       using Planes = std::array<std::vector<double>, 6>;
+
+      /** Whether this rank's box holds the cell around @p q (exactly one rank does; outside: clamped). */
+      bool
+      owns_point(const std::array<double, 3> &q) const;
+      /** The (bi/tri)linear interpolation at @p q of @p a, the pressure (@p centring -1) or velocity component. */
+      double
+      interpolate_at(const std::vector<double> &a, int centring, const std::array<double, 3> &q) const;
 
       std::unique_ptr<dealii::FunctionParser<dim>>
       make_function(const std::string &expressions, unsigned int components, const std::string &name) const;
@@ -324,6 +335,7 @@ namespace ifed
       std::vector<PressureSource>                                source_models;
       std::vector<std::vector<std::pair<std::size_t, double>>>   source_cells;
       std::vector<double>                                        source_pressure;
+      std::vector<FlowMeter>                                     meters; ///< Fluid/Output/Flow meters
       std::array<std::unique_ptr<dealii::FunctionParser<dim>>, 6> wall_functions;
       std::unique_ptr<dealii::FunctionParser<dim>> force_function, source_function;
       std::map<std::string, double>               constants;
