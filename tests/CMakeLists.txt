@@ -6,3 +6,12 @@ SET(TEST_TIME_LIMIT 900)
 ADD_SUBDIRECTORY(unit)
 ADD_SUBDIRECTORY(scenes)
 ADD_SUBDIRECTORY(errors)
+# Restart: kill -9 after a checkpoint, resume, the same state bit for bit
+# (tests/restart/kill_resume.sh), on 1 and 2 ranks.
+FOREACH(_ranks 1 2)
+  ADD_TEST(NAME restart/kill_resume.ranks=${_ranks}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/restart/kill_resume.sh $<TARGET_FILE:ifed> ${_ranks}
+      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart/ranks=${_ranks})
+  SET_TESTS_PROPERTIES(restart/kill_resume.ranks=${_ranks} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
+ENDFOREACH()

@@ -6,8 +6,10 @@
 #include <deal.II/base/timer.h>
 #include <deal.II/base/utilities.h>
 
+#include <ifed/base/binary_io.h>
 #include <ifed/base/exceptions.h>
 #include <ifed/base/summary.h>
+#include <ifed/scene/checkpoint.h>
 #include <ifed/scene/application.h>
 #include <ifed/scene/component.h>
 #include <ifed/structure/structure_parameters.h>
@@ -15,6 +17,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <csignal>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -59,8 +62,65 @@ namespace ifed
                         "reports PASS or FAIL for each and exits with status "
                         "2 when one fails.");
       prm.leave_subsection();
+      prm.enter_subsection("Checkpoint");
+      prm.declare_entry("Interval steps",
+                        "0",
+                        dealii::Patterns::Integer(0),
+                        "Write a checkpoint (<Output directory>/checkpoint/) every this many steps; 0: "
+                        "never. 'ifed --resume <Output directory>' continues the run from it, bit for bit "
+                        "as if it had not stopped, on the same number of ranks. Fluid scenes.");
+      prm.declare_entry("Interval wall seconds",
+                        "0",
+                        dealii::Patterns::Double(0),
+                        "Also write one whenever this much wall time has passed since the last; 0: never.");
+      prm.declare_entry("Stop on signal",
+                        "true",
+                        dealii::Patterns::Bool(),
+                        "SIGTERM or SIGINT (a batch system's notice, Ctrl-C) finishes the step, writes a "
+                        "checkpoint and stops cleanly (exit status 0, summary.json status 'stopped'), in "
+                        "scenes whose components can checkpoint; false: the signal ends the run at once.");
+      prm.declare_entry("Kill after step",
+                        "0",
+                        dealii::Patterns::Integer(0),
+                        "For the restart tests: every rank kills itself (SIGKILL, as kill -9) after this "
+                        "step; 0: never. A resumed run ignores it.");
+      prm.leave_subsection();
       for (const auto &kind : component_kinds())
         kind.declare(prm, material_ids);
+    }
+
+    /** Set by SIGTERM and SIGINT: the scene stops after the step with a checkpoint. */
+    volatile std::sig_atomic_t stop_requested = 0;
+
+    extern "C" void
+    request_stop(int)
+    {
+      stop_requested = 1;
+    }
+
+    /**
+     * A fingerprint of the scene's parameters without the ones a resumed
+     * run may change (where it writes, the kill of the restart tests).
+     */
+    std::uint64_t
+    scene_fingerprint(dealii::ParameterHandler &prm)
+    {
+      const std::string out = prm.get("Output directory"), overwrite = prm.get("Overwrite output");
+      prm.enter_subsection("Checkpoint");
+      const std::string kill = prm.get("Kill after step");
+      prm.set("Kill after step", "0");
+      prm.leave_subsection();
+      prm.set("Output directory", "");
+      prm.set("Overwrite output", "false");
+      std::ostringstream text;
+      prm.print_parameters(text, dealii::ParameterHandler::ShortPRM);
+      prm.set("Output directory", out);
+      prm.set("Overwrite output", overwrite);
+      prm.enter_subsection("Checkpoint");
+      prm.set("Kill after step", kill);
+      prm.leave_subsection();
+      const std::string t = text.str();
+      return binary::fnv1a(t.data(), t.size());
     }
 
     std::string
@@ -147,20 +207,36 @@ namespace ifed
   }
 
   void
-  run_scene(const std::string &file,
+  run_scene(const std::string &scene_file,
             const MPI_Comm     comm,
             std::string       &report,
-            bool              &checks_passed)
+            bool              &checks_passed,
+            const std::string &resume_directory)
   {
     dealii::Timer              wall;
     const unsigned int         rank = dealii::Utilities::MPI::this_mpi_process(comm);
+    const unsigned int         n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
     dealii::ConditionalOStream log(std::cout, rank == 0);
     dealii::ParameterHandler   prm;
+    const bool                 resuming = !resume_directory.empty();
+    // a resumed run reads the parameters its first run wrote, and writes where it did
+    const std::string file = resuming ? resume_directory + "/used_parameters.prm" : scene_file;
+    CheckpointInfo    resumed;
+    if (resuming)
+      {
+        resumed = read_checkpoint_info(resume_directory);
+        require(resumed.ranks == n_ranks, "--resume " + resume_directory + ": the checkpoint was written by " +
+                                            std::to_string(resumed.ranks) + " ranks; resume with mpirun -np " +
+                                            std::to_string(resumed.ranks));
+        require(std::ifstream(file).good(), "--resume " + resume_directory + ": " + file + " is missing");
+      }
     parse_scene(file, prm);
+    if (resuming)
+      prm.set("Output directory", resume_directory);
 
     const std::string out_dir = prm.get("Output directory");
     require(!out_dir.empty(), "Output directory is empty");
-    if (!prm.get_bool("Overwrite output"))
+    if (!prm.get_bool("Overwrite output") && !resuming)
       require(!std::ifstream(out_dir + "/summary.json").good(),
               "Output directory <" + out_dir +
                 "> holds the results of an earlier run (summary.json); "
@@ -211,18 +287,52 @@ namespace ifed
         names.push_back(kind.name);
     check_component_combination(names);
     names = components_to_build(names);
-    const SceneContext                      context{comm, &log, out_dir, directory_of(file)};
+    const std::string  scene_directory = resuming ? resumed.scene_directory : directory_of(file);
+    const SceneContext context{comm, &log, out_dir, scene_directory};
     std::vector<std::unique_ptr<Component>> parts;
     for (const auto &kind : component_kinds())
       if (std::find(names.begin(), names.end(), kind.name) != names.end())
         parts.push_back(kind.create(prm, context));
 
+    // Checkpoints: every component must be able to write one
+    prm.enter_subsection("Checkpoint");
+    const unsigned long long interval_steps   = prm.get_integer("Interval steps");
+    const double             interval_seconds = prm.get_double("Interval wall seconds");
+    const unsigned long long kill_after       = resuming ? 0 : prm.get_integer("Kill after step");
+    const bool               stop_on_signal   = prm.get_bool("Stop on signal");
+    prm.leave_subsection();
+    bool checkpointable = true;
+    for (const auto &c : parts)
+      checkpointable = checkpointable && c->can_checkpoint();
+    require(checkpointable || (interval_steps == 0 && interval_seconds == 0 && !resuming),
+            (resuming ? "--resume" : "Checkpoint/Interval steps") +
+              std::string(": the components of this scene (") + components +
+              ") cannot write checkpoints yet (fluid scenes can)");
+    const CheckpointInfo info{0, n_ranks, scene_fingerprint(prm), scene_directory};
+    require(!resuming || info.fingerprint == resumed.fingerprint,
+            "--resume " + resume_directory + ": the checkpoint belongs to another scene (its parameters differ "
+            "from " + file + ")");
+    if (checkpointable && stop_on_signal)
+      {
+        std::signal(SIGTERM, request_stop);
+        std::signal(SIGINT, request_stop);
+      }
+
     // The scene's loop: every component that is not finished advances.
+    bool stopped = false;
     try
       {
         for (auto &c : parts)
           c->setup();
-        bool running = true;
+        unsigned long long step = 0;
+        if (resuming)
+          {
+            read_checkpoint(out_dir, parts, resumed, comm);
+            step = resumed.step;
+            log << "Resumed from the checkpoint of step " << step << " in " << out_dir << "/checkpoint\n";
+          }
+        double last_checkpoint = wall.wall_time();
+        bool   running         = true;
         while (running)
           {
             running = false;
@@ -232,6 +342,33 @@ namespace ifed
                   c->advance();
                   running = true;
                 }
+            if (!running)
+              break;
+            ++step;
+            if (checkpointable)
+              {
+                // rank 0's clock and any rank's signal decide for all
+                int due[2] = {interval_steps > 0 && step % interval_steps == 0, int(stop_requested)};
+                if (rank == 0 && interval_seconds > 0 && wall.wall_time() - last_checkpoint >= interval_seconds)
+                  due[0] = 1;
+                MPI_Allreduce(MPI_IN_PLACE, due, 2, MPI_INT, MPI_MAX, comm);
+                if (due[0] || due[1])
+                  {
+                    CheckpointInfo now = info;
+                    now.step           = step;
+                    write_checkpoint(out_dir, parts, now, comm);
+                    last_checkpoint = wall.wall_time();
+                  }
+                if (due[1])
+                  {
+                    stopped = true;
+                    log << "Stopped by a signal after step " << step << " with a checkpoint; continue with: "
+                        << "ifed --resume " << out_dir << "\n";
+                    break;
+                  }
+              }
+            if (kill_after > 0 && step == kill_after)
+              std::raise(SIGKILL);
           }
         for (auto &c : parts)
           c->finish();
@@ -259,6 +396,14 @@ namespace ifed
       c->fill_summary(summary);
 
     summary.set("wall_seconds", wall.wall_time());
+    if (stopped)
+      {
+        summary.set("status", "stopped");
+        if (rank == 0)
+          summary.write(out_dir);
+        checks_passed = true;
+        return;
+      }
     std::string log_text;
     report = evaluate_checks(checks, summary, checks_passed, log_text);
     summary.set("status", checks_passed ? "ok" : "checks_failed");
@@ -284,7 +429,9 @@ namespace ifed
                   "  -h, --help                 this text\n"
                   "  -v, --version              the version\n"
                   "  --print-parameters [json]  every parameter with its default,\n"
-                  "                             allowed values, unit and documentation\n\n"
+                  "                             allowed values, unit and documentation\n"
+                  "  --resume <output dir>      continue the run whose checkpoint is there\n"
+                  "                             (Checkpoint/Interval steps), same ranks\n\n"
                   "Scenes are in parameters/; output goes to the scene's\n"
                   "'Output directory' (summary.json, CSV series, VTU/PVD).\n");
     if (args.empty())
@@ -311,7 +458,20 @@ namespace ifed
           print_parameters(std::cout, args.size() > 1 ? args[1] : "prm");
         return 0;
       }
-    if (args[0].size() > 1 && args[0][0] == '-')
+    std::string resume;
+    if (args[0] == "--resume")
+      {
+        if (args.size() != 2)
+          {
+            if (root)
+              std::cerr << "ifed: --resume needs the output directory of the run\n" << usage;
+            return 1;
+          }
+        resume = args[1];
+        while (resume.size() > 1 && resume.back() == '/')
+          resume.pop_back();
+      }
+    else if (args[0].size() > 1 && args[0][0] == '-')
       {
         if (root)
           std::cerr << "ifed: unknown option <" << args[0] << ">\n" << usage;
@@ -321,7 +481,7 @@ namespace ifed
       {
         std::string report;
         bool        passed = true;
-        run_scene(args[0], comm, report, passed);
+        run_scene(resume.empty() ? args[0] : "", comm, report, passed, resume);
         if (root && !report.empty())
           std::cout << report;
         return passed ? 0 : 2;

@@ -90,6 +90,21 @@ namespace ifed
         if (started)
           solver.fill_summary(summary);
       }
+      bool
+      can_checkpoint() const override
+      {
+        return true;
+      }
+      void
+      save(std::ostream &out) const override
+      {
+        solver.save_state(out);
+      }
+      void
+      load(std::istream &in) override
+      {
+        solver.load_state(in);
+      }
 
     private:
       std::ostringstream        quiet; // ranks > 0 do not log

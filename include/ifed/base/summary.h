@@ -45,6 +45,17 @@ namespace ifed
     add_row(const std::vector<double> &values);
     void
     flush() const;
+    /** The rows so far, and their replacement (a resumed run continues the series of its checkpoint). */
+    const std::vector<std::vector<double>> &
+    all_rows() const
+    {
+      return rows;
+    }
+    void
+    set_rows(const std::vector<std::vector<double>> &r)
+    {
+      rows = r;
+    }
 
   private:
     std::string                      path;

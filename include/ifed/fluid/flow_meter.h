@@ -75,6 +75,20 @@ namespace ifed
       {
         return V;
       }
+      /** The state of the trapezoid rule (last sample, volume), for checkpoints. */
+      std::array<double, 4>
+      state() const
+      {
+        return {{last_t, last_Q, V, sampled ? 1.0 : 0.0}};
+      }
+      void
+      set_state(const std::array<double, 4> &s)
+      {
+        last_t  = s[0];
+        last_Q  = s[1];
+        V       = s[2];
+        sampled = s[3] != 0;
+      }
 
     private:
       FlowMeterSpec                      spec;

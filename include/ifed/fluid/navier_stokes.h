@@ -95,6 +95,22 @@ namespace ifed
       void
       fill_summary(Summary &summary) const;
 
+      /**
+       * The state of a run after a step, this rank's part, in raw bytes (a
+       * checkpoint): the fields with their ghosts, the histories of the
+       * step and of the initial guess, the 0D models, meters, statistics,
+       * and on rank 0 the series and the output records. load_state(),
+       * after setup() and start_run(), restores it; the steps that follow
+       * repeat the original run's bit for bit.
+       */
+      void
+      save_state(std::ostream &out) const;
+      void
+      load_state(std::istream &in);
+      /** A fingerprint of the velocity and pressure of every rank (the same on all ranks). */
+      std::string
+      state_checksum() const;
+
       // The interface of the coupling and circulation components.
       /**
        * Body force f on the faces, added to the scene's Body force: f[c] is

@@ -38,6 +38,12 @@ namespace ifed
       {
         return Q;
       }
+      /** Restore the flow of a checkpoint (m^3/s). */
+      void
+      set_flow(const double Q_restored)
+      {
+        Q = Q_restored;
+      }
       /** The unnormalised weight psi at @p x (1/m^dim). */
       double
       weight(const std::array<double, 3> &x, unsigned int dim) const;

@@ -38,6 +38,13 @@ namespace ifed
         return p;
       }
 
+      /** Restore the compliance pressure of a checkpoint (Pa). */
+      void
+      set_pressure(const double p_restored)
+      {
+        p = p_restored;
+      }
+
       /** The pressure of the region when the outflow is @p Q: p + R_c Q (Pa). */
       double
       boundary_pressure(double Q) const

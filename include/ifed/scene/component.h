@@ -11,6 +11,7 @@
 #include <mpi.h>
 
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +52,21 @@ namespace ifed
     {}
     virtual void
     fill_summary(Summary &summary) const = 0;
+
+    /** Whether save() and load() work (a scene with checkpoints needs every component to). */
+    virtual bool
+    can_checkpoint() const
+    {
+      return false;
+    }
+    /** This rank's state after an advance(), in raw bytes. */
+    virtual void
+    save(std::ostream &) const
+    {}
+    /** Restore the state of save() after setup(): the advances that follow repeat the original run's. */
+    virtual void
+    load(std::istream &)
+    {}
   };
 
   /** A registered kind of component. */
