@@ -27,8 +27,8 @@ namespace ifed
     MassSolver<dim>::initialize(const structure::Part<dim> &part, const TrilinosWrappers::SparseMatrix &M)
     {
       comm = part.comm;
-      owned_scratch.reinit(part.owned, comm);
-      ghosted_scratch.reinit(part.owned, part.relevant, comm);
+      // the layouts of the part's owned and ghosted vectors (kept by the import and the vectors below)
+      const TrilinosWrappers::MPI::Vector owned_layout(part.owned, comm), ghosted_layout(part.owned, part.relevant, comm);
       // the nodes of the owned and ghost cells, owned ones first, by the DoF of component 0
       std::vector<std::array<types::global_dof_index, dim>> owned_nodes, ghost_nodes;
       std::unordered_map<types::global_dof_index, bool>     seen;
@@ -53,7 +53,7 @@ namespace ifed
       std::unordered_map<types::global_dof_index, unsigned int> node_of;
       owned_lid.assign(n_owned * dim, -1);
       ghosted_lid.resize(n_nodes * dim);
-      const auto &owned_map = owned_scratch.trilinos_partitioner(), &ghosted_map = ghosted_scratch.trilinos_partitioner();
+      const auto &owned_map = owned_layout.trilinos_partitioner(), &ghosted_map = ghosted_layout.trilinos_partitioner();
       for (std::size_t n = 0; n < n_nodes; ++n)
         {
           node_of[owned_nodes[n][0]] = n;
@@ -89,8 +89,9 @@ namespace ifed
       owned_values   = std::make_unique<Epetra_Vector>(owned_map);
       ghosted_values = std::make_unique<Epetra_Vector>(ghosted_map);
       importer       = std::make_unique<Epetra_Import>(ghosted_map, owned_map);
-      for (auto *v : {&r, &z, &p, &q})
+      for (auto *v : {&r, &z, &p, &q, &x})
         v->assign(n_nodes * dim, 0.0);
+      b.assign(n_owned * dim, 0.0);
     }
 
     template <int dim>
@@ -141,7 +142,6 @@ namespace ifed
                            const double                         relative_tolerance)
     {
       const std::size_t   m = n_owned * dim;
-      std::vector<double> b(m), x(n_nodes * dim);
       const double       *bv = b_vector.trilinos_vector()[0];
       double             *xv = x_vector.trilinos_vector()[0];
       for (std::size_t i = 0; i < m; ++i)

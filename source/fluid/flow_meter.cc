@@ -146,15 +146,6 @@ namespace ifed
         }
     }
 
-    double
-    FlowMeter::area() const
-    {
-      double a = 0;
-      for (const auto &w : wn)
-        a += norm(w);
-      return a;
-    }
-
     void
     FlowMeter::sample(const double t, const double Q)
     {

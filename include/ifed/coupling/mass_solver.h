@@ -66,8 +66,7 @@ namespace ifed
       std::vector<std::size_t>              row_start;
       std::vector<unsigned int>             column;
       std::vector<double>                   value, inverse_diagonal;
-      std::vector<double>                   r, z, p, q;
-      dealii::TrilinosWrappers::MPI::Vector owned_scratch, ghosted_scratch; ///< their maps
+      std::vector<double>                   b, x, r, z, p, q; ///< CG on node-major arrays (x, p with ghosts)
       std::unique_ptr<Epetra_Vector>        owned_values, ghosted_values;
       std::unique_ptr<Epetra_Import>        importer; ///< owned -> ghosted
       bool                                  has_ghosts = false;

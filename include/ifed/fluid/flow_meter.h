@@ -58,10 +58,6 @@ namespace ifed
       {
         return wn;
       }
-      /** The area of S (2D: its length). */
-      double
-      area() const;
-
       /** Record the flow @p Q sampled at time @p t: the volume by the trapezoid rule. */
       void
       sample(double t, double Q);
