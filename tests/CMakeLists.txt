@@ -14,4 +14,10 @@ FOREACH(_ranks 1 2)
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart/ranks=${_ranks})
   SET_TESTS_PROPERTIES(restart/kill_resume.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
+  # the same for a coupled scene (structure, fluid and coupling state)
+  ADD_TEST(NAME restart/kill_resume_fsi.ranks=${_ranks}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/restart/kill_resume.sh $<TARGET_FILE:ifed> ${_ranks}
+      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart/fsi.ranks=${_ranks} fsi)
+  SET_TESTS_PROPERTIES(restart/kill_resume_fsi.ranks=${_ranks} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
 ENDFOREACH()

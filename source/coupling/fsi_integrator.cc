@@ -19,6 +19,7 @@
 #include <Epetra_Import.h>
 #include <Epetra_Vector.h>
 
+#include <ifed/base/binary_io.h>
 #include <ifed/base/exceptions.h>
 #include <ifed/base/strings.h>
 #include <ifed/coupling/fsi_integrator.h>
@@ -959,6 +960,7 @@ namespace ifed
           s.set("enclosed_" + measure + "_drift_max", max_enclosed_drift);
         }
       s.set("structure_min_J", min_J);
+      s.set("structure_state_checksum", state_checksum());
       if (prm.interaction == "elemental")
         {
           s.set("elemental_points", double(Utilities::MPI::sum((unsigned long long)points.X.size(), comm)));
@@ -982,6 +984,117 @@ namespace ifed
       s.set("fsi_routing_seconds_per_step", t[4] / n);
       // elemental: the mass solves (within spread and interpolation)
       s.set("fsi_mass_solve_seconds_per_step", t[5] / n);
+    }
+
+    namespace
+    {
+      /** The owned entries of a part vector, in raw bytes. */
+      void
+      write_owned(std::ostream &out, const TrilinosWrappers::MPI::Vector &v)
+      {
+        const double *a = v.trilinos_vector()[0];
+        binary::write(out, std::vector<double>(a, a + v.locally_owned_size()));
+      }
+
+      void
+      read_owned(std::istream &in, TrilinosWrappers::MPI::Vector &v)
+      {
+        std::vector<double> a;
+        binary::read(in, a, (long long)v.locally_owned_size());
+        std::copy(a.begin(), a.end(), v.trilinos_vector()[0]);
+      }
+    } // namespace
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::save_state(std::ostream &out) const
+    {
+      fluid.save_state(out);
+      using binary::write;
+      for (const auto *v : {&displacement, &velocity, &half_velocity, &force_density})
+        write_owned(out, *v);
+      for (const auto *h : {&force_density_history, &half_velocity_history, &velocity_history})
+        {
+          write(out, h->n_solutions);
+          if (h->n_solutions > 0)
+            write_owned(out, h->previous);
+        }
+      for (const unsigned int v : {n_steps, vtu_count})
+        write(out, v);
+      for (const unsigned long long v : {mass_cg_iterations, mass_solves})
+        write(out, v);
+      for (const double v : {initial_measure, initial_enclosed, max_total_force, max_load, max_spread_error, load_size,
+                             max_measure_drift, max_enclosed_drift, min_J})
+        write(out, v);
+      write(out, last_total_force);
+      // rank 0: the series rows and the output records
+      const auto &rows = series.all_rows();
+      write(out, std::uint64_t(rows.size()));
+      for (const auto &r : rows)
+        write(out, r);
+      write(out, std::uint64_t(pvd_records.size()));
+      for (const auto &e : pvd_records)
+        {
+          write(out, e.first);
+          write(out, e.second);
+        }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::load_state(std::istream &in)
+    {
+      fluid.load_state(in);
+      using binary::read;
+      for (auto *v : {&displacement, &velocity, &half_velocity, &force_density})
+        read_owned(in, *v);
+      for (auto *h : {&force_density_history, &half_velocity_history, &velocity_history})
+        {
+          read(in, h->n_solutions);
+          if (h->n_solutions > 0)
+            {
+              h->previous.reinit(part.owned, comm);
+              read_owned(in, h->previous);
+            }
+        }
+      for (unsigned int *v : {&n_steps, &vtu_count})
+        read(in, *v);
+      for (unsigned long long *v : {&mass_cg_iterations, &mass_solves})
+        read(in, *v);
+      for (double *v : {&initial_measure, &initial_enclosed, &max_total_force, &max_load, &max_spread_error,
+                        &load_size, &max_measure_drift, &max_enclosed_drift, &min_J})
+        read(in, *v);
+      read(in, last_total_force);
+      std::uint64_t n_rows = 0;
+      read(in, n_rows);
+      std::vector<std::vector<double>> rows(n_rows);
+      for (auto &r : rows)
+        read(in, r);
+      series.set_rows(rows);
+      std::uint64_t n_pvd = 0;
+      read(in, n_pvd);
+      pvd_records.resize(n_pvd);
+      for (auto &e : pvd_records)
+        {
+          read(in, e.first);
+          read(in, e.second);
+        }
+    }
+
+    template <int dim>
+    std::string
+    FsiIntegrator<dim>::state_checksum() const
+    {
+      // the owned entries of each rank, hashed in rank order
+      std::uint64_t h = binary::fnv1a(nullptr, 0);
+      for (const auto *v : {&displacement, &velocity})
+        h = binary::fnv1a(v->trilinos_vector()[0], v->locally_owned_size() * sizeof(double), h);
+      const auto    all   = Utilities::MPI::gather(comm, h, 0);
+      std::uint64_t total = binary::fnv1a(all.data(), all.size() * sizeof(std::uint64_t));
+      MPI_Bcast(&total, 1, MPI_UINT64_T, 0, comm);
+      std::ostringstream s;
+      s << std::hex << total;
+      return s.str();
     }
 
     template class FsiIntegrator<2>;

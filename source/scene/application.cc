@@ -307,7 +307,7 @@ namespace ifed
     require(checkpointable || (interval_steps == 0 && interval_seconds == 0 && !resuming),
             (resuming ? "--resume" : "Checkpoint/Interval steps") +
               std::string(": the components of this scene (") + components +
-              ") cannot write checkpoints yet (fluid scenes can)");
+              ") cannot write checkpoints yet (fluid and coupled scenes can)");
     const CheckpointInfo info{0, n_ranks, scene_fingerprint(prm), scene_directory};
     require(!resuming || info.fingerprint == resumed.fingerprint,
             "--resume " + resume_directory + ": the checkpoint belongs to another scene (its parameters differ "

@@ -150,6 +150,21 @@ namespace ifed
         if (started)
           integrator.fill_summary(summary);
       }
+      bool
+      can_checkpoint() const override
+      {
+        return true;
+      }
+      void
+      save(std::ostream &out) const override
+      {
+        integrator.save_state(out);
+      }
+      void
+      load(std::istream &in) override
+      {
+        integrator.load_state(in);
+      }
 
     private:
       coupling::FsiIntegrator<dim> integrator;

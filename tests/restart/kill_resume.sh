@@ -8,13 +8,47 @@
 # rank's velocity and pressure), and the same fluid_series.csv, byte for
 # byte. A truncated checkpoint file, a checkpoint of another scene and one
 # of another rank count must be refused with a message.
-# Usage: kill_resume.sh <ifed> <ranks> <source dir> <work dir>
+# With "fsi" as fifth argument the scene is the immersed disk in the cavity
+# (parameters/disk_cavity_2d.prm, coarse, elemental coupling with consistent
+# mass solves, whose first guesses come from the steps before): the resumed
+# run must also end with the same structure_state_checksum (displacement and
+# velocity of every rank) and a byte-identical structure_series.csv.
+# Usage: kill_resume.sh <ifed> <ranks> <source dir> <work dir> [fsi]
 set -u
-IFED=$1; RANKS=$2; SRC=$3; WORK=$4
+IFED=$1; RANKS=$2; SRC=$3; WORK=$4; KIND=${5:-fluid}
 rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
 if [ "$RANKS" -gt 1 ]; then RUN="mpirun --allow-run-as-root --oversubscribe -np $RANKS $IFED"; else RUN=$IFED; fi
 fail() { echo "FAIL: $1"; exit 1; }
+fsi_scene() { # name, extra lines
+  cat > "$1.prm" <<PRM
+include $SRC/parameters/disk_cavity_2d.prm
+set Output directory = $1
+subsection Structure
+  subsection Mesh
+    set Global refinements = 1
+  end
+end
+subsection Fluid
+  set Cells = 32, 32
+  subsection Time
+    set Time step = 0.001953125
+    set End time  = 0.1171875
+  end
+  subsection Output
+    set Series interval = 1
+    set VTU interval    = 20
+  end
+end
+subsection Coupling
+  set Interaction     = elemental
+  set Mass matrix     = consistent
+  set Series interval = 1
+end
+$2
+PRM
+}
 scene() { # name, extra lines
+  if [ "$KIND" = fsi ]; then fsi_scene "$@"; return; fi
   cat > "$1.prm" <<PRM
 include $SRC/parameters/windkessel_box_3d.prm
 set Output directory = $1
@@ -50,6 +84,19 @@ a=$(grep fluid_state_checksum full/summary.json); b=$(grep fluid_state_checksum 
 echo "resumed state equals the uninterrupted one bit for bit: $a"
 cmp -s full/fluid_series.csv killed/fluid_series.csv || fail "fluid_series.csv differs"
 echo "fluid_series.csv identical ($(wc -l < full/fluid_series.csv) lines)"
+if [ "$KIND" = fsi ]; then
+  a=$(grep structure_state_checksum full/summary.json); b=$(grep structure_state_checksum killed/summary.json)
+  [ -n "$a" ] && [ "$a" = "$b" ] || fail "structure state differs: uninterrupted $a, resumed $b"
+  echo "resumed structure equals the uninterrupted one bit for bit: $a"
+  cmp -s full/structure_series.csv killed/structure_series.csv || fail "structure_series.csv differs"
+  echo "structure_series.csv identical ($(wc -l < full/structure_series.csv) lines)"
+  # the records of the structure's output files (the generator's date line aside)
+  grep -v '^#' full/structure.pvd > full.pvd; grep -v '^#' killed/structure.pvd > killed.pvd
+  cmp -s full.pvd killed.pvd || fail "structure.pvd lists other files or times"
+  echo "structure.pvd: the same $(grep -c DataSet full.pvd) records"
+  echo "PASS"
+  exit 0
+fi
 # a truncated rank file
 rm -rf killed/checkpoint && cp -r saved killed/checkpoint
 head -c 1000 saved/rank-0.bin > killed/checkpoint/rank-0.bin

@@ -97,6 +97,15 @@ namespace ifed
       finish();
       void
       fill_summary(Summary &summary) const;
+      /** This rank's state after a step (the fluid's with it) in raw bytes, for checkpoints. */
+      void
+      save_state(std::ostream &out) const;
+      /** Restore the state of save_state() after setup(), without communication. */
+      void
+      load_state(std::istream &in);
+      /** A hash of every rank's displacement and velocity, to compare runs bit for bit. Collective. */
+      std::string
+      state_checksum() const;
 
       /** Area (2D) or volume (3D) of the structure, int J dX; its centroid and smallest J if asked. */
       double
