@@ -7,7 +7,8 @@ ADD_SUBDIRECTORY(unit)
 ADD_SUBDIRECTORY(scenes)
 ADD_SUBDIRECTORY(errors)
 # Restart: kill -9 after a checkpoint, resume, the same state bit for bit
-# (tests/restart/kill_resume.sh), on 1 and 2 ranks.
+# (tests/restart/kill_resume.sh), on 1 and 2 ranks; the source ODE in the
+# fluid (tests/circulation/source_transient.py).
 FOREACH(_ranks 1 2)
   ADD_TEST(NAME restart/kill_resume.ranks=${_ranks}
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/restart/kill_resume.sh $<TARGET_FILE:ifed> ${_ranks}
@@ -19,5 +20,11 @@ FOREACH(_ranks 1 2)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/restart/kill_resume.sh $<TARGET_FILE:ifed> ${_ranks}
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart/fsi.ranks=${_ranks} fsi)
   SET_TESTS_PROPERTIES(restart/kill_resume_fsi.ranks=${_ranks} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
+  # the pressure-driven source against its ODE with the sampled pressure
+  ADD_TEST(NAME circulation/source_transient.ranks=${_ranks}
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/circulation/source_transient.py $<TARGET_FILE:ifed> ${_ranks}
+      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/circulation/source_transient.ranks=${_ranks})
+  SET_TESTS_PROPERTIES(circulation/source_transient.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
 ENDFOREACH()
