@@ -1891,9 +1891,13 @@ namespace ifed
             series.flush();
           throw InputError(s.str());
         }
+      double t0 = seconds();
       update_pressure_sources(dt_n);
+      times.circulation += seconds() - t0;
       const unsigned int last_its = step(dt_n);
+      t0 = seconds();
       update_windkessels(dt_n);
+      times.circulation += seconds() - t0;
       // mass balance: net outflow through the sides against the sources
       {
         double net = 0, gross = 0;
@@ -1942,7 +1946,9 @@ namespace ifed
             }
           for (const auto &r : prm.flux_regions)
             row.push_back(flux(r));
-          const auto Q = meter_flows();
+          const double t0 = seconds();
+          const auto   Q  = meter_flows();
+          times.circulation += seconds() - t0;
           for (std::size_t m = 0; m < meters.size(); ++m)
             {
               meters[m].sample(t, Q[m]);
@@ -2146,6 +2152,10 @@ namespace ifed
       summary.set("fluid_operator_seconds", tm[5]);
       summary.set("fluid_steps_seconds", tm[0]);
       summary.set("fluid_krylov_seconds", tm[6]);
+      // Windkessels, pressure sources and flow meters (outside fluid_steps_seconds)
+      double circulation = times.circulation;
+      MPI_Allreduce(MPI_IN_PLACE, &circulation, 1, MPI_DOUBLE, MPI_MAX, comm);
+      summary.set("fluid_circulation_seconds_per_step", n_steps ? circulation / n_steps : 0.0);
       // exchanges with messages to another rank per step (the synchronisation
       // points of the ghost exchange; 0 on one rank)
       unsigned long rounds = Layout::message_rounds;

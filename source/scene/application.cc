@@ -319,7 +319,18 @@ namespace ifed
       }
 
     // The scene's loop: every component that is not finished advances.
-    bool stopped = false;
+    bool         stopped             = false;
+    unsigned int checkpoints_written = 0;
+    double       checkpoint_seconds  = 0;
+    std::size_t  checkpoint_bytes    = 0;
+    // what the checkpoints cost (rank 0's clock: writing ends with a barrier)
+    const auto fill_checkpoint_summary = [&]() {
+      if (checkpoints_written == 0)
+        return;
+      summary.set("checkpoints_written", double(checkpoints_written));
+      summary.set("checkpoint_write_seconds_mean", checkpoint_seconds / checkpoints_written);
+      summary.set("checkpoint_megabytes_per_rank_max", dealii::Utilities::MPI::max(double(checkpoint_bytes), comm) / 1e6);
+    };
     try
       {
         for (auto &c : parts)
@@ -327,7 +338,9 @@ namespace ifed
         unsigned long long step = 0;
         if (resuming)
           {
+            dealii::Timer reading;
             read_checkpoint(out_dir, parts, resumed, comm);
+            summary.set("checkpoint_read_seconds", reading.wall_time());
             step = resumed.step;
             log << "Resumed from the checkpoint of step " << step << " in " << out_dir << "/checkpoint\n";
           }
@@ -356,8 +369,11 @@ namespace ifed
                   {
                     CheckpointInfo now = info;
                     now.step           = step;
-                    write_checkpoint(out_dir, parts, now, comm);
-                    last_checkpoint = wall.wall_time();
+                    const double started = wall.wall_time();
+                    checkpoint_bytes     = write_checkpoint(out_dir, parts, now, comm);
+                    last_checkpoint      = wall.wall_time();
+                    checkpoint_seconds += last_checkpoint - started;
+                    ++checkpoints_written;
                   }
                 if (due[1])
                   {
@@ -394,6 +410,7 @@ namespace ifed
       }
     for (auto &c : parts)
       c->fill_summary(summary);
+    fill_checkpoint_summary();
 
     summary.set("wall_seconds", wall.wall_time());
     if (stopped)

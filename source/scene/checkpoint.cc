@@ -22,7 +22,7 @@ namespace ifed
     }
   } // namespace
 
-  void
+  std::size_t
   write_checkpoint(const std::string                             &output_directory,
                    const std::vector<std::unique_ptr<Component>> &components,
                    const CheckpointInfo                          &info,
@@ -75,6 +75,8 @@ namespace ifed
         fs::remove_all(final + ".old", error);
       }
     MPI_Barrier(comm);
+    return sizeof(magic) + sizeof(info.fingerprint) + sizeof(info.ranks) + sizeof(rank) + sizeof(info.step) +
+           sizeof(std::uint64_t) + bytes.size() + sizeof(std::uint64_t);
   }
 
   CheckpointInfo

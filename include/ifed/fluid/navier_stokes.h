@@ -45,6 +45,8 @@ namespace ifed
     {
       double convection = 0, helmholtz = 0, poisson = 0, exchange = 0, operator_apply = 0,
              krylov = 0, step = 0;
+      double circulation = 0; ///< the 0D models (Windkessels, sources) and the flow meters
+
     };
 
     template <int dim>

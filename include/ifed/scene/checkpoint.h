@@ -27,9 +27,10 @@ namespace ifed
    * per rank, rank-<r>.bin, with a header and a checksum, and
    * checkpoint.info): first into checkpoint.new/, which replaces the last
    * checkpoint only when every rank has written, so a run killed at any
-   * moment leaves a whole checkpoint. Collective.
+   * moment leaves a whole checkpoint. Collective. Returns the size of this
+   * rank's file in bytes.
    */
-  void
+  std::size_t
   write_checkpoint(const std::string                             &output_directory,
                    const std::vector<std::unique_ptr<Component>> &components,
                    const CheckpointInfo                          &info,
