@@ -9,7 +9,8 @@ reads the checkpoint and stops: the run is finished). From summary.json:
 the fluid step (fluid_step_seconds), the Windkessels, sources and flow
 meters (fluid_circulation_seconds_per_step: the flux integrals over the
 Windkessel regions, the ball averages of the pressure and the meters'
-quadratures), the mean wall time of writing one checkpoint and its size
+quadratures; the implicit Windkessels' correction of each step, their
+response solves once per time step size apart), the mean wall time of writing one checkpoint and its size
 per rank, and the time to read it back; the same for a coupled scene
 (the disk in the cavity), whose checkpoint holds the structure too.
 """
@@ -77,16 +78,18 @@ def cost():
             read = resume_read_seconds(name, ranks) if ok else None
             rows.append([label, ranks, fmt(s.get("fluid_steps")), fmt(step), fmt(circ),
                          fmt(100 * circ / step if step and circ is not None else None, 2),
+                         fmt(s.get("fluid_windkessel_response_seconds")),
                          fmt(s.get("checkpoints_written")), fmt(write), fmt(s.get("checkpoint_megabytes_per_rank_max")),
                          fmt(write / step if step and write else None, 2), fmt(read),
                          "ok" if ok else "failed: " + s.get("_stderr", "")])
     ifedrun.write_table(
         "circulation_study.py", "cost", "circulation_cost",
-        ["scene", "ranks", "steps", "step (s)", "0D models + meters per step (s)", "share of the step (%)",
+        ["scene", "ranks", "steps", "step (s)", "0D models + meters per step (s)", "share of the step (%)", "implicit Windkessel responses (s, once)",
          "checkpoints", "write (s, mean)", "MB per rank", "write / step", "read on resume (s)", "status"],
         rows,
         notes="Windkessels, sources and flow meters per step (fluid_circulation_seconds_per_step, the largest "
-              "over the ranks) against the fluid step (fluid_step_seconds; coupled: the whole FSI step, its five parts); one checkpoint's write time "
+              "over the ranks; the implicit Windkessels' response solves, once per time step size, apart: "
+              "fluid_windkessel_response_seconds) against the fluid step (fluid_step_seconds; coupled: the whole FSI step, its five parts); one checkpoint's write time "
               "(checkpoint_write_seconds_mean, rank 0's clock, ends with a barrier), its size per rank, and the "
               "read on resume (checkpoint_read_seconds). Scenes: parameters/circulation_box_3d.prm (two "
               "Windkessels, flow meters at z = 2 and 6 cm) parameters/source_box_3d.prm and parameters/disk_cavity_2d.prm, VTU off.")

@@ -161,9 +161,15 @@ namespace ifed
                         "Three-element Windkessels on open regions (3D), 'region: R_c, R_p, C[, p0]; ...' "
                         "with R_c, R_p in mmHg s/mL, C in mL/mmHg and the initial compliance pressure p0 "
                         "in mmHg (default 0): C dp/dt + p/R_p = Q with Q the region's outflow, and the "
-                        "region's pressure p + R_c Q. Updated after each step from that step's outflow "
-                        "(exact for Q linear over the step), so a step sees the pressure of the step "
-                        "before (a lag of one step). The region's Open region pressure must be left unset.");
+                        "region's pressure p + R_c Q, advanced over each step exactly for Q linear over the "
+                        "step. The region's Open region pressure must be left unset.");
+      prm.declare_entry("Windkessel coupling", "implicit", Patterns::Selection("implicit|explicit"),
+                        "implicit: the pressure a step imposes on a Windkessel region is the Windkessel's at "
+                        "the end of that step, with the step's own outflow (the step's response to a unit "
+                        "pressure on each region is solved once per time step size and added; no limit on "
+                        "the time step). explicit: the pressure of the step before (a lag of one step, "
+                        "unstable when R_c dt exceeds about twice the inertance of the fluid between the "
+                        "outlets).");
       prm.declare_entry("Backflow width", "2", Patterns::Double(0),
                         "Width of the backflow stabilisation zone [cells].");
       prm.leave_subsection();
@@ -443,6 +449,7 @@ namespace ifed
               }
           require(found, "Fluid/Boundary/Open region pressures: no open region named <" + name + ">");
         }
+      windkessel_coupling = prm.get("Windkessel coupling");
       for (const auto &entry : dealii::Utilities::split_string_list(prm.get("Windkessels"), ';'))
         {
           if (trim(entry).empty())

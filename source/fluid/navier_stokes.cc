@@ -1345,6 +1345,13 @@ namespace ifed
     double
     NavierStokes<dim>::flux(const std::string &name) const
     {
+      return flux_of(x.u, name);
+    }
+
+    template <int dim>
+    double
+    NavierStokes<dim>::flux_of(const std::array<std::vector<double>, 3> &u, const std::string &name) const
+    {
       int                side = -1, region = -1;
       for (unsigned int s = 0; s < 2 * dim; ++s)
         if (name == side_name(s))
@@ -1371,7 +1378,7 @@ namespace ifed
                   const auto q = position(int(d), i, j, k);
                   if (region >= 0 && !prm.regions[region].contains(q, dim))
                     continue;
-                  s += x.u[d][grid.index(i, j, k)] * (hi ? 1.0 : -1.0);
+                  s += u[d][grid.index(i, j, k)] * (hi ? 1.0 : -1.0);
                 }
         }
       MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, comm);
@@ -1887,6 +1894,10 @@ namespace ifed
             << " of the explicit convection; the run stops (the series so far is in "
             << prm.output_directory << "/fluid_series.csv). Use Time step <= " << prm.max_cfl * h / umax
             << " or Time step control = cfl";
+          if (prm.windkessel_coupling == "explicit" && !windkessels.empty())
+            s << " (with Windkessel coupling = explicit, flows that oscillate from step to step between the "
+                 "Windkessel outlets point to the coupling's lag: set Fluid/Boundary/Windkessel coupling = "
+                 "implicit)";
           if (root)
             series.flush();
           throw InputError(s.str());
@@ -1896,6 +1907,8 @@ namespace ifed
       times.circulation += seconds() - t0;
       const unsigned int last_its = step(dt_n);
       t0 = seconds();
+      if (prm.windkessel_coupling == "implicit" && !windkessels.empty())
+        correct_windkessel_pressures(dt_n);
       update_windkessels(dt_n);
       times.circulation += seconds() - t0;
       // mass balance: net outflow through the sides against the sources
@@ -2034,6 +2047,101 @@ namespace ifed
 
     template <int dim>
     void
+    NavierStokes<dim>::compute_windkessel_responses()
+    {
+      const double t0 = seconds();
+      // the boundary data of a response: no velocity, a unit pressure on one region
+      const std::array<Planes, 3> saved_velocity = bv_new;
+      const Planes                saved_pressure = p_planes;
+      const std::vector<double>   saved_region_pressure = region_pressure;
+      const std::vector<bool>     saved_overridden      = region_overridden;
+      for (auto &component : bv_new)
+        for (auto &plane : component)
+          std::fill(plane.begin(), plane.end(), 0.0);
+      std::fill(region_overridden.begin(), region_overridden.end(), true);
+      StokesVector zero;
+      allocate(zero);
+      const unsigned int n = windkessels.size();
+      windkessel_response.assign(n, StokesVector());
+      windkessel_outflow.assign(n, std::vector<double>(n, 0.0));
+      for (unsigned int w = 0; w < n; ++w)
+        {
+          std::fill(region_pressure.begin(), region_pressure.end(), 0.0);
+          region_pressure[windkessel_region[w]] = 1.0;
+          pressure_planes(t, p_planes);
+          StokesVector &r = windkessel_response[w];
+          allocate(r);
+          double residual = 0;
+          solve(zero, r, residual);
+          fill_velocity_ghosts(r.u, &bv_new);
+          fill_pressure_ghosts(r.p, &p_planes);
+          for (unsigned int v = 0; v < n; ++v)
+            windkessel_outflow[v][w] = flux_of(r.u, windkessels[v].region());
+        }
+      bv_new                 = saved_velocity;
+      p_planes               = saved_pressure;
+      region_pressure        = saved_region_pressure;
+      region_overridden      = saved_overridden;
+      windkessel_response_dt = dt;
+      times.windkessel_responses += seconds() - t0;
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::correct_windkessel_pressures(const double dt)
+    {
+      if (windkessel_response_dt != dt)
+        compute_windkessel_responses();
+      // region pressure p_v = c_v + s_v Q_v with Q = Q* + K (p - p*):
+      // (I - S K) (p - p*) = c + S Q* - p*
+      const unsigned int                n = windkessels.size();
+      std::vector<std::vector<double>> A(n, std::vector<double>(n + 1, 0.0));
+      for (unsigned int v = 0; v < n; ++v)
+        {
+          Windkessel at_zero = windkessels[v];
+          at_zero.advance(dt, windkessel_flow[v], 0.0);
+          const double slope = windkessels[v].boundary_pressure_slope(dt);
+          for (unsigned int w = 0; w < n; ++w)
+            A[v][w] = (v == w ? 1.0 : 0.0) - slope * windkessel_outflow[v][w];
+          A[v][n] = at_zero.boundary_pressure(0.0) + slope * flux(windkessels[v].region()) -
+                    region_pressure[windkessel_region[v]];
+        }
+      // Gaussian elimination with partial pivoting (a handful of unknowns)
+      for (unsigned int k = 0; k < n; ++k)
+        {
+          unsigned int pivot = k;
+          for (unsigned int i = k + 1; i < n; ++i)
+            if (std::abs(A[i][k]) > std::abs(A[pivot][k]))
+              pivot = i;
+          std::swap(A[k], A[pivot]);
+          for (unsigned int i = k + 1; i < n; ++i)
+            {
+              const double f = A[i][k] / A[k][k];
+              for (unsigned int j = k; j <= n; ++j)
+                A[i][j] -= f * A[k][j];
+            }
+        }
+      std::vector<double> dp(n);
+      for (int k = int(n) - 1; k >= 0; --k)
+        {
+          double sum = A[k][n];
+          for (unsigned int j = k + 1; j < n; ++j)
+            sum -= A[k][j] * dp[j];
+          dp[k] = sum / A[k][k];
+        }
+      for (unsigned int w = 0; w < n; ++w)
+        {
+          const StokesVector &r = windkessel_response[w];
+          for (unsigned int c = 0; c < dim; ++c)
+            for (std::size_t m = 0; m < grid.size; ++m)
+              x.u[c][m] += dp[w] * r.u[c][m];
+          for (std::size_t m = 0; m < grid.size; ++m)
+            x.p[m] += dp[w] * r.p[m];
+        }
+    }
+
+    template <int dim>
+    void
     NavierStokes<dim>::update_windkessels(const double dt)
     {
       for (unsigned int w = 0; w < windkessels.size(); ++w)
@@ -2153,9 +2261,12 @@ namespace ifed
       summary.set("fluid_steps_seconds", tm[0]);
       summary.set("fluid_krylov_seconds", tm[6]);
       // Windkessels, pressure sources and flow meters (outside fluid_steps_seconds)
-      double circulation = times.circulation;
-      MPI_Allreduce(MPI_IN_PLACE, &circulation, 1, MPI_DOUBLE, MPI_MAX, comm);
-      summary.set("fluid_circulation_seconds_per_step", n_steps ? circulation / n_steps : 0.0);
+      // (the implicit Windkessels' response solves, once per time step size, apart)
+      double circulation[2] = {times.circulation - times.windkessel_responses, times.windkessel_responses};
+      MPI_Allreduce(MPI_IN_PLACE, circulation, 2, MPI_DOUBLE, MPI_MAX, comm);
+      summary.set("fluid_circulation_seconds_per_step", n_steps ? circulation[0] / n_steps : 0.0);
+      if (prm.windkessel_coupling == "implicit" && !windkessels.empty())
+        summary.set("fluid_windkessel_response_seconds", circulation[1]);
       // exchanges with messages to another rank per step (the synchronisation
       // points of the ghost exchange; 0 on one rank)
       unsigned long rounds = Layout::message_rounds;

@@ -17,17 +17,30 @@ namespace ifed
       , p(p0)
     {}
 
+    namespace
+    {
+      /** (a - 1) tau / dt with a = exp(-dt / tau), by expm1 without cancellation when dt << tau. */
+      double
+      relaxation_factor(const double x)
+      {
+        return x > 0 ? std::expm1(-x) / x : -1.0;
+      }
+    } // namespace
+
     void
     Windkessel::advance(const double dt, const double Q_old, const double Q_new)
     {
       // p' = (R_p Q(s) - p) / tau with R_p Q(s) = g0 + k s: p(s) = g(s) - k tau
-      // + (p0 - g0 + k tau) exp(-s/tau); (a - 1) tau / dt by expm1 without
-      // cancellation when dt << tau
-      const double tau = R_p * C;
-      const double x   = dt / tau;
-      const double a   = std::exp(-x);
-      const double phi = x > 0 ? std::expm1(-x) / x : -1.0;
-      p                = R_p * Q_new + (p - R_p * Q_old) * a + R_p * (Q_new - Q_old) * phi;
+      // + (p0 - g0 + k tau) exp(-s/tau)
+      const double x   = dt / (R_p * C);
+      const double phi = relaxation_factor(x);
+      p                = R_p * Q_new + (p - R_p * Q_old) * std::exp(-x) + R_p * (Q_new - Q_old) * phi;
+    }
+
+    double
+    Windkessel::boundary_pressure_slope(const double dt) const
+    {
+      return R_c + R_p * (1 + relaxation_factor(dt / (R_p * C)));
     }
   } // namespace fluid
 } // namespace ifed

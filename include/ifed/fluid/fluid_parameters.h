@@ -89,6 +89,7 @@ namespace ifed
       std::array<std::string, 6> side_velocity; // wall velocity expressions ("a; b; c")
       std::vector<OpenRegion>    regions;
       std::vector<WindkesselSpec> windkessels;
+      std::string                 windkessel_coupling = "implicit"; ///< or "explicit"
       std::vector<PressureSourceSpec> pressure_sources;
       std::array<bool, 3>        periodic{{false, false, false}};
       double                     backflow_width = 2; // cells

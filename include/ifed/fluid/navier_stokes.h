@@ -46,6 +46,7 @@ namespace ifed
       double convection = 0, helmholtz = 0, poisson = 0, exchange = 0, operator_apply = 0,
              krylov = 0, step = 0;
       double circulation = 0; ///< the 0D models (Windkessels, sources) and the flow meters
+      double windkessel_responses = 0; ///< of which the implicit Windkessels' response solves
 
     };
 
@@ -155,6 +156,9 @@ namespace ifed
       /** Outward flux through an open region or a side ("x+"). */
       double
       flux(const std::string &region) const;
+      /** The same of the velocity field @p u (with the grid's layout). */
+      double
+      flux_of(const std::array<std::vector<double>, 3> &u, const std::string &region) const;
       /** p and u at a point (all ranks get the value). */
       std::array<double, 4>
       probe(const std::array<double, 3> &x) const;
@@ -290,6 +294,24 @@ namespace ifed
       double
       max_velocity() const;
 
+      /**
+       * Implicit Windkessels: the step's solution for a unit pressure on
+       * each Windkessel region (zero forcing, velocities and other
+       * pressures), with ghosts, and the outflows it drives through every
+       * Windkessel region; solved when the time step size changes.
+       */
+      void
+      compute_windkessel_responses();
+      /**
+       * Implicit Windkessels: after a step taken with the regions'
+       * pressures p*, find the pressures p = p_wk(t^{n+1}) + R_c Q^{n+1}
+       * that the step's outflow with them implies (a linear system of the
+       * Windkessels' size, the step being affine in the region pressures)
+       * and add the responses times p - p* to the solution.
+       */
+      void
+      correct_windkessel_pressures(double dt);
+
       /** VTU/HDF5 output at this step if due (always if @p force_vtu). */
       void
       output(bool force_vtu);
@@ -347,6 +369,9 @@ namespace ifed
       std::vector<Windkessel>   windkessels;
       std::vector<unsigned int> windkessel_region;
       std::vector<double>       windkessel_flow;
+      std::vector<StokesVector>        windkessel_response;  ///< per Windkessel (implicit coupling)
+      std::vector<std::vector<double>> windkessel_outflow;   ///< [v][w]: outflow at v per unit pressure at w
+      double                           windkessel_response_dt = 0;
       // the pressure-driven sources of Fluid/Pressure sources: model, owned
       // cells of their ball with the normalised weight (sum w h^dim = 1), the
       // last sampled pressure (Pa)

@@ -31,6 +31,14 @@ namespace ifed
       void
       advance(double dt, double Q_old, double Q_new);
 
+      /**
+       * How the region's pressure at the end of advance(dt, Q_old, Q_new)
+       * changes with Q_new: R_c + R_p (1 + (a - 1) tau / dt). The implicit
+       * coupling solves for the outflow with it.
+       */
+      double
+      boundary_pressure_slope(double dt) const;
+
       /** The compliance pressure p (Pa). */
       double
       pressure() const
