@@ -9,6 +9,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (lumped, consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
   python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
+  python3 contrib/benchmarks/fsi_study.py scaling  # 1 against 2 ranks in interleaved pairs: ex0 and the 3D sphere in the cavity
   python3 contrib/benchmarks/fsi_study.py trade    # ex0 smooth: N x mesh factor x kernel x coupling, error against cost, Pareto front
                                                    # (with matplotlib, e.g. /usr/bin/python3 on Debian: also doc/fsi_trade.png)
 Each prints a Markdown table and writes it to doc/tables/<study>.md with the
@@ -316,6 +317,42 @@ def ibamr():
                         "force + routing + spread + interpolation.")
 
 
+def scaling():
+    """1 against 2 ranks, interleaved pairs: the issue's ex0 case and the largest coupled case (3D)."""
+    sphere = {"Fluid/Cells": "64, 64, 64", "Fluid/Time/Time step": "0.0009765625", "Fluid/Time/End time": "0.015625",
+              "Structure/Mesh/Global refinements": "2", "Structure/Write VTU": "false",
+              "Fluid/Output/Write VTU": "false"}
+    sphere_el = dict(sphere)
+    sphere_el.update({"Coupling/Interaction": "elemental", "Coupling/Mass matrix": "consistent"})
+    cases = [
+        ("ex0 ring, 2D 128^2, elemental (IBAMR's configuration)", lambda r, k: tension_case(
+            128, "sharp", "elemental", 4, steps=32, name="fsi_scaling_ex0_np%d_%d" % (r, k), ranks=r)),
+        ("sphere in the 3D cavity, 64^3, nodal", lambda r, k: ifedrun.run(
+            "sphere_cavity_3d.prm", sphere, "fsi_scaling_sphere_np%d_%d" % (r, k), ranks=r)),
+        ("sphere in the 3D cavity, 64^3, elemental", lambda r, k: ifedrun.run(
+            "sphere_cavity_3d.prm", sphere_el, "fsi_scaling_sphere_el_np%d_%d" % (r, k), ranks=r)),
+    ]
+    rows = []
+    for label, run in cases:
+        one, two, ratios = [], [], []
+        for k in range(3):
+            a = run(1, k)[0]
+            b = run(2, k)[0]
+            one.append(step_seconds(a))
+            two.append(step_seconds(b))
+            ratios.append(one[-1] / two[-1])
+        points = a.get("elemental_points", a.get("structure_nodes"))
+        rows.append([label, fmt(points), fmt(a.get("fluid_cells", 0)), fmt(median(one) * 1e3), fmt(median(two) * 1e3),
+                     fmt(median(ratios), 3), fmt(min(ratios), 3), fmt(max(ratios), 3), status(b)])
+    ifedrun.write_table("fsi_study.py", "scaling", "fsi_scaling",
+                        ["case", "interaction points", "fluid cells", "1 rank ms per step (median)",
+                         "2 ranks ms per step (median)", "speed-up (median of pairs)", "min", "max", "status"], rows,
+                        "Three interleaved pairs per case (a 1-rank run, then at once a 2-rank run: the machine's "
+                        "speed drifts over minutes); ms per step = force + routing + spread + fluid + "
+                        "interpolation (summary.json). ex0 as in the ibamr study; the sphere: parameters/"
+                        "sphere_cavity_3d.prm at 64^3 with Global refinements 2, 16 steps of h/16.")
+
+
 def trade():
     """Mesh factor x kernel x coupling x N on IBAMR's ex0 ring (smooth case): error against cost."""
     rows, points = [], []
@@ -377,4 +414,4 @@ def trade():
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
-     "trade": trade, "tension": tension, "ibamr": ibamr}[study]()
+     "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling}[study]()
