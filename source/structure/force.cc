@@ -66,14 +66,15 @@ namespace ifed
     template <int dim>
     void
     mesh_stress(const Material &mat, const Tensor<2, dim> &F, const Tensor<2, dim> *G_dim, const FibreFrame &frame,
-                const double gamma_f, const double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A)
+                const double gamma_f, const double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A, const bool in_plane_only)
     {
+      Assert(!in_plane_only || (dim == 2 && !A), ExcInternalError());
       if (!G_dim)
         {
           if (A)
             mat.stress_and_tangent(embed(F), frame, gamma_f, Ta, P, *A);
           else
-            P = mat.stress(embed(F), frame, gamma_f, Ta);
+            P = mat.stress(embed(F), frame, gamma_f, Ta, in_plane_only);
           return;
         }
       // the energy per mesh volume W(F G) / det G: P = P(F G) G^T / det G,
@@ -85,7 +86,7 @@ namespace ifed
       if (A)
         mat.stress_and_tangent(embed(F) * G, frame, gamma_f, Ta, P_ref, A_ref);
       else
-        P_ref = mat.stress(embed(F) * G, frame, gamma_f, Ta);
+        P_ref = mat.stress(embed(F) * G, frame, gamma_f, Ta, in_plane_only);
       P = scale * P_ref * transpose(G);
       if (!A)
         return;
@@ -141,7 +142,9 @@ namespace ifed
       for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
         {
           const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + gradient(fev, comp, state.displacement, q);
-          mesh_stress(mat, F, Gs.empty() ? nullptr : &Gs[q], frames[q], gamma_f, Ta, P, K ? &A : nullptr);
+          // plane strain without the tangent: the in-plane P only (4 AD directions, not 9)
+          mesh_stress(mat, F, Gs.empty() ? nullptr : &Gs[q], frames[q], gamma_f, Ta, P, K ? &A : nullptr,
+                      dim == 2 && !K);
           if (K)
             tangents[q] = A;
           const double JxW = fev.JxW(q);
@@ -387,10 +390,10 @@ namespace ifed
                                const std::vector<Tensor<1, 3>> &, const std::vector<unsigned int> &, double);
     template void
     mesh_stress<2>(const Material &, const Tensor<2, 2> &, const Tensor<2, 2> *, const FibreFrame &, double, double,
-                   Tensor<2, 3> &, Tensor<4, 3> *);
+                   Tensor<2, 3> &, Tensor<4, 3> *, bool);
     template void
     mesh_stress<3>(const Material &, const Tensor<2, 3> &, const Tensor<2, 3> *, const FibreFrame &, double, double,
-                   Tensor<2, 3> &, Tensor<4, 3> *);
+                   Tensor<2, 3> &, Tensor<4, 3> *, bool);
     template class ElasticForce<2>;
     template class ElasticForce<3>;
     template class FollowerPressure<2>;

@@ -20,6 +20,7 @@ namespace ifed
     {
       using AD1 = Sacado::Fad::SFad<double, 9>;
       using AD2 = Sacado::Fad::SFad<AD1, 9>;
+      using AD_plane = Sacado::Fad::SFad<double, 4>; ///< dW/dF_ab, a, b < 2 only
 
       inline double
       value_of(const double x)
@@ -28,6 +29,11 @@ namespace ifed
       }
       inline double
       value_of(const AD1 &x)
+      {
+        return x.val();
+      }
+      inline double
+      value_of(const AD_plane &x)
       {
         return x.val();
       }
@@ -584,8 +590,21 @@ namespace ifed
     Material::stress(const Tensor<2, 3> &F,
                      const FibreFrame   &frame,
                      const double        gamma_f,
-                     const double        active_tension) const
+                     const double        active_tension,
+                     const bool          in_plane_only) const
     {
+      if (in_plane_only)
+        {
+          Mat3<AD_plane> Fp;
+          for (unsigned int i = 0; i < 3; ++i)
+            for (unsigned int j = 0; j < 3; ++j)
+              Fp[i][j] = i < 2 && j < 2 ? AD_plane(4, 2 * i + j, F[i][j]) : AD_plane(F[i][j]);
+          const AD_plane W = energy_density(parameters, Fp, frame, gamma_f, active_tension);
+          Tensor<2, 3>   P;
+          for (unsigned int k = 0; k < 4; ++k)
+            P[k / 2][k % 2] = W.dx(k);
+          return P;
+        }
       Mat3<AD1> Fm;
       for (unsigned int k = 0; k < 9; ++k)
         Fm[k / 3][k % 3] = AD1(9, k, F[k / 3][k % 3]);

@@ -78,7 +78,7 @@ main()
       p.prestrain_gamma_f = 0; // zero stress in the reference state
       const Material mat(p);
 
-      double err_P = 0, err_A = 0, err_zero = 0, err_obj = 0;
+      double err_P = 0, err_A = 0, err_zero = 0, err_obj = 0, err_plane = 0;
       for (unsigned int trial = 0; trial < 5; ++trial)
         {
           const Tensor<2, 3> F     = random_F(0.15);
@@ -116,6 +116,21 @@ main()
                                        norm_A);
               }
 
+          // Plane strain (F_a3 = F_3a = 0, F_33 = 1): the in-plane P of the
+          // 4-direction AD equals the full one's (the same arithmetic per
+          // derivative: round-off)
+          {
+            Tensor<2, 3> F2 = unit_symmetric_tensor<3>();
+            for (unsigned int a = 0; a < 2; ++a)
+              for (unsigned int b = 0; b < 2; ++b)
+                F2[a][b] = F[a][b];
+            const Tensor<2, 3> full  = mat.stress(F2, frame, gamma_f, Ta);
+            const Tensor<2, 3> plane = mat.stress(F2, frame, gamma_f, Ta, true);
+            for (unsigned int a = 0; a < 2; ++a)
+              for (unsigned int b = 0; b < 2; ++b)
+                err_plane = std::max(err_plane, std::abs(plane[a][b] - full[a][b]) / full.norm());
+          }
+
           // Objectivity: W(QF) = W(F) and P(QF) = Q P(F).
           Tensor<1, 3> axis;
           for (unsigned int d = 0; d < 3; ++d)
@@ -140,10 +155,11 @@ main()
               << (err_P < tol ? "ok" : "FAILED") << ", dP/dF "
               << (err_A < tol ? "ok" : "FAILED") << ", P(I) = 0 "
               << (err_zero < 1e-12 ? "ok" : "FAILED") << ", objectivity "
-              << (err_obj < 1e-12 ? "ok" : "FAILED") << std::endl;
-      if (err_P >= tol || err_A >= tol || err_zero >= 1e-12 || err_obj >= 1e-12)
+              << (err_obj < 1e-12 ? "ok" : "FAILED") << ", in-plane P "
+              << (err_plane < 1e-14 ? "ok" : "FAILED") << std::endl;
+      if (err_P >= tol || err_A >= tol || err_zero >= 1e-12 || err_obj >= 1e-12 || err_plane >= 1e-14)
         deallog << "  errors: " << err_P << ' ' << err_A << ' ' << err_zero
-                << ' ' << err_obj << std::endl;
+                << ' ' << err_obj << ' ' << err_plane << std::endl;
     }
 
   // Tension only: with every fibre family compressed (stretch 0.9 along

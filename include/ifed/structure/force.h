@@ -65,11 +65,13 @@ namespace ifed
      * mesh volume at the displacement gradient's F (2D: plane strain, in 3x3);
      * with a reference gradient @p G (Part::reference_gradients, nullptr:
      * none) the energy is W(F G) / det G, so P = P(F G) G^T / det G.
+     * With @p in_plane_only (2D, no A) only P_ab, a, b < 2, are computed
+     * (what the plane-strain force needs; the others are left 0).
      */
     template <int dim>
     void
     mesh_stress(const Material &mat, const Tensor<2, dim> &F, const Tensor<2, dim> *G, const FibreFrame &frame,
-                double gamma_f, double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A);
+                double gamma_f, double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A, bool in_plane_only = false);
 
     template <int dim>
     class ElasticForce : public ForceContribution<dim>

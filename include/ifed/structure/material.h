@@ -125,12 +125,16 @@ namespace ifed
              const double        gamma_f,
              const double        active_tension) const;
 
-      /** P = dW/dF. */
+      /**
+       * P = dW/dF; with @p in_plane_only only P_ab, a, b < 2 (plane strain:
+       * 4 AD directions instead of 9; the other entries are 0).
+       */
       Tensor<2, 3>
       stress(const Tensor<2, 3> &F,
              const FibreFrame   &frame,
              const double        gamma_f,
-             const double        active_tension) const;
+             const double        active_tension,
+             const bool          in_plane_only = false) const;
 
       /** P and the tangent A_iJkL = dP_iJ / dF_kL. */
       void
