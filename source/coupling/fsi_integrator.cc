@@ -93,6 +93,17 @@ namespace ifed
           }
         return best;
       }
+
+      /** The rule on a boundary face of a simplex with m points per direction. */
+      template <int dim>
+      Quadrature<dim - 1>
+      face_rule(const unsigned int m)
+      {
+        if constexpr (dim == 2)
+          return QGauss<1>(m);
+        else
+          return interaction_rule<dim - 1>(m);
+      }
     } // namespace
 
     void
@@ -122,6 +133,15 @@ namespace ifed
                         "elemental: the mass matrix of the force-density and velocity projections, the "
                         "nodal-quadrature lumped one (a division) or the consistent one (Jacobi-preconditioned "
                         "CG from the extrapolation of the last two steps' solutions, tolerance 1e-12).");
+      prm.declare_entry("Split forces",
+                        "false",
+                        Patterns::Bool(),
+                        "elemental: split the elastic force (Griffith & Luo 2017): the traction -P N of the "
+                        "boundary is spread from points on the structure's boundary (Gauss points of each "
+                        "boundary face, spaced by the Point density over the reference face), the force "
+                        "density projected from the weak form without that boundary term (the divergence of "
+                        "P). Sharper pressure jumps at the structure's surface. Pointwise volumetric law only; the "
+                        "fibre frame of a boundary point is its element's first.");
       prm.declare_entry("Initial displacement",
                         "",
                         Patterns::Anything(),
@@ -153,6 +173,10 @@ namespace ifed
       interaction          = prm.get("Interaction");
       point_density        = prm.get_double("Point density");
       consistent_mass      = prm.get("Mass matrix") == "consistent";
+      split_forces         = prm.get_bool("Split forces");
+      require(!split_forces || interaction == "elemental",
+              "Coupling/Split forces = true needs Coupling/Interaction = elemental (nodal coupling spreads the nodal "
+              "loads, boundary terms included)");
       initial_displacement = prm.get("Initial displacement");
       series_interval      = prm.get_integer("Series interval");
       stability_constant   = prm.get_double("Stability constant");
@@ -289,6 +313,13 @@ namespace ifed
       load_scratch.reinit(part.owned, comm);
       if (prm.interaction == "elemental")
         setup_cell_dofs();
+      if (prm.split_forces)
+        {
+          require(!sp.mean_dilatation, "Coupling/Split forces = true: the boundary traction is the pointwise law's; "
+                                       "set Structure/Volumetric formulation back to pointwise");
+          interior_load.reinit(part.owned, comm);
+          setup_boundary_faces();
+        }
       if (!trim(prm.initial_displacement).empty())
         {
           FunctionParser<dim> u0(dim);
@@ -353,12 +384,14 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::prepare_points(const TrilinosWrappers::MPI::Vector &u)
+    FsiIntegrator<dim>::prepare_points(const TrilinosWrappers::MPI::Vector &u, const bool with_surface)
     {
       if (prm.interaction == "elemental")
         {
           import_ghosts(u, ghosted_work);
           elemental_points(ghosted_work);
+          if (with_surface)
+            points.X.insert(points.X.end(), surface.X.begin(), surface.X.end());
         }
       else
         points.X = node_positions(u);
@@ -430,6 +463,8 @@ namespace ifed
       try
         {
           forces.compute_force(part, ghosted_u, ghosted_v, t + 0.5 * dt, 1.0, load);
+          if (prm.split_forces)
+            split_boundary_forces(ghosted_u);
         }
       catch (const structure::NonPhysicalDeformation &e)
         {
@@ -458,7 +493,7 @@ namespace ifed
       // 3. spread the nodal loads from the midpoint positions (their
       // routing and stencils also serve the corrector's interpolation)
       timer.restart();
-      prepare_points(half);
+      prepare_points(half, prm.split_forces);
       routing_seconds += timer.wall_time();
       timer.restart();
       auto &f = fluid.body_force();
@@ -640,10 +675,112 @@ namespace ifed
 
     template <int dim>
     void
+    FsiIntegrator<dim>::setup_boundary_faces()
+    {
+      boundary_faces.clear();
+      std::map<unsigned int, std::unique_ptr<FEFaceValues<dim>>> rules; // by points per direction
+      for (std::size_t k = 0; k < owned_cells.size(); ++k)
+        for (const unsigned int f : owned_cells[k]->face_indices())
+          if (owned_cells[k]->at_boundary(f))
+            {
+              const double       size = owned_cells[k]->face(f)->diameter();
+              const unsigned int m =
+                std::max(sp.degree + 1, (unsigned int)std::ceil(prm.point_density * size / fluid.cell_size() - 1e-12));
+              auto &fev = rules[m];
+              if (!fev)
+                fev = std::make_unique<FEFaceValues<dim>>(*part.mapping, *part.fe, face_rule<dim>(m),
+                                                          update_values | update_gradients | update_normal_vectors |
+                                                            update_JxW_values | update_quadrature_points);
+              fev->reinit(owned_cells[k], f);
+              BoundaryFace       face;
+              const unsigned int nq = fev->n_quadrature_points;
+              face.cell             = k;
+              face.N.resize(nq * n_cell_nodes);
+              face.grad_N.resize(nq * n_cell_nodes);
+              for (unsigned int q = 0; q < nq; ++q)
+                {
+                  face.normal.push_back(fev->normal_vector(q));
+                  face.JxW.push_back(fev->JxW(q));
+                  for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                    {
+                      const unsigned int i            = part.fe->component_to_system_index(0, a);
+                      face.N[q * n_cell_nodes + a]      = fev->shape_value_component(i, q, 0);
+                      face.grad_N[q * n_cell_nodes + a] = fev->shape_grad_component(i, q, 0);
+                    }
+                }
+              face.G = part.reference_gradients_at(fev->get_quadrature_points());
+              boundary_faces.push_back(std::move(face));
+            }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::split_boundary_forces(const TrilinosWrappers::MPI::Vector &u)
+    {
+      // b = int (div P) phi - int_boundary (P N) phi: the interior load adds
+      // the boundary integral back, the boundary points carry -P N dA
+      const double      *X0 = part.reference_position.trilinos_vector()[0];
+      const double      *du = u.trilinos_vector()[0];
+      const unsigned int n  = n_cell_nodes * dim;
+      surface.X.clear();
+      surface.V.clear();
+      ghost_sums->PutScalar(0.0);
+      double             *sums = ghost_sums->Values();
+      std::vector<double> x(n), uc(n), local(n);
+      for (const auto &face : boundary_faces)
+        {
+          const auto &cell = owned_cells[face.cell];
+          const int  *dofs = &cell_dofs[face.cell * n];
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              uc[i] = du[dofs[i]];
+              x[i]  = X0[dofs[i]] + uc[i];
+            }
+          const unsigned int          id    = cell->material_id();
+          const structure::Material  &mat   = part.material(id);
+          const double                gamma = part.active_fibre_strain(id);
+          const structure::FibreFrame &frame = part.fibre_frames(cell)[0];
+          std::fill(local.begin(), local.end(), 0.0);
+          for (unsigned int q = 0; q < face.JxW.size(); ++q)
+            {
+              const double         *N  = &face.N[q * n_cell_nodes];
+              const Tensor<1, dim> *dN = &face.grad_N[q * n_cell_nodes];
+              Tensor<2, dim>        F  = unit_symmetric_tensor<dim>();
+              Point<dim>            X;
+              for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                for (unsigned int c = 0; c < dim; ++c)
+                  {
+                    X[c] += N[a] * x[a * dim + c];
+                    F[c] += uc[a * dim + c] * dN[a];
+                  }
+              Tensor<2, 3> P;
+              structure::mesh_stress<dim>(mat, F, face.G.empty() ? nullptr : &face.G[q], frame, gamma,
+                                          sp.active_tension, P, nullptr, dim == 2);
+              Tensor<1, dim> T;
+              for (unsigned int c = 0; c < dim; ++c)
+                for (unsigned int d = 0; d < dim; ++d)
+                  T[c] += P[c][d] * face.normal[q][d];
+              for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                for (unsigned int c = 0; c < dim; ++c)
+                  local[a * dim + c] += T[c] * N[a] * face.JxW[q];
+              surface.X.push_back(X);
+              surface.V.push_back(-face.JxW[q] * T);
+            }
+          for (unsigned int i = 0; i < n; ++i)
+            sums[dofs[i]] += local[i];
+        }
+      interior_load.trilinos_vector().PutScalar(0.0);
+      interior_load.trilinos_vector().Export(*ghost_sums, *ghost_to_owned, Add);
+      interior_load.add(1.0, load);
+    }
+
+    template <int dim>
+    void
     FsiIntegrator<dim>::spread_elemental()
     {
-      // F = M^-1 b, evaluated at the points, times their JxW
-      mass_solve(load, force_density, force_density_history);
+      // F = M^-1 b, evaluated at the points, times their JxW (split: b
+      // without its boundary term, and the boundary points' tractions)
+      mass_solve(prm.split_forces ? interior_load : load, force_density, force_density_history);
       import_ghosts(force_density, ghosted_work);
       const double      *F = ghosted_work.trilinos_vector()[0];
       const unsigned int n = n_cell_nodes * dim;
@@ -665,6 +802,8 @@ namespace ifed
               V[points.first[k] + q] = v * JxW[q];
             }
         }
+      if (prm.split_forces)
+        std::copy(surface.V.begin(), surface.V.end(), V.end() - surface.V.size());
       transfer->spread(V, fluid.body_force());
     }
 

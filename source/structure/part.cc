@@ -245,10 +245,11 @@ namespace ifed
       require(rows.size() == dim * dim, where + ": needs " + std::to_string(dim * dim) +
                                           " expressions separated by ';' (row by row), got " +
                                           std::to_string(rows.size()));
-      FunctionParser<dim> G_of(dim * dim);
+      gradient_function = std::make_unique<FunctionParser<dim>>(dim * dim);
       try
         {
-          G_of.initialize(dim == 2 ? "x,y" : "x,y,z", rows, std::map<std::string, double>{{"pi", numbers::PI}});
+          gradient_function->initialize(dim == 2 ? "x,y" : "x,y,z", rows,
+                                        std::map<std::string, double>{{"pi", numbers::PI}});
         }
       catch (...)
         {
@@ -257,22 +258,15 @@ namespace ifed
         }
       FEValues<dim> fev(*mapping, *fe, *cell_quadrature, update_quadrature_points);
       gradients.assign(tria.n_active_cells(), {});
-      Vector<double> value(dim * dim);
       for (const auto &cell : dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             fev.reinit(cell);
             auto &G = gradients[cell->active_cell_index()];
-            G.resize(fev.n_quadrature_points);
+            G       = reference_gradients_at(fev.get_quadrature_points());
             for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
               {
-                // the expressions are in the mesh's length unit
-                Point<dim> X = fev.quadrature_point(q);
-                X /= parameters.length_unit;
-                G_of.vector_value(X, value);
-                for (unsigned int a = 0; a < dim; ++a)
-                  for (unsigned int b = 0; b < dim; ++b)
-                    G[q][a][b] = value(a * dim + b);
+                const Point<dim> X = fev.quadrature_point(q) / parameters.length_unit;
                 if (!(determinant(G[q]) > 0) || !std::isfinite(determinant(G[q])))
                   {
                     std::ostringstream m;
@@ -282,6 +276,26 @@ namespace ifed
                   }
               }
           }
+    }
+
+    template <int dim>
+    std::vector<Tensor<2, dim>>
+    Part<dim>::reference_gradients_at(const std::vector<Point<dim>> &X) const
+    {
+      std::vector<Tensor<2, dim>> G;
+      if (!gradient_function)
+        return G;
+      G.resize(X.size());
+      Vector<double> value(dim * dim);
+      for (std::size_t q = 0; q < X.size(); ++q)
+        {
+          // the expressions are in the mesh's length unit
+          gradient_function->vector_value(X[q] / parameters.length_unit, value);
+          for (unsigned int a = 0; a < dim; ++a)
+            for (unsigned int b = 0; b < dim; ++b)
+              G[q][a][b] = value(a * dim + b);
+        }
+      return G;
     }
 
     template <int dim>

@@ -44,6 +44,7 @@ namespace ifed
       std::string  interaction = "nodal";
       double       point_density = 2;         ///< elemental: points per fluid cell along an element
       bool         consistent_mass = false;   ///< elemental: consistent (CG) or lumped mass solves
+      bool         split_forces    = false;   ///< elemental: the boundary traction spread from the boundary
       std::string  initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none
       unsigned int series_interval = 1;
       double       stability_constant = 1.25; ///< C of dt <= C h sqrt(rho / beta)
@@ -132,7 +133,7 @@ namespace ifed
        * follow work on them.
        */
       void
-      prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u);
+      prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u, bool with_surface = false);
       /** The last solution but one of a mass solve repeated every step (first guesses by extrapolation). */
       struct SolveHistory
       {
@@ -184,9 +185,22 @@ namespace ifed
       mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b,
                  dealii::TrilinosWrappers::MPI::Vector       &x,
                  SolveHistory                                &history);
-      /** Spread the force density of the nodal load from the prepared points. */
+      /** Spread the force density of the nodal load (and, split, the boundary tractions) from the prepared points. */
       void
       spread_elemental();
+      /**
+       * Split forces: the boundary faces of the owned cells with their face
+       * rules (shape values and reference gradients, normals, JxW), once.
+       */
+      void
+      setup_boundary_faces();
+      /**
+       * Split forces at the positions X + @p u (ghosted): the boundary
+       * points and their forces -P N dA into `surface`, and the nodal load
+       * without its boundary term into `interior_load`.
+       */
+      void
+      split_boundary_forces(const dealii::TrilinosWrappers::MPI::Vector &u);
       void
       interpolate_elemental(const std::array<std::vector<double>, 3> &v,
                             dealii::TrilinosWrappers::MPI::Vector    &U,
@@ -231,7 +245,22 @@ namespace ifed
       dealii::TrilinosWrappers::MPI::Vector half_velocity, force_density;
       unsigned long long                     mass_cg_iterations = 0, mass_solves = 0;
       SolveHistory                           force_density_history, half_velocity_history, velocity_history;
-      /** The prepared interaction points; elemental: per owned cell its rule and first point. */
+      /** Split forces: per boundary face of an owned cell its rule on the reference configuration. */
+      struct BoundaryFace
+      {
+        std::size_t         cell; ///< index in owned_cells
+        std::vector<double> N, JxW; ///< N[q n_nodes + a]
+        std::vector<Tensor<1, dim>> grad_N, normal; ///< grad_N[q n_nodes + a]
+        std::vector<Tensor<2, dim>> G; ///< the reference gradient at the points (empty: none)
+      };
+      std::vector<BoundaryFace>   boundary_faces;
+      struct SurfaceForces
+      {
+        std::vector<Point<dim>>     X;
+        std::vector<Tensor<1, dim>> V; ///< -P N dA
+      } surface;
+      dealii::TrilinosWrappers::MPI::Vector interior_load;
+      /** The prepared interaction points; elemental: per owned cell its rule and first point (split: the boundary points after the interior ones). */
       struct InteractionPoints
       {
         std::vector<Point<dim>>                                          X;

@@ -3,6 +3,7 @@
 #ifndef ifed_structure_part_h
 #define ifed_structure_part_h
 
+#include <deal.II/base/function_parser.h>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature.h>
 
@@ -101,6 +102,10 @@ namespace ifed
         return gradients.empty() ? none : gradients[cell->active_cell_index()];
       }
 
+      /** G at mesh points @p X (m) of Structure/Mesh/Reference gradient; empty when there is none. */
+      std::vector<Tensor<2, dim>>
+      reference_gradients_at(const std::vector<Point<dim>> &X) const;
+
       /** The mean fibre direction of a locally owned cell, normalised (for output). */
       Tensor<1, 3>
       mean_fibre_direction(const typename DoFHandler<dim>::active_cell_iterator &cell) const
@@ -173,6 +178,7 @@ namespace ifed
       std::map<unsigned int, double>         gamma_f;
       std::vector<std::vector<FibreFrame>>   frames;
       std::vector<std::vector<Tensor<2, dim>>> gradients; ///< by active cell (owned cells filled)
+      std::unique_ptr<FunctionParser<dim>>      gradient_function; ///< G(X / length unit), row by row
       double                                 current_time = 0;
     };
   } // namespace structure
