@@ -1167,16 +1167,7 @@ namespace ifed
         write(out, v);
       write(out, last_total_force);
       // rank 0: the series rows and the output records
-      const auto &rows = series.all_rows();
-      write(out, std::uint64_t(rows.size()));
-      for (const auto &r : rows)
-        write(out, r);
-      write(out, std::uint64_t(pvd_records.size()));
-      for (const auto &e : pvd_records)
-        {
-          write(out, e.first);
-          write(out, e.second);
-        }
+      binary::write_rows_and_records(out, series.all_rows(), pvd_records);
     }
 
     template <int dim>
@@ -1204,20 +1195,9 @@ namespace ifed
                         &load_size, &max_measure_drift, &max_enclosed_drift, &min_J})
         read(in, *v);
       read(in, last_total_force);
-      std::uint64_t n_rows = 0;
-      read(in, n_rows);
-      std::vector<std::vector<double>> rows(n_rows);
-      for (auto &r : rows)
-        read(in, r);
+      std::vector<std::vector<double>> rows;
+      binary::read_rows_and_records(in, rows, pvd_records);
       series.set_rows(rows);
-      std::uint64_t n_pvd = 0;
-      read(in, n_pvd);
-      pvd_records.resize(n_pvd);
-      for (auto &e : pvd_records)
-        {
-          read(in, e.first);
-          read(in, e.second);
-        }
     }
 
     template <int dim>
@@ -1228,12 +1208,7 @@ namespace ifed
       std::uint64_t h = binary::fnv1a(nullptr, 0);
       for (const auto *v : {&displacement, &velocity})
         h = binary::fnv1a(v->trilinos_vector()[0], v->locally_owned_size() * sizeof(double), h);
-      const auto    all   = Utilities::MPI::gather(comm, h, 0);
-      std::uint64_t total = binary::fnv1a(all.data(), all.size() * sizeof(std::uint64_t));
-      MPI_Bcast(&total, 1, MPI_UINT64_T, 0, comm);
-      std::ostringstream s;
-      s << std::hex << total;
-      return s.str();
+      return binary::checksum_over_ranks(h, comm);
     }
 
     template class FsiIntegrator<2>;

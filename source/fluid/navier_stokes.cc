@@ -1166,16 +1166,7 @@ namespace ifed
       for (const auto &m : meters)
         write(out, m.state());
       // rank 0: the series rows and the output records
-      const auto &rows = series.all_rows();
-      write(out, std::uint64_t(rows.size()));
-      for (const auto &r : rows)
-        write(out, r);
-      write(out, std::uint64_t(pvd_entries.size()));
-      for (const auto &e : pvd_entries)
-        {
-          write(out, e.first);
-          write(out, e.second);
-        }
+      binary::write_rows_and_records(out, series.all_rows(), pvd_entries);
     }
 
     template <int dim>
@@ -1227,20 +1218,9 @@ namespace ifed
           read(in, state);
           m.set_state(state);
         }
-      std::uint64_t n_rows = 0;
-      read(in, n_rows);
-      std::vector<std::vector<double>> rows(n_rows);
-      for (auto &r : rows)
-        read(in, r);
+      std::vector<std::vector<double>> rows;
+      binary::read_rows_and_records(in, rows, pvd_entries);
       series.set_rows(rows);
-      std::uint64_t n_pvd = 0;
-      read(in, n_pvd);
-      pvd_entries.resize(n_pvd);
-      for (auto &e : pvd_entries)
-        {
-          read(in, e.first);
-          read(in, e.second);
-        }
       // the operators of the restored step size, the boundary data from t
       for (unsigned int c = 0; c < dim; ++c)
         helmholtz[c]->set_coefficients(prm.density / dt, 0.5 * prm.viscosity);
@@ -1264,12 +1244,7 @@ namespace ifed
               for (int i = b[0]; i < e[0]; ++i)
                 h = binary::fnv1a(&a[grid.index(i, j, k)], sizeof(double), h);
         }
-      const auto          all = dealii::Utilities::MPI::gather(comm, h, 0);
-      std::uint64_t       total = binary::fnv1a(all.data(), all.size() * sizeof(std::uint64_t));
-      MPI_Bcast(&total, 1, MPI_UINT64_T, 0, comm);
-      std::ostringstream s;
-      s << std::hex << total;
-      return s.str();
+      return binary::checksum_over_ranks(h, comm);
     }
 
     template <int dim>

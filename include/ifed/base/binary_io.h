@@ -4,12 +4,16 @@
 
 #include <ifed/base/exceptions.h>
 
+#include <mpi.h>
+
 #include <array>
 #include <cstdint>
 #include <istream>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace ifed
@@ -72,6 +76,44 @@ namespace ifed
       s.assign(c.begin(), c.end());
     }
 
+    /** A series' rows and its output records (time, file) as a component saves them. */
+    inline void
+    write_rows_and_records(std::ostream                                      &out,
+                           const std::vector<std::vector<double>>            &rows,
+                           const std::vector<std::pair<double, std::string>> &records)
+    {
+      write(out, std::uint64_t(rows.size()));
+      for (const auto &r : rows)
+        write(out, r);
+      write(out, std::uint64_t(records.size()));
+      for (const auto &e : records)
+        {
+          write(out, e.first);
+          write(out, e.second);
+        }
+    }
+
+    inline void
+    read_rows_and_records(std::istream                                &in,
+                          std::vector<std::vector<double>>            &rows,
+                          std::vector<std::pair<double, std::string>> &records)
+    {
+      std::uint64_t n = 0;
+      read(in, n);
+      require(n < (std::uint64_t(1) << 40), "the checkpoint is corrupt (" + std::to_string(n) + " series rows)");
+      rows.resize(n);
+      for (auto &r : rows)
+        read(in, r);
+      read(in, n);
+      require(n < (std::uint64_t(1) << 40), "the checkpoint is corrupt (" + std::to_string(n) + " output records)");
+      records.resize(n);
+      for (auto &e : records)
+        {
+          read(in, e.first);
+          read(in, e.second);
+        }
+    }
+
     /** FNV-1a of bytes, to fingerprint a state or a text. */
     inline std::uint64_t
     fnv1a(const void *data, const std::size_t n, std::uint64_t h = 1469598103934665603ull)
@@ -80,6 +122,22 @@ namespace ifed
       for (std::size_t i = 0; i < n; ++i)
         h = (h ^ p[i]) * 1099511628211ull;
       return h;
+    }
+
+    /** The hash of every rank's @p local hash in rank order, in hex, on all ranks. Collective. */
+    inline std::string
+    checksum_over_ranks(const std::uint64_t local, const MPI_Comm comm)
+    {
+      int rank = 0, n_ranks = 1;
+      MPI_Comm_rank(comm, &rank);
+      MPI_Comm_size(comm, &n_ranks);
+      std::vector<std::uint64_t> all(rank == 0 ? n_ranks : 0);
+      MPI_Gather(&local, 1, MPI_UINT64_T, all.data(), 1, MPI_UINT64_T, 0, comm);
+      std::uint64_t total = fnv1a(all.data(), all.size() * sizeof(std::uint64_t));
+      MPI_Bcast(&total, 1, MPI_UINT64_T, 0, comm);
+      std::ostringstream s;
+      s << std::hex << total;
+      return s.str();
     }
   } // namespace binary
 } // namespace ifed
