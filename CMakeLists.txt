@@ -43,9 +43,15 @@ ENDIF()
 # vectorizes the weights of a batch of points (doc/performance.md).
 IF(CMAKE_BUILD_TYPE STREQUAL "Release")
   SET_SOURCE_FILES_PROPERTIES(${CMAKE_SOURCE_DIR}/source/coupling/kernel.cc
-    ${CMAKE_SOURCE_DIR}/source/coupling/mac_transfer.cc ${CMAKE_SOURCE_DIR}/source/coupling/mass_solver.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+    ${CMAKE_SOURCE_DIR}/source/coupling/mac_transfer.cc ${CMAKE_SOURCE_DIR}/source/coupling/mass_solver.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
 ENDIF()
 ADD_LIBRARY(ifed-lib SHARED ${IFED_LIB_SOURCES})
+# The coupling's hot loops also as AVX2 clones, chosen at load time on CPUs
+# that have it (include/ifed/base/vector_clones.h; same answers bit for bit).
+OPTION(IFED_VECTOR_CLONES "Compile the coupling's hot loops for AVX2 as well (x86-64, GCC)" ON)
+IF(IFED_VECTOR_CLONES)
+  TARGET_COMPILE_DEFINITIONS(ifed-lib PRIVATE IFED_WITH_VECTOR_CLONES)
+ENDIF()
 TARGET_INCLUDE_DIRECTORIES(ifed-lib PUBLIC ${CMAKE_SOURCE_DIR}/include)
 TARGET_COMPILE_DEFINITIONS(ifed-lib PUBLIC IFED_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 DEAL_II_SETUP_TARGET(ifed-lib)

@@ -104,6 +104,31 @@ namespace ifed
         else
           return interaction_rule<dim - 1>(m);
       }
+
+      /**
+       * f(NN) with the nodes per cell of the simplex elements (P1, P2 in 2D
+       * and 3D: 3, 6, 4, 10) known at compile time, so that the loops over
+       * a cell's nodes unroll and its sums stay in registers; f(0) (the
+       * count at run time) for any other element.
+       */
+      template <class F>
+      void
+      with_cell_nodes(const unsigned int n, const F &f)
+      {
+        switch (n)
+          {
+            case 3:
+              return f(std::integral_constant<unsigned int, 3>());
+            case 4:
+              return f(std::integral_constant<unsigned int, 4>());
+            case 6:
+              return f(std::integral_constant<unsigned int, 6>());
+            case 10:
+              return f(std::integral_constant<unsigned int, 10>());
+            default:
+              return f(std::integral_constant<unsigned int, 0>());
+          }
+      }
     } // namespace
 
     void
@@ -543,6 +568,9 @@ namespace ifed
     {
       const unsigned int m =
         std::max(sp.degree + 1, (unsigned int)std::ceil(prm.point_density * size_in_cells - 1e-12));
+      CellRule &entry = cell_rules[cell->active_cell_index()];
+      if (entry.m == m)
+        return ElementRule{entry.N, &entry.JxW};
       auto &fev = element_rules[m];
       if (!fev)
         {
@@ -556,14 +584,11 @@ namespace ifed
             for (unsigned int a = 0; a < n_cell_nodes; ++a)
               N[q * n_cell_nodes + a] = fev->shape_value_component(part.fe->component_to_system_index(0, a), q, 0);
         }
-      auto &entry = cell_JxW[cell->active_cell_index()];
-      if (entry.first != m)
-        {
-          fev->reinit(cell);
-          entry.first = m;
-          entry.second.assign(fev->get_JxW_values().begin(), fev->get_JxW_values().end());
-        }
-      return ElementRule{&rule_shape_values[m], &entry.second};
+      fev->reinit(cell);
+      entry.m = m;
+      entry.N = &rule_shape_values[m];
+      entry.JxW.assign(fev->get_JxW_values().begin(), fev->get_JxW_values().end());
+      return ElementRule{entry.N, &entry.JxW};
     }
 
     template <int dim>
@@ -605,7 +630,7 @@ namespace ifed
       AssertThrow(map.SameAs(part.reference_position.trilinos_partitioner()), ExcInternalError());
       ghost_sums     = std::make_unique<Epetra_Vector>(map);
       ghost_to_owned = std::make_unique<Epetra_Export>(map, load.trilinos_partitioner());
-      cell_JxW.assign(part.tria.n_active_cells(), {0u, {}});
+      cell_rules.assign(part.tria.n_active_cells(), CellRule());
     }
 
     template <int dim>
@@ -613,30 +638,32 @@ namespace ifed
     FsiIntegrator<dim>::elemental_points(const TrilinosWrappers::MPI::Vector &u)
     {
       points.X.clear();
-      points.first.clear();
-      points.rules.clear();
+      points.first.resize(owned_cells.size());
+      points.rules.resize(owned_cells.size());
       const double *X0 = part.reference_position.trilinos_vector()[0];
       const double *du = u.trilinos_vector()[0];
-      const unsigned int  n = n_cell_nodes * dim;
-      std::vector<double> x(n);
-      for (std::size_t k = 0; k < owned_cells.size(); ++k)
-        {
-          const int *dofs = &cell_dofs[k * n];
-          for (unsigned int i = 0; i < n; ++i)
-            x[i] = X0[dofs[i]] + du[dofs[i]];
-          const ElementRule rule = element_rule(owned_cells[k], deformed_size(x.data()) / fluid.cell_size());
-          points.first.push_back(points.X.size());
-          points.rules.push_back(rule);
-          const double *N = rule.N->data();
-          for (unsigned int q = 0; q < rule.n_points(); ++q, N += n_cell_nodes)
-            {
-              Point<dim> X;
-              for (unsigned int a = 0; a < n_cell_nodes; ++a)
+      with_cell_nodes(n_cell_nodes, [&](auto nodes) {
+        constexpr unsigned int NN = decltype(nodes)::value;
+        const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
+        std::vector<double>    x(n);
+        for (std::size_t k = 0; k < owned_cells.size(); ++k)
+          {
+            const int *dofs = &cell_dofs[k * n];
+            for (unsigned int i = 0; i < n; ++i)
+              x[i] = X0[dofs[i]] + du[dofs[i]];
+            const ElementRule rule = element_rule(owned_cells[k], deformed_size(x.data()) / fluid.cell_size());
+            points.first[k]        = points.X.size();
+            points.rules[k]        = rule;
+            const std::size_t nq   = rule.n_points();
+            points.X.resize(points.X.size() + nq);
+            Point<dim>   *X = &points.X[points.first[k]];
+            const double *N = rule.N->data();
+            for (unsigned int q = 0; q < nq; ++q, N += nn)
+              for (unsigned int a = 0; a < nn; ++a)
                 for (unsigned int c = 0; c < dim; ++c)
-                  X[c] += N[a] * x[a * dim + c];
-              points.X.push_back(X);
-            }
-        }
+                  X[q][c] += N[a] * x[a * dim + c];
+          }
+      });
     }
 
     template <int dim>
@@ -782,26 +809,27 @@ namespace ifed
       // without its boundary term, and the boundary points' tractions)
       mass_solve(prm.split_forces ? interior_load : load, force_density, force_density_history);
       import_ghosts(force_density, ghosted_work);
-      const double      *F = ghosted_work.trilinos_vector()[0];
-      const unsigned int n = n_cell_nodes * dim;
-      std::vector<Tensor<1, dim>> V(points.X.size());
-      std::vector<double>         F_cell(n);
-      for (std::size_t k = 0; k < owned_cells.size(); ++k)
-        {
-          const int *dofs = &cell_dofs[k * n];
-          for (unsigned int i = 0; i < n; ++i)
-            F_cell[i] = F[dofs[i]];
-          const auto   &JxW = *points.rules[k].JxW;
-          const double *N   = points.rules[k].N->data();
-          for (unsigned int q = 0; q < JxW.size(); ++q, N += n_cell_nodes)
-            {
-              Tensor<1, dim> v;
-              for (unsigned int a = 0; a < n_cell_nodes; ++a)
-                for (unsigned int c = 0; c < dim; ++c)
-                  v[c] += N[a] * F_cell[a * dim + c];
-              V[points.first[k] + q] = v * JxW[q];
-            }
-        }
+      const double               *F = ghosted_work.trilinos_vector()[0];
+      std::vector<Tensor<1, dim>> &V = point_values;
+      V.resize(points.X.size());
+      with_cell_nodes(n_cell_nodes, [&](auto nodes) {
+        constexpr unsigned int NN = decltype(nodes)::value;
+        const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
+        for (std::size_t k = 0; k < owned_cells.size(); ++k)
+          {
+            const int    *dofs = &cell_dofs[k * n];
+            const auto   &JxW  = *points.rules[k].JxW;
+            const double *N    = points.rules[k].N->data();
+            for (unsigned int q = 0; q < JxW.size(); ++q, N += nn)
+              {
+                Tensor<1, dim> v;
+                for (unsigned int a = 0; a < nn; ++a)
+                  for (unsigned int c = 0; c < dim; ++c)
+                    v[c] += N[a] * F[dofs[a * dim + c]];
+                V[points.first[k] + q] = v * JxW[q];
+              }
+          }
+      });
       if (prm.split_forces)
         std::copy(surface.V.begin(), surface.V.end(), V.end() - surface.V.size());
       transfer->spread(V, fluid.body_force());
@@ -815,28 +843,35 @@ namespace ifed
     {
       // U = M^-1 RHS, RHS_i = sum_q phi_i(X_q) u(chi(X_q)) JxW_q, summed on
       // the ghosted layout and exported to the owners
-      std::vector<Tensor<1, dim>> values;
+      std::vector<Tensor<1, dim>> &values = point_values;
       transfer->interpolate(v, values);
       ghost_sums->PutScalar(0.0);
-      double            *sums = ghost_sums->Values();
-      const unsigned int n    = n_cell_nodes * dim;
-      std::vector<double> local(n);
-      for (std::size_t k = 0; k < owned_cells.size(); ++k)
-        {
-          const auto   &JxW = *points.rules[k].JxW;
-          const double *N   = points.rules[k].N->data();
-          std::fill(local.begin(), local.end(), 0.0);
-          for (unsigned int q = 0; q < JxW.size(); ++q, N += n_cell_nodes)
-            {
-              const Tensor<1, dim> w = values[points.first[k] + q] * JxW[q];
-              for (unsigned int a = 0; a < n_cell_nodes; ++a)
-                for (unsigned int c = 0; c < dim; ++c)
-                  local[a * dim + c] += N[a] * w[c];
-            }
-          const int *dofs = &cell_dofs[k * n];
-          for (unsigned int i = 0; i < n; ++i)
-            sums[dofs[i]] += local[i];
-        }
+      double *sums = ghost_sums->Values();
+      with_cell_nodes(n_cell_nodes, [&](auto nodes) {
+        constexpr unsigned int NN = decltype(nodes)::value;
+        const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
+        // a cell's sums on the stack when its node count is known
+        std::vector<double> local_heap(NN > 0 ? 0 : n);
+        double              local_stack[NN > 0 ? NN * dim : 1];
+        double             *local = NN > 0 ? local_stack : local_heap.data();
+        for (std::size_t k = 0; k < owned_cells.size(); ++k)
+          {
+            const auto   &JxW = *points.rules[k].JxW;
+            const double *N   = points.rules[k].N->data();
+            for (unsigned int i = 0; i < n; ++i)
+              local[i] = 0;
+            for (unsigned int q = 0; q < JxW.size(); ++q, N += nn)
+              {
+                const Tensor<1, dim> w = values[points.first[k] + q] * JxW[q];
+                for (unsigned int a = 0; a < nn; ++a)
+                  for (unsigned int c = 0; c < dim; ++c)
+                    local[a * dim + c] += N[a] * w[c];
+              }
+            const int *dofs = &cell_dofs[k * n];
+            for (unsigned int i = 0; i < n; ++i)
+              sums[dofs[i]] += local[i];
+          }
+      });
       TrilinosWrappers::MPI::Vector &rhs = load_scratch;
       rhs.trilinos_vector().PutScalar(0.0);
       rhs.trilinos_vector().Export(*ghost_sums, *ghost_to_owned, Add);

@@ -1,5 +1,6 @@
 // ifed-heart: regularized delta kernels.
 #include <ifed/base/exceptions.h>
+#include <ifed/base/vector_clones.h>
 #include <ifed/coupling/kernel.h>
 
 #include <algorithm>
@@ -112,6 +113,19 @@ namespace ifed
       {
         const int i = int(x);
         return x < i ? i - 1 : i;
+      }
+
+      /**
+       * floor(y) for |y| < 2^51 in double arithmetic only (rounding to the
+       * nearest by adding and subtracting 1.5 2^52, then one down if above),
+       * so that a loop over points vectorizes without a rounding instruction.
+       */
+      inline double
+      floor_in_doubles(const double y)
+      {
+        constexpr double magic   = 6755399441055744.0; // 1.5 * 2^52
+        const double     nearest = (y + magic) - magic;
+        return nearest - (nearest > y ? 1.0 : 0.0);
       }
     } // namespace
 
@@ -249,9 +263,10 @@ namespace ifed
       first_and_shift(const double x, double &r)
       {
         constexpr int support = support_of(type);
-        const int     base    = floor_of(support % 2 == 0 ? x : x - 0.5);
-        r                     = support % 2 == 0 ? x - base : x - 0.5 - base;
-        return support % 2 == 0 ? base - support / 2 + 1 : base;
+        const double  y       = support % 2 == 0 ? x : x - 0.5;
+        const double  base    = floor_in_doubles(y);
+        r                     = y - base;
+        return int(base) - (support % 2 == 0 ? support / 2 - 1 : 0);
       }
 
       /**
@@ -311,17 +326,22 @@ namespace ifed
       }
 
       template <int type>
-      void
+      IFED_VECTOR_CLONES void
       closed_form_weights(const std::size_t n, const double *x, int *first, double *w)
       {
-        // the shifts first, then the weights in a loop without branches
-        // that the compiler vectorizes
-        std::vector<double> r(n);
-        for (std::size_t q = 0; q < n; ++q)
-          first[q] = first_and_shift<type>(x[q], r[q]);
-        constexpr int support = support_of(type);
-        for (std::size_t q = 0; q < n; ++q)
-          shift_weights<type>(r[q], w + q * support);
+        // in blocks: the shifts first, then the weights in a loop without
+        // branches that the compiler vectorizes
+        constexpr int         support = support_of(type);
+        constexpr std::size_t block   = 256;
+        double                r[block];
+        for (std::size_t b = 0; b < n; b += block)
+          {
+            const std::size_t m = std::min(block, n - b);
+            for (std::size_t q = 0; q < m; ++q)
+              first[b + q] = first_and_shift<type>(x[b + q], r[q]);
+            for (std::size_t q = 0; q < m; ++q)
+              shift_weights<type>(r[q], w + (b + q) * support);
+          }
       }
     } // namespace
 

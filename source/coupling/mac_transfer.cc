@@ -1,9 +1,11 @@
 // ifed-heart: spreading and interpolation on the staggered grid.
 #include <ifed/base/exceptions.h>
+#include <ifed/base/vector_clones.h>
 #include <ifed/coupling/mac_transfer.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <type_traits>
 
 namespace ifed
@@ -29,6 +31,14 @@ namespace ifed
                       rdispl.data(), MPI_DOUBLE, comm);
         return in;
       }
+
+      int
+      n_ranks_of(const MPI_Comm comm)
+      {
+        int n = 1;
+        MPI_Comm_size(comm, &n);
+        return n;
+      }
     } // namespace
 
     template <int dim>
@@ -36,6 +46,7 @@ namespace ifed
       : grid(grid_)
       , delta(kernel)
       , wide(grid_.layout.with_ghost(kernel.reach()))
+      , local_only(n_ranks_of(grid_.layout.comm) == 1)
     {
       const auto                      boxes = grid.layout.boxes();
       std::array<std::vector<int>, 3> splits; // the boxes' lower ends per direction
@@ -102,25 +113,32 @@ namespace ifed
     void
     MacTransfer<dim>::route(const std::vector<Point<dim>> &X, std::vector<Point<dim>> &moved)
     {
+      moved = X;
+      if (local_only)
+        {
+          // every point stays, in its order (wrapped into a periodic box)
+          bool periodic = false;
+          for (unsigned int d = 0; d < dim; ++d)
+            periodic = periodic || grid.layout.periodic[d];
+          if (periodic)
+            for (auto &x : moved)
+              owner(x);
+          n_sent = n_received = X.size();
+          return;
+        }
       const int n_ranks = int(sent.size());
       for (auto &s : sent)
         s.clear();
-      std::vector<Point<dim>> wrapped(X);
       for (std::size_t q = 0; q < X.size(); ++q)
-        sent[owner(wrapped[q])].push_back(q);
+        sent[owner(moved[q])].push_back(q);
       for (int r = 0; r < n_ranks; ++r)
         send_counts[r] = int(sent[r].size()) * dim;
-      if (n_ranks == 1)
-        {
-          // every point stays, in its order
-          recv_counts = send_counts;
-          moved       = std::move(wrapped);
-          return;
-        }
       MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, grid.layout.comm);
-      const std::vector<double> in = exchange(pack(wrapped), send_counts, recv_counts, grid.layout.comm);
-      moved.resize(in.size() / dim);
-      for (std::size_t q = 0; q < moved.size(); ++q)
+      const std::vector<double> in = exchange(pack(moved), send_counts, recv_counts, grid.layout.comm);
+      n_sent     = X.size();
+      n_received = in.size() / dim;
+      moved.resize(n_received);
+      for (std::size_t q = 0; q < n_received; ++q)
         for (unsigned int d = 0; d < dim; ++d)
           moved[q][d] = in[q * dim + d];
     }
@@ -146,26 +164,28 @@ namespace ifed
     {
       std::vector<Point<dim>> Xr;
       route(X, Xr);
-      n_received           = Xr.size();
-      const unsigned int s = delta.support();
-      std::vector<double> xi(n_received);
-      std::array<std::vector<int>, 3> first;
+      const unsigned int               s = delta.support();
+      std::vector<double>              xi(n_received);
+      std::array<std::vector<int>, 2>  first[3];
+      for (unsigned int d = 0; d < dim; ++d)
+        for (unsigned int shifted = 0; shifted < 2; ++shifted)
+          {
+            // grid coordinate: faces normal to d sit at integers along d,
+            // the others at half-integers
+            const double shift = shifted ? 0.5 : 0.0;
+            for (std::size_t q = 0; q < n_received; ++q)
+              xi[q] = (Xr[q][d] - grid.lower[d]) / grid.h - shift;
+            first[d][shifted].resize(n_received);
+            weights_along[d][shifted].resize(n_received * s);
+            delta.weights(n_received, xi.data(), first[d][shifted].data(), weights_along[d][shifted].data());
+          }
       for (unsigned int c = 0; c < dim; ++c)
         {
-          stencil_weights[c].resize(dim * n_received * s);
-          for (unsigned int d = 0; d < dim; ++d)
-            {
-              // grid coordinate: faces normal to c sit at integers along c
-              // and at half-integers across it
-              const double shift = d == c ? 0.0 : 0.5;
-              for (std::size_t q = 0; q < n_received; ++q)
-                xi[q] = (Xr[q][d] - grid.lower[d]) / grid.h - shift;
-              first[d].resize(n_received);
-              delta.weights(n_received, xi.data(), first[d].data(), &stencil_weights[c][d * n_received * s]);
-            }
+          const int *i = first[0][c != 0].data(), *j = dim > 1 ? first[1][c != 1].data() : nullptr,
+                    *k = dim > 2 ? first[2][c != 2].data() : nullptr;
           first_entry[c].resize(n_received);
           for (std::size_t q = 0; q < n_received; ++q)
-            first_entry[c][q] = wide.index(first[0][q], dim > 1 ? first[1][q] : 0, dim > 2 ? first[2][q] : 0);
+            first_entry[c][q] = wide.index(i[q], dim > 1 ? j[q] : 0, dim > 2 ? k[q] : 0);
         }
     }
 
@@ -175,49 +195,90 @@ namespace ifed
        * The tensor-product stencils of n points of one component, support S
        * known at compile time (the loops unroll): add v_q w(q) into @p data
        * (spread) or return sum w(q) data (interpolate), with the weights of
-       * point q along d at w + (d n + q) S and its first entry first[q].
+       * point q along x, y, z at wx + q S, wy + q S, wz + q S and its first
+       * entry first[q].
        */
-      template <int dim, int S>
-      void
-      spread_points(const std::size_t n, const std::size_t *first, const double *w, const double *v,
-                    const unsigned int v_stride, const std::size_t sy, const std::size_t sz, double *data)
+#if defined(__GNUC__)
+      /** Four doubles in one vector (GCC's vector extension: one AVX2 register, or two SSE2 ones). */
+      typedef double four_doubles __attribute__((vector_size(32)));
+      inline four_doubles
+      load_four(const double *p)
       {
-        for (std::size_t q = 0; q < n; ++q)
+        four_doubles v;
+        std::memcpy(&v, p, sizeof(v));
+        return v;
+      }
+      inline void
+      store_four(double *p, const four_doubles v)
+      {
+        std::memcpy(p, &v, sizeof(v));
+      }
+      constexpr bool have_four_doubles = true;
+#else
+      constexpr bool have_four_doubles = false;
+#endif
+
+      template <int dim, int S>
+      IFED_VECTOR_CLONES void
+      spread_points(const std::size_t n, const std::size_t *first, const double *wx, const double *wy,
+                    const double *wz, const double *v, const double scale, const std::size_t sy,
+                    const std::size_t sz, double *data)
+      {
+        for (std::size_t q = 0; q < n; ++q, wx += S, wy += S, wz += (dim == 3 ? S : 0))
           {
-            const double *wx = w + q * S, *wy = w + (n + q) * S, *wz = dim == 3 ? w + (2 * n + q) * S : nullptr;
-            double       *base = data + first[q];
-            const double  vq   = v[q * v_stride];
+            double      *base = data + first[q];
+            const double vq   = v[q * dim] * scale;
             for (int k = 0; k < (dim == 3 ? S : 1); ++k)
               for (int j = 0; j < S; ++j)
                 {
                   double      *row = base + j * sy + k * sz;
                   const double vw  = vq * wy[j] * (dim == 3 ? wz[k] : 1.0);
-                  for (int i = 0; i < S; ++i)
-                    row[i] += vw * wx[i];
+#if defined(__GNUC__)
+                  if constexpr (S == 4 && have_four_doubles)
+                    store_four(row, load_four(row) + vw * load_four(wx));
+                  else
+#endif
+                    for (int i = 0; i < S; ++i)
+                      row[i] += vw * wx[i];
                 }
           }
       }
 
       template <int dim, int S>
-      void
-      interpolate_points(const std::size_t n, const std::size_t *first, const double *w, const double *data,
-                         const std::size_t sy, const std::size_t sz, double *values, const unsigned int stride)
+      IFED_VECTOR_CLONES void
+      interpolate_points(const std::size_t n, const std::size_t *first, const double *wx, const double *wy,
+                         const double *wz, const double *data, const std::size_t sy, const std::size_t sz,
+                         double *values)
       {
-        for (std::size_t q = 0; q < n; ++q)
+        for (std::size_t q = 0; q < n; ++q, wx += S, wy += S, wz += (dim == 3 ? S : 0))
           {
-            const double *wx = w + q * S, *wy = w + (n + q) * S, *wz = dim == 3 ? w + (2 * n + q) * S : nullptr;
+            // the rows weighted across x first (S independent sums, one
+            // vector), then their sum weighted along x
             const double *base = data + first[q];
-            double        sum  = 0;
-            for (int k = 0; k < (dim == 3 ? S : 1); ++k)
-              for (int j = 0; j < S; ++j)
-                {
-                  const double *row = base + j * sy + k * sz;
-                  double        r   = 0;
-                  for (int i = 0; i < S; ++i)
-                    r += row[i] * wx[i];
-                  sum += r * wy[j] * (dim == 3 ? wz[k] : 1.0);
-                }
-            values[q * stride] = sum;
+            double        row_sum[S] = {};
+#if defined(__GNUC__)
+            if constexpr (S == 4 && have_four_doubles)
+              {
+                four_doubles sum = {0, 0, 0, 0};
+                for (int k = 0; k < (dim == 3 ? S : 1); ++k)
+                  for (int j = 0; j < S; ++j)
+                    sum += (wy[j] * (dim == 3 ? wz[k] : 1.0)) * load_four(base + j * sy + k * sz);
+                store_four(row_sum, sum);
+              }
+            else
+#endif
+              for (int k = 0; k < (dim == 3 ? S : 1); ++k)
+                for (int j = 0; j < S; ++j)
+                  {
+                    const double *row = base + j * sy + k * sz;
+                    const double  w   = wy[j] * (dim == 3 ? wz[k] : 1.0);
+                    for (int i = 0; i < S; ++i)
+                      row_sum[i] += w * row[i];
+                  }
+            double sum = 0;
+            for (int i = 0; i < S; ++i)
+              sum += row_sum[i] * wx[i];
+            values[q * dim] = sum;
           }
       }
 
@@ -244,19 +305,23 @@ namespace ifed
     void
     MacTransfer<dim>::spread(const std::vector<Tensor<1, dim>> &V, std::array<std::vector<double>, 3> &f)
     {
-      std::vector<double> in    = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
-      const double        scale = 1.0 / std::pow(grid.h, dim);
-      const unsigned int  s     = delta.support();
-      for (double &v : in)
-        v *= scale;
+      static_assert(sizeof(Tensor<1, dim>) == dim * sizeof(double), "a Tensor<1, dim> is dim doubles");
+      // one rank: the values in the points' own order; else as routed here
+      std::vector<double> in;
+      if (!local_only)
+        in = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
+      const double      *v     = local_only ? &V[0][0] : in.data();
+      const double       scale = 1.0 / std::pow(grid.h, dim);
+      AssertThrow(!local_only || V.size() == n_received, dealii::ExcInternalError());
       for (unsigned int c = 0; c < dim; ++c)
         {
           std::fill(work[c].begin(), work[c].end(), 0.0);
-          with_support(s, [&](auto S) {
-            spread_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), stencil_weights[c].data(),
-                                                   in.data() + c, dim, wide.stride[1], wide.stride[2],
-                                                   work[c].data());
-          });
+          if (n_received > 0)
+            with_support(delta.support(), [&](auto S) {
+              spread_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), weights_of(c, 0),
+                                                     weights_of(c, 1), dim == 3 ? weights_of(c, 2) : nullptr,
+                                                     v + c, scale, wide.stride[1], wide.stride[2], work[c].data());
+            });
           wide.accumulate_ghosts(work[c]);
           fluid::Index3 b, e;
           grid.layout.owned_range(int(c), b, e);
@@ -282,20 +347,22 @@ namespace ifed
                 work[c][wide.index(i, j, k)] = u[c][grid.layout.index(i, j, k)];
           wide.exchange(work[c]);
         }
-      std::vector<double> values(n_received * dim);
-      for (unsigned int c = 0; c < dim; ++c)
-        with_support(delta.support(), [&](auto S) {
-          interpolate_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), stencil_weights[c].data(),
-                                                      work[c].data(), wide.stride[1], wide.stride[2],
-                                                      values.data() + c, dim);
-        });
+      // one rank: straight into U, in the points' own order
+      U.resize(n_sent);
+      values.resize(local_only ? 0 : n_received * dim);
+      double *out = local_only ? (n_sent > 0 ? &U[0][0] : nullptr) : values.data();
+      if (n_received > 0)
+        for (unsigned int c = 0; c < dim; ++c)
+          with_support(delta.support(), [&](auto S) {
+            interpolate_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), weights_of(c, 0),
+                                                        weights_of(c, 1), dim == 3 ? weights_of(c, 2) : nullptr,
+                                                        work[c].data(), wide.stride[1], wide.stride[2], out + c);
+          });
+      if (local_only)
+        return;
       // back to the ranks that asked, in the order they sent
       const std::vector<double> in = exchange(values, recv_counts, send_counts, grid.layout.comm);
-      std::size_t               n_sent = 0;
-      for (const auto &to_rank : sent)
-        n_sent += to_rank.size();
-      U.resize(n_sent);
-      std::size_t m = 0;
+      std::size_t               m  = 0;
       for (const auto &to_rank : sent)
         for (const std::size_t q : to_rank)
           for (unsigned int d = 0; d < dim; ++d)

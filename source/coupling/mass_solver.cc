@@ -7,6 +7,7 @@
 #include <Epetra_Vector.h>
 #include <ifed/coupling/mass_solver.h>
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -85,6 +86,7 @@ namespace ifed
           row_start.push_back(column.size());
           AssertThrow(inverse_diagonal[n] > 0, ExcInternalError());
         }
+      factorize_own_block();
       has_ghosts = Utilities::MPI::max(int(n_nodes > n_owned), comm) > 0;
       owned_values   = std::make_unique<Epetra_Vector>(owned_map);
       ghosted_values = std::make_unique<Epetra_Vector>(ghosted_map);
@@ -92,6 +94,150 @@ namespace ifed
       for (auto *v : {&r, &z, &p, &q, &x})
         v->assign(n_nodes * dim, 0.0);
       b.assign(n_owned * dim, 0.0);
+    }
+
+    template <int dim>
+    void
+    MassSolver<dim>::factorize_own_block()
+    {
+      // reverse Cuthill-McKee over the owned block's graph, one breadth-first
+      // sweep per connected piece from a node of least degree
+      const unsigned int        n = n_owned;
+      std::vector<unsigned int> degree(n, 0), order;
+      for (unsigned int i = 0; i < n; ++i)
+        for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
+          degree[i] += column[k] < n && column[k] != i;
+      std::vector<bool> placed(n, false);
+      std::vector<unsigned int> by_degree(n);
+      for (unsigned int i = 0; i < n; ++i)
+        by_degree[i] = i;
+      std::stable_sort(by_degree.begin(), by_degree.end(),
+                       [&](const unsigned int a, const unsigned int b) { return degree[a] < degree[b]; });
+      for (const unsigned int start : by_degree)
+        {
+          if (placed[start])
+            continue;
+          placed[start]    = true;
+          std::size_t next = order.size();
+          order.push_back(start);
+          for (; next < order.size(); ++next)
+            {
+              const unsigned int        i = order[next];
+              std::vector<unsigned int> neighbours;
+              for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
+                if (column[k] < n && !placed[column[k]])
+                  {
+                    placed[column[k]] = true;
+                    neighbours.push_back(column[k]);
+                  }
+              std::stable_sort(neighbours.begin(), neighbours.end(),
+                               [&](const unsigned int a, const unsigned int b) { return degree[a] < degree[b]; });
+              order.insert(order.end(), neighbours.begin(), neighbours.end());
+            }
+        }
+      new_of_old.assign(n, 0);
+      for (unsigned int k = 0; k < n; ++k)
+        new_of_old[order[n - 1 - k]] = k;
+      // the profile: in new row i, the lowest new column of its block entries
+      profile_first.assign(n, 0);
+      std::size_t block_nonzeros = 0;
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          unsigned int first = new_of_old[i];
+          for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
+            if (column[k] < n)
+              {
+                first = std::min(first, new_of_old[column[k]]);
+                ++block_nonzeros;
+              }
+          profile_first[new_of_old[i]] = first;
+        }
+      profile_start.assign(n + 1, 0);
+      for (unsigned int i = 0; i < n; ++i)
+        profile_start[i + 1] = profile_start[i] + (i - profile_first[i] + 1);
+      use_factor = double(profile_start[n]) <= max_profile_ratio * double(block_nonzeros);
+      // the same choice on every rank, so that all run the same iteration
+      use_factor = Utilities::MPI::min(int(use_factor), comm) > 0;
+      if (!use_factor)
+        {
+          factor.clear();
+          return;
+        }
+      factor.assign(profile_start[n], 0.0);
+      for (unsigned int i = 0; i < n; ++i)
+        for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
+          if (column[k] < n && new_of_old[column[k]] <= new_of_old[i])
+            {
+              const unsigned int r = new_of_old[i], c = new_of_old[column[k]];
+              factor[profile_start[r] + (c - profile_first[r])] = value[k];
+            }
+      // row by row: L(i, j) = (A(i, j) - sum_k L(i, k) L(j, k)) / L(j, j)
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          double *Li = &factor[profile_start[i] - profile_first[i]]; // Li[j]: L(i, j)
+          for (unsigned int j = profile_first[i]; j <= i; ++j)
+            {
+              const double *Lj  = &factor[profile_start[j] - profile_first[j]];
+              double        sum = Li[j];
+              for (unsigned int k = std::max(profile_first[i], profile_first[j]); k < j; ++k)
+                sum -= Li[k] * Lj[k];
+              if (j < i)
+                Li[j] = sum / Lj[j];
+              else
+                {
+                  AssertThrow(sum > 0, ExcMessage("Coupling: the mass matrix is not positive definite"));
+                  Li[i] = std::sqrt(sum);
+                }
+            }
+        }
+      permuted.assign(std::size_t(n) * dim, 0.0);
+    }
+
+    template <int dim>
+    void
+    MassSolver<dim>::precondition(const std::vector<double> &r, std::vector<double> &z)
+    {
+      if (!use_factor)
+        {
+          for (std::size_t i = 0; i < n_owned; ++i)
+            for (unsigned int c = 0; c < dim; ++c)
+              z[i * dim + c] = inverse_diagonal[i] * r[i * dim + c];
+          return;
+        }
+      const unsigned int n = n_owned;
+      double            *y = permuted.data();
+      for (unsigned int i = 0; i < n; ++i)
+        for (unsigned int c = 0; c < dim; ++c)
+          y[new_of_old[i] * dim + c] = r[i * dim + c];
+      // L y' = y by rows, then L^T z' = y' by columns, all components at once
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          // four partial sums per component, so that the adds do not wait on each other
+          const double *Li = &factor[profile_start[i] - profile_first[i]];
+          double        s[4][dim] = {};
+          unsigned int  k         = profile_first[i];
+          for (; k + 4 <= i; k += 4)
+            for (unsigned int u = 0; u < 4; ++u)
+              for (unsigned int c = 0; c < dim; ++c)
+                s[u][c] += Li[k + u] * y[(k + u) * dim + c];
+          for (; k < i; ++k)
+            for (unsigned int c = 0; c < dim; ++c)
+              s[0][c] += Li[k] * y[k * dim + c];
+          for (unsigned int c = 0; c < dim; ++c)
+            y[i * dim + c] = (y[i * dim + c] - ((s[0][c] + s[1][c]) + (s[2][c] + s[3][c]))) / Li[i];
+        }
+      for (unsigned int i = n; i-- > 0;)
+        {
+          const double *Li = &factor[profile_start[i] - profile_first[i]];
+          for (unsigned int c = 0; c < dim; ++c)
+            y[i * dim + c] /= Li[i];
+          for (unsigned int k = profile_first[i]; k < i; ++k)
+            for (unsigned int c = 0; c < dim; ++c)
+              y[k * dim + c] -= Li[k] * y[i * dim + c];
+        }
+      for (unsigned int i = 0; i < n; ++i)
+        for (unsigned int c = 0; c < dim; ++c)
+          z[i * dim + c] = y[new_of_old[i] * dim + c];
     }
 
     template <int dim>
@@ -150,40 +296,52 @@ namespace ifed
           x[i] = xv[owned_lid[i]];
         }
       const double tolerance = relative_tolerance * std::sqrt(Utilities::MPI::sum(dot(b, b), comm));
-      // Jacobi-preconditioned CG, the residual and r.z in one reduction
-      multiply(x, q);
-      for (std::size_t n = 0; n < n_owned; ++n)
-        for (unsigned int c = 0; c < dim; ++c)
+      // preconditioned CG. sums = (r.r, r.z) and z = P r; false when r is
+      // small enough. With the diagonal both sums in one reduction; with the
+      // factor, r.r first, so that a converged r is not preconditioned.
+      double     sums[2];
+      const auto precondition_unless_converged = [&]() {
+        if (use_factor)
           {
-            const std::size_t i = n * dim + c;
-            r[i]                = b[i] - q[i];
-            z[i]                = inverse_diagonal[n] * r[i];
-            p[i]                = z[i];
+            sums[0] = Utilities::MPI::sum(dot(r, r), comm);
+            if (!(std::sqrt(sums[0]) > tolerance))
+              return false;
+            precondition(r, z);
+            sums[1] = Utilities::MPI::sum(dot(r, z), comm);
+            return true;
           }
-      double sums[2] = {dot(r, r), dot(r, z)};
-      Utilities::MPI::sum(ArrayView<const double>(sums, 2), comm, ArrayView<double>(sums, 2));
+        precondition(r, z);
+        sums[0] = dot(r, r);
+        sums[1] = dot(r, z);
+        Utilities::MPI::sum(ArrayView<const double>(sums, 2), comm, ArrayView<double>(sums, 2));
+        return std::sqrt(sums[0]) > tolerance;
+      };
+      multiply(x, q);
+      for (std::size_t i = 0; i < m; ++i)
+        r[i] = b[i] - q[i];
       unsigned int k = 0;
-      while (std::sqrt(sums[0]) > tolerance)
+      if (precondition_unless_converged())
         {
-          AssertThrow(k < 1000, ExcMessage("Coupling: the mass solve does not converge in 1000 iterations"));
-          multiply(p, q);
-          const double alpha = sums[1] / Utilities::MPI::sum(dot(p, q), comm);
-          for (std::size_t n = 0; n < n_owned; ++n)
-            for (unsigned int c = 0; c < dim; ++c)
-              {
-                const std::size_t i = n * dim + c;
-                x[i] += alpha * p[i];
-                r[i] -= alpha * q[i];
-                z[i] = inverse_diagonal[n] * r[i];
-              }
-          const double rz = sums[1];
-          sums[0]         = dot(r, r);
-          sums[1]         = dot(r, z);
-          Utilities::MPI::sum(ArrayView<const double>(sums, 2), comm, ArrayView<double>(sums, 2));
-          const double beta = sums[1] / rz;
           for (std::size_t i = 0; i < m; ++i)
-            p[i] = z[i] + beta * p[i];
-          ++k;
+            p[i] = z[i];
+          while (true)
+            {
+              AssertThrow(k < 1000, ExcMessage("Coupling: the mass solve does not converge in 1000 iterations"));
+              multiply(p, q);
+              const double alpha = sums[1] / Utilities::MPI::sum(dot(p, q), comm);
+              for (std::size_t i = 0; i < m; ++i)
+                {
+                  x[i] += alpha * p[i];
+                  r[i] -= alpha * q[i];
+                }
+              ++k;
+              const double rz = sums[1];
+              if (!precondition_unless_converged())
+                break;
+              const double beta = sums[1] / rz;
+              for (std::size_t i = 0; i < m; ++i)
+                p[i] = z[i] + beta * p[i];
+            }
         }
       for (std::size_t i = 0; i < m; ++i)
         xv[owned_lid[i]] = x[i];

@@ -239,7 +239,14 @@ namespace ifed
       std::array<std::vector<double>, 3>     mean_velocity;
       std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>> element_rules; ///< by points per direction
       std::map<unsigned int, std::vector<double>>                     rule_shape_values; ///< by points per direction
-      std::vector<std::pair<unsigned int, std::vector<double>>>       cell_JxW; ///< by active cell: rule, JxW
+      /** Per active cell: its rule's points per direction (0: none yet), shape values and reference JxW. */
+      struct CellRule
+      {
+        unsigned int               m = 0;
+        const std::vector<double> *N = nullptr;
+        std::vector<double>        JxW;
+      };
+      std::vector<CellRule>                                           cell_rules;
       MassSolver<dim>                        mass_solver;
       /** U^{n+1/2} and (elemental) the force density of the last step: first guesses of the mass solves. */
       dealii::TrilinosWrappers::MPI::Vector half_velocity, force_density;
@@ -267,6 +274,7 @@ namespace ifed
         std::vector<std::size_t>                                         first;
         std::vector<ElementRule>                                         rules;
       } points;
+      std::vector<Tensor<1, dim>> point_values; ///< scratch: values at the prepared points
 
       unsigned int n_steps = 0;
       double       initial_measure = 0, initial_enclosed = 0;

@@ -115,15 +115,26 @@ namespace ifed
       std::array<int, 3>                     n_boxes{{1, 1, 1}};
       std::vector<int>                       rank_of; ///< box coordinates (lexicographic) -> rank
       std::array<std::vector<double>, 3>     work;
-      // the last routing: per destination rank the indices of this rank's points
+      /** The weights along direction @p d of component @p c's faces. */
+      const double *
+      weights_of(const unsigned int c, const unsigned int d) const
+      {
+        return weights_along[d][d == c ? 0 : 1].data();
+      }
+      // the last routing: per destination rank the indices of this rank's
+      // points (unused on one rank, where every point stays in its order)
+      const bool                             local_only;
       std::vector<std::vector<std::size_t>>  sent;
       std::vector<int>                       send_counts, recv_counts; ///< doubles per rank (dim per point)
-      // the stencils of the received points: per component the index in
-      // `wide` of the first touched entry, and the weights (direction-major:
-      // [d][q][k])
-      std::size_t                            n_received = 0;
-      std::array<std::vector<std::size_t>, 3> first_entry;
-      std::array<std::vector<double>, 3>     stencil_weights;
+      std::size_t                            n_received = 0, n_sent = 0;
+      // the stencils of the received points: per direction d and shift
+      // (0: at integers, the faces normal to d; 1: at half-integers, the
+      // faces normal to the other directions) the weights [q][k], shared by
+      // the components; per component the index in `wide` of the first
+      // touched entry
+      std::array<std::array<std::vector<double>, 2>, 3> weights_along;
+      std::array<std::vector<std::size_t>, 3>           first_entry;
+      std::vector<double>                               values; ///< per point dim values, in the received order
     };
   } // namespace coupling
 } // namespace ifed

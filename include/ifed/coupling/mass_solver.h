@@ -24,8 +24,13 @@ namespace ifed
      * the scalar mass matrix. M_s is stored once per rank over its owned
      * nodes (rows) and their neighbours (columns, ghosts after the owned
      * ones), the vectors node-major, so a product reads each entry once for
-     * all dim components. Jacobi-preconditioned CG, the same iteration on
-     * any number of ranks (the answers differ by round-off only).
+     * all dim components. CG, the same iteration on any number of ranks
+     * (the answers differ by round-off only), preconditioned by the exact
+     * inverse of the rank's own block of M_s (block Jacobi: one iteration
+     * on one rank) when its profile Cholesky factor in reverse
+     * Cuthill-McKee order is small (at most `max_profile_ratio` times the
+     * block's nonzeros, as for surfaces and 2D parts), else by M_s's
+     * diagonal.
      */
     template <int dim>
     class MassSolver
@@ -49,7 +54,27 @@ namespace ifed
             dealii::TrilinosWrappers::MPI::Vector       &x,
             double                                       relative_tolerance);
 
+      /** Whether the preconditioner is the factor of the rank's block (on every rank: a collective choice). */
+      bool
+      uses_factor() const
+      {
+        return use_factor;
+      }
+
+      /**
+       * A factor this many times the block's nonzeros costs one solve about
+       * as much as ten CG iterations with the diagonal (the fewest seen on
+       * the coupling's mass systems), so beyond it the diagonal is chosen.
+       */
+      static constexpr double max_profile_ratio = 10.0;
+
     private:
+      /** The profile Cholesky factor of the rank's block in reverse Cuthill-McKee order, if small enough. */
+      void
+      factorize_own_block();
+      /** z = P r on the owned nodes: the factor's solve, or the diagonal. */
+      void
+      precondition(const std::vector<double> &r, std::vector<double> &z);
       /** q = M_s p on the owned nodes (p with its ghost nodes filled). */
       void
       multiply(std::vector<double> &p, std::vector<double> &q);
@@ -70,6 +95,12 @@ namespace ifed
       std::unique_ptr<Epetra_Vector>        owned_values, ghosted_values;
       std::unique_ptr<Epetra_Import>        importer; ///< owned -> ghosted
       bool                                  has_ghosts = false;
+      // the factor L L^T of the owned block, rows in the new order: row i
+      // holds L(i, profile_first[i] ... i) from profile_start[i]
+      bool                                  use_factor = false;
+      std::vector<unsigned int>             new_of_old, profile_first;
+      std::vector<std::size_t>              profile_start;
+      std::vector<double>                   factor, permuted;
     };
   } // namespace coupling
 } // namespace ifed
