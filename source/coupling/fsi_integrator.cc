@@ -1,16 +1,10 @@
-// ifed-heart: the explicit-midpoint IFED step with nodal coupling.
+// ifed-heart: the explicit-midpoint IFED step with nodal or elemental coupling.
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/timer.h>
 
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_fe_field.h>
-
-#include <deal.II/dofs/dof_tools.h>
-
-#include <deal.II/lac/affine_constraints.h>
-#include <deal.II/lac/trilinos_precondition.h>
-#include <deal.II/lac/trilinos_sparsity_pattern.h>
 
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
@@ -293,39 +287,7 @@ namespace ifed
         mean_velocity[c].assign(fluid.layout().size, 0.0);
 
       if (prm.interaction == "elemental" && prm.consistent_mass)
-        {
-          TrilinosWrappers::SparsityPattern sp_mass(part.owned, part.owned, part.relevant, comm);
-          // the components do not couple: no stored zeros in the matrix and its factor
-          Table<2, DoFTools::Coupling> coupling(dim, dim);
-          for (unsigned int c = 0; c < dim; ++c)
-            for (unsigned int d = 0; d < dim; ++d)
-              coupling(c, d) = c == d ? DoFTools::always : DoFTools::none;
-          DoFTools::make_sparsity_pattern(part.dof_handler, coupling, sp_mass, AffineConstraints<double>(), false,
-                                          Utilities::MPI::this_mpi_process(comm));
-          sp_mass.compress();
-          TrilinosWrappers::SparseMatrix mass_matrix(sp_mass);
-          const QGaussSimplex<dim> quad(sp.degree + 1);
-          FEValues<dim>            fev(*part.mapping, *part.fe, quad, update_values | update_JxW_values);
-          const unsigned int       n = part.fe->n_dofs_per_cell();
-          FullMatrix<double>       M(n, n);
-          std::vector<types::global_dof_index> ind(n);
-          for (const auto &cell : part.dof_handler.active_cell_iterators())
-            if (cell->is_locally_owned())
-              {
-                fev.reinit(cell);
-                M = 0;
-                for (unsigned int q = 0; q < quad.size(); ++q)
-                  for (unsigned int i = 0; i < n; ++i)
-                    for (unsigned int j = 0; j < n; ++j)
-                      if (part.component[i] == part.component[j])
-                        M(i, j) += fev.shape_value_component(i, q, part.component[i]) *
-                                   fev.shape_value_component(j, q, part.component[j]) * fev.JxW(q);
-                cell->get_dof_indices(ind);
-                mass_matrix.add(ind, M);
-              }
-          mass_matrix.compress(VectorOperation::add);
-          mass_solver.initialize(part, mass_matrix);
-        }
+        mass_solver.initialize(part, sp.degree + 1);
 
       displacement.reinit(part.owned, comm);
       velocity.reinit(part.owned, comm);

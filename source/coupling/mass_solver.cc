@@ -1,5 +1,14 @@
 // ifed-heart: the scalar mass matrix applied to all components at once.
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+
+#include <deal.II/dofs/dof_tools.h>
+
+#include <deal.II/fe/fe_values.h>
+
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
 
 #include <ifed/base/exceptions.h>
 
@@ -25,7 +34,47 @@ namespace ifed
 
     template <int dim>
     void
-    MassSolver<dim>::initialize(const structure::Part<dim> &part, const TrilinosWrappers::SparseMatrix &M)
+    MassSolver<dim>::initialize(const structure::Part<dim> &part, const unsigned int quadrature_points,
+                                const bool allow_factor)
+    {
+      TrilinosWrappers::SparsityPattern sparsity(part.owned, part.owned, part.relevant, part.comm);
+      // the components do not couple: no stored zeros between them
+      Table<2, DoFTools::Coupling> coupling(dim, dim);
+      for (unsigned int c = 0; c < dim; ++c)
+        for (unsigned int d = 0; d < dim; ++d)
+          coupling(c, d) = c == d ? DoFTools::always : DoFTools::none;
+      DoFTools::make_sparsity_pattern(part.dof_handler, coupling, sparsity, AffineConstraints<double>(), false,
+                                      Utilities::MPI::this_mpi_process(part.comm));
+      sparsity.compress();
+      TrilinosWrappers::SparseMatrix M(sparsity);
+      const QGaussSimplex<dim>             quad(quadrature_points);
+      FEValues<dim>                        fev(*part.mapping, *part.fe, quad, update_values | update_JxW_values);
+      const unsigned int                   n = part.fe->n_dofs_per_cell();
+      FullMatrix<double>                   cell_matrix(n, n);
+      std::vector<types::global_dof_index> ind(n);
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            cell_matrix = 0;
+            for (unsigned int q = 0; q < quad.size(); ++q)
+              for (unsigned int i = 0; i < n; ++i)
+                for (unsigned int j = 0; j < n; ++j)
+                  if (part.component[i] == part.component[j])
+                    cell_matrix(i, j) += fev.shape_value_component(i, q, part.component[i]) *
+                                         fev.shape_value_component(j, q, part.component[j]) * fev.JxW(q);
+            cell->get_dof_indices(ind);
+            M.add(ind, cell_matrix);
+          }
+      M.compress(VectorOperation::add);
+      take_scalar_matrix(part, M, allow_factor);
+    }
+
+    template <int dim>
+    void
+    MassSolver<dim>::take_scalar_matrix(const structure::Part<dim>           &part,
+                                        const TrilinosWrappers::SparseMatrix &M,
+                                        const bool                            allow_factor)
     {
       comm = part.comm;
       // the layouts of the part's owned and ghosted vectors (kept by the import and the vectors below)
@@ -86,7 +135,7 @@ namespace ifed
           row_start.push_back(column.size());
           AssertThrow(inverse_diagonal[n] > 0, ExcInternalError());
         }
-      factorize_own_block();
+      factorize_own_block(allow_factor);
       has_ghosts = Utilities::MPI::max(int(n_nodes > n_owned), comm) > 0;
       owned_values   = std::make_unique<Epetra_Vector>(owned_map);
       ghosted_values = std::make_unique<Epetra_Vector>(ghosted_map);
@@ -98,7 +147,7 @@ namespace ifed
 
     template <int dim>
     void
-    MassSolver<dim>::factorize_own_block()
+    MassSolver<dim>::factorize_own_block(const bool allow_factor)
     {
       // reverse Cuthill-McKee over the owned block's graph, one breadth-first
       // sweep per connected piece from a node of least degree
@@ -155,7 +204,7 @@ namespace ifed
       profile_start.assign(n + 1, 0);
       for (unsigned int i = 0; i < n; ++i)
         profile_start[i + 1] = profile_start[i] + (i - profile_first[i] + 1);
-      use_factor = double(profile_start[n]) <= max_profile_ratio * double(block_nonzeros);
+      use_factor = allow_factor && double(profile_start[n]) <= max_profile_ratio * double(block_nonzeros);
       // the same choice on every rank, so that all run the same iteration
       use_factor = Utilities::MPI::min(int(use_factor), comm) > 0;
       if (!use_factor)

@@ -39,11 +39,13 @@ namespace ifed
       MassSolver();
       ~MassSolver();
       /**
-       * Take M_s from @p M, the assembled consistent mass matrix of @p part
-       * (no coupling between components: its component-0 rows).
+       * Assemble the consistent mass matrix of @p part with the Gauss rule of
+       * @p quadrature_points per direction and keep M_s (its component-0
+       * rows); @p allow_factor = false keeps the diagonal preconditioner.
+       * Collective.
        */
       void
-      initialize(const structure::Part<dim> &part, const dealii::TrilinosWrappers::SparseMatrix &M);
+      initialize(const structure::Part<dim> &part, unsigned int quadrature_points, bool allow_factor = true);
 
       /**
        * Solve to |b - M x| <= @p relative_tolerance |b| from the first
@@ -69,9 +71,14 @@ namespace ifed
       static constexpr double max_profile_ratio = 10.0;
 
     private:
-      /** The profile Cholesky factor of the rank's block in reverse Cuthill-McKee order, if small enough. */
+      /** M_s from the assembled @p M. */
       void
-      factorize_own_block();
+      take_scalar_matrix(const structure::Part<dim>                   &part,
+                         const dealii::TrilinosWrappers::SparseMatrix &M,
+                         bool                                          allow_factor);
+      /** The profile Cholesky factor of the rank's block in reverse Cuthill-McKee order, if allowed and small enough. */
+      void
+      factorize_own_block(bool allow_factor);
       /** z = P r on the owned nodes: the factor's solve, or the diagonal. */
       void
       precondition(const std::vector<double> &r, std::vector<double> &z);
