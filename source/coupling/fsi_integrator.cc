@@ -277,6 +277,22 @@ namespace ifed
                     nodes.push_back(dofs);
                 }
             }
+        // their local indices in owned vectors (all of the part's owned
+        // layout) and in the ghosted reference positions
+        const TrilinosWrappers::MPI::Vector owned_layout(part.owned, comm);
+        const Epetra_BlockMap &owned_map = owned_layout.trilinos_partitioner(),
+                              &reference_map = part.reference_position.trilinos_partitioner();
+        for (const auto &dofs : nodes)
+          {
+            std::array<int, dim> o, r;
+            for (unsigned int c = 0; c < dim; ++c)
+              {
+                o[c] = owned_map.LID(static_cast<TrilinosWrappers::types::int_type>(dofs[c]));
+                r[c] = reference_map.LID(static_cast<TrilinosWrappers::types::int_type>(dofs[c]));
+              }
+            node_owned_lids.push_back(o);
+            node_reference_lids.push_back(r);
+          }
       }
 
       fluid.setup();
@@ -362,10 +378,12 @@ namespace ifed
     std::vector<Point<dim>>
     FsiIntegrator<dim>::node_positions(const TrilinosWrappers::MPI::Vector &u) const
     {
+      AssertThrow(!u.has_ghost_elements() && u.locally_owned_size() == part.owned.n_elements(), ExcInternalError());
+      const double           *X0 = part.reference_position.trilinos_vector()[0], *du = u.trilinos_vector()[0];
       std::vector<Point<dim>> X(nodes.size());
       for (std::size_t q = 0; q < nodes.size(); ++q)
         for (unsigned int c = 0; c < dim; ++c)
-          X[q][c] = part.reference_position[nodes[q][c]] + u[nodes[q][c]];
+          X[q][c] = X0[node_reference_lids[q][c]] + du[node_owned_lids[q][c]];
       return X;
     }
 
@@ -398,10 +416,10 @@ namespace ifed
         {
           std::vector<Tensor<1, dim>> values;
           transfer->interpolate(v, values);
+          double *Uv = U.trilinos_vector()[0];
           for (std::size_t q = 0; q < nodes.size(); ++q)
             for (unsigned int c = 0; c < dim; ++c)
-              U[nodes[q][c]] = values[q][c];
-          U.compress(VectorOperation::insert);
+              Uv[node_owned_lids[q][c]] = values[q][c];
         }
       interpolation_seconds += timer.wall_time();
     }
@@ -466,11 +484,12 @@ namespace ifed
       load_size = 0;
       for (unsigned int c = 0; c < dim; ++c)
         last_total_force[c] = 0;
-      for (const auto &node : nodes)
+      const double *b = load.trilinos_vector()[0];
+      for (const auto &node : node_owned_lids)
         for (unsigned int c = 0; c < dim; ++c)
           {
-            last_total_force[c] += load[node[c]];
-            load_size += std::abs(load[node[c]]);
+            last_total_force[c] += b[node[c]];
+            load_size += std::abs(b[node[c]]);
           }
       for (unsigned int c = 0; c < dim; ++c)
         last_total_force[c] = Utilities::MPI::sum(last_total_force[c], comm);
@@ -493,7 +512,7 @@ namespace ifed
           std::vector<Tensor<1, dim>> V(nodes.size());
           for (std::size_t q = 0; q < nodes.size(); ++q)
             for (unsigned int c = 0; c < dim; ++c)
-              V[q][c] = load[nodes[q][c]];
+              V[q][c] = b[node_owned_lids[q][c]];
           transfer->spread(V, f);
         }
       spread_seconds += timer.wall_time();
@@ -621,9 +640,15 @@ namespace ifed
             Point<dim>   *X = &points.X[points.first[k]];
             const double *N = rule.N->data();
             for (unsigned int q = 0; q < nq; ++q, N += nn)
-              for (unsigned int a = 0; a < nn; ++a)
+              {
+                // summed in registers (X may alias N and x for the compiler)
+                double sum[dim] = {};
+                for (unsigned int a = 0; a < nn; ++a)
+                  for (unsigned int c = 0; c < dim; ++c)
+                    sum[c] += N[a] * x[a * dim + c];
                 for (unsigned int c = 0; c < dim; ++c)
-                  X[q][c] += N[a] * x[a * dim + c];
+                  X[q][c] = sum[c];
+              }
           }
       });
     }

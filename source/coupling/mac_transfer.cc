@@ -158,6 +158,29 @@ namespace ifed
       return out;
     }
 
+    namespace
+    {
+      /** xi_q = (X_q[d] - lower) / h - shift: grid coordinates along d. */
+      template <int dim>
+      IFED_VECTOR_CLONES void
+      grid_coordinates(const std::size_t n, const Point<dim> *X, const unsigned int d, const double lower,
+                       const double h, const double shift, double *xi)
+      {
+        for (std::size_t q = 0; q < n; ++q)
+          xi[q] = (X[q][d] - lower) / h - shift;
+      }
+
+      /** The index i - lo_0 + (j - lo_1) s_1 + (k - lo_2) s_2 of each point's first entry. */
+      IFED_VECTOR_CLONES void
+      first_entries(const std::size_t n, const int *i, const int *j, const int *k, const fluid::Index3 lo,
+                    const std::size_t s1, const std::size_t s2, std::size_t *first)
+      {
+        for (std::size_t q = 0; q < n; ++q)
+          first[q] = std::size_t(i[q] - lo[0]) + (j ? std::size_t(j[q] - lo[1]) * s1 : 0) +
+                     (k ? std::size_t(k[q] - lo[2]) * s2 : 0);
+      }
+    } // namespace
+
     template <int dim>
     void
     MacTransfer<dim>::prepare(const std::vector<Point<dim>> &X)
@@ -172,9 +195,7 @@ namespace ifed
           {
             // grid coordinate: faces normal to d sit at integers along d,
             // the others at half-integers
-            const double shift = shifted ? 0.5 : 0.0;
-            for (std::size_t q = 0; q < n_received; ++q)
-              xi[q] = (Xr[q][d] - grid.lower[d]) / grid.h - shift;
+            grid_coordinates<dim>(n_received, Xr.data(), d, grid.lower[d], grid.h, shifted ? 0.5 : 0.0, xi.data());
             first[d][shifted].resize(n_received);
             weights_along[d][shifted].resize(n_received * s);
             delta.weights(n_received, xi.data(), first[d][shifted].data(), weights_along[d][shifted].data());
@@ -184,8 +205,7 @@ namespace ifed
           const int *i = first[0][c != 0].data(), *j = dim > 1 ? first[1][c != 1].data() : nullptr,
                     *k = dim > 2 ? first[2][c != 2].data() : nullptr;
           first_entry[c].resize(n_received);
-          for (std::size_t q = 0; q < n_received; ++q)
-            first_entry[c][q] = wide.index(i[q], dim > 1 ? j[q] : 0, dim > 2 ? k[q] : 0);
+          first_entries(n_received, i, j, k, wide.lo, wide.stride[1], wide.stride[2], first_entry[c].data());
         }
     }
 

@@ -1,5 +1,11 @@
 // ifed-heart: force contributions of a structure part.
+#include <deal.II/base/mpi.h>
+
+#include <Epetra_Export.h>
+#include <Epetra_Vector.h>
 #include <ifed/structure/force.h>
+
+#include <algorithm>
 
 namespace ifed
 {
@@ -354,6 +360,47 @@ namespace ifed
     }
 
     template <int dim>
+    ForceSet<dim>::ForceSet() = default;
+
+    template <int dim>
+    ForceSet<dim>::~ForceSet() = default;
+
+    template <int dim>
+    bool
+    ForceSet<dim>::has_part_layout(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &v)
+    {
+      const Epetra_BlockMap &a = v.trilinos_partitioner(), &b = part.reference_position.trilinos_partitioner();
+      if (&a == &b)
+        return true;
+      if (a.NumMyElements() != b.NumMyElements())
+        return false;
+      TrilinosWrappers::types::int_type *ga = nullptr, *gb = nullptr;
+      a.MyGlobalElementsPtr(ga);
+      b.MyGlobalElementsPtr(gb);
+      return std::equal(ga, ga + a.NumMyElements(), gb);
+    }
+
+    template <int dim>
+    void
+    ForceSet<dim>::build_local_layout(const Part<dim> &part)
+    {
+      const Epetra_BlockMap               &map = part.reference_position.trilinos_partitioner();
+      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
+      local.cell_dofs.clear();
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            cell->get_dof_indices(ind);
+            for (const auto i : ind)
+              local.cell_dofs.push_back(map.LID(static_cast<TrilinosWrappers::types::int_type>(i)));
+          }
+      const TrilinosWrappers::MPI::Vector owned(part.owned, part.comm);
+      local.sums     = std::make_unique<Epetra_Vector>(map);
+      local.to_owned = std::make_unique<Epetra_Export>(map, owned.trilinos_partitioner());
+      local.part     = &part;
+    }
+
+    template <int dim>
     void
     ForceSet<dim>::compute_force(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &u,
                                  const TrilinosWrappers::MPI::Vector &v, const double t, const double load,
@@ -361,25 +408,57 @@ namespace ifed
     {
       const unsigned int                   n = part.fe->n_dofs_per_cell();
       CellState<dim>                       state;
-      Vector<double>                       local(n);
+      Vector<double>                       cell_load(n);
       std::vector<types::global_dof_index> ind(n);
       state.displacement.reinit(n);
       state.velocity.reinit(n);
       state.time = t;
       state.load = load;
-      b          = 0;
+      // the same test on every rank (the layouts are made alike), so all
+      // take the same path through the collective calls below
+      const bool fast = Utilities::MPI::min(int(has_part_layout(part, u) && has_part_layout(part, v)), part.comm) > 0;
+      if (!fast)
+        {
+          b = 0;
+          for (const auto &cell : part.dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                state.cell = cell;
+                cell->get_dof_values(u, state.displacement);
+                cell->get_dof_values(v, state.velocity);
+                cell_load = 0;
+                add_cell(state, cell_load, nullptr);
+                cell->get_dof_indices(ind);
+                b.add(ind, cell_load);
+              }
+          b.compress(VectorOperation::add);
+          return;
+        }
+      if (local.part != &part)
+        build_local_layout(part);
+      const double *uv = u.trilinos_vector()[0], *vv = v.trilinos_vector()[0];
+      local.sums->PutScalar(0.0);
+      double     *sums = local.sums->Values();
+      std::size_t k    = 0;
       for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
+            const int *dofs = &local.cell_dofs[k];
+            k += n;
             state.cell = cell;
-            cell->get_dof_values(u, state.displacement);
-            cell->get_dof_values(v, state.velocity);
-            local = 0;
-            add_cell(state, local, nullptr);
-            cell->get_dof_indices(ind);
-            b.add(ind, local);
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                state.displacement[i] = uv[dofs[i]];
+                state.velocity[i]     = vv[dofs[i]];
+              }
+            cell_load = 0;
+            add_cell(state, cell_load, nullptr);
+            for (unsigned int i = 0; i < n; ++i)
+              sums[dofs[i]] += cell_load[i];
           }
-      b.compress(VectorOperation::add);
+      b.trilinos_vector().PutScalar(0.0);
+      const int error = b.trilinos_vector().Export(*local.sums, *local.to_owned, Add);
+      AssertThrow(error == 0, ExcMessage("ForceSet::compute_force: the load vector must have the part's owned layout"));
     }
 
     template void

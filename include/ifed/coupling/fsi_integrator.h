@@ -226,6 +226,8 @@ namespace ifed
       std::unique_ptr<MacTransfer<dim>>      transfer;
       /** The dim DoFs of every locally owned node. */
       std::vector<std::array<dealii::types::global_dof_index, dim>> nodes;
+      /** Their local indices in owned vectors and in the ghosted reference positions. */
+      std::vector<std::array<int, dim>> node_owned_lids, node_reference_lids;
       dealii::TrilinosWrappers::MPI::Vector displacement, velocity; ///< owned
       dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
       /** elemental: scratch on the ghosted layout (positions, force density). */
