@@ -322,6 +322,10 @@ def scaling():
     sphere = {"Fluid/Cells": "64, 64, 64", "Fluid/Time/Time step": "0.0009765625", "Fluid/Time/End time": "0.015625",
               "Structure/Mesh/Global refinements": "2", "Structure/Write VTU": "false",
               "Fluid/Output/Write VTU": "false"}
+    # the largest: 128^3 with the structure refined once more (116k nodes), 8 steps of h/16
+    sphere_large = dict(sphere)
+    sphere_large.update({"Fluid/Cells": "128, 128, 128", "Fluid/Time/Time step": "0.00048828125",
+                         "Fluid/Time/End time": "0.00390625", "Structure/Mesh/Global refinements": "3"})
     sphere_el = dict(sphere)
     sphere_el.update({"Coupling/Interaction": "elemental", "Coupling/Mass matrix": "consistent"})
     cases = [
@@ -331,6 +335,8 @@ def scaling():
             "sphere_cavity_3d.prm", sphere, "fsi_scaling_sphere_np%d_%d" % (r, k), ranks=r)),
         ("sphere in the 3D cavity, 64^3, elemental", lambda r, k: ifedrun.run(
             "sphere_cavity_3d.prm", sphere_el, "fsi_scaling_sphere_el_np%d_%d" % (r, k), ranks=r)),
+        ("sphere in the 3D cavity, 128^3, nodal (the largest)", lambda r, k: ifedrun.run(
+            "sphere_cavity_3d.prm", sphere_large, "fsi_scaling_sphere_large_np%d_%d" % (r, k), ranks=r)),
     ]
     rows = []
     for label, run in cases:
@@ -350,7 +356,8 @@ def scaling():
                         "Three interleaved pairs per case (a 1-rank run, then at once a 2-rank run: the machine's "
                         "speed drifts over minutes); ms per step = force + routing + spread + fluid + "
                         "interpolation (summary.json). ex0 as in the ibamr study; the sphere: parameters/"
-                        "sphere_cavity_3d.prm at 64^3 with Global refinements 2, 16 steps of h/16.")
+                        "sphere_cavity_3d.prm at 64^3 with Global refinements 2, 16 steps of h/16, and at 128^3 with "
+                        "Global refinements 3, 8 steps of h/16.")
 
 
 def trade():

@@ -1126,7 +1126,12 @@ namespace ifed
         {
           s.set("elemental_points", double(Utilities::MPI::sum((unsigned long long)points.X.size(), comm)));
           if (prm.consistent_mass)
-            s.set("elemental_mass_cg_iterations_mean", mass_solves > 0 ? double(mass_cg_iterations) / mass_solves : 0.0);
+            {
+              s.set("elemental_mass_cg_iterations_mean",
+                    mass_solves > 0 ? double(mass_cg_iterations) / mass_solves : 0.0);
+              s.set("elemental_mass_preconditioner",
+                    mass_solver.uses_factor() ? "factor of the rank's block" : "diagonal");
+            }
         }
       // the net force of the structure on the fluid, relative to the largest
       // nodal load (0 for internal forces: momentum is conserved)

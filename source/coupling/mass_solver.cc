@@ -204,7 +204,12 @@ namespace ifed
       profile_start.assign(n + 1, 0);
       for (unsigned int i = 0; i < n; ++i)
         profile_start[i + 1] = profile_start[i] + (i - profile_first[i] + 1);
-      use_factor = allow_factor && double(profile_start[n]) <= max_profile_ratio * double(block_nonzeros);
+      // only as the exact inverse: when the rank's block is all of its rows'
+      // couplings (no ghost nodes: one rank, or whole pieces per rank); as a
+      // block Jacobi preconditioner across ranks it took more time than the
+      // diagonal (11 iterations against 15, each with two triangular solves)
+      use_factor = allow_factor && n_nodes == n_owned &&
+                   double(profile_start[n]) <= max_profile_ratio * double(block_nonzeros);
       // the same choice on every rank, so that all run the same iteration
       use_factor = Utilities::MPI::min(int(use_factor), comm) > 0;
       if (!use_factor)

@@ -3,9 +3,10 @@
 // field. For f = constant and f = a linear function of X, the right-hand
 // side b_i = int phi_i f dX is computed here with FEValues (not by the code
 // under test) and M x = b must give x = f at the nodes. Both
-// preconditioners: the profile Cholesky factor of each rank's block (on one
-// rank the exact inverse: at most one CG iteration) and the diagonal, in 2D
-// (triangles) and 3D (tetrahedra), P1 and P2, on 1 and 2 ranks.
+// preconditioners: the profile Cholesky factor (on one rank, where it is the
+// exact inverse: at most one CG iteration; on two ranks, whose blocks couple,
+// the diagonal is chosen) and the diagonal, in 2D (triangles) and 3D
+// (tetrahedra), P1 and P2, on 1 and 2 ranks.
 // Tolerance: CG stops at |b - M x| <= 1e-12 |b|; the mass matrix's
 // condition number on these meshes is below 1e3 (P2 with the diagonal:
 // about 40 iterations), so the nodal error is below ~1e-9 relative to |f|;

@@ -26,11 +26,11 @@ namespace ifed
      * ones), the vectors node-major, so a product reads each entry once for
      * all dim components. CG, the same iteration on any number of ranks
      * (the answers differ by round-off only), preconditioned by the exact
-     * inverse of the rank's own block of M_s (block Jacobi: one iteration
-     * on one rank) when its profile Cholesky factor in reverse
-     * Cuthill-McKee order is small (at most `max_profile_ratio` times the
-     * block's nonzeros, as for surfaces and 2D parts), else by M_s's
-     * diagonal.
+     * inverse of M_s (one iteration) when each rank's rows couple only to
+     * its own (one rank, or whole pieces per rank) and their profile
+     * Cholesky factor in reverse Cuthill-McKee order is small (at most
+     * `max_profile_ratio` times the block's nonzeros, as for 2D parts),
+     * else by M_s's diagonal.
      */
     template <int dim>
     class MassSolver
