@@ -6,6 +6,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py kernels  # ring relaxation at 64^2 with every kernel
   python3 contrib/benchmarks/fsi_study.py equilibrium  # stretched ring at equilibrium: u, p errors and orders over N
   python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
+  python3 contrib/benchmarks/fsi_study.py shell_split  # the shell's pressure jump: nodal, elemental, elemental with split forces
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (lumped, consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
   python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
@@ -189,6 +190,47 @@ def shell():
                         "p = 3 Beta ln(1.1) = 2.8593 Pa in the shell (mean removed); P2 tetrahedra (hyper_shell "
                         "cells 384, 768, 1536: one layer through the wall, ~1.6 h along the spheres), nodal coupling, "
                         "BSPLINE_3, dt = h/4, errors at t = 0.0625. Orders (parentheses) against the previous grid.")
+
+
+def shell_split():
+    """The 3D shell's sharp pressure jump: nodal, elemental, and elemental with split forces, over N (1 rank)."""
+    import math
+    rows = []
+    variants = (("nodal", {}),
+                ("elemental", {"Coupling/Interaction": "elemental", "Coupling/Mass matrix": "consistent"}),
+                ("elemental, split forces", {"Coupling/Interaction": "elemental", "Coupling/Mass matrix": "consistent",
+                                             "Coupling/Split forces": "true"}))
+    previous = {}
+    for n, cells in ((32, 384), (48, 768), (64, 1536)):
+        for label, extra in variants:
+            overrides = {"Structure/Mesh/Shell cells": cells, "Structure/Write VTU": "false",
+                         "Fluid/Cells": "%d, %d, %d" % (n, n, n), "Fluid/Time/Time step": repr(0.25 / n),
+                         "Fluid/Time/End time": repr(0.0625), "Fluid/Output/Write VTU": "false"}
+            overrides.update(extra)
+            s, wall, _ = ifedrun.run("shell_equilibrium_3d.prm", overrides,
+                                     "fsi_shell_split_n%d_%s" % (n, label.replace(", ", "_").replace(" ", "_")),
+                                     timeout=3600)
+            keys = ["velocity_error_l1", "pressure_error_l1", "pressure_error_l2", "pressure_error_linf"]
+            e = [s.get(k) for k in keys]
+            orders = [""] * len(e)
+            if label in previous:
+                pe, pn = previous[label]
+                orders = [fmt(math.log(p / v) / math.log(n / pn), 2) if p and v else "" for p, v in zip(pe, e)]
+            previous[label] = (e, n)
+            row = ["%d^3" % n, label, fmt(s.get("elemental_points", s.get("structure_nodes")))]
+            for k in range(len(e)):
+                row.append(fmt(e[k]) + (" (%s)" % orders[k] if orders[k] else ""))
+            row += [fmt(s.get("enclosed_volume_drift_max")), fmt(s.get("structure_net_force_relative_max")),
+                    fmt(step_seconds(s) * 1e3), fmt(wall), status(s)]
+            rows.append(row)
+    ifedrun.write_table("fsi_study.py", "shell_split", "fsi_shell_split",
+                        ["grid", "coupling", "interaction points", "u L1", "p L1", "p L2", "p Linf",
+                         "enclosed volume drift", "net force / max load", "ms per step", "wall (s)", "status"], rows,
+                        "Stretched spherical shell at equilibrium (parameters/shell_equilibrium_3d.prm, as in the "
+                        "shell study: exact u = 0 and a pressure jump of 3 Beta ln(1.1) across each sphere), "
+                        "BSPLINE_3, dt = h/4, errors at t = 0.0625, one rank; elemental: consistent mass, point "
+                        "density 2; split forces: the boundary traction -P N spread from points on the shell's "
+                        "two spheres. Orders (parentheses) against the previous grid of the same coupling.")
 
 
 def coupling():
@@ -421,4 +463,4 @@ def trade():
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
-     "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling}[study]()
+     "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split}[study]()
