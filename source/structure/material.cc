@@ -200,6 +200,24 @@ namespace ifed
               // in tension and in compression
               W = 0.5 * m.a * (CE[0][0] + CE[1][1] + CE[2][2] - 3.0) + 0.5 * m.a_f * (quad(CE, fr.f, fr.f) - 1.0);
               break;
+
+            case Law::st_venant_kirchhoff:
+              {
+                // the Green-Lagrange strain of the full (not isochoric) C:
+                // the law carries its own volumetric response through lambda
+                N trE = 0.0, trE2 = 0.0;
+                for (unsigned int i = 0; i < 3; ++i)
+                  {
+                    trE += 0.5 * (CE[i][i] - 1.0);
+                    for (unsigned int j = 0; j < 3; ++j)
+                      {
+                        const N Eij = 0.5 * (CE[i][j] - (i == j ? 1.0 : 0.0));
+                        trE2 += Eij * Eij;
+                      }
+                  }
+                W = m.a * trE2 + 0.5 * m.lambda * trE * trE;
+                break;
+              }
           }
 
         W += VolumetricEnergy::energy(m.beta, J);
@@ -304,7 +322,8 @@ namespace ifed
           {"augustin", Law::augustin},
           {"hgo_murdock", Law::hgo_murdock},
           {"chordae", Law::chordae},
-          {"linear_fibres", Law::linear_fibres}};
+          {"linear_fibres", Law::linear_fibres},
+          {"st_venant_kirchhoff", Law::st_venant_kirchhoff}};
         return names;
       }
 
@@ -332,6 +351,8 @@ namespace ifed
             return 2.0 * a * b;
           case Law::linear_fibres:
             return a > 0 ? a : a_f;
+          case Law::st_venant_kirchhoff:
+            return a;
           case Law::guccione:
             return 0.5 * a * b_t;
         }
@@ -401,7 +422,9 @@ namespace ifed
                         "Strain-energy law, one of " + joined_keys(laws) +
                           ". Empty: the preset's law. linear_fibres: W = a/2 (I1 - 3) + "
                           "a_f/2 (I4f - 1) + U(J) in the unmodified invariants, P = a F + a_f F f f^T "
-                          "(Peskin's linear fibres of zero rest length).");
+                          "(Peskin's linear fibres of zero rest length). st_venant_kirchhoff: W = a tr(E^2) + "
+                          "lambda/2 (tr E)^2 with E = (C - I)/2 (a = mu; Beta must be 0: lambda is its bulk "
+                          "response).");
       const char *constants[][2] = {
         {"a", "isotropic stiffness a (Guccione: C), kPa"},
         {"b", "isotropic exponent b, dimensionless"},
@@ -414,7 +437,8 @@ namespace ifed
         {"kappa_s", "sheet dispersion kappa_s in [0, 1/3]"},
         {"a_fs", "fibre-sheet stiffness a_fs, kPa"},
         {"b_fs", "fibre-sheet exponent b_fs (Guccione: b_fs)"},
-        {"b_t", "Guccione transverse exponent b_t"}};
+        {"b_t", "Guccione transverse exponent b_t"},
+        {"lambda", "Lame constant lambda of st_venant_kirchhoff (2 mu nu / (1 - 2 nu)), kPa"}};
       for (const auto &c : constants)
         prm.declare_entry(c[0],
                           "",
@@ -495,6 +519,7 @@ namespace ifed
       read_double("a_fs", p.a_fs, units::kPa);
       read_double("b_fs", p.b_fs, 1);
       read_double("b_t", p.b_t, 1);
+      read_double("lambda", p.lambda, units::kPa);
       read_double("Prestrain gamma_f", p.prestrain_gamma_f, 1);
       p.beta = prm.get_double("Beta") * units::kPa;
 
@@ -521,7 +546,14 @@ namespace ifed
         require(v > 0.0,
                 where + "/" + name + ": must be > 0 for law " + p.law_name);
       };
-      if (p.law == Law::linear_fibres)
+      if (p.law == Law::st_venant_kirchhoff)
+        {
+          positive(p.a, "a (kPa)");
+          require(p.lambda >= 0, where + "/lambda (kPa): must be >= 0 for law st_venant_kirchhoff");
+          require(p.beta == 0, where + "/Beta (kPa): must be 0 for law st_venant_kirchhoff (lambda is its bulk "
+                                       "response; U(J) would add to it)");
+        }
+      else if (p.law == Law::linear_fibres)
         {
           // no volumetric energy needed (Beta = 0), and either part may be off
           require(p.a >= 0 && p.a_f >= 0 && p.a + p.a_f > 0,
@@ -536,6 +568,7 @@ namespace ifed
       switch (p.law)
         {
           case Law::linear_fibres:
+          case Law::st_venant_kirchhoff:
             break;
           case Law::guccione:
             positive(p.b_f, "b_f");

@@ -71,10 +71,26 @@ main()
   // any wrong term (which gives O(1) relative errors).
   const double h = 1e-6, tol = 1e-6;
 
+  // every preset, and the laws that no preset uses (St Venant-Kirchhoff
+  // with the Turek-Hron beam's mu = 0.5 MPa, nu = 0.4: lambda = 2 MPa)
+  std::vector<std::pair<std::string, MaterialParameters>> cases;
   for (const std::string &preset : Material::preset_names())
     {
       MaterialParameters p;
       Material::apply_preset(preset, p);
+      cases.emplace_back(preset, p);
+    }
+  {
+    MaterialParameters p;
+    p.law      = Law::st_venant_kirchhoff;
+    p.law_name = "st_venant_kirchhoff";
+    p.a        = 0.5e6;
+    p.lambda   = 2.0e6;
+    p.beta     = 0;
+    cases.emplace_back("no preset", p);
+  }
+  for (auto &[preset, p] : cases)
+    {
       p.prestrain_gamma_f = 0; // zero stress in the reference state
       const Material mat(p);
 
@@ -161,6 +177,23 @@ main()
         deallog << "  errors: " << err_P << ' ' << err_A << ' ' << err_zero
                 << ' ' << err_obj << ' ' << err_plane << std::endl;
     }
+
+  // St Venant-Kirchhoff against its closed form P = F (lambda tr(E) I + 2 mu E)
+  // at random F (exact arithmetic up to round-off: 1e-12 relative)
+  {
+    const MaterialParameters &p = cases.back().second;
+    const Material            mat(p);
+    double                    err = 0;
+    for (unsigned int trial = 0; trial < 5; ++trial)
+      {
+        const Tensor<2, 3>           F = random_F(0.2);
+        const Tensor<2, 3>           E = 0.5 * (transpose(F) * F - unit_symmetric_tensor<3>());
+        const Tensor<2, 3>           P = F * (p.lambda * trace(E) * unit_symmetric_tensor<3>() + 2 * p.a * E);
+        err = std::max(err, (mat.stress(F, random_frame(), 0, 0) - P).norm() / P.norm());
+      }
+    deallog << "st_venant_kirchhoff: P = F (lambda tr(E) I + 2 mu E) " << (err < 1e-12 ? "ok" : "FAILED")
+            << std::endl;
+  }
 
   // Tension only: with every fibre family compressed (stretch 0.9 along
   // f and s, volume kept), the fibre laws store exactly the energy of their
