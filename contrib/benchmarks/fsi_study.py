@@ -7,6 +7,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py equilibrium  # stretched ring at equilibrium: u, p errors and orders over N
   python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py shell_split  # the shell's pressure jump: nodal, elemental, elemental with split forces
+  python3 contrib/benchmarks/fsi_study.py stability    # the largest stable dt against Beta and h (disk in the cavity), by bisection
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (lumped, consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
   python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
@@ -231,6 +232,99 @@ def shell_split():
                         "BSPLINE_3, dt = h/4, errors at t = 0.0625, one rank; elemental: consistent mass, point "
                         "density 2; split forces: the boundary traction -P N spread from points on the shell's "
                         "two spheres. Orders (parentheses) against the previous grid of the same coupling.")
+
+
+def stable(s):
+    """A run is stable if it finished, J stayed above 1/2 and the area drifted by less than 1 %."""
+    return (s.get("_returncode") == 0 and s.get("structure_min_J", 0) > 0.5
+            and abs(s.get("structure_area_drift_max", 1)) < 1e-2)
+
+
+def stability_case(n, beta_pa, interaction, dt, name):
+    """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) at n^2 for 0.1 s."""
+    overrides = {"Fluid/Cells": "%d, %d" % (n, n), "Fluid/Time/Time step": repr(dt),
+                 "Fluid/Time/End time": repr(0.1), "Fluid/Output/Write VTU": "false",
+                 "Structure/Write VTU": "false", "Structure/Material 0/Beta": repr(beta_pa / 1e3),
+                 "Coupling/Interaction": interaction, "Coupling/Stability constant": "1e9",
+                 "Coupling/Series interval": "1000000", "Fluid/Output/Series interval": "1000000"}
+    if interaction == "elemental":
+        overrides["Coupling/Mass matrix"] = "consistent"
+    return ifedrun.run("disk_cavity_2d.prm", overrides, name)[0]
+
+
+def stability():
+    """The largest stable dt against Beta and h (disk in the cavity), by bisection, against 1.25 h sqrt(rho/Beta)."""
+    import math
+    rows, points = [], []
+    mu = 0.1  # the disk's a (Pa)
+    for interaction in ("nodal", "elemental"):
+        for n in (32, 64):
+            h = 1.0 / n
+            for beta in (1e1, 1e2, 1e3, 1e4, 1e5):
+                estimate = 1.25 * h * math.sqrt(1.0 / beta)
+                # the fluid's CFL guard (lid speed 1) bounds dt by about h
+                hi = min(64 * estimate, 0.99 * h)
+                lo = min(estimate / 4, hi / 4)
+                tag = "fsi_stability_%s_n%d_b%g" % (interaction, n, beta)
+                s_hi = stability_case(n, beta, interaction, hi, tag + "_hi")
+                reason = ""
+                if stable(s_hi):
+                    lo = hi
+                    reason = "CFL bound (stable at 0.99 h)" if hi == 0.99 * h else "stable at 64x the estimate"
+                else:
+                    s_lo = stability_case(n, beta, interaction, lo, tag + "_lo")
+                    if not stable(s_lo):
+                        rows.append([interaction, "%d^2" % n, fmt(beta), fmt(beta / mu), fmt(estimate), "", "", "",
+                                     "unstable at a quarter of the estimate: " + s_lo.get("_stderr", "")[:60]])
+                        continue
+                    for k in range(8):
+                        mid = math.sqrt(lo * hi)
+                        s_mid = stability_case(n, beta, interaction, mid, tag + "_%d" % k)
+                        if stable(s_mid):
+                            lo = mid
+                        else:
+                            hi, s_hi = mid, s_mid
+                    reason = (s_hi.get("_stderr", "") or "min J %.2g, area drift %.2g" % (
+                        s_hi.get("structure_min_J", 0), s_hi.get("structure_area_drift_max", 0)))[:70]
+                constant = lo / (h * math.sqrt(1.0 / beta))
+                points.append((interaction, n, beta, constant, reason.startswith("CFL")))
+                rows.append([interaction, "%d^2" % n, fmt(beta), fmt(beta / mu), fmt(estimate), fmt(lo),
+                             fmt(lo / estimate), fmt(constant), reason])
+    ifedrun.write_table("fsi_study.py", "stability", "fsi_stability",
+                        ["coupling", "grid", "Beta (Pa)", "Beta / mu_s", "1.25 h sqrt(rho/Beta) (s)",
+                         "largest stable dt (s)", "dt / estimate", "C = dt / (h sqrt(rho/Beta))",
+                         "first unstable run"], rows,
+                        "The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm: P2, neo-Hookean "
+                        "mu_s = 0.1 Pa, BSPLINE_3, rho = 1), Beta varied, 0.1 s of the run from rest; "
+                        "Coupling/Stability constant raised so that the scene's own guard does not refuse. A run "
+                        "is stable if it finishes with min J > 0.5 and an area drift below 1 %; the largest stable "
+                        "dt by bisection in log dt (8 steps: within 2.5 %) between a quarter of the estimate and 64x "
+                        "it (or 0.99 h, the fluid's CFL bound at the lid). Elemental: consistent mass, point density 2.")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("(no matplotlib: no PNG)")
+        return
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for interaction, marker in (("nodal", "o"), ("elemental", "s")):
+        for n, colour in ((32, "tab:blue"), (64, "tab:orange")):
+            mine = [(b / mu, c, cfl) for (i, m, b, c, cfl) in points if i == interaction and m == n]
+            ax.loglog([x for x, c, cfl in mine], [c for x, c, cfl in mine], color=colour, linestyle=":")
+            # filled: the volumetric limit found; hollow: stable up to the fluid's CFL bound (a lower bound)
+            ax.loglog([x for x, c, cfl in mine if not cfl], [c for x, c, cfl in mine if not cfl], marker=marker,
+                      color=colour, linestyle="", label="%s, %d^2" % (interaction, n))
+            ax.loglog([x for x, c, cfl in mine if cfl], [c for x, c, cfl in mine if cfl], marker=marker,
+                      color=colour, linestyle="", markerfacecolor="none")
+    ax.axhline(1.25, color="k", linestyle="--", label="the paper's 1.25")
+    ax.set_xlabel("Beta / mu_s")
+    ax.set_ylabel("largest stable dt / (h sqrt(rho / Beta))")
+    ax.set_title("Disk in the cavity: the volumetric stability limit (hollow: CFL-bound, a lower bound)",
+                 fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_stability.png"), dpi=120)
 
 
 def coupling():
@@ -463,4 +557,5 @@ def trade():
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
-     "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split}[study]()
+     "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
+     "stability": stability}[study]()

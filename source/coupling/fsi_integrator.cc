@@ -623,8 +623,8 @@ namespace ifed
       points.rules.resize(owned_cells.size());
       const double *X0 = part.reference_position.trilinos_vector()[0];
       const double *du = u.trilinos_vector()[0];
-      with_cell_nodes(n_cell_nodes, [&](auto nodes) {
-        constexpr unsigned int NN = decltype(nodes)::value;
+      with_cell_nodes(n_cell_nodes, [&](auto node_count) {
+        constexpr unsigned int NN = decltype(node_count)::value;
         const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
         std::vector<double>    x(n);
         for (std::size_t k = 0; k < owned_cells.size(); ++k)
@@ -799,8 +799,8 @@ namespace ifed
       const double               *F = ghosted_work.trilinos_vector()[0];
       std::vector<Tensor<1, dim>> &V = point_values;
       V.resize(points.X.size());
-      with_cell_nodes(n_cell_nodes, [&](auto nodes) {
-        constexpr unsigned int NN = decltype(nodes)::value;
+      with_cell_nodes(n_cell_nodes, [&](auto node_count) {
+        constexpr unsigned int NN = decltype(node_count)::value;
         const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
         for (std::size_t k = 0; k < owned_cells.size(); ++k)
           {
@@ -834,8 +834,8 @@ namespace ifed
       transfer->interpolate(v, values);
       ghost_sums->PutScalar(0.0);
       double *sums = ghost_sums->Values();
-      with_cell_nodes(n_cell_nodes, [&](auto nodes) {
-        constexpr unsigned int NN = decltype(nodes)::value;
+      with_cell_nodes(n_cell_nodes, [&](auto node_count) {
+        constexpr unsigned int NN = decltype(node_count)::value;
         const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
         // a cell's sums on the stack when its node count is known
         std::vector<double> local_heap(NN > 0 ? 0 : n);

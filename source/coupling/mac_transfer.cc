@@ -330,7 +330,7 @@ namespace ifed
       std::vector<double> in;
       if (!local_only)
         in = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
-      const double      *v     = local_only ? &V[0][0] : in.data();
+      const double      *v     = local_only ? (V.empty() ? nullptr : &V[0][0]) : in.data();
       const double       scale = 1.0 / std::pow(grid.h, dim);
       AssertThrow(!local_only || V.size() == n_received, dealii::ExcInternalError());
       for (unsigned int c = 0; c < dim; ++c)
