@@ -240,9 +240,10 @@ def stable(s):
             and abs(s.get("structure_area_drift_max", 1)) < 1e-2)
 
 
-def stability_case(n, beta_pa, interaction, dt, name):
+def stability_case(n, beta_pa, interaction, dt, name, refinements=2):
     """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) at n^2 for 0.1 s."""
     overrides = {"Fluid/Cells": "%d, %d" % (n, n), "Fluid/Time/Time step": repr(dt),
+                 "Structure/Mesh/Global refinements": str(refinements),
                  "Fluid/Time/End time": repr(0.1), "Fluid/Output/Write VTU": "false",
                  "Structure/Write VTU": "false", "Structure/Material 0/Beta": repr(beta_pa / 1e3),
                  "Coupling/Interaction": interaction, "Coupling/Stability constant": "1e9",
@@ -257,29 +258,32 @@ def stability():
     import math
     rows, points = [], []
     mu = 0.1  # the disk's a (Pa)
+    # the scene's disk mesh (Global refinements 2: node spacing about 1.2 h at 64^2) on two grids, and
+    # the disk refined with the grid (refinements 1 at 32^2: the same mesh factor as at 64^2)
     for interaction in ("nodal", "elemental"):
-        for n in (32, 64):
+        for n, refinements in ((32, 2), (64, 2), (32, 1)):
             h = 1.0 / n
+            grid = "%d^2, disk refinements %d" % (n, refinements)
             for beta in (1e1, 1e2, 1e3, 1e4, 1e5):
                 estimate = 1.25 * h * math.sqrt(1.0 / beta)
                 # the fluid's CFL guard (lid speed 1) bounds dt by about h
                 hi = min(64 * estimate, 0.99 * h)
                 lo = min(estimate / 4, hi / 4)
-                tag = "fsi_stability_%s_n%d_b%g" % (interaction, n, beta)
-                s_hi = stability_case(n, beta, interaction, hi, tag + "_hi")
+                tag = "fsi_stability_%s_n%d_r%d_b%g" % (interaction, n, refinements, beta)
+                s_hi = stability_case(n, beta, interaction, hi, tag + "_hi", refinements)
                 reason = ""
                 if stable(s_hi):
                     lo = hi
                     reason = "CFL bound (stable at 0.99 h)" if hi == 0.99 * h else "stable at 64x the estimate"
                 else:
-                    s_lo = stability_case(n, beta, interaction, lo, tag + "_lo")
+                    s_lo = stability_case(n, beta, interaction, lo, tag + "_lo", refinements)
                     if not stable(s_lo):
-                        rows.append([interaction, "%d^2" % n, fmt(beta), fmt(beta / mu), fmt(estimate), "", "", "",
+                        rows.append([interaction, grid, fmt(beta), fmt(beta / mu), fmt(estimate), "", "", "",
                                      "unstable at a quarter of the estimate: " + s_lo.get("_stderr", "")[:60]])
                         continue
                     for k in range(8):
                         mid = math.sqrt(lo * hi)
-                        s_mid = stability_case(n, beta, interaction, mid, tag + "_%d" % k)
+                        s_mid = stability_case(n, beta, interaction, mid, tag + "_%d" % k, refinements)
                         if stable(s_mid):
                             lo = mid
                         else:
@@ -287,8 +291,8 @@ def stability():
                     reason = (s_hi.get("_stderr", "") or "min J %.2g, area drift %.2g" % (
                         s_hi.get("structure_min_J", 0), s_hi.get("structure_area_drift_max", 0)))[:70]
                 constant = lo / (h * math.sqrt(1.0 / beta))
-                points.append((interaction, n, beta, constant, reason.startswith("CFL")))
-                rows.append([interaction, "%d^2" % n, fmt(beta), fmt(beta / mu), fmt(estimate), fmt(lo),
+                points.append((interaction, (n, refinements), beta, constant, reason.startswith("CFL")))
+                rows.append([interaction, grid, fmt(beta), fmt(beta / mu), fmt(estimate), fmt(lo),
                              fmt(lo / estimate), fmt(constant), reason])
     ifedrun.write_table("fsi_study.py", "stability", "fsi_stability",
                         ["coupling", "grid", "Beta (Pa)", "Beta / mu_s", "1.25 h sqrt(rho/Beta) (s)",
@@ -309,12 +313,12 @@ def stability():
         return
     fig, ax = plt.subplots(figsize=(6, 4))
     for interaction, marker in (("nodal", "o"), ("elemental", "s")):
-        for n, colour in ((32, "tab:blue"), (64, "tab:orange")):
+        for n, colour in (((32, 2), "tab:blue"), ((64, 2), "tab:orange"), ((32, 1), "tab:green")):
             mine = [(b / mu, c, cfl) for (i, m, b, c, cfl) in points if i == interaction and m == n]
             ax.loglog([x for x, c, cfl in mine], [c for x, c, cfl in mine], color=colour, linestyle=":")
             # filled: the volumetric limit found; hollow: stable up to the fluid's CFL bound (a lower bound)
             ax.loglog([x for x, c, cfl in mine if not cfl], [c for x, c, cfl in mine if not cfl], marker=marker,
-                      color=colour, linestyle="", label="%s, %d^2" % (interaction, n))
+                      color=colour, linestyle="", label="%s, %d^2, disk refinements %d" % (interaction, n[0], n[1]))
             ax.loglog([x for x, c, cfl in mine if cfl], [c for x, c, cfl in mine if cfl], marker=marker,
                       color=colour, linestyle="", markerfacecolor="none")
     ax.axhline(1.25, color="k", linestyle="--", label="the paper's 1.25")
