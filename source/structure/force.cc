@@ -365,19 +365,28 @@ namespace ifed
     template <int dim>
     ForceSet<dim>::~ForceSet() = default;
 
+    namespace
+    {
+      /** Whether two maps hold the same elements on this rank, in the same order (no communication). */
+      bool
+      same_local_elements(const Epetra_BlockMap &a, const Epetra_BlockMap &b)
+      {
+        if (&a == &b)
+          return true;
+        if (a.NumMyElements() != b.NumMyElements())
+          return false;
+        TrilinosWrappers::types::int_type *ga = nullptr, *gb = nullptr;
+        a.MyGlobalElementsPtr(ga);
+        b.MyGlobalElementsPtr(gb);
+        return std::equal(ga, ga + a.NumMyElements(), gb);
+      }
+    } // namespace
+
     template <int dim>
     bool
     ForceSet<dim>::has_part_layout(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &v)
     {
-      const Epetra_BlockMap &a = v.trilinos_partitioner(), &b = part.reference_position.trilinos_partitioner();
-      if (&a == &b)
-        return true;
-      if (a.NumMyElements() != b.NumMyElements())
-        return false;
-      TrilinosWrappers::types::int_type *ga = nullptr, *gb = nullptr;
-      a.MyGlobalElementsPtr(ga);
-      b.MyGlobalElementsPtr(gb);
-      return std::equal(ga, ga + a.NumMyElements(), gb);
+      return same_local_elements(v.trilinos_partitioner(), part.reference_position.trilinos_partitioner());
     }
 
     template <int dim>
@@ -414,9 +423,15 @@ namespace ifed
       state.velocity.reinit(n);
       state.time = t;
       state.load = load;
-      // the same test on every rank (the layouts are made alike), so all
-      // take the same path through the collective calls below
-      const bool fast = Utilities::MPI::min(int(has_part_layout(part, u) && has_part_layout(part, v)), part.comm) > 0;
+      // the same choices on every rank, so that all take the same path
+      // through the collective calls below: the fast path (vectors of the
+      // part's layout), and whether its local layout is (re)built (for
+      // another part, or one made anew at the same address)
+      int choices[2] = {int(has_part_layout(part, u) && has_part_layout(part, v)),
+                        int(local.part == &part &&
+                            same_local_elements(local.sums->Map(), part.reference_position.trilinos_partitioner()))};
+      Utilities::MPI::min(ArrayView<const int>(choices, 2), part.comm, ArrayView<int>(choices, 2));
+      const bool fast = choices[0] > 0, current = choices[1] > 0;
       if (!fast)
         {
           b = 0;
@@ -434,7 +449,7 @@ namespace ifed
           b.compress(VectorOperation::add);
           return;
         }
-      if (local.part != &part)
+      if (!current)
         build_local_layout(part);
       const double *uv = u.trilinos_vector()[0], *vv = v.trilinos_vector()[0];
       local.sums->PutScalar(0.0);
