@@ -24,6 +24,18 @@ sys.path.insert(0, os.path.dirname(__file__))
 import ifedrun  # noqa: E402
 
 
+def pyplot():
+    """matplotlib's pyplot without a display, or None (and a line saying so) where it is missing."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        return plt
+    except ImportError:
+        print("(no matplotlib: no PNG)")
+        return None
+
+
 def fmt(x, digits=3):
     if x is None:
         return "-"
@@ -304,12 +316,8 @@ def stability():
                         "is stable if it finishes with min J > 0.5 and an area drift below 1 %; the largest stable "
                         "dt by bisection in log dt (8 steps: within 2.5 %) between a quarter of the estimate and 64x "
                         "it (or 0.99 h, the fluid's CFL bound at the lid). Elemental: consistent mass, point density 2.")
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("(no matplotlib: no PNG)")
+    plt = pyplot()
+    if plt is None:
         return
     fig, ax = plt.subplots(figsize=(6, 4))
     for interaction, marker in (("nodal", "o"), ("elemental", "s")):
@@ -532,12 +540,8 @@ def trade():
                         "elemental: Point density 2, consistent mass. Cost: seconds per FSI step on one rank (one run "
                         "each: +-20 % noise on this machine). Pareto 'front': no other setting is both cheaper and "
                         "more accurate in p L1.")
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("(no matplotlib: no PNG)")
+    plt = pyplot()
+    if plt is None:
         return
     fig, ax = plt.subplots(figsize=(8, 6))
     sizes = {32: 12, 64: 30, 128: 60}
