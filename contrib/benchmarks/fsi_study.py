@@ -8,7 +8,8 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py shell_split  # the shell's pressure jump: nodal, elemental, elemental with split forces
   python3 contrib/benchmarks/fsi_study.py stability    # the largest stable dt against Beta and h (disk in the cavity), by bisection
-  python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (lumped, consistent) over N
+  python3 contrib/benchmarks/fsi_study.py band     # the elastic band under a differential pressure over N, against its static reference
+  python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
   python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py scaling  # 1 against 2 ranks in interleaved pairs: ex0 and the 3D sphere in the cavity
@@ -339,9 +340,51 @@ def stability():
     fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_stability.png"), dpi=120)
 
 
+def band_mesh(n):
+    """The band's rectangle for n cells across the channel: elements of about the fluid's h."""
+    k = max(2, int(round(n / 10.0)))
+    return "%d, %d, 1" % (k, 10 * k)
+
+
+def band_reference():
+    """The static reference (parameters/elastic_band_2d_static.prm) on a fine mesh: the centre's and right face's u_x."""
+    s, _, _ = ifedrun.run("elastic_band_2d_static.prm", {"Structure/Mesh/Beam subdivisions": band_mesh(240),
+                                                         "Structure/Write VTU": "false"}, "fsi_band_static")
+    return s["centre_x_mm"] / 1e3 - 1.0, s["right_x_mm"] / 1e3 - 1.05
+
+
+def band():
+    """The elastic band (parameters/elastic_band_2d.prm) over N, nodal and elemental, dt = h/32, to t = 20."""
+    ref_centre, ref_right = band_reference()
+    rows = []
+    for n in (16, 32, 64):
+        for interaction in ("elemental", "nodal"):
+            h = 1.0 / n
+            s, wall, _ = ifedrun.run("elastic_band_2d.prm",
+                                     {"Structure/Mesh/Beam subdivisions": band_mesh(n), "Structure/Write VTU": "false",
+                                      "Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(h / 32),
+                                      "Fluid/Output/Write VTU": "false", "Coupling/Interaction": interaction},
+                                     "fsi_band_n%d_%s" % (n, interaction), timeout=7200)
+            c = s.get("centre_ux")
+            rows.append(["%d x %d" % (2 * n, n), interaction, fmt(s.get("left_p"), 7), fmt(s.get("right_p"), 7),
+                         fmt(s.get("velocity_error_l1")), fmt(s.get("velocity_error_l2")),
+                         fmt(s.get("velocity_error_linf")), fmt(c, 5),
+                         fmt(abs(c - ref_centre) / ref_centre) if c is not None else "",
+                         fmt(s.get("structure_area_drift_max")), fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    ifedrun.write_table("fsi_study.py", "band", "fsi_band",
+                        ["grid", "coupling", "p left", "p right", "u L1", "u L2", "u Linf", "centre u_x (m)",
+                         "centre u_x error", "area drift", "ms per step", "wall (s)", "status"], rows,
+                        "Elastic band under a differential pressure (parameters/elastic_band_2d.prm: exact steady "
+                        "state u = 0, p = +5 left (probe at (0.5, 0.5)) and -5 right (probe at (1.5, 0.5))), "
+                        "P2 elements of about h, BSPLINE_3, dt = h/32, values at t = 20 on one rank. The centre's "
+                        "steady deflection against the incompressible static solution of "
+                        "parameters/elastic_band_2d_static.prm on a 24 x 240 mesh: u_x = %.6f m (the right face's "
+                        "middle %.6f m)." % (ref_centre, ref_right))
+
+
 def coupling():
     rows = []
-    for interaction, mass in (("nodal", "lumped"), ("elemental", "lumped"), ("elemental", "consistent")):
+    for interaction, mass in (("nodal", "lumped"), ("elemental", "consistent")):
         for n in (32, 64, 128):
             s, wall, _ = equilibrium_case(n, {"Coupling/Interaction": interaction, "Coupling/Mass matrix": mass},
                                           "fsi_coupling_%s_%s_n%d" % (interaction, mass, n))
@@ -566,4 +609,4 @@ if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
-     "stability": stability}[study]()
+     "stability": stability, "band": band}[study]()

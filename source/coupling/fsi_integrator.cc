@@ -147,11 +147,13 @@ namespace ifed
                         "size is d fluid cells gets max(ceil(density d), degree + 1) points per direction "
                         "(IBAMR's IB_point_density).");
       prm.declare_entry("Mass matrix",
-                        "lumped",
+                        "consistent",
                         Patterns::Selection("lumped|consistent"),
                         "elemental: the mass matrix of the force-density and velocity projections, the "
-                        "nodal-quadrature lumped one (a division) or the consistent one (Jacobi-preconditioned "
-                        "CG from the extrapolation of the last two steps' solutions, tolerance 1e-12).");
+                        "consistent one (preconditioned CG from the extrapolation of the last two steps' "
+                        "solutions, tolerance 1e-12) or the nodal-quadrature lumped one (a division; P1 only: "
+                        "for P2 it is not the row sum of the Gauss-point projection, whose vertex functions "
+                        "integrate to 0 on triangles, so the vertices would not follow the fluid).");
       prm.declare_entry("Split forces",
                         "false",
                         Patterns::Bool(),
@@ -176,6 +178,14 @@ namespace ifed
                         Patterns::Double(0),
                         "C of the volumetric stability estimate dt <= C h sqrt(rho / Beta) of explicit "
                         "coupling (the paper's 1.25); a Time step above it is refused before any work.");
+      prm.declare_entry("Wall contact",
+                        "",
+                        Patterns::Anything(),
+                        "Wall sides of the fluid box the structure may touch (e.g. 'y-, y+' for a band "
+                        "clamped between two walls): its nodes may lie on such a wall or up to a quarter "
+                        "cell beyond it; the force spread beyond the wall is taken by the wall and the "
+                        "velocity beyond it is the fluid's ghost values (the reflection of the wall's "
+                        "velocity). Elsewhere a node must keep the kernel's support inside the box.");
       prm.declare_entry("Enclosed boundary id",
                         "-1",
                         Patterns::Integer(-1, 254),
@@ -200,6 +210,14 @@ namespace ifed
       series_interval      = prm.get_integer("Series interval");
       stability_constant   = prm.get_double("Stability constant");
       enclosed_boundary_id = prm.get_integer("Enclosed boundary id");
+      for (const std::string &name : Utilities::split_string_list(prm.get("Wall contact")))
+        {
+          unsigned int side = 0;
+          while (side < 6 && name != fluid::side_name(side))
+            ++side;
+          require(side < 6, "Coupling/Wall contact: <" + name + "> is not a side (x-, x+, y-, y+, z-, z+)");
+          wall_contact[side] = true;
+        }
       prm.leave_subsection();
     }
 
@@ -217,6 +235,11 @@ namespace ifed
       , part(sp, comm)
       , fluid(fp, comm, Utilities::MPI::this_mpi_process(comm) == 0 ? log.get_stream() : quiet)
     {
+      require(prm.interaction != "elemental" || prm.consistent_mass || sp.degree == 1,
+              "Coupling/Mass matrix = lumped with Interaction = elemental needs Structure/Element degree = 1: the "
+              "P2 nodal-quadrature mass is not the row sum of the Gauss-point projection (a P2 vertex function "
+              "integrates to 0 on a triangle, to a negative value on a tetrahedron), so the vertices would not "
+              "follow the fluid; use Mass matrix = consistent");
       require(!sp.mixed_pressure,
               "Structure/Discretisation/Volumetric formulation = mixed is for quasi-static scenes; the coupling "
               "takes pointwise or mean dilatation");
@@ -255,9 +278,13 @@ namespace ifed
         forces.add(std::make_unique<structure::FollowerPressure<dim>>(part, sp.pressure));
       if (!sp.springs.empty())
         forces.add(std::make_unique<structure::NormalSprings<dim>>(part, sp.springs));
+      if (!sp.tethers.empty())
+        forces.add(std::make_unique<structure::Tether<dim>>(part, sp.tethers, Tensor<1, dim>()));
+      if (!sp.body_damping.empty())
+        forces.add(std::make_unique<structure::BodyDamping<dim>>(part, sp.body_damping));
       require(sp.dirichlet.empty(),
               "Structure/Boundary conditions/Dirichlet: an immersed structure has no fixed DoFs (hold it with "
-              "springs instead)");
+              "Tethers or Normal springs instead)");
 
       // the owned nodes and their dim DoFs
       {
@@ -297,8 +324,17 @@ namespace ifed
 
       fluid.setup();
       fluid.start_run(true);
-      transfer = std::make_unique<MacTransfer<dim>>(MacGrid{fluid.layout(), fluid.lower_corner(), fluid.cell_size()},
-                                                    Kernel(prm.kernel));
+      MacGrid grid{fluid.layout(), fluid.lower_corner(), fluid.cell_size()};
+      for (unsigned int side = 0; side < 6; ++side)
+        if (prm.wall_contact[side])
+          {
+            require(side < 2 * dim && fp.side_type[side] == "wall",
+                    std::string("Coupling/Wall contact: side ") + fluid::side_name(side) +
+                      " is not a wall of the fluid box (Fluid/Boundary/" + fluid::side_name(side) + " = " +
+                      (side < 2 * dim ? fp.side_type[side] : std::string("none in 2D")) + ")");
+            grid.contact[side] = true;
+          }
+      transfer = std::make_unique<MacTransfer<dim>>(grid, Kernel(prm.kernel));
       for (unsigned int c = 0; c < dim; ++c)
         mean_velocity[c].assign(fluid.layout().size, 0.0);
 
@@ -347,6 +383,11 @@ namespace ifed
       if (dim == 3)
         columns.push_back("force_z");
       columns.push_back("min_J");
+      if (!sp.probes.empty())
+        probes = std::make_unique<structure::MeshProbes<dim>>(part, sp.probes);
+      for (const auto &probe : sp.probes)
+        for (unsigned int d = 0; d < dim; ++d)
+          columns.push_back(probe.name + "_u" + std::string(1, "xyz"[d]));
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         series = CsvSeries(sp.output_directory + "/structure_series.csv", columns);
       check_state(displacement);
@@ -436,8 +477,8 @@ namespace ifed
           s << "Coupling: at step " << n_steps << " (t = " << fluid.time() << ") a structure node comes within "
             << distance << " cells of a wall or open side of the fluid box; kernel " << prm.kernel << " needs "
             << 0.5 * transfer->kernel().support() + 1.0
-            << ": the structure is leaving the fluid domain (enlarge the box or move the structure; the series "
-               "so far is kept)";
+            << " (-0.25, beyond it, at a Coupling/Wall contact side): the structure is leaving the fluid domain "
+               "(enlarge the box or move the structure; the series so far is kept)";
           if (Utilities::MPI::this_mpi_process(comm) == 0)
             series.flush();
           throw InputError(s.str());
@@ -986,6 +1027,14 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         row.push_back(last_total_force[c]);
       row.push_back(J_min);
+      if (probes)
+        {
+          import_ghosts(displacement, ghosted_work);
+          probe_displacements = probes->displacements(ghosted_work);
+          for (const auto &u : probe_displacements)
+            for (unsigned int d = 0; d < dim; ++d)
+              row.push_back(u[d]);
+        }
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         {
           series.add_row(row);
@@ -1121,6 +1170,10 @@ namespace ifed
           s.set("enclosed_" + measure + "_drift_max", max_enclosed_drift);
         }
       s.set("structure_min_J", min_J);
+      // the probes' displacements at the last recorded row (m)
+      for (unsigned int i = 0; i < probe_displacements.size(); ++i)
+        for (unsigned int d = 0; d < dim; ++d)
+          s.set(sp.probes[i].name + "_u" + std::string(1, "xyz"[d]), probe_displacements[i][d]);
       s.set("structure_state_checksum", state_checksum());
       if (prm.interaction == "elemental")
         {

@@ -48,6 +48,10 @@ namespace ifed
       , wide(grid_.layout.with_ghost(kernel.reach()))
       , local_only(n_ranks_of(grid_.layout.comm) == 1)
     {
+      const bool any_contact = std::find(grid.contact.begin(), grid.contact.end(), true) != grid.contact.end();
+      require(!any_contact || grid.layout.ghost >= kernel.reach(),
+              "Coupling/Wall contact with kernel " + kernel.name() + " needs Fluid/Ghost width >= " +
+                std::to_string(kernel.reach()) + " (the fluid's velocity beyond the wall)");
       const auto                      boxes = grid.layout.boxes();
       std::array<std::vector<int>, 3> splits; // the boxes' lower ends per direction
       for (unsigned int d = 0; d < dim; ++d)
@@ -354,6 +358,35 @@ namespace ifed
 
     template <int dim>
     void
+    MacTransfer<dim>::copy_boundary_ghosts(const std::vector<double> &u, const int c, std::vector<double> &w) const
+    {
+      const fluid::Layout &L = grid.layout;
+      for (unsigned int d = 0; d < dim; ++d)
+        for (unsigned int hi = 0; hi < 2; ++hi)
+          {
+            if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)))
+              continue;
+            // the entries both layouts store, beyond the side in direction d
+            // (the upper wall's own face, c == d, is owned)
+            fluid::Index3 b, e;
+            for (unsigned int a = 0; a < 3; ++a)
+              {
+                b[a] = std::max(L.lo[a], wide.lo[a]);
+                e[a] = std::min(L.lo[a] + L.ext[a], wide.lo[a] + wide.ext[a]);
+              }
+            if (hi)
+              b[d] = std::max(b[d], L.n[d] + (int(d) == c ? 1 : 0));
+            else
+              e[d] = std::min(e[d], 0);
+            for (int k = b[2]; k < e[2]; ++k)
+              for (int j = b[1]; j < e[1]; ++j)
+                for (int i = b[0]; i < e[0]; ++i)
+                  w[wide.index(i, j, k)] = u[L.index(i, j, k)];
+          }
+    }
+
+    template <int dim>
+    void
     MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u, std::vector<Tensor<1, dim>> &U)
     {
       for (unsigned int c = 0; c < dim; ++c)
@@ -365,6 +398,7 @@ namespace ifed
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
                 work[c][wide.index(i, j, k)] = u[c][grid.layout.index(i, j, k)];
+          copy_boundary_ghosts(u[c], int(c), work[c]);
           wide.exchange(work[c]);
         }
       // one rank: straight into U, in the points' own order
@@ -412,10 +446,12 @@ namespace ifed
     MacTransfer<dim>::first_point_off_limits(const std::vector<Point<dim>> &X, double &distance_in_cells) const
     {
       // the whole stencil of every component inside the domain: half the
-      // support plus the half-cell stagger plus the cell a point may sit in
-      const double limit = 0.5 * delta.support() + 1.0;
-      long long    bad   = -1;
-      double       dist  = 0;
+      // support plus the half-cell stagger plus the cell a point may sit in;
+      // at a contact side a quarter cell beyond it (the stencil then stays
+      // within the kernel's reach of ghosts)
+      const double inside = 0.5 * delta.support() + 1.0, beyond = -0.25;
+      long long    bad    = -1;
+      double       dist   = 0;
       for (std::size_t q = 0; q < X.size() && bad < 0; ++q)
         for (unsigned int d = 0; d < dim; ++d)
           {
@@ -423,13 +459,15 @@ namespace ifed
               continue;
             const double lo = (X[q][d] - grid.lower[d]) / grid.h;
             const double hi = grid.layout.n[d] - lo;
-            const double m  = std::min(lo, hi);
-            if (!(m >= limit))
-              {
-                bad  = (long long)q;
-                dist = m;
-                break;
-              }
+            for (const auto &[m, side] : {std::make_pair(lo, 2 * d), std::make_pair(hi, 2 * d + 1)})
+              if (!(m >= (grid.contact[side] ? beyond : inside)))
+                {
+                  bad  = (long long)q;
+                  dist = m;
+                  break;
+                }
+            if (bad >= 0)
+              break;
           }
       // the lowest rank with a bad point reports it
       int rank = 0;

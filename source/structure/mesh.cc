@@ -1,4 +1,5 @@
 // ifed-heart: structure meshes.
+#include <deal.II/base/function_parser.h>
 #include <deal.II/base/mpi.h>
 
 #include <deal.II/grid/grid_generator.h>
@@ -52,14 +53,15 @@ namespace ifed
       void
       build_box(const StructureParameters &p, Triangulation<dim> &tria)
       {
-        Point<dim>                p1;
+        Point<dim>                p0, p1;
         std::vector<unsigned int> reps(dim);
         for (unsigned int d = 0; d < dim; ++d)
           {
-            p1[d]   = p.beam_size[d];
+            p0[d]   = p.beam_origin[d];
+            p1[d]   = p.beam_origin[d] + p.beam_size[d];
             reps[d] = p.beam_subdivisions[d];
           }
-        GridGenerator::subdivided_hyper_rectangle_with_simplices(tria, reps, Point<dim>(), p1);
+        GridGenerator::subdivided_hyper_rectangle_with_simplices(tria, reps, p0, p1);
         for (const auto &cell : tria.active_cell_iterators())
           for (const auto f : cell->face_indices())
             if (cell->face(f)->at_boundary())
@@ -68,9 +70,9 @@ namespace ifed
                 const double     tol = 1e-8 * p.beam_size[0];
                 for (unsigned int d = 0; d < dim; ++d)
                   {
-                    if (std::abs(c[d]) < tol)
+                    if (std::abs(c[d] - p0[d]) < tol)
                       cell->face(f)->set_boundary_id(1 + 2 * d);
-                    else if (std::abs(c[d] - p.beam_size[d]) < tol)
+                    else if (std::abs(c[d] - p1[d]) < tol)
                       cell->face(f)->set_boundary_id(2 + 2 * d);
                   }
               }
@@ -146,6 +148,30 @@ namespace ifed
           for (const auto f : cell->face_indices())
             if (cell->face(f)->at_boundary())
               cell->face(f)->set_boundary_id(2);
+      }
+
+      /** Structure/Mesh/Material regions on the built mesh (coordinates in m). */
+      template <int dim>
+      void
+      assign_material_regions(const StructureParameters &p, Triangulation<dim> &tria)
+      {
+        const std::string where = "Structure/Mesh/Material regions";
+        for (const auto &[id, expression] : p.material_regions)
+          {
+            FunctionParser<dim> f(1);
+            try
+              {
+                f.initialize(dim == 2 ? "x,y" : "x,y,z", expression, {});
+              }
+            catch (...)
+              {
+                throw InputError(where + ": cannot parse <" + expression + "> (an expression of " +
+                                 (dim == 2 ? "x, y" : "x, y, z") + ")");
+              }
+            for (const auto &cell : tria.active_cell_iterators())
+              if (f.value(Point<dim>(cell->center() / p.length_unit)) != 0)
+                cell->set_material_id(id);
+          }
       }
     } // namespace
 
@@ -329,6 +355,7 @@ namespace ifed
         GridTools::scale(p.length_unit, tria);
       if (p.mesh_source != "shell" && p.mesh_source != "ball") // refined on their spheres above
         tria.refine_global(p.global_refinements);
+      assign_material_regions(p, tria);
     }
 
     void
@@ -452,6 +479,7 @@ namespace ifed
         GridTools::scale(p.length_unit, tria);
       if (p.mesh_source == "rectangle")
         tria.refine_global(p.global_refinements);
+      assign_material_regions(p, tria);
     }
 
     template <int dim>
@@ -489,6 +517,11 @@ namespace ifed
         need(d.first, bc + "Pressure");
       for (const auto &d : p.springs)
         need(d.first, bc + "Normal springs");
+      for (const auto *m : {&p.tethers, &p.body_damping})
+        for (const auto &d : *m)
+          require(material_ids.count(d.first) > 0,
+                  bc + (m == &p.tethers ? "Tethers" : "Body damping") + ": material id " + std::to_string(d.first) +
+                    " does not occur in mesh <" + mesh_name + ">");
       if (p.cavity_id >= 0)
         need(p.cavity_id, "Structure/Measurements/Cavity boundary id");
       if (p.fibre_rule == "laplace_transmural")

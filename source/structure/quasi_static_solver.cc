@@ -26,6 +26,7 @@
 #include <ifed/base/units.h>
 #include <ifed/structure/activation.h>
 #include <ifed/structure/mesh.h>
+#include <ifed/structure/probes.h>
 #include <ifed/structure/quasi_static_solver.h>
 #include <ifed/structure/thick_cylinder.h>
 
@@ -47,44 +48,6 @@ namespace ifed
     namespace
     {
       const double nan = std::numeric_limits<double>::quiet_NaN();
-
-      /** Unit-cell coordinates of @p x in the straight simplex of @p cell. */
-      template <int dim>
-      Point<dim>
-      affine_unit_point(const typename Triangulation<dim>::cell_iterator &cell, const Point<dim> &x)
-      {
-        Tensor<2, dim> M;
-        for (unsigned int k = 0; k < dim; ++k)
-          for (unsigned int d = 0; d < dim; ++d)
-            M[d][k] = cell->vertex(k + 1)[d] - cell->vertex(0)[d];
-        const Tensor<1, dim> xi = invert(M) * (x - cell->vertex(0));
-        return Point<dim>(xi);
-      }
-
-      template <int dim>
-      bool
-      inside_unit_simplex(const Point<dim> &xi, const double tol)
-      {
-        double sum = 0;
-        for (unsigned int d = 0; d < dim; ++d)
-          {
-            if (xi[d] < -tol)
-              return false;
-            sum += xi[d];
-          }
-        return sum <= 1 + tol;
-      }
-
-      /** The first dim coordinates of a 3D point. */
-      template <int dim>
-      Point<dim>
-      leading(const Point<3> &x)
-      {
-        Point<dim> p;
-        for (unsigned int d = 0; d < dim; ++d)
-          p[d] = x[d];
-        return p;
-      }
 
       /**
        * Right preconditioner of the mixed saddle-point system
@@ -238,6 +201,8 @@ namespace ifed
         forces.add(std::make_unique<FollowerPressure<dim>>(part, parameters.pressure));
       if (!parameters.springs.empty())
         forces.add(std::make_unique<NormalSprings<dim>>(part, parameters.springs));
+      if (!parameters.tethers.empty())
+        forces.add(std::make_unique<Tether<dim>>(part, parameters.tethers, Tensor<1, dim>()));
 
       if constexpr (dim == 3)
         if (!parameters.fibre_file.empty())
@@ -874,43 +839,14 @@ namespace ifed
     QuasiStaticSolver<dim>::probe_positions() const
     {
       std::vector<Point<3>> out;
-      const unsigned int    rank = Utilities::MPI::this_mpi_process(comm);
-      for (const auto &probe : parameters.probes)
+      if (!probes)
+        probes = std::make_unique<MeshProbes<dim>>(part, parameters.probes);
+      const std::vector<Tensor<1, dim>> u = probes->displacements(solution);
+      for (unsigned int i = 0; i < probes->size(); ++i)
         {
-          // Find a locally owned cell holding the point (barycentric test on
-          // the straight tet; deal.II 9.4's point location on simplices is
-          // unreliable), evaluate X + u there, and take the lowest rank's.
-          Point<3>     x;
-          const Point<dim> X = leading<dim>(probe.position);
-          unsigned int found = numbers::invalid_unsigned_int;
-          const double tol   = 1e-10;
-          for (const auto &cell : part.dof_handler.active_cell_iterators())
-            if (cell->is_locally_owned())
-              {
-                const Point<dim> xi = affine_unit_point<dim>(cell, X);
-                if (!inside_unit_simplex(xi, tol))
-                  continue;
-                const Quadrature<dim> q(std::vector<Point<dim>>(1, xi),
-                                      std::vector<double>(1, 1.0));
-                FEValues<dim>         fev(*part.mapping,
-                                *part.fe,
-                                q,
-                                update_values | update_quadrature_points);
-                fev.reinit(cell);
-                std::vector<Tensor<1, dim>> u(1);
-                fev[FEValuesExtractors::Vector(0)].get_function_values(solution,
-                                                                       u);
-                for (unsigned int d = 0; d < dim; ++d)
-                  x[d] = fev.quadrature_point(0)[d] + u[0][d];
-                found = rank;
-                break;
-              }
-          const unsigned int owner = Utilities::MPI::min(found, comm);
-          require(owner != numbers::invalid_unsigned_int,
-                  "Structure/Measurements/Probes: probe <" + probe.name +
-                    "> lies outside the mesh");
-          for (unsigned int d = 0; d < 3; ++d)
-            x[d] = Utilities::MPI::sum(rank == owner ? x[d] : 0.0, comm);
+          Point<3> x;
+          for (unsigned int d = 0; d < dim; ++d)
+            x[d] = probes->reference_points()[i][d] + u[i][d];
           out.push_back(x);
         }
       return out;

@@ -197,6 +197,17 @@ namespace ifed
                           Patterns::List(Patterns::Double(0), 3, 3),
                           "Beam extent in x, y, z, in <Length unit>. Boundary "
                           "ids: x=0: 1, x=L: 2, y=0: 3, y=W: 4, z=0: 5, z=H: 6.");
+        prm.declare_entry("Beam origin",
+                          "0, 0, 0",
+                          Patterns::List(Patterns::Double(), 3, 3),
+                          "beam, rectangle: the lower corner, in <Length unit> (boundary ids as above, on the "
+                          "sides of the shifted box).");
+        prm.declare_entry("Material regions",
+                          "",
+                          Patterns::Anything(),
+                          "'id: expression; ...' of x, y (z) in <Length unit>: every cell whose centre makes "
+                          "the expression nonzero gets the material id (the last region that holds it wins; "
+                          "other cells keep the mesh's), e.g. '1: y < 0.1 || y > 0.9'.");
         prm.declare_entry("Beam subdivisions",
                           "10, 1, 1",
                           Patterns::List(Patterns::Integer(1), 3, 3),
@@ -328,6 +339,18 @@ namespace ifed
                           Patterns::Anything(),
                           "Normal spring stiffness per boundary id, kPa/mm, "
                           "e.g. '2: 1.0' (the quasi-static pericardium).");
+        prm.declare_entry("Tethers",
+                          "",
+                          Patterns::Anything(),
+                          "Tether stiffness kappa per material id, kPa/<Length unit>^2, e.g. '1: 1e3': the "
+                          "cells of that material are pulled to their reference positions by the force "
+                          "density kappa (X - x) (a held body: the blocks of the elastic band, the cylinder "
+                          "of Turek & Hron 2006).");
+        prm.declare_entry("Body damping",
+                          "",
+                          Patterns::Anything(),
+                          "Damping eta per material id, kPa s/<Length unit>^2, e.g. '0: 0.1': the force "
+                          "density -eta U on the cells of that material (immersed scenes).");
         prm.leave_subsection();
 
         prm.enter_subsection("Active contraction");
@@ -456,6 +479,12 @@ namespace ifed
               beam_size[d]         = std::stod(s[d]);
               beam_subdivisions[d] = std::stoi(n[d]);
             }
+          const auto o = Utilities::split_string_list(prm.get("Beam origin"));
+          for (unsigned int d = 0; d < 3; ++d)
+            beam_origin[d] = std::stod(o[d]);
+          material_regions.clear();
+          for (const auto &kv : split_map(prm.get("Material regions"), "Structure/Mesh/Material regions"))
+            material_regions.emplace_back(to_id(kv.first, "Structure/Mesh/Material regions"), kv.second);
         }
         {
           const auto r = Utilities::split_string_list(prm.get("Annulus radii"));
@@ -585,6 +614,19 @@ namespace ifed
               springs[to_id(kv.first, where + "Normal springs")] =
                 k * units::kPa / units::mm;
             }
+          // per material id, >= 0, in kPa / <Length unit>^2 (times s)
+          const auto per_material = [&](const std::string &name) {
+            std::map<unsigned int, double> values;
+            for (const auto &kv : split_map(prm.get(name), where + name))
+              {
+                const double v = to_double(kv.second, where + name);
+                require(v >= 0, where + name + ": the value of material " + kv.first + " must be >= 0");
+                values[to_id(kv.first, where + name)] = v * units::kPa / (length_unit * length_unit);
+              }
+            return values;
+          };
+          tethers      = per_material("Tethers");
+          body_damping = per_material("Body damping");
         }
         prm.leave_subsection();
 

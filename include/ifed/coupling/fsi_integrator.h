@@ -20,10 +20,12 @@
 #include <ifed/fluid/navier_stokes.h>
 #include <ifed/structure/force.h>
 #include <ifed/structure/part.h>
+#include <ifed/structure/probes.h>
 #include <ifed/structure/structure_parameters.h>
 
 #include <limits>
 #include <map>
+#include <array>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -43,12 +45,13 @@ namespace ifed
       std::string  kernel      = "BSPLINE_3";
       std::string  interaction = "nodal";
       double       point_density = 2;         ///< elemental: points per fluid cell along an element
-      bool         consistent_mass = false;   ///< elemental: consistent (CG) or lumped mass solves
+      bool         consistent_mass = true;    ///< elemental: consistent (CG) or lumped mass solves
       bool         split_forces    = false;   ///< elemental: the boundary traction spread from the boundary
       std::string  initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none
       unsigned int series_interval = 1;
       double       stability_constant = 1.25; ///< C of dt <= C h sqrt(rho / beta)
       int          enclosed_boundary_id = -1;  ///< the area/volume inside this boundary is recorded
+      std::array<bool, 6> wall_contact{{false, false, false, false, false, false}}; ///< per side 2 d + upper
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -224,6 +227,8 @@ namespace ifed
       structure::ForceSet<dim>               forces;
       fluid::NavierStokes<dim>               fluid;
       std::unique_ptr<MacTransfer<dim>>      transfer;
+      std::unique_ptr<structure::MeshProbes<dim>> probes;              ///< Structure/Measurements/Probes
+      std::vector<Tensor<1, dim>>                 probe_displacements; ///< at the last recorded row
       /** The dim DoFs of every locally owned node. */
       std::vector<std::array<dealii::types::global_dof_index, dim>> nodes;
       /** Their local indices in owned vectors and in the ghosted reference positions. */

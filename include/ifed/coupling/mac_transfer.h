@@ -19,12 +19,16 @@ namespace ifed
     using dealii::Point;
     using dealii::Tensor;
 
-    /** The grid the points meet: the fluid's layout, its lower corner and spacing. */
+    /**
+     * The grid the points meet: the fluid's layout, its lower corner and
+     * spacing, and the wall sides (index 2 d + upper) that points may touch.
+     */
     struct MacGrid
     {
       fluid::Layout         layout;
       std::array<double, 3> lower;
       double                h;
+      std::array<bool, 6>   contact{{false, false, false, false, false, false}};
     };
 
     /**
@@ -41,7 +45,12 @@ namespace ifed
      * reach (summed into the owners by Layout::accumulate_ghosts) or
      * interpolates from ghosts filled to that reach, and returns the values
      * to the rank that asked. Every rank calls (collective). A point must
-     * keep the kernel's support inside the domain at walls and open sides.
+     * keep the kernel's support inside the domain at walls and open sides,
+     * except at the contact sides of the grid: there it may lie on the wall
+     * or up to a quarter cell beyond it; the force spread beyond the wall is
+     * the wall's, and the velocity beyond it is the fluid's ghost values
+     * (the reflection of its boundary conditions), which interpolate() reads
+     * from the arrays it is given.
      */
     template <int dim>
     class MacTransfer
@@ -84,8 +93,9 @@ namespace ifed
 
       /**
        * The index of the first point that comes closer to a wall or an open
-       * side than the kernel allows, over all ranks (-1: none), and its
-       * distance in cells. Collective.
+       * side than the kernel allows (beyond a contact side by more than a
+       * quarter cell), over all ranks (-1: none), and its distance in cells
+       * (negative beyond the side). Collective.
        */
       long long
       first_point_off_limits(const std::vector<Point<dim>> &X, double &distance_in_cells) const;
@@ -104,6 +114,12 @@ namespace ifed
       template <class Values>
       std::vector<double>
       pack(const Values &values) const;
+      /**
+       * Copy the stored entries of component @p c of @p u that lie beyond a
+       * wall or open side into @p w (on `wide`).
+       */
+      void
+      copy_boundary_ghosts(const std::vector<double> &u, int c, std::vector<double> &w) const;
       /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the periodic box. */
       int
       owner(Point<dim> &x) const;

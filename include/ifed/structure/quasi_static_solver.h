@@ -21,6 +21,7 @@
 #include <ifed/base/summary.h>
 #include <ifed/structure/force.h>
 #include <ifed/structure/part.h>
+#include <ifed/structure/probes.h>
 #include <ifed/structure/structure_parameters.h>
 
 #include <memory>
@@ -170,6 +171,7 @@ namespace ifed
       ForceSet<dim>                                  forces;
       ElasticForce<dim>                             *elastic = nullptr;
       std::unique_ptr<FEValues<dim>>                 mixed_fev; ///< add_mixed_terms()
+      mutable std::unique_ptr<MeshProbes<dim>>       probes;    ///< located at the first probe_positions()
       AffineConstraints<double>                    constraints;
       TrilinosWrappers::SparseMatrix               matrix;
       TrilinosWrappers::MPI::Vector                rhs;

@@ -34,6 +34,9 @@ namespace ifed
       double                gmsh_mesh_size = 2.0; ///< in mesh length units
       std::array<double, 3> beam_size{{10, 1, 1}};
       std::array<unsigned int, 3> beam_subdivisions{{10, 1, 1}};
+      std::array<double, 3> beam_origin{{0, 0, 0}}; ///< lower corner, in mesh units
+      /** (material id, expression of x, y[, z] in mesh units): cells whose centre makes it nonzero get the id. */
+      std::vector<std::pair<unsigned int, std::string>> material_regions;
       std::array<double, 2> annulus_radii{{1, 2}};
       std::array<unsigned int, 2> annulus_subdivisions{{4, 8}};
       std::string           ring_layers = "aligned"; ///< ring: aligned | staggered circles of vertices
@@ -70,6 +73,8 @@ namespace ifed
       std::map<unsigned int, std::array<bool, 3>> dirichlet;
       std::map<unsigned int, double>              pressure; ///< Pa at load 1
       std::map<unsigned int, double>              springs;  ///< Pa/m
+      std::map<unsigned int, double>              tethers;      ///< per material id, Pa/m^2
+      std::map<unsigned int, double>              body_damping; ///< per material id, Pa s/m^2
       double pressure_unit = 1e3; ///< Pa per unit of the pressure values
       std::string pressure_unit_name = "kPa";
 
