@@ -9,6 +9,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py shell_split  # the shell's pressure jump: nodal, elemental, elemental with split forces
   python3 contrib/benchmarks/fsi_study.py stability    # the largest stable dt against Beta and h (disk in the cavity), by bisection
   python3 contrib/benchmarks/fsi_study.py band     # the elastic band under a differential pressure over N, against its static reference
+  python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006: CFD2 (rigid cylinder) and FSI3 over N
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
   python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
@@ -346,10 +347,25 @@ def band_mesh(n):
     return "%d, %d, 1" % (k, 10 * k)
 
 
-def band_reference():
-    """The static reference (parameters/elastic_band_2d_static.prm) on a fine mesh: the centre's and right face's u_x."""
-    s, _, _ = ifedrun.run("elastic_band_2d_static.prm", {"Structure/Mesh/Beam subdivisions": band_mesh(240),
-                                                         "Structure/Write VTU": "false"}, "fsi_band_static")
+# The band's steady state without the fluid: at rest the fluid only transmits
+# the pressures (+5 Pa on the band's left side, boundary id 1; -5 Pa on its
+# right side, id 2) as follower loads, and inside the band its pressure keeps
+# the immersed solid incompressible: the incompressible limit of the band's
+# law (mixed formulation, Beta = 5e5 G) with the same tethered blocks.
+BAND_STATIC = {"Components": "structure", "Structure/Volumetric formulation": "mixed",
+               "Structure/Material 0/Beta": "1e5", "Structure/Material 1/Beta": "1e5",
+               "Structure/Boundary conditions/Pressure": "1: 5; 2: -5",
+               "Structure/Boundary conditions/Pressure unit": "Pa",
+               "Structure/Boundary conditions/Body damping": "",
+               "Structure/Nonlinear solver/Load levels": "0.25, 0.5, 0.75, 1",
+               "Structure/Nonlinear solver/Linear solver": "direct", "Structure/Write VTU": "false"}
+
+
+def band_reference(n=240):
+    """The static reference on a 24 x 240 mesh: the u_x of the band's centre and of its right face's middle (m)."""
+    overrides = dict(BAND_STATIC)
+    overrides["Structure/Mesh/Beam subdivisions"] = band_mesh(n)
+    s, _, _ = ifedrun.run("elastic_band_2d.prm", overrides, "fsi_band_static_%d" % n)
     return s["centre_x_mm"] / 1e3 - 1.0, s["right_x_mm"] / 1e3 - 1.05
 
 
@@ -366,20 +382,102 @@ def band():
                                       "Fluid/Output/Write VTU": "false", "Coupling/Interaction": interaction},
                                      "fsi_band_n%d_%s" % (n, interaction), timeout=7200)
             c = s.get("centre_ux")
-            rows.append(["%d x %d" % (2 * n, n), interaction, fmt(s.get("left_p"), 7), fmt(s.get("right_p"), 7),
+            p_left, p_right = s.get("left_p"), s.get("right_p")
+            rows.append(["%d x %d" % (2 * n, n), interaction, fmt(p_left - 5 if p_left is not None else None),
+                         fmt(p_right + 5 if p_right is not None else None),
                          fmt(s.get("velocity_error_l1")), fmt(s.get("velocity_error_l2")),
                          fmt(s.get("velocity_error_linf")), fmt(c, 5),
                          fmt(abs(c - ref_centre) / ref_centre) if c is not None else "",
                          fmt(s.get("structure_area_drift_max")), fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
     ifedrun.write_table("fsi_study.py", "band", "fsi_band",
-                        ["grid", "coupling", "p left", "p right", "u L1", "u L2", "u Linf", "centre u_x (m)",
+                        ["grid", "coupling", "p left - 5", "p right + 5", "u L1", "u L2", "u Linf", "centre u_x (m)",
                          "centre u_x error", "area drift", "ms per step", "wall (s)", "status"], rows,
                         "Elastic band under a differential pressure (parameters/elastic_band_2d.prm: exact steady "
                         "state u = 0, p = +5 left (probe at (0.5, 0.5)) and -5 right (probe at (1.5, 0.5))), "
                         "P2 elements of about h, BSPLINE_3, dt = h/32, values at t = 20 on one rank. The centre's "
-                        "steady deflection against the incompressible static solution of "
-                        "parameters/elastic_band_2d_static.prm on a 24 x 240 mesh: u_x = %.6f m (the right face's "
+                        "steady deflection against the incompressible static solution (fsi_study.py BAND_STATIC: "
+                        "the same scene as a quasi-static structure under the follower pressures +-5 Pa) on a "
+                        "24 x 240 mesh: u_x = %.6f m (the right face's "
                         "middle %.6f m)." % (ref_centre, ref_right))
+
+
+def periodic_stats(t, y, t0):
+    """Mean and amplitude, (max + min)/2 and (max - min)/2, and frequency of y over t >= t0 (Turek & Hron 2006).
+
+    The frequency counts the upward crossings of the mean (linear interpolation between samples)."""
+    pts = [(a, b) for a, b in zip(t, y) if a >= t0]
+    if len(pts) < 3:
+        return None, None, None
+    ys = [b for _, b in pts]
+    hi, lo = max(ys), min(ys)
+    mean = 0.5 * (hi + lo)
+    ups = []
+    for (a0, b0), (a1, b1) in zip(pts, pts[1:]):
+        if b0 < mean <= b1 and b1 != b0:
+            ups.append(a0 + (mean - b0) * (a1 - a0) / (b1 - b0))
+    freq = (len(ups) - 1) / (ups[-1] - ups[0]) if len(ups) >= 2 else None
+    return mean, 0.5 * (hi - lo), freq
+
+
+# Turek & Hron 2006: CFD2 (steady) and FSI3 (mean, amplitude [frequency]);
+# tip displacements in mm, forces in N/m.
+TH_CFD2 = {"drag": 136.7, "lift": 10.53}
+TH_FSI3 = {"u_x(A)": (-2.69, 2.53, 10.9), "u_y(A)": (1.48, 34.38, 5.3), "drag": (457.3, 22.66, 10.9),
+           "lift": (2.22, 149.78, 5.3)}
+
+
+def series(name):
+    """The rows of a study run's structure_series.csv as a dict of float lists."""
+    import csv
+    with open(os.path.join(ifedrun.WORK, name, "structure_series.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
+
+
+def turek_hron():
+    """CFD2 and FSI3 at 6N x N cells (N = 32, 64, 96 and 32, 64), nodal coupling, BSPLINE_3, one rank."""
+    # (FSI3 to t = 6 s at dt = 4e-4 and 2e-4: about 6 minutes; CFD2 at N = 96 about 8)
+    rows = []
+    for n, dt, refinements in ((32, 4e-4, 2), (64, 2e-4, 3), (96, 1.5e-4, 3)):
+        name = "fsi_th_cfd2_n%d" % n
+        s, wall, _ = ifedrun.run("turek_hron_cfd2.prm", {"Structure/Write VTU": "false", "Fluid/Cells": "%d, %d" % (6 * n, n),
+                                                         "Structure/Mesh/Global refinements": refinements,
+                                                         "Fluid/Time/Time step": repr(dt),
+                                                         "Fluid/Output/Write VTU": "false"}, name, timeout=7200)
+        drag, lift = -s.get("structure_force_x_final", float("nan")), -s.get("structure_force_y_final", float("nan"))
+        rows.append(["CFD2", "%d x %d" % (6 * n, n), "%.4g" % (0.41 / n), "%g" % dt, "", "",
+                     "%.1f (%+.0f %%)" % (drag, 100 * (drag / TH_CFD2["drag"] - 1)),
+                     "%.2f (%+.0f %%)" % (lift, 100 * (lift / TH_CFD2["lift"] - 1)),
+                     fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    for n, dt in ((32, 4e-4), (64, 2e-4)):
+        name = "fsi_th_fsi3_n%d" % n
+        s, wall, _ = ifedrun.run("turek_hron_fsi3.prm", {"Structure/Write VTU": "false", "Fluid/Cells": "%d, %d" % (6 * n, n),
+                                                         "Fluid/Time/Time step": repr(dt),
+                                                         "Fluid/Output/Write VTU": "false"}, name, timeout=7200)
+        z = series(name) if s.get("_returncode") == 0 else {}
+        cells = []
+        for label, key, scale in (("u_x(A)", "A_ux", 1e3), ("u_y(A)", "A_uy", 1e3), ("drag", "force_x", -1),
+                                  ("lift", "force_y", -1)):
+            if not z:
+                cells.append("")
+                continue
+            mean, amp, freq = periodic_stats(z["t"], [scale * v for v in z[key]], 4.0)
+            cells.append("%.3g ± %.3g [%.2f]" % (mean, amp, freq if freq else float("nan")))
+        rows.append(["FSI3", "%d x %d" % (6 * n, n), "%.4g" % (0.41 / n), "%g" % dt] + cells +
+                    [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    ref = ["reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag", "lift")]
+    rows.append(ref + ["", "", ""])
+    ifedrun.write_table("fsi_study.py", "turek_hron", "fsi_turek_hron",
+                        ["case", "grid", "h (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)", "lift (N/m)",
+                         "ms per step", "wall (s)", "status"], rows,
+                        "Turek & Hron 2006 in IBAMR's 2.46 m channel (parameters/turek_hron_cfd2.prm, "
+                        "turek_hron_fsi3.prm), nodal coupling, BSPLINE_3, P2 structure (mesh size 0.01 m), one "
+                        "rank. Drag and lift: -int F dX, the net force of the structure on the fluid. CFD2 (the "
+                        "tethered cylinder alone, steady, Re = 100; disk refinements 2, 3, 3: node spacing 0.8, 0.8, "
+                        "1.2 h): values at t = 5 s, reference drag %g, lift %g "
+                        "N/m. FSI3: mean +- amplitude [frequency in Hz] over 4 <= t <= 6 s, (max + min)/2, "
+                        "(max - min)/2 and the crossings of the mean; the last row is the published FSI3."
+                        % (TH_CFD2["drag"], TH_CFD2["lift"]))
 
 
 def coupling():
@@ -401,8 +499,8 @@ def coupling():
                          "enclosed area drift", "spread force error", "routing + spread + 2 interpolations ms/step",
                          "wall (s)", "status"], rows,
                         "The stretched ring at equilibrium (as in fsi_equilibrium): nodal coupling against the "
-                        "elemental coupling of Griffith & Luo 2017 (Point density 2, lumped or consistent mass "
-                        "matrix), BSPLINE_3, P2, dt = h/4, t = 0.125. Spread force error: |sum_x f h^2 - sum_i b_i| "
+                        "elemental coupling of Griffith & Luo 2017 (Point density 2, consistent mass matrix; the "
+                        "lumped one is refused for P2), BSPLINE_3, P2, dt = h/4, t = 0.125. Spread force error: |sum_x f h^2 - sum_i b_i| "
                         "/ sum_i |b_i|, the largest over the steps.")
 
 
@@ -609,4 +707,4 @@ if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
-     "stability": stability, "band": band}[study]()
+     "stability": stability, "band": band, "turek_hron": turek_hron}[study]()

@@ -1162,6 +1162,9 @@ namespace ifed
       s.set("structure_" + measure + "_final", structure_measure(&centroid));
       for (unsigned int d = 0; d < dim; ++d)
         s.set(std::string("structure_centroid_") + "xyz"[d] + "_final", centroid[d]);
+      // the net force of the structure on the fluid at the last step (N; N/m in 2D)
+      for (unsigned int d = 0; d < dim; ++d)
+        s.set(std::string("structure_force_") + "xyz"[d] + "_final", last_total_force[d]);
       s.set("structure_" + measure + "_drift_max", max_measure_drift);
       if (prm.enclosed_boundary_id >= 0)
         {

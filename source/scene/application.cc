@@ -8,6 +8,7 @@
 
 #include <ifed/base/binary_io.h>
 #include <ifed/base/exceptions.h>
+#include <ifed/base/strings.h>
 #include <ifed/base/summary.h>
 #include <ifed/scene/checkpoint.h>
 #include <ifed/scene/application.h>
@@ -17,6 +18,8 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
 #include <csignal>
 #include <fstream>
 #include <iostream>
@@ -151,12 +154,76 @@ namespace ifed
               "Output directory: cannot create <" + dir + ">");
     }
 
+    /**
+     * A scene file with its include lines replaced by the included files,
+     * whose relative paths are taken from the including file's folder (deal.II
+     * takes them from the working directory), and the file and line each
+     * line came from.
+     */
+    struct SceneText
+    {
+      std::string                                      text;
+      std::vector<std::pair<std::string, unsigned int>> origin;
+    };
+
+    void
+    flatten(const std::string &file, SceneText &out, const unsigned int depth = 0)
+    {
+      require(depth < 16, "parameter file <" + file + ">: includes nested 16 deep (does a file include itself?)");
+      std::ifstream in(file);
+      require(in.good(), "cannot open parameter file <" + file + ">");
+      const std::string::size_type slash  = file.rfind('/');
+      const std::string            folder = slash == std::string::npos ? "" : file.substr(0, slash + 1);
+      std::string                  line;
+      for (unsigned int n = 1; std::getline(in, line); ++n)
+        {
+          const std::string t = trim(line.substr(0, line.find('#')));
+          if ((t.rfind("include", 0) == 0 || t.rfind("INCLUDE", 0) == 0) && t.size() > 7 &&
+              std::isspace(static_cast<unsigned char>(t[7])))
+            {
+              std::string name = trim(t.substr(7));
+              if (!name.empty() && name[0] != '/')
+                name = folder + name;
+              require(std::ifstream(name).good(), "parameter file <" + file + ">, line " + std::to_string(n) +
+                                                    ": cannot open the included file <" + name + ">");
+              flatten(name, out, depth + 1);
+              continue;
+            }
+          out.text += line + "\n";
+          out.origin.emplace_back(file, n);
+        }
+    }
+
+    /** deal.II's "Line <k> of file <f>" in @p message with the file and line that line came from. */
+    std::string
+    with_origin(std::string message, const SceneText &scene)
+    {
+      const std::string key = "Line <";
+      const auto        a   = message.find(key);
+      if (a == std::string::npos)
+        return message;
+      // "Line <k> of file <f>: ..." (deal.II 9.4 leaves the file's bracket open)
+      const auto b = message.find('>', a);
+      const auto f = message.find("of file <", b);
+      if (b == std::string::npos || f == std::string::npos)
+        return message;
+      const auto c = std::min(message.find('>', f), message.find(": ", f));
+      if (c == std::string::npos)
+        return message;
+      const unsigned long k = std::strtoul(message.substr(a + key.size(), b - a - key.size()).c_str(), nullptr, 10);
+      if (k == 0 || k > scene.origin.size())
+        return message;
+      const auto &o = scene.origin[k - 1];
+      return message.substr(0, a) + "Line <" + std::to_string(o.second) + "> of file <" + o.first + ">" +
+             message.substr(message[c] == '>' ? c + 1 : c);
+    }
+
     /** Parse @p file into @p prm (fresh) after declaring everything. */
     void
     parse_scene(const std::string &file, dealii::ParameterHandler &prm)
     {
-      require(std::ifstream(file).good(),
-              "cannot open parameter file <" + file + ">");
+      SceneText scene;
+      flatten(file, scene);
       // First pass: which material ids are there? Unknown subsections are
       // skipped here; the second pass is strict.
       std::vector<unsigned int> ids{0};
@@ -165,7 +232,8 @@ namespace ifed
         declare_scene_parameters(pre, ids);
         try
           {
-            pre.parse_input(file, "", true);
+            std::istringstream text(scene.text);
+            pre.parse_input(text, file, "", true);
             ids = structure::StructureParameters::material_ids_from(pre);
           }
         catch (const InputError &)
@@ -180,7 +248,8 @@ namespace ifed
       declare_scene_parameters(prm, ids);
       try
         {
-          prm.parse_input(file, "", false);
+          std::istringstream text(scene.text);
+          prm.parse_input(text, file, "", false);
         }
       catch (const dealii::ExceptionBase &e)
         {
@@ -191,7 +260,7 @@ namespace ifed
             msg.pop_back();
           const auto b = msg.find_first_not_of(" \n");
           throw InputError("in parameter file <" + file + ">: " +
-                           (b == std::string::npos ? msg : msg.substr(b)));
+                           with_origin(b == std::string::npos ? msg : msg.substr(b), scene));
         }
     }
   } // namespace

@@ -25,13 +25,14 @@ namespace ifed
       mesh_with_gmsh(const std::string &geo,
                      const double       size,
                      const std::string &msh,
-                     const MPI_Comm     comm)
+                     const MPI_Comm     comm,
+                     const int          dim)
       {
         int status = 0;
         if (Utilities::MPI::this_mpi_process(comm) == 0)
           {
             std::ostringstream cmd;
-            cmd << "gmsh -3 -format msh22 -setnumber h " << size << " '" << geo
+            cmd << "gmsh -" << dim << " -format msh22 -setnumber h " << size << " '" << geo
                 << "' -o '" << msh << ".tmp' > '" << msh << ".log' 2>&1"
                 << " && mv '" << msh << ".tmp' '" << msh << "'";
             status = std::system(cmd.str().c_str());
@@ -148,6 +149,41 @@ namespace ifed
           for (const auto f : cell->face_indices())
             if (cell->face(f)->at_boundary())
               cell->face(f)->set_boundary_id(2);
+      }
+
+      /**
+       * Structure/Mesh/File: a gmsh mesh, or a .geo geometry meshed by gmsh
+       * into the output directory; simplices only.
+       */
+      template <int dim>
+      void
+      read_gmsh(const StructureParameters &p,
+                const std::string         &output_directory,
+                const MPI_Comm             comm,
+                Triangulation<dim>        &tria)
+      {
+        std::string msh = p.mesh_file;
+        if (msh.size() > 4 && msh.substr(msh.size() - 4) == ".geo")
+          {
+            msh = output_directory + "/structure_mesh.msh";
+            mesh_with_gmsh(p.mesh_file, p.gmsh_mesh_size, msh, comm, dim);
+          }
+        std::ifstream in(msh);
+        require(static_cast<bool>(in), "Structure/Mesh/File: cannot open mesh file <" + msh + ">");
+        GridIn<dim> grid_in;
+        grid_in.attach_triangulation(tria);
+        try
+          {
+            grid_in.read_msh(in);
+          }
+        catch (const std::exception &e)
+          {
+            throw InputError("Structure/Mesh/File: cannot read gmsh mesh <" + msh + ">: " + e.what());
+          }
+        for (const auto &cell : tria.active_cell_iterators())
+          require(cell->reference_cell() == ReferenceCells::get_simplex<dim>(),
+                  "Structure/Mesh/File: <" + msh + "> holds a cell that is not a " +
+                    (dim == 2 ? "triangle" : "tetrahedron"));
       }
 
       /** Structure/Mesh/Material regions on the built mesh (coordinates in m). */
@@ -325,32 +361,7 @@ namespace ifed
             }
         }
       else
-        {
-          std::string msh = p.mesh_file;
-          if (msh.size() > 4 && msh.substr(msh.size() - 4) == ".geo")
-            {
-              msh = output_directory + "/structure_mesh.msh";
-              mesh_with_gmsh(p.mesh_file, p.gmsh_mesh_size, msh, comm);
-            }
-          std::ifstream in(msh);
-          require(static_cast<bool>(in),
-                  "Structure/Mesh/File: cannot open mesh file <" + msh + ">");
-          GridIn<3> grid_in;
-          grid_in.attach_triangulation(tria);
-          try
-            {
-              grid_in.read_msh(in);
-            }
-          catch (const std::exception &e)
-            {
-              throw InputError("Structure/Mesh/File: cannot read gmsh mesh <" +
-                               msh + ">: " + e.what());
-            }
-          for (const auto &cell : tria.active_cell_iterators())
-            require(cell->reference_cell() == ReferenceCells::Tetrahedron,
-                    "Structure/Mesh/File: <" + msh +
-                      "> holds a cell that is not a tetrahedron");
-        }
+        read_gmsh(p, output_directory, comm, tria);
       if (p.length_unit != 1.0)
         GridTools::scale(p.length_unit, tria);
       if (p.mesh_source != "shell" && p.mesh_source != "ball") // refined on their spheres above
@@ -360,14 +371,16 @@ namespace ifed
 
     void
     build_serial_mesh(const StructureParameters &p,
-                      const std::string &,
-                      const MPI_Comm,
-                      Triangulation<2> &tria)
+                      const std::string         &output_directory,
+                      const MPI_Comm             comm,
+                      Triangulation<2>          &tria)
     {
       if (p.mesh_source == "rectangle")
         {
           build_box(p, tria);
         }
+      else if (p.mesh_source == "file" || p.mesh_source == "turek_hron")
+        read_gmsh(p, output_directory, comm, tria);
       else if (p.mesh_source == "annulus")
         {
           // a polar grid (r, theta) in [R_i, R_o] x [0, pi/2], 2 triangles per

@@ -112,9 +112,12 @@ namespace ifed
         prm.enter_subsection("Mesh");
         prm.declare_entry("Source",
                           "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|ball|rectangle|annulus|ring|disk|polar_disk"),
+                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|ball|rectangle|annulus|ring|disk|polar_disk|"
+                                             "turek_hron"),
                           "3D: beam, lv_ellipsoid, lv_layered, file, shell, ball; 2D (plane "
-                          "strain, triangles): rectangle, annulus, ring, disk, polar_disk. "
+                          "strain, triangles): rectangle, annulus, ring, disk, polar_disk, file, turek_hron "
+                          "(the cylinder and beam of Turek & Hron 2006 meshed by gmsh from "
+                          "mesh/turek_hron.geo with <Mesh size>, in m: material 1 the beam, 2 the cylinder). "
                           "beam: the Land 2015 problem-1 box, hexahedra split "
                           "into 5 tetrahedra each; lv_ellipsoid: the Land "
                           "2015 truncated ellipsoid meshed by gmsh from "
@@ -184,8 +187,12 @@ namespace ifed
                           Patterns::Anything(),
                           "gmsh mesh (.msh v2.2 or v4.1) or geometry (.geo, "
                           "meshed by gmsh with <Mesh size>); relative to the "
-                          "parameter file's folder. Physical volume tags are "
-                          "material ids, physical surface tags boundary ids.");
+                          "parameter file's folder. Physical volume (2D: surface) tags are "
+                          "material ids, physical surface (2D: curve) tags boundary ids.");
+        prm.declare_entry("File dimension",
+                          "3",
+                          Patterns::Integer(2, 3),
+                          "Source = file: 3 (tetrahedra) or 2 (triangles, a plane-strain part).");
         prm.declare_entry("Mesh size",
                           "2",
                           Patterns::Double(0),
@@ -464,6 +471,7 @@ namespace ifed
         prm.enter_subsection("Mesh");
         mesh_source      = prm.get("Source");
         mesh_file        = resolve(prm.get("File"), input_directory);
+        file_dimension   = prm.get_integer("File dimension");
         gmsh_mesh_size   = prm.get_double("Mesh size");
         layered_refinements = prm.get_integer("Layered refinements");
         length_unit_name = prm.get("Length unit");
@@ -504,12 +512,18 @@ namespace ifed
         global_refinements = prm.get_integer("Global refinements");
         if (mesh_source == "lv_ellipsoid" && mesh_file.empty())
           mesh_file = std::string(IFED_SOURCE_DIR) + "/mesh/lv_ellipsoid.geo";
+        if (mesh_source == "turek_hron")
+          {
+            mesh_file = std::string(IFED_SOURCE_DIR) + "/mesh/turek_hron.geo";
+            require(length_unit == 1.0, "Structure/Mesh/Length unit must be m for Source = turek_hron");
+          }
         if (mesh_source == "lv_ellipsoid" || mesh_source == "lv_layered")
           require(std::abs(length_unit - 1e-3) < 1e-15,
                   "Structure/Mesh/Length unit must be mm for Source = " + mesh_source +
                     " (the Land ellipsoid, its fibres and curved geometry are in mm)");
-        if (mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && mesh_source != "ball" &&
-            dimension() == 3)
+        if ((mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && mesh_source != "ball" &&
+             dimension() == 3) ||
+            mesh_source == "file")
           {
             require(!mesh_file.empty(),
                     "Structure/Mesh/File: empty, but Source = " + mesh_source +

@@ -106,12 +106,16 @@ namespace ifed
       bool        write_vtu = true;
       std::string output_directory;
 
-      /** 2 for the plane-strain mesh sources (rectangle, annulus, ring, disk, polar_disk), else 3. */
+      unsigned int file_dimension = 3; ///< of a Source = file mesh
+
+      /** 2 for the plane-strain mesh sources (rectangle, annulus, ring, disk, polar_disk, turek_hron), else 3. */
       unsigned int
       dimension() const
       {
+        if (mesh_source == "file")
+          return file_dimension;
         return (mesh_source == "rectangle" || mesh_source == "annulus" || mesh_source == "ring" ||
-                mesh_source == "disk" || mesh_source == "polar_disk") ?
+                mesh_source == "disk" || mesh_source == "polar_disk" || mesh_source == "turek_hron") ?
                  2 :
                  3;
       }
