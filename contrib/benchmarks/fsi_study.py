@@ -10,6 +10,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py stability    # the largest stable dt against Beta and h (disk in the cavity), by bisection
   python3 contrib/benchmarks/fsi_study.py band     # the elastic band under a differential pressure over N, against its static reference
   python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006: CFD2 (rigid cylinder) and FSI3 over N
+  python3 contrib/benchmarks/fsi_study.py turek_hron_cost  # FSI3 at 384 x 64: cost per step, its parts, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
   python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
@@ -435,16 +436,15 @@ def series(name):
 
 
 def turek_hron():
-    """CFD2 and FSI3 at 6N x N cells (N = 32, 64, 96 and 32, 64), nodal coupling, BSPLINE_3, one rank."""
-    # (FSI3 to t = 6 s at dt = 4e-4 and 2e-4: about 6 minutes; CFD2 at N = 96 about 8)
+    """CFD2 and FSI3 at 6N x N cells (N = 32, 64), nodal coupling, BSPLINE_3, one rank (about 11 minutes)."""
     rows = []
-    for n, dt, refinements in ((32, 4e-4, 2), (64, 2e-4, 3), (96, 1.5e-4, 3)):
+    for n, dt, refinements in ((32, 4e-4, 2), (64, 2e-4, 3)):
         name = "fsi_th_cfd2_n%d" % n
         s, wall, _ = ifedrun.run("turek_hron_cfd2.prm", {"Structure/Write VTU": "false", "Fluid/Cells": "%d, %d" % (6 * n, n),
                                                          "Structure/Mesh/Global refinements": refinements,
                                                          "Fluid/Time/Time step": repr(dt),
                                                          "Fluid/Output/Write VTU": "false"}, name, timeout=7200)
-        drag, lift = -s.get("structure_force_x_final", float("nan")), -s.get("structure_force_y_final", float("nan"))
+        drag, lift = -s.get("structure_force_x_mean", float("nan")), -s.get("structure_force_y_mean", float("nan"))
         rows.append(["CFD2", "%d x %d" % (6 * n, n), "%.4g" % (0.41 / n), "%g" % dt, "", "",
                      "%.1f (%+.0f %%)" % (drag, 100 * (drag / TH_CFD2["drag"] - 1)),
                      "%.2f (%+.0f %%)" % (lift, 100 * (lift / TH_CFD2["lift"] - 1)),
@@ -473,11 +473,29 @@ def turek_hron():
                         "Turek & Hron 2006 in IBAMR's 2.46 m channel (parameters/turek_hron_cfd2.prm, "
                         "turek_hron_fsi3.prm), nodal coupling, BSPLINE_3, P2 structure (mesh size 0.01 m), one "
                         "rank. Drag and lift: -int F dX, the net force of the structure on the fluid. CFD2 (the "
-                        "tethered cylinder alone, steady, Re = 100; disk refinements 2, 3, 3: node spacing 0.8, 0.8, "
-                        "1.2 h): values at t = 5 s, reference drag %g, lift %g "
+                        "tethered cylinder alone, steady, Re = 100; disk refinements 2, 3: node spacing 0.8 h): the "
+                        "mean over 3 <= t <= 5 s, reference drag %g, lift %g "
                         "N/m. FSI3: mean +- amplitude [frequency in Hz] over 4 <= t <= 6 s, (max + min)/2, "
                         "(max - min)/2 and the crossings of the mean; the last row is the published FSI3."
                         % (TH_CFD2["drag"], TH_CFD2["lift"]))
+
+
+def turek_hron_cost():
+    """FSI3 (parameters/turek_hron_fsi3.prm as shipped) to t = 0.5 s on 1 and 2 ranks: ms per step and its parts."""
+    rows = []
+    for ranks in (1, 2):
+        s, wall, _ = ifedrun.run("turek_hron_fsi3.prm", {"Structure/Write VTU": "false", "Fluid/Time/End time": "0.5",
+                                                         "Fluid/Output/Write VTU": "false"},
+                                 "fsi_th_cost_np%d" % ranks, ranks=ranks)
+        parts = [s.get(k, 0) * 1e3 for k in STEP_KEYS]
+        per_step = sum(parts)
+        rows.append([str(ranks), fmt(s.get("structure_nodes")), fmt(s.get("fluid_cells"))] + [fmt(v) for v in parts] +
+                    [fmt(per_step), fmt(per_step * 1e-3 / 2e-4), fmt(wall), status(s)])
+    ifedrun.write_table("fsi_study.py", "turek_hron_cost", "fsi_turek_hron_cost",
+                        ["ranks", "nodes", "fluid cells", "force", "routing", "spread", "fluid", "interpolation",
+                         "ms per step", "s per simulated s", "wall (s)", "status"], rows,
+                        "Turek & Hron FSI3 as shipped (384 x 64 cells, 813 P2 nodes, nodal, BSPLINE_3, dt = 2e-4 "
+                        "s) to t = 0.5 s (2500 steps): ms per step by part, one run each.")
 
 
 def coupling():
@@ -707,4 +725,5 @@ if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "ring"
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
-     "stability": stability, "band": band, "turek_hron": turek_hron}[study]()
+     "stability": stability, "band": band, "turek_hron": turek_hron,
+     "turek_hron_cost": turek_hron_cost}[study]()

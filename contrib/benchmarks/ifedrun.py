@@ -2,7 +2,10 @@
 
 Used by the study and benchmark scripts in this folder. A run is a base
 scene plus overrides written as a small .prm that includes the base and sets
-entries afterwards (later 'set' lines win).
+entries afterwards (later 'set' lines win). With IFED_STUDY_REUSE=1 a run
+whose .prm is unchanged and whose summary.json says ok is not repeated: its
+summary is read back (wall time: the run's own wall_seconds), so that a study
+can be completed after one of its cases was changed.
 """
 import json
 import os
@@ -34,8 +37,18 @@ def run(base, overrides, name, ranks=1, timeout=3600):
     os.makedirs(WORK, exist_ok=True)
     outdir = os.path.join(WORK, name)
     prm = os.path.join(WORK, name + ".prm")
+    text = _prm_text(base, overrides, outdir)
+    path = os.path.join(outdir, "summary.json")
+    if os.environ.get("IFED_STUDY_REUSE") == "1" and os.path.exists(prm) and os.path.exists(path):
+        with open(prm) as f:
+            same = f.read() == text
+        with open(path) as f:
+            summary = json.load(f)
+        if same and summary.get("status") == "ok":
+            summary["_returncode"], summary["_max_rss_mb"], summary["_stderr"] = 0, None, ""
+            return summary, summary.get("wall_seconds", 0.0), ""
     with open(prm, "w") as f:
-        f.write(_prm_text(base, overrides, outdir))
+        f.write(text)
     cmd = [IFED, prm]
     if ranks > 1:
         cmd = ["mpirun", "-np", str(ranks), "--allow-run-as-root",

@@ -186,6 +186,12 @@ namespace ifed
                         "cell beyond it; the force spread beyond the wall is taken by the wall and the "
                         "velocity beyond it is the fluid's ghost values (the reflection of the wall's "
                         "velocity). Elsewhere a node must keep the kernel's support inside the box.");
+      prm.declare_entry("Averages from",
+                        "-1",
+                        Patterns::Double(),
+                        "Time [s] from which the net force of the structure on the fluid (force_x, ... of "
+                        "structure_series.csv) is averaged over every step, for the summary keys "
+                        "structure_force_x_mean, ... (e.g. the mean drag of a periodic state); < 0: none.");
       prm.declare_entry("Enclosed boundary id",
                         "-1",
                         Patterns::Integer(-1, 254),
@@ -210,6 +216,7 @@ namespace ifed
       series_interval      = prm.get_integer("Series interval");
       stability_constant   = prm.get_double("Stability constant");
       enclosed_boundary_id = prm.get_integer("Enclosed boundary id");
+      average_from         = prm.get_double("Averages from");
       for (const std::string &name : Utilities::split_string_list(prm.get("Wall contact")))
         {
           unsigned int side = 0;
@@ -537,6 +544,11 @@ namespace ifed
       load_size       = Utilities::MPI::sum(load_size, comm);
       max_total_force = std::max(max_total_force, last_total_force.norm());
       max_load        = std::max(max_load, load.linfty_norm());
+      if (prm.average_from >= 0 && t + 0.5 * dt >= prm.average_from)
+        {
+          force_integral += dt * last_total_force;
+          averaged_time += dt;
+        }
       // 3. spread the nodal loads from the midpoint positions (their
       // routing and stencils also serve the corrector's interpolation)
       timer.restart();
@@ -1165,6 +1177,9 @@ namespace ifed
       // the net force of the structure on the fluid at the last step (N; N/m in 2D)
       for (unsigned int d = 0; d < dim; ++d)
         s.set(std::string("structure_force_") + "xyz"[d] + "_final", last_total_force[d]);
+      if (averaged_time > 0)
+        for (unsigned int d = 0; d < dim; ++d)
+          s.set(std::string("structure_force_") + "xyz"[d] + "_mean", force_integral[d] / averaged_time);
       s.set("structure_" + measure + "_drift_max", max_measure_drift);
       if (prm.enclosed_boundary_id >= 0)
         {
@@ -1246,9 +1261,10 @@ namespace ifed
       for (const unsigned long long v : {mass_cg_iterations, mass_solves})
         write(out, v);
       for (const double v : {initial_measure, initial_enclosed, max_total_force, max_load, max_spread_error, load_size,
-                             max_measure_drift, max_enclosed_drift, min_J})
+                             max_measure_drift, max_enclosed_drift, min_J, averaged_time})
         write(out, v);
       write(out, last_total_force);
+      write(out, force_integral);
       // rank 0: the series rows and the output records
       binary::write_rows_and_records(out, series.all_rows(), pvd_records);
     }
@@ -1275,9 +1291,10 @@ namespace ifed
       for (unsigned long long *v : {&mass_cg_iterations, &mass_solves})
         read(in, *v);
       for (double *v : {&initial_measure, &initial_enclosed, &max_total_force, &max_load, &max_spread_error,
-                        &load_size, &max_measure_drift, &max_enclosed_drift, &min_J})
+                        &load_size, &max_measure_drift, &max_enclosed_drift, &min_J, &averaged_time})
         read(in, *v);
       read(in, last_total_force);
+      read(in, force_integral);
       std::vector<std::vector<double>> rows;
       binary::read_rows_and_records(in, rows, pvd_records);
       series.set_rows(rows);

@@ -18,6 +18,7 @@
 // h^2 (round-off of the field values ~1e-16 / h^2).
 #include "../tests.h"
 
+#include <ifed/base/exceptions.h>
 #include <ifed/coupling/mac_transfer.h>
 #include <ifed/fluid/grid.h>
 
@@ -81,6 +82,89 @@ namespace
         if (!(error <= tolerance))
           std::cout << what << ": " << error << " > " << tolerance << "\n";
       }
+  }
+
+  /**
+   * Coupling/Wall contact on the lower sides: points on a wall, a quarter
+   * cell beyond it and just inside interpolate a linear field exactly when
+   * the arrays hold it in their ghost layers beyond the walls too (as the
+   * fluid's reflection does for a field that is odd about the wall); a point
+   * further beyond is reported, and too few ghost layers are refused.
+   */
+  template <int dim>
+  void
+  check_wall_contact(const Kernel &kernel, const std::string &label)
+  {
+    const MPI_Comm comm = MPI_COMM_WORLD;
+    const int      N    = dim == 2 ? 64 : 24;
+    MacGrid        g;
+    g.layout = fluid::decompose(comm, dim, {{N, N, dim == 3 ? N : 1}}, {{false, false, false}}, kernel.reach());
+    g.lower  = {{0, 0, 0}};
+    g.h      = 1.0 / N;
+    for (unsigned int d = 0; d < dim; ++d)
+      g.contact[2 * d] = true;
+    MacTransfer<dim> transfer(g, kernel);
+    const auto       linear = [](const int c, const Point<dim> &x) {
+      return 0.3 * c + (1.5 + c) * x[0] - 0.5 * x[1] + (dim == 3 ? 0.25 * x[dim - 1] : 0.0);
+    };
+    // the field at every stored entry, ghosts beyond the walls included
+    std::array<std::vector<double>, 3> u;
+    const fluid::Layout               &L = g.layout;
+    for (int c = 0; c < dim; ++c)
+      {
+        u[c].assign(L.size, 0.0);
+        for (int k = L.lo[2]; k < L.lo[2] + L.ext[2]; ++k)
+          for (int j = L.lo[1]; j < L.lo[1] + L.ext[1]; ++j)
+            for (int i = L.lo[0]; i < L.lo[0] + L.ext[0]; ++i)
+              {
+                const auto x = face_position<dim>(g, c, i, j, k);
+                Point<dim> p;
+                for (int d = 0; d < dim; ++d)
+                  p[d] = x[d];
+                u[c][L.index(i, j, k)] = linear(c, p);
+              }
+      }
+    // points on the lower walls, a quarter cell beyond and half a cell inside
+    std::vector<Point<dim>> X;
+    if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+      for (const double s : {-0.25, 0.0, 0.5})
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            Point<dim> x;
+            for (unsigned int e = 0; e < dim; ++e)
+              x[e] = 0.37 + 0.1 * e;
+            x[d] = s * g.h;
+            X.push_back(x);
+          }
+    std::vector<Tensor<1, dim>> U;
+    transfer.interpolate(u, X, U);
+    double err = 0;
+    for (std::size_t q = 0; q < X.size(); ++q)
+      for (int c = 0; c < dim; ++c)
+        err = std::max(err, std::abs(U[q][c] - linear(c, X[q])));
+    report(label + ": wall contact: linear fields exact on and beyond a wall", dealii::Utilities::MPI::max(err, comm),
+           1e-13);
+    double distance = 0;
+    report(label + ": wall contact: a quarter cell beyond is allowed",
+           transfer.first_point_off_limits(X, distance) == -1 ? 0.0 : 1.0, 0.0);
+    if (!X.empty())
+      X.back()[0] = -0.3 * g.h;
+    const auto bad = transfer.first_point_off_limits(X, distance);
+    report(label + ": wall contact: 0.3 cells beyond is reported", bad >= 0 && std::abs(distance + 0.3) < 1e-12 ? 0.0 : 1.0,
+           0.0);
+    // too few ghost layers for the fluid's values beyond the wall
+    MacGrid thin = g;
+    thin.layout  = fluid::decompose(comm, dim, {{N, N, dim == 3 ? N : 1}}, {{false, false, false}}, kernel.reach() - 1);
+    bool refused = false;
+    try
+      {
+        MacTransfer<dim> t(thin, kernel);
+      }
+    catch (const ifed::InputError &)
+      {
+        refused = true;
+      }
+    report(label + ": wall contact: too few ghost layers refused", refused ? 0.0 : 1.0, 0.0);
   }
 
   template <int dim>
@@ -242,6 +326,7 @@ namespace
                0.0);
         report(label + ": the points inside are not", transfer.first_point_off_limits(X, distance) == -1 ? 0.0 : 1.0,
                0.0);
+        check_wall_contact<dim>(kernel, label);
       }
   }
 } // namespace

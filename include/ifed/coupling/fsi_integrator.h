@@ -52,6 +52,7 @@ namespace ifed
       double       stability_constant = 1.25; ///< C of dt <= C h sqrt(rho / beta)
       int          enclosed_boundary_id = -1;  ///< the area/volume inside this boundary is recorded
       std::array<bool, 6> wall_contact{{false, false, false, false, false, false}}; ///< per side 2 d + upper
+      double       average_from = -1; ///< the net force is averaged from this time on (< 0: not)
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -286,6 +287,8 @@ namespace ifed
       unsigned int n_steps = 0;
       double       initial_measure = 0, initial_enclosed = 0;
       double       max_total_force = 0, max_load = 0, max_spread_error = 0;
+      Tensor<1, dim> force_integral;     ///< of the net force over the averaged steps (N s)
+      double         averaged_time = 0; ///< s
       double       load_size = 0; ///< sum_i |b_i| of the last step
       double       max_measure_drift = 0, max_enclosed_drift = 0, min_J = std::numeric_limits<double>::max();
       double       force_seconds = 0, routing_seconds = 0, spread_seconds = 0, fluid_seconds = 0, mass_solve_seconds = 0,
