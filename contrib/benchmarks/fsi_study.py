@@ -436,7 +436,7 @@ def series(name):
 
 
 def turek_hron():
-    """CFD2 and FSI3 at 6N x N cells (N = 32, 64), nodal coupling, BSPLINE_3, one rank (about 11 minutes)."""
+    """CFD2 and FSI3 at 6N x N cells (N = 32, 64), nodal coupling (FSI3 at N = 64 also elemental), one rank."""
     rows = []
     for n, dt, refinements in ((32, 4e-4, 2), (64, 2e-4, 3)):
         name = "fsi_th_cfd2_n%d" % n
@@ -449,11 +449,12 @@ def turek_hron():
                      "%.1f (%+.0f %%)" % (drag, 100 * (drag / TH_CFD2["drag"] - 1)),
                      "%.2f (%+.0f %%)" % (lift, 100 * (lift / TH_CFD2["lift"] - 1)),
                      fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
-    for n, dt in ((32, 4e-4), (64, 2e-4)):
-        name = "fsi_th_fsi3_n%d" % n
+    for n, dt, interaction in ((32, 4e-4, "nodal"), (64, 2e-4, "nodal"), (64, 1e-4, "elemental")):
+        name = "fsi_th_fsi3_n%d" % n + ("" if interaction == "nodal" else "_" + interaction)
         s, wall, _ = ifedrun.run("turek_hron_fsi3.prm", {"Structure/Write VTU": "false", "Fluid/Cells": "%d, %d" % (6 * n, n),
                                                          "Fluid/Time/Time step": repr(dt),
-                                                         "Fluid/Output/Write VTU": "false"}, name, timeout=7200)
+                                                         "Fluid/Output/Write VTU": "false",
+                                                         "Coupling/Interaction": interaction}, name, timeout=7200)
         z = series(name) if s.get("_returncode") == 0 else {}
         cells = []
         for label, key, scale in (("u_x(A)", "A_ux", 1e3), ("u_y(A)", "A_uy", 1e3), ("drag", "force_x", -1),
@@ -463,7 +464,8 @@ def turek_hron():
                 continue
             mean, amp, freq = periodic_stats(z["t"], [scale * v for v in z[key]], 4.0)
             cells.append("%.3g ± %.3g [%.2f]" % (mean, amp, freq if freq else float("nan")))
-        rows.append(["FSI3", "%d x %d" % (6 * n, n), "%.4g" % (0.41 / n), "%g" % dt] + cells +
+        rows.append(["FSI3" + ("" if interaction == "nodal" else " (elemental)"), "%d x %d" % (6 * n, n),
+                     "%.4g" % (0.41 / n), "%g" % dt] + cells +
                     [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
     ref = ["reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag", "lift")]
     rows.append(ref + ["", "", ""])
@@ -471,7 +473,8 @@ def turek_hron():
                         ["case", "grid", "h (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)", "lift (N/m)",
                          "ms per step", "wall (s)", "status"], rows,
                         "Turek & Hron 2006 in IBAMR's 2.46 m channel (parameters/turek_hron_cfd2.prm, "
-                        "turek_hron_fsi3.prm), nodal coupling, BSPLINE_3, P2 structure (mesh size 0.01 m), one "
+                        "turek_hron_fsi3.prm), nodal coupling unless stated (elemental: consistent mass, point density 2), "
+                        "BSPLINE_3, P2 structure (mesh size 0.01 m), one "
                         "rank. Drag and lift: -int F dX, the net force of the structure on the fluid. CFD2 (the "
                         "tethered cylinder alone, steady, Re = 100; disk refinements 2, 3: node spacing 0.8 h): the "
                         "mean over 3 <= t <= 5 s, reference drag %g, lift %g "
