@@ -219,10 +219,8 @@ namespace ifed
       average_from         = prm.get_double("Averages from");
       for (const std::string &name : Utilities::split_string_list(prm.get("Wall contact")))
         {
-          unsigned int side = 0;
-          while (side < 6 && name != fluid::side_name(side))
-            ++side;
-          require(side < 6, "Coupling/Wall contact: <" + name + "> is not a side (x-, x+, y-, y+, z-, z+)");
+          const int side = fluid::side_index(name);
+          require(side >= 0, "Coupling/Wall contact: <" + name + "> is not a side (x-, x+, y-, y+, z-, z+)");
           wall_contact[side] = true;
         }
       prm.leave_subsection();

@@ -31,16 +31,6 @@ namespace ifed
           }
         return v;
       }
-
-      unsigned int
-      side_index(const std::string &s, const unsigned int dim, const std::string &name)
-      {
-        for (unsigned int i = 0; i < 2 * dim; ++i)
-          if (trim(s) == side_name(i))
-            return i;
-        throw InputError(name + ": unknown side <" + trim(s) + ">; allowed: x-, x+, y-, y+" +
-                         (dim == 3 ? ", z-, z+" : ""));
-      }
     } // namespace
 
     bool
@@ -346,7 +336,10 @@ namespace ifed
                   "Fluid/Boundary/Open regions: <" + entry + "> is not 'name: side: shape [: backflow]'");
           OpenRegion r;
           r.name = trim(parts[0]);
-          r.side = side_index(parts[1], dim, "Fluid/Boundary/Open regions");
+          const int side = side_index(trim(parts[1]), dim);
+          require(side >= 0, "Fluid/Boundary/Open regions: unknown side <" + trim(parts[1]) +
+                               ">; allowed: x-, x+, y-, y+" + (dim == 3 ? ", z-, z+" : ""));
+          r.side = unsigned(side);
           require(side_type[r.side] == "wall", "Fluid/Boundary/Open regions: region <" + r.name +
                                                  "> lies on side " + side_name(r.side) +
                                                  ", which is not a wall side");
@@ -572,11 +565,9 @@ namespace ifed
         {
           if (trim(entry).empty())
             continue;
-          bool known = false;
+          bool known = side_index(trim(entry), dim) >= 0;
           for (const auto &r : regions)
             known = known || r.name == trim(entry);
-          for (unsigned int s = 0; s < 2 * dim; ++s)
-            known = known || trim(entry) == side_name(s);
           require(known, "Fluid/Output/Flux regions: <" + trim(entry) + "> is neither an open region nor a side");
           flux_regions.push_back(trim(entry));
         }

@@ -1327,10 +1327,7 @@ namespace ifed
     double
     NavierStokes<dim>::flux_of(const std::array<std::vector<double>, 3> &u, const std::string &name) const
     {
-      int                side = -1, region = -1;
-      for (unsigned int s = 0; s < 2 * dim; ++s)
-        if (name == side_name(s))
-          side = int(s);
+      int side = side_index(name, dim), region = -1;
       for (unsigned int r = 0; r < prm.regions.size(); ++r)
         if (prm.regions[r].name == name)
           {

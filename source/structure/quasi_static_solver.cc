@@ -26,7 +26,6 @@
 #include <ifed/base/units.h>
 #include <ifed/structure/activation.h>
 #include <ifed/structure/mesh.h>
-#include <ifed/structure/probes.h>
 #include <ifed/structure/quasi_static_solver.h>
 #include <ifed/structure/thick_cylinder.h>
 
@@ -244,6 +243,7 @@ namespace ifed
                                "linear_iterations",
                                "residual",
                                "wall_seconds"});
+      probes = std::make_unique<MeshProbes<dim>>(part, parameters.probes);
       std::vector<std::string> cols = {"load", "cavity_volume_ml"};
       for (const auto &p : parameters.probes)
         for (const char *c : {"_x_mm", "_y_mm", "_z_mm"})
@@ -839,8 +839,6 @@ namespace ifed
     QuasiStaticSolver<dim>::probe_positions() const
     {
       std::vector<Point<3>> out;
-      if (!probes)
-        probes = std::make_unique<MeshProbes<dim>>(part, parameters.probes);
       const std::vector<Tensor<1, dim>> u = probes->displacements(solution);
       for (unsigned int i = 0; i < probes->size(); ++i)
         {

@@ -21,6 +21,7 @@
 #include <array>
 #include <functional>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace ifed
@@ -43,6 +44,16 @@ namespace ifed
     {
       static const char *names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
       return names[side];
+    }
+
+    /** The index 2 d + (upper ? 1 : 0) of the side named @p name among the first 2 @p dim, or -1. */
+    inline int
+    side_index(const std::string &name, const unsigned int dim = 3)
+    {
+      for (unsigned int side = 0; side < 2 * dim; ++side)
+        if (name == side_name(side))
+          return int(side);
+      return -1;
     }
 
     /** The MPI datatype of an array's entries. */

@@ -171,7 +171,7 @@ namespace ifed
       ForceSet<dim>                                  forces;
       ElasticForce<dim>                             *elastic = nullptr;
       std::unique_ptr<FEValues<dim>>                 mixed_fev; ///< add_mixed_terms()
-      mutable std::unique_ptr<MeshProbes<dim>>       probes;    ///< located at the first probe_positions()
+      std::unique_ptr<MeshProbes<dim>>               probes;    ///< Structure/Measurements/Probes, located at setup
       AffineConstraints<double>                    constraints;
       TrilinosWrappers::SparseMatrix               matrix;
       TrilinosWrappers::MPI::Vector                rhs;
