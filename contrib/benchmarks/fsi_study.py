@@ -9,8 +9,11 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py shell_split  # the shell's pressure jump: nodal, elemental, elemental with split forces
   python3 contrib/benchmarks/fsi_study.py stability    # the largest stable dt against Beta and h (disk in the cavity, band; P1, P2), by bisection
   python3 contrib/benchmarks/fsi_study.py band     # the elastic band under a differential pressure over N, against its static reference
-  python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006: CFD2 (rigid body), FSI1 and FSI3 over N
+  python3 contrib/benchmarks/fsi_study.py band_trade  # the band: N x kernel x coupling x P1/P2 x mesh factor, error against cost, Pareto front
+  python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006, the steady cases: CFD2 (rigid body) and FSI1 over N
+  python3 contrib/benchmarks/fsi_study.py turek_hron_periodic  # the periodic cases: CFD3 (rigid body) and FSI3 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_fine  # FSI3 at 768 x 128 to t = 6 s on 2 ranks (~35 min)
+  python3 contrib/benchmarks/fsi_study.py extremes # stiff (chordae) and large-Re disks in the cavity: converge, or stop naming the cause
   python3 contrib/benchmarks/fsi_study.py turek_hron_cost  # FSI3 at 384 x 64 and 768 x 128: cost per step, its parts, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
@@ -465,10 +468,85 @@ def band():
                         "middle %.6f m)." % (ref_centre, ref_right))
 
 
+def pareto(points):
+    """points: (cost, error, ...); the indices of those no other point beats in both (cheaper and not worse, or
+    not dearer and better)."""
+    return {k for k, (c0, e0, *_) in enumerate(points)
+            if not any(c <= c0 and e < e0 or c < c0 and e <= e0 for c, e, *_ in points)}
+
+
+def band_trade():
+    """The elastic band over N x kernel x coupling x element (P1, P2) x mesh factor: error against cost."""
+    ref_centre, _ = band_reference()
+    kernels = ("PIECEWISE_LINEAR", "IB_3", "IB_4", "BSPLINE_3", "IB_6")
+    rows, points = [], []
+    for n in (32, 64):
+        h = 1.0 / n
+        # element size / h across the band (0.1 m thick): P1 at half the P2 size has the same node spacing
+        for degree, mfac in ((2, 1), (2, 2), (1, 0.5), (1, 1)):
+            k = max(2, int(round(0.1 / (mfac * h))))
+            for kernel in kernels:
+                for interaction in ("nodal", "elemental"):
+                    overrides = {"Structure/Mesh/Beam subdivisions": "%d, %d, 1" % (k, 10 * k),
+                                 "Structure/Element degree": str(degree), "Structure/Write VTU": "false",
+                                 "Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(h / 32),
+                                 "Fluid/Output/Write VTU": "false", "Coupling/Interaction": interaction,
+                                 "Coupling/Kernel": kernel, "Coupling/Mass matrix": "consistent"}
+                    name = "fsi_band_trade_n%d_p%d_m%g_%s_%s" % (n, degree, mfac, kernel, interaction)
+                    s, wall, _ = ifedrun.run("elastic_band_2d.prm", overrides, name, timeout=3600)
+                    c, p_left = s.get("centre_ux"), s.get("left_p")
+                    error = abs(c - ref_centre) / ref_centre if c is not None else None
+                    per_second = step_seconds(s) / (h / 32)
+                    rows.append(["%d x %d" % (2 * n, n), "P%d" % degree, "%.2g" % (0.1 / k / h), kernel,
+                                 interaction, fmt(error), fmt(abs(p_left - 5) if p_left is not None else None),
+                                 fmt(s.get("velocity_error_l2")), fmt(per_second), fmt(s.get("_max_rss_mb")),
+                                 status(s)])
+                    if s.get("_returncode") == 0 and error:
+                        points.append((per_second, error, n, degree, kernel, interaction, len(rows) - 1))
+    front = pareto(points)
+    for k, point in enumerate(points):
+        rows[point[-1]].insert(-1, "front" if k in front else "")
+    for row in rows:
+        if len(row) == 11:
+            row.insert(-1, "")
+    ifedrun.write_table("fsi_study.py", "band_trade", "fsi_band_trade",
+                        ["grid", "element", "mesh factor", "kernel", "coupling", "centre u_x error", "|p left - 5|",
+                         "u L2", "s per simulated s", "memory (MB)", "Pareto", "status"], rows,
+                        "The elastic band (parameters/elastic_band_2d.prm) at t = 20 s, dt = h/32 (0.76 of its "
+                        "volumetric estimate), one rank: the centre's steady deflection against the static "
+                        "reference (fsi_study.py band, u_x = %.6f m), the left pressure against 5 Pa, the velocity "
+                        "against 0. Mesh factor: element size / h (P1 at half the P2 size: the same node spacing); "
+                        "elemental: consistent mass, point density 2. Cost: wall seconds per simulated second "
+                        "(force, routing, spread, fluid, interpolation; one run each, +-20 %% noise), memory: the "
+                        "largest resident set. Pareto 'front': no other setting is both cheaper and more accurate "
+                        "in the centre's deflection." % ref_centre)
+    plt = pyplot()
+    if plt is None:
+        return
+    fig, ax = plt.subplots(figsize=(8, 6))
+    for cost, err, n, degree, kernel, interaction, _ in points:
+        ax.scatter(cost, err, s=20 if n == 32 else 50, marker="o" if interaction == "nodal" else "s",
+                   color="C%d" % kernels.index(kernel), alpha=0.9 if degree == 2 else 0.4)
+    for k, kernel in enumerate(kernels):
+        ax.scatter([], [], color="C%d" % k, label=kernel)
+    ax.scatter([], [], marker="o", color="grey", label="nodal")
+    ax.scatter([], [], marker="s", color="grey", label="elemental")
+    ax.legend(fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall s per simulated s (1 rank)")
+    ax.set_ylabel("centre deflection error (relative)")
+    ax.set_title("elastic band: 64 x 32 (small) and 128 x 64 (large), P2 solid, P1 faint", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_band_trade.png"), dpi=120)
+
+
 # Turek & Hron 2006: CFD2 and FSI1 (steady) and FSI3 (mean, amplitude [frequency]);
 # tip displacements in mm, forces in N/m.
 TH_CFD2 = {"drag": 136.7, "lift": 10.53}
 TH_FSI1 = {"u_x(A)": 0.0227, "u_y(A)": 0.8209, "drag": 14.295, "lift": 0.7638}
+# the published CFD3 frequency is the lift's for both (the drag's own period is half of it)
+TH_CFD3 = {"drag": (439.45, 5.6183, 4.3956), "lift": (-11.893, 437.81, 4.3956)}
 TH_FSI3 = {"u_x(A)": (-2.69, 2.53, 10.9), "u_y(A)": (1.48, 34.38, 5.3), "drag": (457.3, 22.66, 10.9),
            "lift": (2.22, 149.78, 5.3)}
 
@@ -490,8 +568,7 @@ def relative(value, reference):
 
 
 def turek_hron():
-    """CFD2 at 6N x N cells (N = 32, 64, 128), FSI1 and FSI3 (N = 32, 64), nodal coupling (FSI3 at N = 64 also
-    elemental), one rank; FSI3 at N = 128: turek_hron_fine."""
+    """The steady cases: CFD2 at 6N x N cells (N = 32, 64, 128) and FSI1 (N = 32, 64), nodal coupling, one rank."""
     rows = []
     for n, dt in ((32, 4e-4), (64, 2e-4), (128, 1e-4)):
         head, s, wall = turek_hron_row("CFD2", "turek_hron_cfd2.prm", n, dt, {}, "fsi_th_cfd2_body_n%d" % n)
@@ -509,36 +586,61 @@ def turek_hron():
                             relative(-s.get("structure_force_x_mean"), TH_FSI1["drag"]),
                             relative(-s.get("structure_force_y_mean"), TH_FSI1["lift"]),
                             fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    rows.append(["FSI1 reference", "", "", ""] + ["%g" % TH_FSI1[k] for k in ("u_x(A)", "u_y(A)", "drag", "lift")] +
+                ["", "", ""])
+    ifedrun.write_table("fsi_study.py", "turek_hron", "fsi_turek_hron",
+                        ["case", "grid", "h (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)", "lift (N/m)",
+                         "ms per step", "wall (s)", "status"], rows,
+                        "Turek & Hron 2006 in IBAMR's 2.46 m channel (parameters/turek_hron_cfd2.prm, "
+                        "turek_hron_fsi1.prm), nodal coupling, BSPLINE_3, P2 structure (mesh size 0.01 m; 0.005 m at "
+                        "768 x 128, the mesh factor of 384 x 64), one rank. Drag and lift: -int F dX, the net force "
+                        "of the structure on the fluid (at rest: the fluid's force on the structure). CFD2 (cylinder "
+                        "and beam held by tethers, steady, Re = 100): the mean over 3 <= t <= 5 s, reference drag "
+                        "%g, lift %g N/m. FSI1 (steady, Re = 20): tip displacement at t = 60 s +- half its range over "
+                        "55 <= t <= 60 s (its remaining drift), forces averaged over 55 <= t <= 60 s; reference in the "
+                        "row 'FSI1 reference'. The periodic cases: fsi_study.py turek_hron_periodic."
+                        % (TH_CFD2["drag"], TH_CFD2["lift"]))
+
+
+def periodic_cells(s, keys):
+    """midrange +- amplitude [frequency] of each (summary key, scale) of a finished run."""
+    if s.get("_returncode") != 0:
+        return [""] * len(keys)
+    return ["%.3g ± %.3g [%.2f]" % (scale * s[key + "_midrange"], abs(scale) * s[key + "_amplitude"],
+                                    s[key + "_frequency"]) for key, scale in keys]
+
+
+TIP_AND_FORCES = (("A_ux", 1e3), ("A_uy", 1e3), ("structure_traction_x", 1), ("structure_traction_y", 1))
+
+
+def turek_hron_periodic():
+    """CFD3 (rigid, Re = 200) and FSI3 at 6N x N cells (N = 32, 64), nodal coupling (FSI3 at N = 64 also
+    elemental), one rank; FSI3 at N = 128: turek_hron_fine."""
+    rows = []
+    for n, dt in ((32, 4e-4), (64, 2e-4)):
+        head, s, wall = turek_hron_row("CFD3", "turek_hron_cfd3.prm", n, dt, {}, "fsi_th_cfd3_n%d" % n)
+        rows.append(head + ["", ""] + periodic_cells(s, TIP_AND_FORCES[2:]) +
+                    [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
     for n, dt, interaction in ((32, 4e-4, "nodal"), (64, 2e-4, "nodal"), (64, 1e-4, "elemental")):
         name = "fsi_th_fsi3_n%d" % n + ("" if interaction == "nodal" else "_" + interaction)
         head, s, wall = turek_hron_row("FSI3" + ("" if interaction == "nodal" else " (elemental)"),
                                        "turek_hron_fsi3.prm", n, dt,
                                        {"Coupling/Interaction": interaction, "Coupling/Averages from": "4"}, name)
-        cells = []
-        for key, scale in (("A_ux", 1e3), ("A_uy", 1e3), ("structure_force_x", -1), ("structure_force_y", -1)):
-            if s.get("_returncode") != 0:
-                cells.append("")
-                continue
-            cells.append("%.3g ± %.3g [%.2f]" % (scale * s[key + "_midrange"], abs(scale) * s[key + "_amplitude"],
-                                                 s[key + "_frequency"]))
-        rows.append(head + cells + [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
-    rows.append(["FSI1 reference", "", "", ""] + ["%g" % TH_FSI1[k] for k in ("u_x(A)", "u_y(A)", "drag", "lift")] +
+        rows.append(head + periodic_cells(s, TIP_AND_FORCES) + [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    rows.append(["CFD3 reference", "", "", "", "", ""] + ["%g ± %g [%g]" % TH_CFD3[k] for k in ("drag", "lift")] +
                 ["", "", ""])
     rows.append(["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
                                                                                        "lift")] + ["", "", ""])
-    ifedrun.write_table("fsi_study.py", "turek_hron", "fsi_turek_hron",
+    ifedrun.write_table("fsi_study.py", "turek_hron_periodic", "fsi_turek_hron_periodic",
                         ["case", "grid", "h (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)", "lift (N/m)",
                          "ms per step", "wall (s)", "status"], rows,
-                        "Turek & Hron 2006 in IBAMR's 2.46 m channel (parameters/turek_hron_cfd2.prm, "
-                        "turek_hron_fsi1.prm, turek_hron_fsi3.prm), nodal coupling unless stated (elemental: "
-                        "consistent mass, point density 2), BSPLINE_3, P2 structure (mesh size 0.01 m; 0.005 m at 768 x 128, the "
-                        "mesh factor of 384 x 64), one rank. Drag and lift: -int F dX, the net force of the structure on the fluid. CFD2 (cylinder "
-                        "and beam held by tethers, steady, Re = 100): the mean over 3 <= t <= 5 s, reference drag "
-                        "%g, lift %g N/m. FSI1 (steady, Re = 20): tip displacement at t = 60 s +- half its range over "
-                        "55 <= t <= 60 s (its remaining drift), forces averaged over 55 <= t <= 60 s; reference in the row 'FSI1 reference'. FSI3: midrange +- amplitude "
-                        "[frequency in Hz] over 4 <= t <= 6 s from the summary (Coupling/Averages from: (max + min)/2, "
-                        "(max - min)/2 and the upward crossings of the midrange); the last row is the published FSI3."
-                        % (TH_CFD2["drag"], TH_CFD2["lift"]))
+                        "Turek & Hron 2006 in IBAMR's 2.46 m channel (parameters/turek_hron_cfd3.prm, "
+                        "turek_hron_fsi3.prm), nodal coupling unless stated (elemental: consistent mass, point "
+                        "density 2), BSPLINE_3, P2 structure (mesh size 0.01 m), one rank. Drag and lift: the fluid's "
+                        "force on the structure (traction_x, traction_y: its momentum rate less int F dX). Midrange "
+                        "+- amplitude [frequency in Hz] from the summary (Coupling/Averages from: (max + min)/2, "
+                        "(max - min)/2 and the upward crossings of the midrange) over 6 <= t <= 8 s (CFD3) and "
+                        "4 <= t <= 6 s (FSI3); the last rows are the published values.")
 
 
 def turek_hron_fine():
@@ -549,11 +651,8 @@ def turek_hron_fine():
                  "Fluid/Output/Write VTU": "false", "Structure/Mesh/Mesh size": "0.005",
                  "Coupling/Averages from": "4"}
     s, wall, _ = ifedrun.run("turek_hron_fsi3.prm", overrides, "fsi_th_fsi3_n128_np2", ranks=2, timeout=4 * 3600)
-    cells = []
-    for key, scale in (("A_ux", 1e3), ("A_uy", 1e3), ("structure_force_x", -1), ("structure_force_y", -1)):
-        cells.append("%.3g ± %.3g [%.2f]" % (scale * s[key + "_midrange"], abs(scale) * s[key + "_amplitude"],
-                                             s[key + "_frequency"]) if s.get("_returncode") == 0 else "")
-    rows = [["FSI3", "768 x 128", "0.003203", "5e-5"] + cells + [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)],
+    rows = [["FSI3", "768 x 128", "0.003203", "5e-5"] + periodic_cells(s, TIP_AND_FORCES) +
+            [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)],
             ["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
                                                                                    "lift")] + ["", "", ""]]
     ifedrun.write_table("fsi_study.py", "turek_hron_fine", "fsi_turek_hron_fine",
@@ -561,7 +660,62 @@ def turek_hron_fine():
                          "ms per step", "wall (s)", "status"], rows,
                         "Turek & Hron FSI3 (parameters/turek_hron_fsi3.prm) at 768 x 128 cells, structure mesh size "
                         "0.005 m, nodal, BSPLINE_3, dt = 5e-5 s, to t = 6 s on 2 ranks; statistics over 4 <= t <= 6 "
-                        "s as in fsi_study.py turek_hron.")
+                        "s as in fsi_study.py turek_hron_periodic.")
+
+
+def extremes_case(overrides, name):
+    """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) with @overrides, one rank."""
+    base = {"Fluid/Output/Write VTU": "false", "Structure/Write VTU": "false"}
+    base.update(overrides)
+    return ifedrun.run("disk_cavity_2d.prm", base, name)
+
+
+def outcome(s):
+    """'ok' or the run's message (from summary.json, else stderr), shortened to its cause."""
+    if s.get("_returncode") == 0:
+        return "ok"
+    message = s.get("error") or s.get("_stderr", "")
+    cut = message.find("; the structure's kinetic energy")
+    head = message[:160] + ("..." if len(message) > 160 else "")
+    return "stopped: " + head + (" **" + message[cut + 2:cut + 120] + "...**" if cut >= 0 else "")
+
+
+def extremes():
+    """Stiff structures and large Re in the disk-in-cavity scene: runs converge, or stop with a message naming the
+    cause."""
+    chordae = {"Structure/Material 0/Preset": "chordae_mitral_posterior_marginal", "Structure/Material 0/Law": "",
+               "Structure/Material 0/a": "", "Structure/Material 0/Beta": ""}
+    h, rho, beta = 1.0 / 64, 1.0, 4e7
+    estimate = 1.25 * h * (rho / beta) ** 0.5
+    cases = [
+        ("stiffest chordae (a = 1.105e4, a_f = 3.177e5, Beta = 4e4 kPa), the scene's dt", chordae, 0.0009765625, 0.1),
+        ("the same at 0.9 x the volumetric estimate", chordae, 0.9 * estimate, 0.02),
+        ("the same with Beta = 1 kPa (the estimate allows the scene's dt)",
+         dict(chordae, **{"Structure/Material 0/Beta": "1"}), 0.0009765625, 0.1),
+        ("the same with Beta = 1 kPa at 0.9 x its shear estimate 1.25 h sqrt(rho / a)",
+         dict(chordae, **{"Structure/Material 0/Beta": "1"}), 0.9 * 1.25 * h * (rho / 1.105e7) ** 0.5, 0.02),
+    ]
+    for re in (1e3, 1e4):
+        for n in (64, 128):
+            cases.append(("Re = %g (mu = %g), %d^2" % (re, 1 / re, n),
+                          {"Fluid/Viscosity": repr(1 / re), "Fluid/Cells": "%d, %d" % (n, n),
+                           "Structure/Mesh/Global refinements": "2" if n == 64 else "3"}, 1.0 / (16 * n), 2.0))
+    rows = []
+    for k, (label, overrides, dt, end) in enumerate(cases):
+        o = dict(overrides, **{"Fluid/Time/Time step": repr(dt), "Fluid/Time/End time": repr(end),
+                               "Coupling/Series interval": "16", "Fluid/Output/Series interval": "16"})
+        s, wall, _ = extremes_case(o, "fsi_extremes_%d" % k)
+        rows.append([label, "%.3g" % dt, fmt(s.get("fsi_steps")), fmt(s.get("structure_area_drift_max")),
+                     fmt(s.get("structure_min_J")), fmt(s.get("max_cfl")), fmt(wall), outcome(s)])
+    ifedrun.write_table("fsi_study.py", "extremes", "fsi_extremes",
+                        ["case", "dt (s)", "steps", "area drift", "min J", "max CFL", "wall (s)", "outcome"], rows,
+                        "The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm: R = 0.2, P2, rho = 1, "
+                        "lid u = 1, 64^2 cells unless stated, nodal coupling, BSPLINE_3), one rank. Stiff: the "
+                        "paper's stiffest chordae law (preset chordae_mitral_posterior_marginal) for the disk, whose "
+                        "volumetric estimate 1.25 h sqrt(rho / Beta) is %.3g s at Beta = 4e4 kPa. Large Re: the "
+                        "scene's soft disk (mu_s = 0.1 Pa) at mu = 1e-3 and 1e-4 Pa s, dt = h/16, to t = 2 s. "
+                        "Outcome: ok, or the run's message (summary.json 'error'; in bold the instability "
+                        "diagnosis it carries)." % estimate)
 
 
 def turek_hron_cost():
@@ -867,4 +1021,4 @@ if __name__ == "__main__":
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
      "stability": stability, "band": band, "turek_hron": turek_hron,
-     "turek_hron_cost": turek_hron_cost, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()
+     "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,     "turek_hron_cost": turek_hron_cost, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -149,16 +150,80 @@ namespace ifed
     r.midrange          = 0.5 * (*hi + *lo);
     r.amplitude         = 0.5 * (*hi - *lo);
     double first = 0, last = 0;
+    bool   armed = y[0] < r.midrange - 0.5 * r.amplitude;
     for (std::size_t i = 1; i < y.size(); ++i)
-      if (y[i - 1] < r.midrange && y[i] >= r.midrange)
-        {
-          last = t[i - 1] + (r.midrange - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]);
-          if (r.crossings++ == 0)
-            first = last;
-        }
+      {
+        if (armed && y[i - 1] < r.midrange && y[i] >= r.midrange)
+          {
+            last = t[i - 1] + (r.midrange - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]);
+            if (r.crossings++ == 0)
+              first = last;
+            armed = false;
+          }
+        armed = armed || y[i] < r.midrange - 0.5 * r.amplitude;
+      }
     if (r.crossings >= 2 && last > first)
       r.frequency = (r.crossings - 1) / (last - first);
     return r;
+  }
+
+  void
+  write_series_statistics(const std::string              &path,
+                          const double                    from,
+                          const std::vector<std::string> &columns,
+                          std::ostream                   &out)
+  {
+    std::ifstream in(path);
+    require(static_cast<bool>(in), "cannot read the series <" + path + ">");
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    {
+      std::istringstream header(line);
+      std::string        name;
+      while (std::getline(header, name, ','))
+        names.push_back(trim(name));
+    }
+    const auto index = [&](const std::string &name) {
+      const auto it = std::find(names.begin(), names.end(), name);
+      require(it != names.end(), "the series <" + path + "> has no column <" + name + ">");
+      return static_cast<std::size_t>(it - names.begin());
+    };
+    const std::size_t        time = index("t");
+    std::vector<std::size_t> selected;
+    for (const auto &name : columns)
+      selected.push_back(index(name));
+    if (columns.empty())
+      for (std::size_t c = 0; c < names.size(); ++c)
+        if (names[c] != "step" && names[c] != "t")
+          selected.push_back(c);
+    std::vector<double>              t;
+    std::vector<std::vector<double>> y(selected.size());
+    for (unsigned int row = 2; std::getline(in, line); ++row)
+      {
+        std::vector<double> values;
+        std::istringstream  fields(line);
+        std::string         field;
+        while (std::getline(fields, field, ','))
+          values.push_back(std::strtod(field.c_str(), nullptr));
+        require(values.size() == names.size(),
+                "the series <" + path + ">: line " + std::to_string(row) + " has " + std::to_string(values.size()) +
+                  " values for " + std::to_string(names.size()) + " columns");
+        if (values[time] < from)
+          continue;
+        t.push_back(values[time]);
+        for (std::size_t k = 0; k < selected.size(); ++k)
+          y[k].push_back(values[selected[k]]);
+      }
+    require(t.size() >= 2, "the series <" + path + "> has fewer than two rows from t = " + std::to_string(from));
+    out << "# " << path << ", " << t.size() << " rows with " << t.front() << " <= t <= " << t.back()
+        << ": column midrange amplitude frequency crossings\n";
+    for (std::size_t k = 0; k < selected.size(); ++k)
+      {
+        const auto o = oscillation_statistics(t, y[k]);
+        out << names[selected[k]] << " " << std::setprecision(10) << o.midrange << " " << o.amplitude << " "
+            << o.frequency << " " << o.crossings << "\n";
+      }
   }
 
   std::vector<Check>

@@ -190,12 +190,14 @@ namespace ifed
                         "-1",
                         Patterns::Double(),
                         "Time [s] from which the net force of the structure on the fluid (force_x, ... of "
-                        "structure_series.csv) is averaged over every step, for the summary keys "
-                        "structure_force_x_mean, ... (e.g. the mean drag of a periodic state); < 0: none. "
+                        "structure_series.csv) and the fluid's force on the structure (traction_x, ...: its "
+                        "momentum rate less force_x, the drag and lift of a moving body) are averaged over "
+                        "every step, for the summary keys structure_force_x_mean, structure_traction_x_mean, "
+                        "... (e.g. the mean drag of a periodic state); < 0: none. "
                         "From the series rows (every Series interval steps) at t >= this time also the "
                         "midrange (max + min)/2, amplitude (max - min)/2 and frequency (upward crossings of "
-                        "the midrange) of the net force and of every probe's displacement, Turek & Hron's "
-                        "mean +- amplitude [frequency]: structure_force_y_amplitude, A_uy_frequency, ...");
+                        "the midrange) of both forces and of every probe's displacement, Turek & Hron's "
+                        "mean +- amplitude [frequency]: structure_traction_y_amplitude, A_uy_frequency, ...");
       prm.declare_entry("Enclosed boundary id",
                         "-1",
                         Patterns::Integer(-1, 254),
@@ -354,6 +356,26 @@ namespace ifed
       velocity.reinit(part.owned, comm);
       half_velocity.reinit(part.owned, comm);
       force_density.reinit(part.owned, comm);
+      {
+        // int phi_i dX on the reference configuration, so that int U_h dX = sum_i w_i U_i exactly
+        momentum_weights.reinit(part.owned, comm);
+        FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_values | update_JxW_values);
+        Vector<double>                       local(part.fe->n_dofs_per_cell());
+        std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
+        for (const auto &cell : part.dof_handler.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fev.reinit(cell);
+              local = 0;
+              for (unsigned int i = 0; i < local.size(); ++i)
+                for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+                  local(i) += fev.shape_value_component(i, q, part.fe->system_to_component_index(i).first) *
+                              fev.JxW(q);
+              cell->get_dof_indices(ind);
+              momentum_weights.add(ind, local);
+            }
+        momentum_weights.compress(VectorOperation::add);
+      }
       load.reinit(part.owned, comm);
       ghosted_u.reinit(part.owned, part.relevant, comm);
       ghosted_v.reinit(part.owned, part.relevant, comm);
@@ -391,6 +413,8 @@ namespace ifed
       columns.push_back("force_y");
       if (dim == 3)
         columns.push_back("force_z");
+      for (unsigned int d = 0; d < dim; ++d)
+        columns.push_back(std::string("traction_") + "xyz"[d]);
       columns.push_back("min_J");
       if (!sp.probes.empty())
         probes = std::make_unique<structure::MeshProbes<dim>>(part, sp.probes);
@@ -497,7 +521,7 @@ namespace ifed
           if (Utilities::MPI::this_mpi_process(comm) == 0)
             series.flush();
           throw InputError("Coupling: the structure's displacement is not finite at step " + std::to_string(n_steps) +
-                           "; reduce Fluid/Time/Time step (the series so far is kept)");
+                           "; reduce Fluid/Time/Time step (the series so far is kept)" + instability_diagnosis());
         }
     }
 
@@ -505,8 +529,9 @@ namespace ifed
     void
     FsiIntegrator<dim>::advance()
     {
-      const double dt = fluid.next_time_step();
-      const double t  = fluid.time();
+      const double         dt = fluid.next_time_step();
+      const double         t  = fluid.time();
+      const Tensor<1, dim> momentum_start = momentum(velocity);
       // 1. predictor: chi^{n+1/2} = X + u^n + dt/2 U^n
       TrilinosWrappers::MPI::Vector half(displacement);
       half.add(0.5 * dt, velocity);
@@ -527,7 +552,8 @@ namespace ifed
             series.flush();
           throw InputError("Coupling: at step " + std::to_string(n_steps) + " (t = " + std::to_string(t) +
                            ") the structure is inverted (" + e.what() +
-                           "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)");
+                           "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)" +
+                           instability_diagnosis());
         }
       force_seconds += timer.wall_time();
       // the net force of the structure on the fluid (0 for internal forces)
@@ -574,7 +600,16 @@ namespace ifed
       record_spread_error(f);
       // 4. the fluid
       timer.restart();
-      fluid.advance(dt);
+      try
+        {
+          fluid.advance(dt);
+        }
+      catch (const InputError &e)
+        {
+          if (Utilities::MPI::this_mpi_process(comm) == 0)
+            series.flush();
+          throw InputError(e.what() + instability_diagnosis());
+        }
       fluid_seconds += timer.wall_time();
       // 5. U^{n+1/2} at the midpoint, the corrector
       const auto &v0 = fluid.start_of_step_velocity();
@@ -591,6 +626,14 @@ namespace ifed
       prepare_points(displacement);
       routing_seconds += timer.wall_time();
       interpolate_velocity(v1, velocity, velocity_history);
+      recent_kinetic_energy.push_back(kinetic_energy());
+      if (recent_kinetic_energy.size() > 16)
+        recent_kinetic_energy.pop_front();
+      // the structure's momentum balance over the step: the fluid's force on it is its momentum rate less the
+      // net force it exerts on the fluid (tethers, loads)
+      last_traction = (momentum(velocity) - momentum_start) / dt - last_total_force;
+      if (prm.average_from >= 0 && t + 0.5 * dt >= prm.average_from)
+        traction_integral += dt * last_traction;
       if (n_steps % prm.series_interval == 0 || fluid.finished())
         record();
       if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)
@@ -1018,6 +1061,56 @@ namespace ifed
     }
 
     template <int dim>
+    double
+    FsiIntegrator<dim>::kinetic_energy() const
+    {
+      // with the fluid's density (a neutrally buoyant structure)
+      const double *m = part.lumped_mass.trilinos_vector()[0], *U = velocity.trilinos_vector()[0];
+      double        ke = 0;
+      for (const auto &node : node_owned_lids)
+        for (unsigned int c = 0; c < dim; ++c)
+          ke += 0.5 * fp.density * m[node[c]] * U[node[c]] * U[node[c]];
+      return Utilities::MPI::sum(ke, comm);
+    }
+
+    template <int dim>
+    std::string
+    FsiIntegrator<dim>::instability_diagnosis() const
+    {
+      // a start from rest grows like a power of t: look only well after the start
+      const std::size_t window = 16;
+      if (recent_kinetic_energy.size() < window || n_steps < 3 * window)
+        return "";
+      double last = 0;
+      for (const double e : recent_kinetic_energy)
+        if (std::isfinite(e))
+          last = e;
+      const double first = recent_kinetic_energy.front(), growth = last / first;
+      if (!(first > 0) || !(growth > 100))
+        return "";
+      std::ostringstream s;
+      s << "; the structure's kinetic energy grew " << growth << " times over the last " << window
+        << " steps (to " << last << " J): the explicit coupling went unstable, the structure is too stiff for "
+        << "Fluid/Time/Time step = " << fp.time_step << " at h = " << fp.h
+        << " (its elastic waves cross a cell in a step); reduce the Time step (the volumetric estimate "
+        << "Coupling/Stability constant * h * sqrt(rho / Beta) covers Beta only, not the shear, fibre or "
+        << "St Venant-Kirchhoff stiffness)";
+      return s.str();
+    }
+
+    template <int dim>
+    Tensor<1, dim>
+    FsiIntegrator<dim>::momentum(const TrilinosWrappers::MPI::Vector &U) const
+    {
+      const double  *w = momentum_weights.trilinos_vector()[0], *u = U.trilinos_vector()[0];
+      Tensor<1, dim> P;
+      for (const auto &node : node_owned_lids)
+        for (unsigned int c = 0; c < dim; ++c)
+          P[c] += w[node[c]] * u[node[c]];
+      return fp.density * Utilities::MPI::sum(P, comm);
+    }
+
+    template <int dim>
     void
     FsiIntegrator<dim>::record()
     {
@@ -1028,18 +1121,14 @@ namespace ifed
       max_measure_drift     = std::max(max_measure_drift, std::abs(measure - initial_measure) / initial_measure);
       if (prm.enclosed_boundary_id >= 0)
         max_enclosed_drift = std::max(max_enclosed_drift, std::abs(enclosed - initial_enclosed) / initial_enclosed);
-      // kinetic energy with the fluid's density (a neutrally buoyant structure)
-      double ke = 0;
-      for (const auto &node : nodes)
-        for (unsigned int c = 0; c < dim; ++c)
-          ke += 0.5 * fp.density * part.lumped_mass[node[c]] * velocity[node[c]] * velocity[node[c]];
-      ke = Utilities::MPI::sum(ke, comm);
       min_J = std::min(min_J, J_min);
-      std::vector<double> row{double(n_steps), fluid.time(), measure, enclosed, ke};
+      std::vector<double> row{double(n_steps), fluid.time(), measure, enclosed, kinetic_energy()};
       for (unsigned int d = 0; d < dim; ++d)
         row.push_back(centroid[d]);
       for (unsigned int c = 0; c < dim; ++c)
         row.push_back(last_total_force[c]);
+      for (unsigned int c = 0; c < dim; ++c)
+        row.push_back(last_traction[c]);
       row.push_back(J_min);
       if (probes)
         {
@@ -1061,7 +1150,8 @@ namespace ifed
             series.flush();
           throw InputError("Coupling: at step " + std::to_string(n_steps) + " the smallest J of the structure is " +
                            std::to_string(J_min) +
-                           " <= 0 (inverted elements); reduce Fluid/Time/Time step (the series so far is kept)");
+                           " <= 0 (inverted elements); reduce Fluid/Time/Time step (the series so far is kept)" +
+                           instability_diagnosis());
         }
     }
 
@@ -1171,6 +1261,8 @@ namespace ifed
       std::vector<std::pair<std::string, std::string>> columns;
       for (unsigned int d = 0; d < dim; ++d)
         columns.emplace_back(std::string("structure_force_") + "xyz"[d], std::string("force_") + "xyz"[d]);
+      for (unsigned int d = 0; d < dim; ++d)
+        columns.emplace_back(std::string("structure_traction_") + "xyz"[d], std::string("traction_") + "xyz"[d]);
       for (const auto &probe : sp.probes)
         for (unsigned int d = 0; d < dim; ++d)
           columns.emplace_back(probe.name + "_u" + "xyz"[d], probe.name + "_u" + "xyz"[d]);
@@ -1219,7 +1311,10 @@ namespace ifed
       if (averaged_time > 0)
         {
           for (unsigned int d = 0; d < dim; ++d)
-            s.set(std::string("structure_force_") + "xyz"[d] + "_mean", force_integral[d] / averaged_time);
+            {
+              s.set(std::string("structure_force_") + "xyz"[d] + "_mean", force_integral[d] / averaged_time);
+              s.set(std::string("structure_traction_") + "xyz"[d] + "_mean", traction_integral[d] / averaged_time);
+            }
           add_oscillation_statistics(s);
         }
       s.set("structure_" + measure + "_drift_max", max_measure_drift);
@@ -1305,8 +1400,8 @@ namespace ifed
       for (const double v : {initial_measure, initial_enclosed, max_total_force, max_load, max_spread_error, load_size,
                              max_measure_drift, max_enclosed_drift, min_J, averaged_time})
         write(out, v);
-      write(out, last_total_force);
-      write(out, force_integral);
+      for (const auto *v : {&last_total_force, &force_integral, &last_traction, &traction_integral})
+        write(out, *v);
       // rank 0: the series rows and the output records
       binary::write_rows_and_records(out, series.all_rows(), pvd_records);
     }
@@ -1335,8 +1430,8 @@ namespace ifed
       for (double *v : {&initial_measure, &initial_enclosed, &max_total_force, &max_load, &max_spread_error,
                         &load_size, &max_measure_drift, &max_enclosed_drift, &min_J, &averaged_time})
         read(in, *v);
-      read(in, last_total_force);
-      read(in, force_integral);
+      for (auto *v : {&last_total_force, &force_integral, &last_traction, &traction_integral})
+        read(in, *v);
       std::vector<std::vector<double>> rows;
       binary::read_rows_and_records(in, rows, pvd_records);
       series.set_rows(rows);

@@ -541,7 +541,11 @@ namespace ifed
                   "  --print-parameters [json]  every parameter with its default,\n"
                   "                             allowed values, unit and documentation\n"
                   "  --resume <output dir>      continue the run whose checkpoint is there\n"
-                  "                             (Checkpoint/Interval steps), same ranks\n\n"
+                  "                             (Checkpoint/Interval steps), same ranks\n"
+                  "  --statistics <series.csv> <from time> [column ...]\n"
+                  "                             midrange, amplitude and frequency of the\n"
+                  "                             columns over t >= from (as Coupling/Averages\n"
+                  "                             from), for a series already written\n\n"
                   "Scenes are in parameters/; output goes to the scene's\n"
                   "'Output directory' (summary.json, CSV series, VTU/PVD).\n");
     if (args.empty())
@@ -567,6 +571,26 @@ namespace ifed
         if (root)
           print_parameters(std::cout, args.size() > 1 ? args[1] : "prm");
         return 0;
+      }
+    if (args[0] == "--statistics")
+      {
+        try
+          {
+            require(args.size() >= 3, "--statistics needs a series and a start time");
+            char        *end  = nullptr;
+            const double from = std::strtod(args[2].c_str(), &end);
+            require(end != args[2].c_str() && *end == '\0', "--statistics: <" + args[2] + "> is not a time");
+            if (root)
+              write_series_statistics(args[1], from, std::vector<std::string>(args.begin() + 3, args.end()),
+                                      std::cout);
+            return 0;
+          }
+        catch (const std::exception &e)
+          {
+            if (root)
+              std::cerr << "ifed: error: " << e.what() << std::endl;
+            return 1;
+          }
       }
     std::string resume;
     if (args[0] == "--resume")

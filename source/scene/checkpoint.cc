@@ -13,7 +13,8 @@ namespace ifed
 {
   namespace
   {
-    const char magic[8] = {'I', 'F', 'E', 'D', 'C', 'K', 'P', '1'};
+    // the format's version is the last character: a checkpoint of another version is refused
+    const char magic[8] = {'I', 'F', 'E', 'D', 'C', 'K', 'P', '2'};
 
     std::string
     rank_file(const std::string &dir, const unsigned int rank)
@@ -120,7 +121,8 @@ namespace ifed
         require(bool(in), "cannot open it");
         char m[sizeof(magic)];
         in.read(m, sizeof(m));
-        require(bool(in) && std::equal(m, m + sizeof(m), magic), "it is not an ifed checkpoint");
+        require(bool(in) && std::equal(m, m + sizeof(m), magic), "it is not an ifed checkpoint of this version (format " + std::string(magic, sizeof(magic)) +
+                  ")");
         std::uint64_t      fingerprint = 0;
         unsigned int       ranks = 0, file_rank = 0;
         unsigned long long step = 0;

@@ -2,6 +2,7 @@
 #ifndef ifed_base_summary_h
 #define ifed_base_summary_h
 
+#include <iosfwd>
 #include <map>
 #include <string>
 #include <utility>
@@ -71,7 +72,9 @@ namespace ifed
    * (2006): midrange (max + min)/2 (their "mean"), amplitude (max - min)/2,
    * and the frequency from the upward crossings of the midrange (linearly
    * interpolated between samples): (crossings - 1) / (last - first crossing
-   * time), 0 with fewer than two crossings.
+   * time), 0 with fewer than two crossings. A crossing counts only after the
+   * signal was below midrange - amplitude/2 since the last one, so that
+   * noise smaller than half the amplitude adds no crossings.
    */
   struct OscillationStatistics
   {
@@ -83,6 +86,19 @@ namespace ifed
 
   OscillationStatistics
   oscillation_statistics(const std::vector<double> &t, const std::vector<double> &y);
+
+  /**
+   * The oscillation statistics of columns of a CSV series (a header line of
+   * names, then rows of numbers, as structure_series.csv) over the rows with
+   * t >= @p from: one line per column, "name midrange amplitude frequency
+   * crossings". @p columns empty: every column but step and t. Throws a
+   * message naming the file or the column on bad input.
+   */
+  void
+  write_series_statistics(const std::string              &path,
+                          const double                    from,
+                          const std::vector<std::string> &columns,
+                          std::ostream                   &out);
 
   /** Write @p text to @p path through a temporary file and a rename. */
   void

@@ -23,6 +23,7 @@
 #include <ifed/structure/probes.h>
 #include <ifed/structure/structure_parameters.h>
 
+#include <deque>
 #include <limits>
 #include <map>
 #include <array>
@@ -214,6 +215,18 @@ namespace ifed
       record_spread_error(const std::array<std::vector<double>, 3> &f);
       void
       record();
+      /** 1/2 rho U^T M_lumped U of the structure's velocity (rho the fluid's). */
+      double
+      kinetic_energy() const;
+      /**
+       * For a failure message: when the structure's kinetic energy grew by more than 100 times over the last
+       * steps, a sentence naming the explicit coupling's instability and its remedy; otherwise empty.
+       */
+      std::string
+      instability_diagnosis() const;
+      /** The structure's momentum rho int U dX (U owned; rho the fluid's: a neutrally buoyant structure). */
+      Tensor<1, dim>
+      momentum(const dealii::TrilinosWrappers::MPI::Vector &U) const;
       /** The midrange, amplitude and frequency of the series' force and probe columns since Averages from. */
       void
       add_oscillation_statistics(Summary &s) const;
@@ -297,6 +310,12 @@ namespace ifed
       double       force_seconds = 0, routing_seconds = 0, spread_seconds = 0, fluid_seconds = 0, mass_solve_seconds = 0,
                    interpolation_seconds = 0;
       Tensor<1, dim> last_total_force;
+      /** The fluid's force on the structure over the last step, (P^{n+1} - P^n) / dt - F^{n+1/2}, and its integral. */
+      Tensor<1, dim> last_traction, traction_integral;
+      /** The structure's kinetic energy after each of the last steps (oldest first), for instability_diagnosis. */
+      std::deque<double> recent_kinetic_energy;
+      /** int phi_i dX of each DoF (owned): the momentum's weights. */
+      dealii::TrilinosWrappers::MPI::Vector momentum_weights;
       CsvSeries      series;
       std::vector<std::pair<double, std::string>> pvd_records;
       unsigned int   vtu_count = 0;
