@@ -468,6 +468,22 @@ def band():
                         "middle %.6f m)." % (ref_centre, ref_right))
 
 
+def finish_trade_plot(fig, ax, kernels, xlabel, ylabel, title, png):
+    """The legend (kernel colours, nodal circles, elemental squares), log axes and labels; saved as doc/<png>."""
+    for k, kernel in enumerate(kernels):
+        ax.scatter([], [], color="C%d" % k, label=kernel)
+    ax.scatter([], [], marker="o", color="grey", label="nodal")
+    ax.scatter([], [], marker="s", color="grey", label="elemental")
+    ax.legend(fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(ifedrun.ROOT, "doc", png), dpi=120)
+
+
 def pareto(points):
     """points: (cost, error, ...); the indices of those no other point beats in both (cheaper and not worse, or
     not dearer and better)."""
@@ -527,18 +543,8 @@ def band_trade():
     for cost, err, n, degree, kernel, interaction, _ in points:
         ax.scatter(cost, err, s=20 if n == 32 else 50, marker="o" if interaction == "nodal" else "s",
                    color="C%d" % kernels.index(kernel), alpha=0.9 if degree == 2 else 0.4)
-    for k, kernel in enumerate(kernels):
-        ax.scatter([], [], color="C%d" % k, label=kernel)
-    ax.scatter([], [], marker="o", color="grey", label="nodal")
-    ax.scatter([], [], marker="s", color="grey", label="elemental")
-    ax.legend(fontsize=7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wall s per simulated s (1 rank)")
-    ax.set_ylabel("centre deflection error (relative)")
-    ax.set_title("elastic band: 64 x 32 (small) and 128 x 64 (large), P2 solid, P1 faint", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_band_trade.png"), dpi=120)
+    finish_trade_plot(fig, ax, kernels, "wall s per simulated s (1 rank)", "centre deflection error (relative)",
+                      "elastic band: 64 x 32 (small) and 128 x 64 (large), P2 solid, P1 faint", "fsi_band_trade.png")
 
 
 # Turek & Hron 2006: CFD2 and FSI1 (steady) and FSI3 (mean, amplitude [frequency]);
@@ -602,15 +608,27 @@ def turek_hron():
                         % (TH_CFD2["drag"], TH_CFD2["lift"]))
 
 
-def periodic_cells(s, keys):
-    """midrange +- amplitude [frequency] of each (summary key, scale) of a finished run."""
+def series_statistics(name, start, columns):
+    """{column: (midrange, amplitude, frequency)} of a run's structure_series.csv over t >= start, by the program
+    itself (ifed --statistics: the statistic of Coupling/Averages from)."""
+    import subprocess
+    path = os.path.join(ifedrun.WORK, name, "structure_series.csv")
+    out = subprocess.run([ifedrun.IFED, "--statistics", path, repr(start)] + list(columns), capture_output=True,
+                         text=True, check=True).stdout
+    return {f[0]: tuple(float(v) for v in f[1:4]) for f in (line.split() for line in out.splitlines())
+            if f and f[0] != "#"}
+
+
+def periodic_cells(s, name, start, keys):
+    """midrange +- amplitude [frequency] over t >= start of each (series column, scale) of a finished run."""
     if s.get("_returncode") != 0:
         return [""] * len(keys)
-    return ["%.3g ± %.3g [%.2f]" % (scale * s[key + "_midrange"], abs(scale) * s[key + "_amplitude"],
-                                    s[key + "_frequency"]) for key, scale in keys]
+    stats = series_statistics(name, start, [key for key, _ in keys])
+    return ["%.3g ± %.3g [%.2f]" % (scale * stats[key][0], abs(scale) * stats[key][1], stats[key][2])
+            for key, scale in keys]
 
 
-TIP_AND_FORCES = (("A_ux", 1e3), ("A_uy", 1e3), ("structure_traction_x", 1), ("structure_traction_y", 1))
+TIP_AND_FORCES = (("A_ux", 1e3), ("A_uy", 1e3), ("traction_x", 1), ("traction_y", 1))
 
 
 def turek_hron_periodic():
@@ -619,14 +637,15 @@ def turek_hron_periodic():
     rows = []
     for n, dt in ((32, 4e-4), (64, 2e-4)):
         head, s, wall = turek_hron_row("CFD3", "turek_hron_cfd3.prm", n, dt, {}, "fsi_th_cfd3_n%d" % n)
-        rows.append(head + ["", ""] + periodic_cells(s, TIP_AND_FORCES[2:]) +
+        rows.append(head + ["", ""] + periodic_cells(s, "fsi_th_cfd3_n%d" % n, 6, TIP_AND_FORCES[2:]) +
                     [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
     for n, dt, interaction in ((32, 4e-4, "nodal"), (64, 2e-4, "nodal"), (64, 1e-4, "elemental")):
         name = "fsi_th_fsi3_n%d" % n + ("" if interaction == "nodal" else "_" + interaction)
         head, s, wall = turek_hron_row("FSI3" + ("" if interaction == "nodal" else " (elemental)"),
                                        "turek_hron_fsi3.prm", n, dt,
                                        {"Coupling/Interaction": interaction, "Coupling/Averages from": "4"}, name)
-        rows.append(head + periodic_cells(s, TIP_AND_FORCES) + [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+        rows.append(head + periodic_cells(s, name, 4, TIP_AND_FORCES) + [fmt(step_seconds(s) * 1e3), fmt(wall),
+                                                                         status(s)])
     rows.append(["CFD3 reference", "", "", "", "", ""] + ["%g ± %g [%g]" % TH_CFD3[k] for k in ("drag", "lift")] +
                 ["", "", ""])
     rows.append(["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
@@ -638,9 +657,10 @@ def turek_hron_periodic():
                         "turek_hron_fsi3.prm), nodal coupling unless stated (elemental: consistent mass, point "
                         "density 2), BSPLINE_3, P2 structure (mesh size 0.01 m), one rank. Drag and lift: the fluid's "
                         "force on the structure (traction_x, traction_y: its momentum rate less int F dX). Midrange "
-                        "+- amplitude [frequency in Hz] from the summary (Coupling/Averages from: (max + min)/2, "
-                        "(max - min)/2 and the upward crossings of the midrange) over 6 <= t <= 8 s (CFD3) and "
-                        "4 <= t <= 6 s (FSI3); the last rows are the published values.")
+                        "+- amplitude [frequency in Hz] of the series rows over 6 <= t <= 8 s (CFD3) and 4 <= t <= 6 s "
+                        "(FSI3) by ifed --statistics (the statistic of Coupling/Averages from: (max + min)/2, "
+                        "(max - min)/2 and the upward crossings of the midrange, each after the signal fell below "
+                        "midrange - amplitude/2); the last rows are the published values.")
 
 
 def turek_hron_fine():
@@ -651,7 +671,7 @@ def turek_hron_fine():
                  "Fluid/Output/Write VTU": "false", "Structure/Mesh/Mesh size": "0.005",
                  "Coupling/Averages from": "4"}
     s, wall, _ = ifedrun.run("turek_hron_fsi3.prm", overrides, "fsi_th_fsi3_n128_np2", ranks=2, timeout=4 * 3600)
-    rows = [["FSI3", "768 x 128", "0.003203", "5e-5"] + periodic_cells(s, TIP_AND_FORCES) +
+    rows = [["FSI3", "768 x 128", "0.003203", "5e-5"] + periodic_cells(s, "fsi_th_fsi3_n128_np2", 4, TIP_AND_FORCES) +
             [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)],
             ["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
                                                                                    "lift")] + ["", "", ""]]
@@ -675,25 +695,28 @@ def outcome(s):
     if s.get("_returncode") == 0:
         return "ok"
     message = s.get("error") or s.get("_stderr", "")
-    cut = message.find("; the structure's kinetic energy")
-    head = message[:160] + ("..." if len(message) > 160 else "")
-    return "stopped: " + head + (" **" + message[cut + 2:cut + 120] + "...**" if cut >= 0 else "")
+    head = message[:110] + ("..." if len(message) > 110 else "")
+    return "stopped: " + head + (" **... the explicit coupling went unstable ...**" if "went unstable" in message
+                                 else "")
 
 
 def extremes():
     """Stiff structures and large Re in the disk-in-cavity scene: runs converge, or stop with a message naming the
     cause."""
+    # the chordae's prestrain (gamma_f = 0.15) is an initial stress for chordae held at both ends: a free disk
+    # would snap, so it is off
     chordae = {"Structure/Material 0/Preset": "chordae_mitral_posterior_marginal", "Structure/Material 0/Law": "",
-               "Structure/Material 0/a": "", "Structure/Material 0/Beta": ""}
+               "Structure/Material 0/a": "", "Structure/Material 0/Beta": "40000",
+               "Structure/Material 0/Prestrain gamma_f": "0"}
+    soft_bulk = dict(chordae, **{"Structure/Material 0/Beta": "1"})
     h, rho, beta = 1.0 / 64, 1.0, 4e7
     estimate = 1.25 * h * (rho / beta) ** 0.5
     cases = [
         ("stiffest chordae (a = 1.105e4, a_f = 3.177e5, Beta = 4e4 kPa), the scene's dt", chordae, 0.0009765625, 0.1),
         ("the same at 0.9 x the volumetric estimate", chordae, 0.9 * estimate, 0.02),
-        ("the same with Beta = 1 kPa (the estimate allows the scene's dt)",
-         dict(chordae, **{"Structure/Material 0/Beta": "1"}), 0.0009765625, 0.1),
-        ("the same with Beta = 1 kPa at 0.9 x its shear estimate 1.25 h sqrt(rho / a)",
-         dict(chordae, **{"Structure/Material 0/Beta": "1"}), 0.9 * 1.25 * h * (rho / 1.105e7) ** 0.5, 0.02),
+        ("the same with Beta = 1 kPa at 5e-4 s (below its volumetric estimate 6.2e-4 s)", soft_bulk, 5e-4, 0.1),
+        ("the same with Beta = 1 kPa at 2e-5 s", soft_bulk, 2e-5, 0.02),
+        ("the same with Beta = 1 kPa at 3e-6 s", soft_bulk, 3e-6, 0.02),
     ]
     for re in (1e3, 1e4):
         for n in (64, 128):
@@ -705,17 +728,20 @@ def extremes():
         o = dict(overrides, **{"Fluid/Time/Time step": repr(dt), "Fluid/Time/End time": repr(end),
                                "Coupling/Series interval": "16", "Fluid/Output/Series interval": "16"})
         s, wall, _ = extremes_case(o, "fsi_extremes_%d" % k)
-        rows.append([label, "%.3g" % dt, fmt(s.get("fsi_steps")), fmt(s.get("structure_area_drift_max")),
-                     fmt(s.get("structure_min_J")), fmt(s.get("max_cfl")), fmt(wall), outcome(s)])
+        ok = s.get("_returncode") == 0
+        rows.append([label, "%.3g" % dt, fmt(s.get("fsi_steps", s.get("failed_after_step")))] +
+                    [fmt(s.get(k)) if ok else "-" for k in ("structure_area_drift_max", "structure_min_J", "max_cfl")] +
+                    [fmt(wall), outcome(s)])
     ifedrun.write_table("fsi_study.py", "extremes", "fsi_extremes",
                         ["case", "dt (s)", "steps", "area drift", "min J", "max CFL", "wall (s)", "outcome"], rows,
                         "The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm: R = 0.2, P2, rho = 1, "
                         "lid u = 1, 64^2 cells unless stated, nodal coupling, BSPLINE_3), one rank. Stiff: the "
-                        "paper's stiffest chordae law (preset chordae_mitral_posterior_marginal) for the disk, whose "
-                        "volumetric estimate 1.25 h sqrt(rho / Beta) is %.3g s at Beta = 4e4 kPa. Large Re: the "
+                        "paper's stiffest chordae law (preset chordae_mitral_posterior_marginal, without its prestrain) "
+                        "for the disk, whose volumetric estimate 1.25 h sqrt(rho / Beta) is %.3g s at Beta = 4e4 kPa. "
+                        "Large Re: the "
                         "scene's soft disk (mu_s = 0.1 Pa) at mu = 1e-3 and 1e-4 Pa s, dt = h/16, to t = 2 s. "
-                        "Outcome: ok, or the run's message (summary.json 'error'; in bold the instability "
-                        "diagnosis it carries)." % estimate)
+                        "Outcome: ok, or the start of the run's message (summary.json 'error'), in bold when it says "
+                        "that the explicit coupling went unstable." % estimate)
 
 
 def turek_hron_cost():
@@ -980,9 +1006,9 @@ def trade():
                     if ok and s.get("pressure_error_l1"):
                         points.append((step * 1e3, s["pressure_error_l1"], n, mfac, kernel, interaction, len(rows) - 1))
     # the Pareto front: no other setting is both cheaper and more accurate
-    for cost, err, n, mfac, kernel, interaction, row in points:
-        dominated = any(c <= cost and e < err or c < cost and e <= err for c, e, *_ in points)
-        rows[row].insert(-1, "" if dominated else "front")
+    front = pareto(points)
+    for k, point in enumerate(points):
+        rows[point[-1]].insert(-1, "front" if k in front else "")
     for row in rows:
         if len(row) == 10:
             row.insert(-1, "")
@@ -1002,18 +1028,8 @@ def trade():
     for cost, err, n, mfac, kernel, interaction, _ in points:
         ax.scatter(cost, err, s=sizes[n], marker="o" if interaction == "nodal" else "s",
                    color="C%d" % kernels.index(kernel), alpha=0.8)
-    for k, kernel in enumerate(kernels):
-        ax.scatter([], [], color="C%d" % k, label=kernel)
-    ax.scatter([], [], marker="o", color="grey", label="nodal")
-    ax.scatter([], [], marker="s", color="grey", label="elemental")
-    ax.legend(fontsize=7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("ms per FSI step (1 rank)")
-    ax.set_ylabel("pressure error L1")
-    ax.set_title("IBAMR ex0 ring (smooth), N = 32, 64, 128 (marker size), mesh factor 0.5-4", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_trade.png"), dpi=120)
+    finish_trade_plot(fig, ax, kernels, "ms per FSI step (1 rank)", "pressure error L1",
+                      "IBAMR ex0 ring (smooth), N = 32, 64, 128 (marker size), mesh factor 0.5-4", "fsi_trade.png")
 
 
 if __name__ == "__main__":

@@ -507,7 +507,15 @@ namespace ifed
       if (bad >= 0)
         {
           std::ostringstream s;
-          s << "Coupling: at step " << n_steps << " (t = " << fluid.time() << ") a structure node comes within "
+          // the fluid's CFL limit bounds how far a node that follows the flow moves in a step
+          const double moved = half_velocity.linfty_norm() * fp.time_step / fp.h;
+          if (moved > 1)
+            s << "Coupling: at step " << n_steps << " (t = " << fluid.time() << ") structure nodes moved up to "
+              << moved << " cells in one step and one is now " << distance
+              << " cells from a wall or open side of the fluid box: " << instability_remedy()
+              << " (the series so far is kept)";
+          else
+            s << "Coupling: at step " << n_steps << " (t = " << fluid.time() << ") a structure node comes within "
             << distance << " cells of a wall or open side of the fluid box; kernel " << prm.kernel << " needs "
             << 0.5 * transfer->kernel().support() + 1.0
             << " (-0.25, beyond it, at a Coupling/Wall contact side): the structure is leaving the fluid domain "
@@ -1077,24 +1085,34 @@ namespace ifed
     std::string
     FsiIntegrator<dim>::instability_diagnosis() const
     {
-      // a start from rest grows like a power of t: look only well after the start
-      const std::size_t window = 16;
-      if (recent_kinetic_energy.size() < window || n_steps < 3 * window)
+      // a start from rest grows like a power of t: within the first steps only a growth no start has (1e6 in
+      // 16 steps, a thousandfold speed) counts
+      const std::size_t window = recent_kinetic_energy.size();
+      if (window < 2)
         return "";
       double last = 0;
       for (const double e : recent_kinetic_energy)
         if (std::isfinite(e))
           last = e;
       const double first = recent_kinetic_energy.front(), growth = last / first;
-      if (!(first > 0) || !(growth > 100))
+      if (!(first > 0) || !(growth > (n_steps < 48 ? 1e6 : 100)))
         return "";
       std::ostringstream s;
-      s << "; the structure's kinetic energy grew " << growth << " times over the last " << window
-        << " steps (to " << last << " J): the explicit coupling went unstable, the structure is too stiff for "
-        << "Fluid/Time/Time step = " << fp.time_step << " at h = " << fp.h
+      s << "; the structure's kinetic energy grew " << growth << " times over the last " << window - 1
+        << " steps (to " << last << " J): " << instability_remedy();
+      return s.str();
+    }
+
+    template <int dim>
+    std::string
+    FsiIntegrator<dim>::instability_remedy() const
+    {
+      std::ostringstream s;
+      s << "the explicit coupling went unstable, the structure is too stiff for Fluid/Time/Time step = "
+        << fp.time_step << " at h = " << fp.h
         << " (its elastic waves cross a cell in a step); reduce the Time step (the volumetric estimate "
-        << "Coupling/Stability constant * h * sqrt(rho / Beta) covers Beta only, not the shear, fibre or "
-        << "St Venant-Kirchhoff stiffness)";
+           "Coupling/Stability constant * h * sqrt(rho / Beta) covers Beta only, not the shear, fibre or "
+           "St Venant-Kirchhoff stiffness)";
       return s.str();
     }
 

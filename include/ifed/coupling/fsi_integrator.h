@@ -220,10 +220,14 @@ namespace ifed
       kinetic_energy() const;
       /**
        * For a failure message: when the structure's kinetic energy grew by more than 100 times over the last
-       * steps, a sentence naming the explicit coupling's instability and its remedy; otherwise empty.
+       * 16 steps (1e6 times within the first 48), a sentence naming the explicit coupling's instability and its
+       * remedy; otherwise empty.
        */
       std::string
       instability_diagnosis() const;
+      /** "the explicit coupling went unstable ...; reduce the Time step (...)": the cause and its remedy. */
+      std::string
+      instability_remedy() const;
       /** The structure's momentum rho int U dX (U owned; rho the fluid's: a neutrally buoyant structure). */
       Tensor<1, dim>
       momentum(const dealii::TrilinosWrappers::MPI::Vector &U) const;
