@@ -496,28 +496,30 @@ def band_trade():
     ref_centre, _ = band_reference()
     kernels = ("PIECEWISE_LINEAR", "IB_3", "IB_4", "BSPLINE_3", "IB_6")
     rows, points = [], []
-    for n in (32, 64):
+    for n in (16, 32):
         h = 1.0 / n
-        # element size / h across the band (0.1 m thick): P1 at half the P2 size has the same node spacing
+        # element size / h along the band (1 m long; across its 0.1 m at least 2 elements): P1 at half the P2
+        # size has the same node spacing
         for degree, mfac in ((2, 1), (2, 2), (1, 0.5), (1, 1)):
-            k = max(2, int(round(0.1 / (mfac * h))))
+            k = int(round(1.0 / (mfac * h)))
             for kernel in kernels:
                 for interaction in ("nodal", "elemental"):
-                    overrides = {"Structure/Mesh/Beam subdivisions": "%d, %d, 1" % (k, 10 * k),
+                    overrides = {"Structure/Mesh/Beam subdivisions": "%d, %d, 1" % (max(2, round(k / 10)), k),
                                  "Structure/Element degree": str(degree), "Structure/Write VTU": "false",
                                  "Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(h / 32),
                                  "Fluid/Output/Write VTU": "false", "Coupling/Interaction": interaction,
                                  "Coupling/Kernel": kernel, "Coupling/Mass matrix": "consistent"}
                     name = "fsi_band_trade_n%d_p%d_m%g_%s_%s" % (n, degree, mfac, kernel, interaction)
                     s, wall, _ = ifedrun.run("elastic_band_2d.prm", overrides, name, timeout=3600)
+                    ok = s.get("_returncode") == 0
                     c, p_left = s.get("centre_ux"), s.get("left_p")
-                    error = abs(c - ref_centre) / ref_centre if c is not None else None
+                    error = abs(c - ref_centre) / ref_centre if ok and c is not None else None
                     per_second = step_seconds(s) / (h / 32)
-                    rows.append(["%d x %d" % (2 * n, n), "P%d" % degree, "%.2g" % (0.1 / k / h), kernel,
-                                 interaction, fmt(error), fmt(abs(p_left - 5) if p_left is not None else None),
-                                 fmt(s.get("velocity_error_l2")), fmt(per_second), fmt(s.get("_max_rss_mb")),
-                                 status(s)])
-                    if s.get("_returncode") == 0 and error:
+                    rows.append(["%d x %d" % (2 * n, n), "P%d" % degree, "%.2g" % (1.0 / k / h), kernel,
+                                 interaction, fmt(error), fmt(abs(p_left - 5) if ok and p_left is not None else None),
+                                 fmt(s.get("velocity_error_l2") if ok else None), fmt(per_second),
+                                 fmt(s.get("_max_rss_mb")), outcome(s)])
+                    if ok and error:
                         points.append((per_second, error, n, degree, kernel, interaction, len(rows) - 1))
     front = pareto(points)
     for k, point in enumerate(points):
@@ -531,7 +533,8 @@ def band_trade():
                         "The elastic band (parameters/elastic_band_2d.prm) at t = 20 s, dt = h/32 (0.76 of its "
                         "volumetric estimate), one rank: the centre's steady deflection against the static "
                         "reference (fsi_study.py band, u_x = %.6f m), the left pressure against 5 Pa, the velocity "
-                        "against 0. Mesh factor: element size / h (P1 at half the P2 size: the same node spacing); "
+                        "against 0. Mesh factor: element size / h along the band, at least 2 elements across its 0.1 m "
+                        "(P1 at half the P2 size: the same node spacing); "
                         "elemental: consistent mass, point density 2. Cost: wall seconds per simulated second "
                         "(force, routing, spread, fluid, interpolation; one run each, +-20 %% noise), memory: the "
                         "largest resident set. Pareto 'front': no other setting is both cheaper and more accurate "
@@ -541,10 +544,10 @@ def band_trade():
         return
     fig, ax = plt.subplots(figsize=(8, 6))
     for cost, err, n, degree, kernel, interaction, _ in points:
-        ax.scatter(cost, err, s=20 if n == 32 else 50, marker="o" if interaction == "nodal" else "s",
+        ax.scatter(cost, err, s=20 if n == 16 else 50, marker="o" if interaction == "nodal" else "s",
                    color="C%d" % kernels.index(kernel), alpha=0.9 if degree == 2 else 0.4)
     finish_trade_plot(fig, ax, kernels, "wall s per simulated s (1 rank)", "centre deflection error (relative)",
-                      "elastic band: 64 x 32 (small) and 128 x 64 (large), P2 solid, P1 faint", "fsi_band_trade.png")
+                      "elastic band: 32 x 16 (small) and 64 x 32 (large), P2 solid, P1 faint", "fsi_band_trade.png")
 
 
 # Turek & Hron 2006: CFD2 and FSI1 (steady) and FSI3 (mean, amplitude [frequency]);

@@ -32,6 +32,15 @@ def _prm_text(base, overrides, outdir):
     return "\n".join(lines) + "\n"
 
 
+def _max_rss_mb(name):
+    """The largest resident set of a run's process (GNU time's record of it), MB, or None."""
+    try:
+        with open(os.path.join(WORK, name + ".rss")) as f:
+            return int(f.read().split()[-1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def run(base, overrides, name, ranks=1, timeout=3600):
     """Run one case; returns (summary dict, wall seconds, log text)."""
     os.makedirs(WORK, exist_ok=True)
@@ -45,7 +54,7 @@ def run(base, overrides, name, ranks=1, timeout=3600):
         with open(path) as f:
             summary = json.load(f)
         if same and summary.get("status") == "ok":
-            summary["_returncode"], summary["_max_rss_mb"], summary["_stderr"] = 0, None, ""
+            summary["_returncode"], summary["_max_rss_mb"], summary["_stderr"] = 0, _max_rss_mb(name), ""
             return summary, summary.get("wall_seconds", 0.0), ""
     with open(prm, "w") as f:
         f.write(text)
@@ -66,11 +75,7 @@ def run(base, overrides, name, ranks=1, timeout=3600):
         with open(path) as f:
             summary = json.load(f)
     summary["_returncode"] = p.returncode
-    try:
-        with open(rss_file) as f:
-            summary["_max_rss_mb"] = int(f.read().split()[-1]) / 1024.0
-    except (OSError, ValueError, IndexError):
-        summary["_max_rss_mb"] = None
+    summary["_max_rss_mb"] = _max_rss_mb(name)
     summary["_stderr"] = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
     return summary, wall, p.stdout
 
