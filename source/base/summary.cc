@@ -167,61 +167,84 @@ namespace ifed
     return r;
   }
 
+  namespace
+  {
+    /** A CSV series: its header's column names and its rows of numbers (a message naming the file and the line
+     * on anything else). */
+    struct CsvTable
+    {
+      std::vector<std::string>         names;
+      std::vector<std::vector<double>> rows;
+
+      std::size_t
+      index(const std::string &path, const std::string &name) const
+      {
+        const auto it = std::find(names.begin(), names.end(), name);
+        require(it != names.end(), "the series <" + path + "> has no column <" + name + ">");
+        return static_cast<std::size_t>(it - names.begin());
+      }
+    };
+
+    CsvTable
+    read_csv_table(const std::string &path)
+    {
+      std::ifstream in(path);
+      require(static_cast<bool>(in), "cannot read the series <" + path + ">");
+      CsvTable    table;
+      std::string line, field;
+      std::getline(in, line);
+      for (std::istringstream header(line); std::getline(header, field, ',');)
+        table.names.push_back(trim(field));
+      for (unsigned int number = 2; std::getline(in, line); ++number)
+        {
+          const std::string where = "the series <" + path + ">, line " + std::to_string(number);
+          std::vector<double> values;
+          for (std::istringstream fields(line); std::getline(fields, field, ',');)
+            {
+              char *end = nullptr;
+              values.push_back(std::strtod(field.c_str(), &end));
+              require(end != field.c_str() && trim(end).empty(), where + ": <" + field + "> is not a number");
+            }
+          require(values.size() == table.names.size(), where + " has " + std::to_string(values.size()) +
+                                                         " values for " + std::to_string(table.names.size()) +
+                                                         " columns");
+          table.rows.push_back(values);
+        }
+      return table;
+    }
+  } // namespace
+
   void
   write_series_statistics(const std::string              &path,
                           const double                    from,
                           const std::vector<std::string> &columns,
                           std::ostream                   &out)
   {
-    std::ifstream in(path);
-    require(static_cast<bool>(in), "cannot read the series <" + path + ">");
-    std::string line;
-    std::getline(in, line);
-    std::vector<std::string> names;
-    {
-      std::istringstream header(line);
-      std::string        name;
-      while (std::getline(header, name, ','))
-        names.push_back(trim(name));
-    }
-    const auto index = [&](const std::string &name) {
-      const auto it = std::find(names.begin(), names.end(), name);
-      require(it != names.end(), "the series <" + path + "> has no column <" + name + ">");
-      return static_cast<std::size_t>(it - names.begin());
-    };
-    const std::size_t        time = index("t");
+    const CsvTable           table = read_csv_table(path);
+    const std::size_t        time  = table.index(path, "t");
     std::vector<std::size_t> selected;
     for (const auto &name : columns)
-      selected.push_back(index(name));
+      selected.push_back(table.index(path, name));
     if (columns.empty())
-      for (std::size_t c = 0; c < names.size(); ++c)
-        if (names[c] != "step" && names[c] != "t")
+      for (std::size_t c = 0; c < table.names.size(); ++c)
+        if (table.names[c] != "step" && table.names[c] != "t")
           selected.push_back(c);
     std::vector<double>              t;
     std::vector<std::vector<double>> y(selected.size());
-    for (unsigned int row = 2; std::getline(in, line); ++row)
-      {
-        std::vector<double> values;
-        std::istringstream  fields(line);
-        std::string         field;
-        while (std::getline(fields, field, ','))
-          values.push_back(std::strtod(field.c_str(), nullptr));
-        require(values.size() == names.size(),
-                "the series <" + path + ">: line " + std::to_string(row) + " has " + std::to_string(values.size()) +
-                  " values for " + std::to_string(names.size()) + " columns");
-        if (values[time] < from)
-          continue;
-        t.push_back(values[time]);
-        for (std::size_t k = 0; k < selected.size(); ++k)
-          y[k].push_back(values[selected[k]]);
-      }
+    for (const auto &row : table.rows)
+      if (row[time] >= from)
+        {
+          t.push_back(row[time]);
+          for (std::size_t k = 0; k < selected.size(); ++k)
+            y[k].push_back(row[selected[k]]);
+        }
     require(t.size() >= 2, "the series <" + path + "> has fewer than two rows from t = " + std::to_string(from));
     out << "# " << path << ", " << t.size() << " rows with " << t.front() << " <= t <= " << t.back()
         << ": column midrange amplitude frequency crossings\n";
     for (std::size_t k = 0; k < selected.size(); ++k)
       {
         const auto o = oscillation_statistics(t, y[k]);
-        out << names[selected[k]] << " " << std::setprecision(10) << o.midrange << " " << o.amplitude << " "
+        out << table.names[selected[k]] << " " << std::setprecision(10) << o.midrange << " " << o.amplitude << " "
             << o.frequency << " " << o.crossings << "\n";
       }
   }

@@ -17,7 +17,8 @@
 //  - the same two signals written as a CSV series and read back by
 //    write_series_statistics (what 'ifed --statistics' prints): the same
 //    midrange, amplitude and frequency to its 10 printed digits (bound 1e-8
-//    relative), and a column the file lacks is refused naming it;
+//    relative); a column the file lacks and a field that is not a number
+//    are refused naming the column, the line and the field;
 //  - fewer than two upward crossings (a monotone ramp, a constant): frequency 0;
 //  - an empty signal: all zero.
 #include "../tests.h"
@@ -89,6 +90,16 @@ main(int argc, char **argv)
     catch (const std::exception &e)
       {
         dealii::deallog << "a missing column: " << e.what() << std::endl;
+      }
+    std::ofstream("bad_series.csv") << "step,t,lift\n0,0,1\n1,0.1,abc\n";
+    try
+      {
+        ifed::write_series_statistics("bad_series.csv", 0, {}, printed);
+        dealii::deallog << "a field that is not a number: NOT refused" << std::endl;
+      }
+    catch (const std::exception &e)
+      {
+        dealii::deallog << "a field that is not a number: " << e.what() << std::endl;
       }
   }
 

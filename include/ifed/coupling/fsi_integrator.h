@@ -215,6 +215,9 @@ namespace ifed
       record_spread_error(const std::array<std::vector<double>, 3> &f);
       void
       record();
+      /** momentum_weights: int phi_i dX of each DoF on the reference configuration. */
+      void
+      setup_momentum_weights();
       /** 1/2 rho U^T M_lumped U of the structure's velocity (rho the fluid's). */
       double
       kinetic_energy() const;
