@@ -8,6 +8,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py shell    # stretched spherical shell at equilibrium (3D), 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py shell_split  # the shell's pressure jump: nodal, elemental, elemental with split forces
   python3 contrib/benchmarks/fsi_study.py stability    # the largest stable dt against Beta and h (disk in the cavity, band; P1, P2), by bisection
+  python3 contrib/benchmarks/fsi_study.py kernel_stability  # the band's largest stable dt for each kernel, nodal and elemental
   python3 contrib/benchmarks/fsi_study.py band     # the elastic band under a differential pressure over N, against its static reference
   python3 contrib/benchmarks/fsi_study.py band_trade  # the band: N x kernel x coupling x P1/P2 x mesh factor, error against cost, Pareto front
   python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006, the steady cases: CFD2 (rigid body) and FSI1 over N
@@ -278,7 +279,7 @@ def stability_case(n, beta_pa, interaction, dt, name, refinements=2, degree=2):
 BAND_STABILITY_STEPS = 1000
 
 
-def band_stability_case(n, beta_pa, interaction, dt, name, degree=2):
+def band_stability_case(n, beta_pa, interaction, dt, name, degree=2, kernel="BSPLINE_3"):
     """The elastic band (parameters/elastic_band_2d.prm) on 2n x n cells under the full +-5 Pa from t = 0,
     BAND_STABILITY_STEPS steps; P2 elements of about h, P1 of h/2 (the same node spacing)."""
     overrides = {"Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(dt),
@@ -292,6 +293,8 @@ def band_stability_case(n, beta_pa, interaction, dt, name, degree=2):
                  "Coupling/Series interval": "1000000", "Fluid/Output/Series interval": "1000000"}
     if interaction == "elemental":
         overrides["Coupling/Mass matrix"] = "consistent"
+    if kernel != "BSPLINE_3":
+        overrides["Coupling/Kernel"] = kernel
     return ifedrun.run("elastic_band_2d.prm", overrides, name)[0]
 
 
@@ -406,6 +409,25 @@ def stability():
     plot_stability(axes[1], band_points, "Elastic band, step load (hollow: stable at dt = h)")
     fig.tight_layout()
     fig.savefig(os.path.join(ifedrun.ROOT, "doc", "fsi_stability.png"), dpi=120)
+
+
+def kernel_stability():
+    """The band's largest stable dt for each kernel (step load, 32 x 16, P2), nodal and elemental, at the scene's
+    Beta and at 1e3 mu_s, by bisection as in stability()."""
+    import functools
+    cases = []
+    for kernel in ("PIECEWISE_LINEAR", "IB_3", "IB_4", "BSPLINE_3", "IB_6"):
+        for interaction in ("nodal", "elemental"):
+            run = functools.partial(lambda k, c, beta, dt, name: band_stability_case(16, beta, c, dt, name, 2, k),
+                                    kernel, interaction)
+            cases.append((interaction + " " + kernel, 2, 1.0 / 16, "32 x 16", 1.0 / 16, "stable at dt = h", run,
+                          "fsi_kernel_stability_%s_%s" % (kernel, interaction)))
+    rows, _ = stability_rows(cases, 200.0, (933.3333333, 2e5))
+    ifedrun.write_table("fsi_study.py", "kernel_stability", "fsi_kernel_stability", STABILITY_HEADER, rows,
+                        "The elastic band (parameters/elastic_band_2d.prm: neo-Hookean mu_s = 200 Pa, its Beta = "
+                        "933 Pa and 2e5 Pa = 1e3 mu_s) on 32 x 16 cells, P2, under the full +-5 Pa from t = 0, %d "
+                        "steps, for each kernel; stable and the bisection as in fsi_study.py stability."
+                        % BAND_STABILITY_STEPS)
 
 
 def band_mesh(n):
@@ -1040,4 +1062,5 @@ if __name__ == "__main__":
     {"ring": ring, "kernels": kernels, "equilibrium": equilibrium, "shell": shell, "coupling": coupling,
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
      "stability": stability, "band": band, "turek_hron": turek_hron,
-     "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,     "turek_hron_cost": turek_hron_cost, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()
+     "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,
+     "kernel_stability": kernel_stability,     "turek_hron_cost": turek_hron_cost, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()
