@@ -501,17 +501,11 @@ namespace ifed
             << 0.5 * transfer->kernel().support() + 1.0
             << " (-0.25, beyond it, at a Coupling/Wall contact side): the structure is leaving the fluid domain "
                "(enlarge the box or move the structure; the series so far is kept)";
-          if (Utilities::MPI::this_mpi_process(comm) == 0)
-            series.flush();
-          throw InputError(s.str());
+          stop_run(s.str(), false);
         }
       if (!std::isfinite(u.l2_norm()))
-        {
-          if (Utilities::MPI::this_mpi_process(comm) == 0)
-            series.flush();
-          throw InputError("Coupling: the structure's displacement is not finite at step " + std::to_string(n_steps) +
-                           "; reduce Fluid/Time/Time step (the series so far is kept)" + instability_diagnosis());
-        }
+        stop_run("Coupling: the structure's displacement is not finite at step " + std::to_string(n_steps) +
+                 "; reduce Fluid/Time/Time step (the series so far is kept)");
     }
 
     template <int dim>
@@ -537,12 +531,9 @@ namespace ifed
         }
       catch (const structure::NonPhysicalDeformation &e)
         {
-          if (Utilities::MPI::this_mpi_process(comm) == 0)
-            series.flush();
-          throw InputError("Coupling: at step " + std::to_string(n_steps) + " (t = " + std::to_string(t) +
-                           ") the structure is inverted (" + e.what() +
-                           "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)" +
-                           instability_diagnosis());
+          stop_run("Coupling: at step " + std::to_string(n_steps) + " (t = " + std::to_string(t) +
+                   ") the structure is inverted (" + e.what() +
+                   "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)");
         }
       force_seconds += timer.wall_time();
       // the net force of the structure on the fluid (0 for internal forces)
@@ -595,9 +586,7 @@ namespace ifed
         }
       catch (const InputError &e)
         {
-          if (Utilities::MPI::this_mpi_process(comm) == 0)
-            series.flush();
-          throw InputError(e.what() + instability_diagnosis());
+          stop_run(e.what());
         }
       fluid_seconds += timer.wall_time();
       // 5. U^{n+1/2} at the midpoint, the corrector
@@ -1109,6 +1098,15 @@ namespace ifed
     }
 
     template <int dim>
+    void
+    FsiIntegrator<dim>::stop_run(const std::string &message, const bool diagnose) const
+    {
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        series.flush();
+      throw InputError(message + (diagnose ? instability_diagnosis() : std::string()));
+    }
+
+    template <int dim>
     std::string
     FsiIntegrator<dim>::instability_remedy() const
     {
@@ -1168,14 +1166,9 @@ namespace ifed
             series.flush();
         }
       if (!(J_min > 0))
-        {
-          if (Utilities::MPI::this_mpi_process(comm) == 0)
-            series.flush();
-          throw InputError("Coupling: at step " + std::to_string(n_steps) + " the smallest J of the structure is " +
-                           std::to_string(J_min) +
-                           " <= 0 (inverted elements); reduce Fluid/Time/Time step (the series so far is kept)" +
-                           instability_diagnosis());
-        }
+        stop_run("Coupling: at step " + std::to_string(n_steps) + " the smallest J of the structure is " +
+                 std::to_string(J_min) +
+                 " <= 0 (inverted elements); reduce Fluid/Time/Time step (the series so far is kept)");
     }
 
     template <int dim>

@@ -228,6 +228,9 @@ namespace ifed
        */
       std::string
       instability_diagnosis() const;
+      /** Keep the series written so far and throw @p message (with instability_diagnosis() if @p diagnose). */
+      [[noreturn]] void
+      stop_run(const std::string &message, const bool diagnose = true) const;
       /** "the explicit coupling went unstable ...; reduce the Time step (...)": the cause and its remedy. */
       std::string
       instability_remedy() const;
