@@ -27,6 +27,12 @@ FOREACH(_ranks 1 2)
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/circulation/source_transient.ranks=${_ranks})
   SET_TESTS_PROPERTIES(circulation/source_transient.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
+  # a structure driven past its limit load: the message and summary.json
+  ADD_TEST(NAME summary/limit_load.ranks=${_ranks}
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary/limit_load.py $<TARGET_FILE:ifed> ${_ranks}
+      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/summary/limit_load.ranks=${_ranks})
+  SET_TESTS_PROPERTIES(summary/limit_load.ranks=${_ranks} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
   # what a failed run leaves in summary.json (error, failed_in, failed_after_step)
   ADD_TEST(NAME summary/failed_run.ranks=${_ranks}
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary/failed_run.py $<TARGET_FILE:ifed> ${_ranks}
@@ -34,3 +40,11 @@ FOREACH(_ranks 1 2)
   SET_TESTS_PROPERTIES(summary/failed_run.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
 ENDFOREACH()
+# Pressure and volume control on the same levels of Land problem 2 and the
+# Klotz scene (the bordered Newton on 2 ranks; the thick sphere's scene tests
+# cover 1 and 2).
+ADD_TEST(NAME structure/volume_control_agrees.ranks=2
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/structure/volume_control_agrees.py $<TARGET_FILE:ifed> 2
+    ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/structure/volume_control_agrees.ranks=2)
+SET_TESTS_PROPERTIES(structure/volume_control_agrees.ranks=2 PROPERTIES
+  PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS 2 TIMEOUT 600)

@@ -9,6 +9,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/structure_study.py klotz     # Klotz EDPVR
   python3 contrib/benchmarks/structure_study.py perf      # assembly rate, Newton+solve time, 1 and 2 ranks
   python3 contrib/benchmarks/structure_study.py thick_cylinder  # 2D plane-strain thick cylinder against its closed form
+  python3 contrib/benchmarks/structure_study.py thick_sphere    # thick sphere past its limit point: volume and pressure control
 Each prints a Markdown table and writes it to doc/tables/<study>.md, with
 the command line that produced it. Error columns are against the published
 reference values named in the table header.
@@ -252,7 +253,55 @@ def cylinder():
           "order mu/Beta = 1e-5.")
 
 
+def sphere():
+    """The thick sphere past its limit point (volume control) and below it (pressure control)."""
+    p_limit, a_limit = 4.9351893444, 16.0343435813  # closed form (include/ifed/structure/thick_sphere.h)
+    rows = []
+    # (label, overrides): the scene's mixed P2-P1 at Beta = 1e5 mu, and the
+    # other volumetric formulations (pointwise P2 at Beta = 1e3 mu, where it
+    # does not lock)
+    forms = (("P2-P1 mixed", {}),
+             ("P2 mean dilatation", {"Structure/Volumetric formulation": "mean dilatation"}),
+             ("P2 pointwise, Beta 1e3 mu", {"Structure/Volumetric formulation": "pointwise",
+                                            "Structure/Material 0/Beta": 1e4}),
+             ("P1 mean dilatation", {"Structure/Element degree": 1,
+                                     "Structure/Volumetric formulation": "mean dilatation"}))
+    for label, ov in forms:
+        for refinements in ((0, 1, 2) if label.startswith("P2-P1") else (1,)):
+            for control in ("volume", "pressure"):
+                o = dict(ov, **{"Structure/Mesh/Global refinements": refinements, "Structure/Write VTU": "false"})
+                if control == "pressure":
+                    o.update({"Structure/Boundary conditions/Cavity volume": "",
+                              "Structure/Boundary conditions/Pressure": "1: 4.9",
+                              "Structure/Nonlinear solver/Load levels": "0.25, 0.5, 0.75, 0.9, 1"})
+                s, wall, _ = ifedrun.run("thick_sphere.prm", o, "sphere_%s_%s_r%d" % (
+                    label.split(",")[0].replace(" ", "_"), control, refinements))
+                if control == "volume":
+                    pl, al = s.get("thick_sphere_limit_pressure_kpa", float("nan")), \
+                        s.get("thick_sphere_limit_radius_mm", float("nan"))
+                    results = [fmt(s.get("thick_sphere_pressure_error_max"), 3), fmt(pl, 6),
+                               fmt((pl - p_limit) / p_limit, 3), fmt(al, 6), fmt((al - a_limit) / (a_limit - 10), 3),
+                               ""]
+                else:
+                    results = ["", "", "", "", "", fmt(s.get("thick_sphere_radius_error_max"), 3)]
+                v0 = s.get("cavity_volume_reference_ml", float("nan"))
+                rows.append([label, control, refinements, fmt(s.get("structure_cells")), fmt(s.get("structure_dofs")),
+                             fmt((v0 - math.pi * 1e3 / 6 * 1e-3) / (math.pi * 1e3 / 6 * 1e-3), 3)] + results +
+                            [fmt(s.get("newton_iterations")), fmt(wall, 3), status(s)])
+    write("thick_sphere", ["formulation", "control", "refinements", "tets", "DoFs", "V0 error",
+                           "max pressure error / p_lim", "limit p (kPa)", "error", "limit a (mm)",
+                           "error in a - A", "max error in a - A (pressure control)", "Newton its", "wall (s)",
+                           "status"], rows,
+          "Inflation of an incompressible neo-Hookean thick sphere (octant, A = 10 mm, B = 15 mm, mu = 10 kPa, "
+          "Beta = 1e6 kPa unless stated), parameters/thick_sphere.prm. Volume control: the cavity volume raised "
+          "to 6 V0 in 20 levels (a = 18.17 mm, past the limit); error: the largest |P - p(a)| over the levels "
+          "relative to the limit pressure, p(a) the closed form at the measured inner radius; the limit: the "
+          "largest level pressure refined by the parabola through its neighbours, against the closed form's "
+          "maximum 4.9352 kPa at a = 16.0343 mm. Pressure control: to 4.9 kPa (99.3 % of the limit) in 5 levels; "
+          "error: the largest |a - a_exact| / (a_exact - A). V0 error: the discrete unloaded cavity against pi A^3 / 6.")
+
+
 if __name__ == "__main__":
     study = sys.argv[1] if len(sys.argv) > 1 else "beam"
     {"beam": beam, "lv": lv, "beta": beta, "extremes": extremes, "klotz": klotz,
-     "perf": perf, "thick_cylinder": cylinder}[study]()
+     "perf": perf, "thick_cylinder": cylinder, "thick_sphere": sphere}[study]()

@@ -492,6 +492,12 @@ namespace ifed
           catch (...)
             {
             }
+        for (auto &c : parts)
+          {
+            const std::string own = c->failure_stage(step);
+            if (!own.empty())
+              stage = own;
+          }
         summary.set("status", "failed");
         summary.set("error", current_error_message());
         summary.set("failed_in", stage);

@@ -45,6 +45,16 @@ namespace ifed
       {
         if (solved)
           solver.fill_summary(summary);
+        else if (solver.failed())
+          solver.fill_failure_summary(summary);
+      }
+      std::string
+      failure_stage(unsigned long long &steps) const override
+      {
+        if (!solver.failed())
+          return "";
+        steps = solver.converged_load_steps();
+        return "load step";
       }
 
     private:

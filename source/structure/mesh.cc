@@ -258,6 +258,53 @@ namespace ifed
                   }
             }
         }
+      else if (p.mesh_source == "shell_octant")
+        {
+          // the octant x, y, z >= 0 of the shell, three cube-sphere
+          // hexahedra refined on the spheres, 24 tetrahedra per hexahedron;
+          // the face-centre vertices the conversion adds on the spheres moved
+          // onto them, the ids from the vertices
+          const Point<3>   centre(p.annulus_centre[0], p.annulus_centre[1], p.annulus_centre[2]);
+          const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+          Triangulation<3> hex;
+          GridGenerator::quarter_hyper_shell(hex, centre, Ri, Ro);
+          hex.refine_global(p.global_refinements);
+          GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
+          tria.reset_all_manifolds();
+          tria.set_all_manifold_ids(numbers::flat_manifold_id);
+          const double tol = 1e-10 * Ro;
+          for (const auto &cell : tria.active_cell_iterators())
+            {
+              cell->set_material_id(0);
+              for (const auto f : cell->face_indices())
+                if (cell->face(f)->at_boundary())
+                  {
+                    const auto face = cell->face(f);
+                    // a symmetry plane x = 0 (id 3), y = 0 (4) or z = 0 (5)
+                    int plane = -1;
+                    for (unsigned int d = 0; d < 3; ++d)
+                      {
+                        bool on = true;
+                        for (const auto v : face->vertex_indices())
+                          on = on && std::abs(face->vertex(v)[d] - centre[d]) < tol;
+                        if (on)
+                          plane = d;
+                      }
+                    if (plane >= 0)
+                      {
+                        face->set_boundary_id(3 + plane);
+                        continue;
+                      }
+                    bool inner = true;
+                    for (const auto v : face->vertex_indices())
+                      inner = inner && (face->vertex(v) - centre).norm() < 0.5 * (Ri + Ro);
+                    face->set_boundary_id(inner ? 1 : 2);
+                    const double R = inner ? Ri : Ro;
+                    for (const auto v : face->vertex_indices())
+                      face->vertex(v) = centre + (face->vertex(v) - centre) * (R / (face->vertex(v) - centre).norm());
+                  }
+            }
+        }
       else if (p.mesh_source == "ball")
         {
           // deal.II's ball refined on its sphere, 24 tetrahedra per
@@ -364,7 +411,7 @@ namespace ifed
         read_gmsh(p, output_directory, comm, tria);
       if (p.length_unit != 1.0)
         GridTools::scale(p.length_unit, tria);
-      if (p.mesh_source != "shell" && p.mesh_source != "ball") // refined on their spheres above
+      if (p.mesh_source != "shell" && p.mesh_source != "shell_octant" && p.mesh_source != "ball") // refined on their spheres above
         tria.refine_global(p.global_refinements);
       assign_material_regions(p, tria);
     }

@@ -128,7 +128,7 @@ namespace ifed
                          (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered" ||
                           parameters.mesh_source == "annulus" || parameters.mesh_source == "ring" ||
                           parameters.mesh_source == "disk" || parameters.mesh_source == "polar_disk" ||
-                          parameters.mesh_source == "shell" ||
+                          parameters.mesh_source == "shell" || parameters.mesh_source == "shell_octant" ||
                           parameters.mesh_source == "ball");
       TrilinosWrappers::MPI::Vector        x(owned, comm);
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
@@ -188,7 +188,8 @@ namespace ifed
                             cross_product_3d(face->vertex(1) - face->vertex(0), face->vertex(2) - face->vertex(0));
                           if (std::abs(nrm * (X - face->vertex(0))) > 1e-8 * nrm.norm() * face->diameter())
                             continue;
-                          if (parameters.mesh_source == "shell" || parameters.mesh_source == "ball")
+                          if (parameters.mesh_source == "shell" || parameters.mesh_source == "shell_octant" ||
+                              parameters.mesh_source == "ball")
                             {
                               // the inner (endo id) or outer sphere
                               const double R = parameters.annulus_radii[id == parameters.endo_id ? 0 : 1] *

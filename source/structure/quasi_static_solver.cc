@@ -28,6 +28,7 @@
 #include <ifed/structure/mesh.h>
 #include <ifed/structure/quasi_static_solver.h>
 #include <ifed/structure/thick_cylinder.h>
+#include <ifed/structure/thick_sphere.h>
 
 #include <Amesos.h>
 #include <Amesos_BaseSolver.h>
@@ -39,6 +40,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <sstream>
 
 namespace ifed
 {
@@ -198,6 +200,13 @@ namespace ifed
       }
       if (!parameters.pressure.empty())
         forces.add(std::make_unique<FollowerPressure<dim>>(part, parameters.pressure));
+      volume_control = !parameters.cavity_volumes.empty();
+      if (volume_control)
+        {
+          cavity_force = std::make_unique<FollowerPressure<dim>>(
+            part, std::map<unsigned int, double>{{static_cast<unsigned int>(parameters.cavity_id), 1.0}});
+          cavity_gradient.reinit(system_owned, comm);
+        }
       if (!parameters.springs.empty())
         forces.add(std::make_unique<NormalSprings<dim>>(part, parameters.springs));
       if (!parameters.tethers.empty())
@@ -216,7 +225,26 @@ namespace ifed
       if (mixed)
         pressure = 0;
       TrilinosWrappers::MPI::Vector zero(system_owned, comm);
-      reference_residual = residual_norm(zero, 1.0);
+      if (volume_control)
+        {
+          reference_volume = cavity_volume();
+          require(reference_volume > 0,
+                  "Structure/Boundary conditions/Cavity volume: the unloaded cavity (Measurements/Cavity boundary "
+                  "id = " + std::to_string(parameters.cavity_id) + ", Cavity base z) encloses " +
+                    std::to_string(reference_volume / units::mL) +
+                    " mL: it is not a closed cavity (check the boundary id and the base plane)");
+        }
+      reference_residual = residual_norm(zero, 1.0, 0.0);
+      if (volume_control)
+        {
+          // the force a cavity pressure of the smallest shear modulus exerts,
+          // and a volume error of V0 weighed like it
+          double mu = std::numeric_limits<double>::max();
+          for (const auto &m : parameters.materials)
+            mu = std::min(mu, m.second.shear_modulus());
+          reference_residual = std::max(reference_residual, mu * cavity_gradient.l2_norm());
+          volume_weight      = reference_residual / reference_volume;
+        }
       if (!(reference_residual > 0))
         reference_residual = 1.0;
       setup_seconds = timer.wall_time();
@@ -244,7 +272,7 @@ namespace ifed
                                "residual",
                                "wall_seconds"});
       probes = std::make_unique<MeshProbes<dim>>(part, parameters.probes);
-      std::vector<std::string> cols = {"load", "cavity_volume_ml"};
+      std::vector<std::string> cols = {"load", "cavity_volume_ml", "cavity_pressure_kpa"};
       for (const auto &p : parameters.probes)
         for (const char *c : {"_x_mm", "_y_mm", "_z_mm"})
           cols.push_back(p.name + c);
@@ -357,6 +385,7 @@ namespace ifed
     QuasiStaticSolver<dim>::assemble(const TrilinosWrappers::MPI::Vector &u,
                                 const TrilinosWrappers::MPI::Vector &p_field,
                                 const double                         load,
+                                const double                         cavity_p,
                                 const bool                           with_matrix)
     {
       Timer timer;
@@ -370,60 +399,88 @@ namespace ifed
           schur_matrix        = 0;
         }
       rhs = 0;
+      if (volume_control)
+        cavity_gradient = 0;
 
       const unsigned int n = part.fe->n_dofs_per_cell();
       // mixed: m pressure DoFs per cell after the n displacement DoFs of
       // the local system
       const unsigned int m = mixed ? pressure_fe->n_dofs_per_cell() : 0;
       FullMatrix<double> K(n + m, n + m), K_uu(n, n), S(m, m);
-      Vector<double>     r(n + m), r_u(n);
+      FullMatrix<double> K_cavity(volume_control ? n : 0, volume_control ? n : 0);
+      Vector<double>     r(n + m), r_u(n), g_cell(volume_control ? n : 0);
       std::vector<types::global_dof_index> ind(n), pind(m), all(n + m);
       std::vector<double>                  p_local(m);
       CellState<dim>                         state;
       state.displacement.reinit(n);
       state.load = load;
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            // the displacement terms: the part's force contributions
-            state.cell = cell;
-            cell->get_dof_values(u, state.displacement);
-            K_uu = 0;
-            r_u  = 0;
-            forces.add_cell(state, r_u, with_matrix ? &K_uu : nullptr);
-            K = 0;
-            r = 0;
-            for (unsigned int i = 0; i < n; ++i)
+      // A cell with det F <= 0 ends this rank's loop; every rank still takes
+      // part in the compress() calls below, then all throw together.
+      int         failed = 0;
+      std::string failure;
+      try
+        {
+          for (const auto &cell : part.dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
               {
-                r(i) = r_u(i);
-                if (with_matrix)
-                  for (unsigned int j = 0; j < n; ++j)
-                    K(i, j) = K_uu(i, j);
-              }
-            if (mixed)
-              {
-                pressure_cell(cell)->get_dof_indices(pind);
-                for (unsigned int k = 0; k < m; ++k)
-                  p_local[k] = p_field(pind[k]);
-                if (amg_blocks)
-                  S = 0;
-                add_mixed_terms(cell, state.displacement, p_local, with_matrix, amg_blocks, r, K, S);
-              }
-            cell->get_dof_indices(ind);
-            system_dof_indices(ind, pind, all);
-            if (with_matrix)
-              constraints.distribute_local_to_global(K, r, all, matrix, rhs);
-            else
-              constraints.distribute_local_to_global(r, all, rhs);
-            if (amg_blocks)
-              {
+                // the displacement terms: the part's force contributions
+                state.cell = cell;
+                cell->get_dof_values(u, state.displacement);
+                K_uu = 0;
+                r_u  = 0;
+                forces.add_cell(state, r_u, with_matrix ? &K_uu : nullptr);
+                cell->get_dof_indices(ind);
+                if (volume_control)
+                  {
+                    // the cavity's load g at unit pressure (= dV/du), scaled by cavity_p
+                    g_cell     = 0;
+                    K_cavity   = 0;
+                    state.load = 1.0;
+                    cavity_force->add_cell(state, g_cell, with_matrix ? &K_cavity : nullptr);
+                    state.load = load;
+                    r_u.add(cavity_p, g_cell);
+                    if (with_matrix)
+                      K_uu.add(cavity_p, K_cavity);
+                    constraints.distribute_local_to_global(g_cell, ind, cavity_gradient);
+                  }
+                K = 0;
+                r = 0;
                 for (unsigned int i = 0; i < n; ++i)
-                  for (unsigned int j = 0; j < n; ++j)
-                    K_uu(i, j) = K(i, j);
-                constraints.distribute_local_to_global(K_uu, ind, displacement_matrix);
-                schur_matrix.add(pind, S);
+                  {
+                    r(i) = r_u(i);
+                    if (with_matrix)
+                      for (unsigned int j = 0; j < n; ++j)
+                        K(i, j) = K_uu(i, j);
+                  }
+                if (mixed)
+                  {
+                    pressure_cell(cell)->get_dof_indices(pind);
+                    for (unsigned int k = 0; k < m; ++k)
+                      p_local[k] = p_field(pind[k]);
+                    if (amg_blocks)
+                      S = 0;
+                    add_mixed_terms(cell, state.displacement, p_local, with_matrix, amg_blocks, r, K, S);
+                  }
+                system_dof_indices(ind, pind, all);
+                if (with_matrix)
+                  constraints.distribute_local_to_global(K, r, all, matrix, rhs);
+                else
+                  constraints.distribute_local_to_global(r, all, rhs);
+                if (amg_blocks)
+                  {
+                    for (unsigned int i = 0; i < n; ++i)
+                      for (unsigned int j = 0; j < n; ++j)
+                        K_uu(i, j) = K(i, j);
+                    constraints.distribute_local_to_global(K_uu, ind, displacement_matrix);
+                    schur_matrix.add(pind, S);
+                  }
               }
-          }
+        }
+      catch (const NonPhysicalDeformation &e)
+        {
+          failed  = 1;
+          failure = e.what();
+        }
       if (with_matrix)
         matrix.compress(VectorOperation::add);
       if (amg_blocks)
@@ -432,6 +489,10 @@ namespace ifed
           schur_matrix.compress(VectorOperation::add);
         }
       rhs.compress(VectorOperation::add);
+      if (volume_control)
+        cavity_gradient.compress(VectorOperation::add);
+      if (Utilities::MPI::max(failed, comm) > 0)
+        throw NonPhysicalDeformation(failed ? failure : "det F <= 0 on another rank");
       if (with_matrix)
         {
           assembly_seconds += timer.wall_time();
@@ -582,14 +643,15 @@ namespace ifed
     template <int dim>
     double
     QuasiStaticSolver<dim>::residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
-                                     const double                         load)
+                                     const double                         load,
+                                     const double                         cavity_p)
     {
       TrilinosWrappers::MPI::Vector u, p;
       unpack_state(x_owned, u, p);
       int failed = 0;
       try
         {
-          assemble(u, p, load, false);
+          assemble(u, p, load, cavity_p, false);
         }
       catch (const NonPhysicalDeformation &)
         {
@@ -598,15 +660,43 @@ namespace ifed
       // Every rank must agree on the outcome.
       if (Utilities::MPI::max(failed, comm) > 0)
         return std::numeric_limits<double>::infinity();
-      return rhs.l2_norm();
+      if (!volume_control)
+        return rhs.l2_norm();
+      volume_residual = cavity_volume(u) - prescribed_volume(load);
+      return std::sqrt(rhs.norm_sqr() + std::pow(volume_weight * volume_residual, 2));
+    }
+
+    template <int dim>
+    double
+    QuasiStaticSolver<dim>::prescribed_volume(const double load) const
+    {
+      // piecewise linear through (0, V0) and the volumes at the load levels
+      const auto volume = [&](const unsigned int k) {
+        if (k == 0)
+          return reference_volume;
+        const double V = parameters.cavity_volumes[k - 1];
+        return parameters.cavity_volume_is_ratio ? V * reference_volume : V;
+      };
+      std::vector<double> levels = {0.0};
+      if (parameters.cavity_volumes.size() == 1)
+        levels.push_back(1.0);
+      else
+        levels.insert(levels.end(), parameters.load_levels.begin(), parameters.load_levels.end());
+      unsigned int k = 1;
+      while (k + 1 < levels.size() && load > levels[k])
+        ++k;
+      const double t = (load - levels[k - 1]) / (levels[k] - levels[k - 1]);
+      return volume(k - 1) + t * (volume(k) - volume(k - 1));
     }
 
     template <int dim>
     unsigned int
-    QuasiStaticSolver<dim>::solve_linear(TrilinosWrappers::MPI::Vector &du)
+    QuasiStaticSolver<dim>::solve_linear(const std::vector<const TrilinosWrappers::MPI::Vector *> &b,
+                                         const std::vector<TrilinosWrappers::MPI::Vector *>       &x)
     {
       Timer timer;
-      du = 0;
+      for (auto *xk : x)
+        *xk = 0;
       unsigned int its = 0;
       if (parameters.linear_solver == "direct")
         {
@@ -626,14 +716,18 @@ namespace ifed
               require(direct_solver->SymbolicFactorization() == 0,
                       "Structure/Nonlinear solver/Linear solver = direct: the MUMPS analysis failed");
             }
-          direct_problem->SetLHS(&du.trilinos_vector());
-          direct_problem->SetRHS(&rhs.trilinos_vector());
           // a singular matrix (e.g. a deformation past the limit point)
           // fails this Newton step like a linear solver that does not
           // converge, on every rank together
           int failed = direct_solver->NumericFactorization() != 0 ? 1 : 0;
-          if (Utilities::MPI::max(failed, comm) == 0)
-            failed = direct_solver->Solve() != 0 ? 1 : 0;
+          for (unsigned int k = 0; k < b.size(); ++k)
+            {
+              direct_problem->SetLHS(&x[k]->trilinos_vector());
+              direct_problem->SetRHS(const_cast<Epetra_MultiVector *>(
+                static_cast<const Epetra_MultiVector *>(&b[k]->trilinos_vector())));
+              if (Utilities::MPI::max(failed, comm) == 0)
+                failed = direct_solver->Solve() != 0 ? 1 : 0;
+            }
           if (Utilities::MPI::max(failed, comm) > 0)
             throw SolverControl::NoConvergence(0, 0);
           its = 1;
@@ -658,32 +752,30 @@ namespace ifed
           TrilinosWrappers::PreconditionAMG amg;
           amg.initialize(amg_matrix, list);
 
-          SolverControl control(parameters.max_linear,
-                                parameters.linear_tolerance * rhs.l2_norm());
+          std::unique_ptr<BlockTriangularPreconditioner> prec;
           if (mixed)
+            prec = std::make_unique<BlockTriangularPreconditioner>(
+              matrix, amg, schur_matrix, system_owned, part.owned, pressure_owned, comm);
+          for (unsigned int k = 0; k < b.size(); ++k)
             {
-              const BlockTriangularPreconditioner prec(matrix,
-                                                       amg,
-                                                       schur_matrix,
-                                                       system_owned,
-                                                       part.owned,
-                                                       pressure_owned,
-                                                       comm);
-              SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
-                control,
-                SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
-              fgmres.solve(matrix, du, rhs, prec);
+              SolverControl control(parameters.max_linear, parameters.linear_tolerance * b[k]->l2_norm());
+              if (mixed)
+                {
+                  SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
+                    control, SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+                  fgmres.solve(matrix, *x[k], *b[k], *prec);
+                }
+              else
+                {
+                  SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
+                    control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+                  gmres.solve(matrix, *x[k], *b[k], amg);
+                }
+              its += control.last_step();
             }
-          else
-            {
-              SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
-                control,
-                SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
-              gmres.solve(matrix, du, rhs, amg);
-            }
-          its = control.last_step();
         }
-      constraints.distribute(du);
+      for (auto *xk : x)
+        constraints.distribute(*xk);
       solve_seconds += timer.wall_time();
       return its;
     }
@@ -695,13 +787,20 @@ namespace ifed
       const double tolerance =
         parameters.residual_tolerance * reference_residual;
       TrilinosWrappers::MPI::Vector u(system_owned, comm),
-        du(system_owned, comm), trial(system_owned, comm);
+        du(system_owned, comm), trial(system_owned, comm), w;
+      if (volume_control)
+        w.reinit(system_owned, comm);
       pack_state(u);
-      double r = residual_norm(u, load);
+      double P = cavity_pressure;
+      double r = residual_norm(u, load, P);
+      newton_failure = "Newton did not converge in Maximum Newton iterations = " + std::to_string(parameters.max_newton);
       for (unsigned int it = 0; it < parameters.max_newton; ++it)
         {
           if (!std::isfinite(r))
-            return false;
+            {
+              newton_failure = "the deformation became non-physical (det F <= 0 at a quadrature point)";
+              return false;
+            }
           if (r <= tolerance)
             {
               stats.residual = r;
@@ -713,24 +812,41 @@ namespace ifed
             int failed = 0;
             try
               {
-                assemble(ug, pg, load, true);
+                assemble(ug, pg, load, P, true);
               }
             catch (const NonPhysicalDeformation &)
               {
                 failed = 1;
               }
             if (Utilities::MPI::max(failed, comm) > 0)
-              return false;
+              {
+                newton_failure = "the deformation became non-physical (det F <= 0 at a quadrature point)";
+                return false;
+              }
           }
+          // Volume control: the bordered system [K -g; g^T 0] [du; dP] =
+          // [b; -(V - V*)] by its Schur complement on the scalar: K a = b,
+          // K w = g, dP = -(V - V* + g.a) / (g.w), du = a + dP w.
+          double dP = 0;
           try
             {
-              const unsigned int its = solve_linear(du);
+              const unsigned int its = volume_control ? solve_linear({&rhs, &cavity_gradient}, {&du, &w}) :
+                                                        solve_linear({&rhs}, {&du});
               stats.linear_iterations += its;
               max_linear_newton = std::max(max_linear_newton, its);
+              if (volume_control)
+                {
+                  const double gw = cavity_gradient * w;
+                  if (!(std::abs(gw) > 0) || !std::isfinite(gw))
+                    throw SolverControl::NoConvergence(0, 0);
+                  dP = -(volume_residual + cavity_gradient * du) / gw;
+                  du.add(dP, w);
+                }
             }
           catch (const SolverControl::NoConvergence &)
             {
               log << "    linear solver did not converge\n";
+              newton_failure = "the linear solver did not converge";
               return false;
             }
           ++stats.newton_iterations;
@@ -741,23 +857,26 @@ namespace ifed
           // merit function for slender bodies: the first step of a bending
           // beam raises large self-equilibrated axial forces that the next
           // step removes.
-          const double s0 = -(du * rhs);
+          // Under volume control s is the derivative of the Lagrangian
+          // Pi - P (V - V*) along (du, dP), whose stationary point is sought
+          // the same way; a step that lowers the residual norm is taken too.
+          const double s0 = -(du * rhs) - dP * volume_residual;
           double       alpha = 1.0, r_trial = r;
           bool         accepted = false;
           for (unsigned int ls = 0; ls < (parameters.line_search ? 8 : 1); ++ls)
             {
               trial = u;
               trial.add(alpha, du);
-              r_trial = residual_norm(trial, load);
+              r_trial = residual_norm(trial, load, P + alpha * dP);
               const double s_alpha = std::isfinite(r_trial) ?
-                                       -(du * rhs) :
+                                       -(du * rhs) - dP * volume_residual :
                                        std::numeric_limits<double>::infinity();
               if (parameters.verbose)
                 log << "      ls alpha " << alpha << " s0 " << s0
                     << " s " << s_alpha << " r_trial " << r_trial << "\n";
               if (std::isfinite(r_trial) &&
                   (!parameters.line_search ||
-                   std::abs(s_alpha) <= 0.8 * std::abs(s0)))
+                   std::abs(s_alpha) <= 0.8 * std::abs(s0) || (volume_control && r_trial < r)))
                 {
                   accepted = true;
                   break;
@@ -765,9 +884,16 @@ namespace ifed
               alpha *= 0.5;
             }
           if (!accepted)
-            return false;
+            {
+              newton_failure = std::isfinite(r_trial) ?
+                                 "the line search found no acceptable step" :
+                                 "every trial step of the line search made the deformation non-physical (det F <= 0)";
+              return false;
+            }
           u = trial;
           r = r_trial;
+          P += alpha * dP;
+          cavity_pressure = P;
           // Round-off floor: with a large Beta the residual cannot fall much
           // below eps * Beta * |grad u| relative to a small load, so a step
           // that moves the solution by less than the displacement tolerance
@@ -791,7 +917,7 @@ namespace ifed
 
     template <int dim>
     double
-    QuasiStaticSolver<dim>::cavity_volume() const
+    QuasiStaticSolver<dim>::cavity_volume(const TrilinosWrappers::MPI::Vector &u) const
     {
       if (parameters.cavity_id < 0)
         return nan;
@@ -814,8 +940,8 @@ namespace ifed
                   static_cast<unsigned int>(parameters.cavity_id))
               {
                 ffv.reinit(cell, f);
-                ffv[disp].get_function_gradients(solution, g);
-                ffv[disp].get_function_values(solution, v);
+                ffv[disp].get_function_gradients(u, g);
+                ffv[disp].get_function_values(u, v);
                 for (unsigned int q = 0; q < face_quad.size(); ++q)
                   {
                     const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + g[q];
@@ -851,15 +977,109 @@ namespace ifed
     }
 
     template <int dim>
-    void
-    QuasiStaticSolver<dim>::record_level(const double load)
+    double
+    QuasiStaticSolver<dim>::displacement_norm() const
+    {
+      TrilinosWrappers::MPI::Vector u(part.owned, comm);
+      u = solution;
+      return u.l2_norm();
+    }
+
+    template <int dim>
+    double
+    QuasiStaticSolver<dim>::min_jacobian() const
+    {
+      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients);
+      std::vector<Tensor<2, dim>> g(part.quadrature().size());
+      double                      J = std::numeric_limits<double>::max();
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            fev[FEValuesExtractors::Vector(0)].get_function_gradients(solution, g);
+            for (const auto &G : g)
+              J = std::min(J, determinant(unit_symmetric_tensor<dim>() + G));
+          }
+      return Utilities::MPI::min(J, comm);
+    }
+
+    template <int dim>
+    std::string
+    QuasiStaticSolver<dim>::failure_message(const double from, const double to)
+    {
+      run_failed        = true;
+      failed_load       = to;
+      last_converged    = current_result(from);
+      last_min_jacobian = min_jacobian();
+      // the load-displacement slope d(load)/d|u| of the last converged step
+      // against the first one: near a limit point it falls to zero
+      load_slope_ratio = nan;
+      if (load_path.size() >= 3)
+        {
+          const auto  &p     = load_path;
+          const size_t n     = p.size() - 1;
+          const double first = (p[1].first - p[0].first) / (p[1].second - p[0].second);
+          const double last  = (p[n].first - p[n - 1].first) / (p[n].second - p[n - 1].second);
+          load_slope_ratio   = last / first;
+        }
+      const bool linear_failed = newton_failure == "the linear solver did not converge";
+      limit_suspected = !volume_control && load_slope_ratio < 0.1 && last_min_jacobian > 0 && !linear_failed;
+
+      std::ostringstream m;
+      m << "Structure/Nonlinear solver: Newton failed at load factor " << to << " (from " << from
+        << ") and the load step would fall below Minimum load step = " << parameters.minimum_load_step << ": "
+        << newton_failure << ".";
+      if (limit_suspected)
+        m << " Every element is valid at load " << from << " (min det F = " << last_min_jacobian
+          << ") and the load-displacement slope d(load)/d|u| fell to " << load_slope_ratio
+          << " of its initial value: the load likely exceeds the structure's limit load, past which no "
+             "equilibrium exists under pressure control. Volume control passes it: prescribe the cavity volume "
+             "(Structure/Boundary conditions/Cavity volume, with Measurements/Cavity boundary id and Cavity base "
+             "z) and let the pressure follow.";
+      // remedies that differ from the scene's settings
+      std::vector<std::string> remedies;
+      remedies.push_back(volume_control ? "lower Structure/Boundary conditions/Cavity volume" : "lower the load");
+      remedies.push_back("refine the mesh");
+      if (parameters.degree == 2 && !mixed && !parameters.mean_dilatation)
+        remedies.push_back("set Structure/Volumetric formulation = mixed (or mean dilatation) for a large Beta");
+      if (parameters.degree == 1 && !parameters.mean_dilatation)
+        remedies.push_back("set Structure/Volumetric formulation = mean dilatation (P1 locks at a large Beta)");
+      if (!mixed && !limit_suspected)
+        remedies.push_back("lower Beta");
+      if (linear_failed && parameters.linear_solver != "direct")
+        remedies.push_back("set Structure/Nonlinear solver/Linear solver = direct");
+      if (!limit_suspected && parameters.minimum_load_step > 1e-6)
+        remedies.push_back("lower Structure/Nonlinear solver/Minimum load step");
+      m << (limit_suspected ? " Otherwise: " : " Remedies: ");
+      for (unsigned int i = 0; i < remedies.size(); ++i)
+        m << (i > 0 ? (i + 1 == remedies.size() ? " or " : ", ") : "") << remedies[i];
+      m << ". Results up to load " << from << " are in the output directory.";
+      return m.str();
+    }
+
+    template <int dim>
+    LoadLevelResult
+    QuasiStaticSolver<dim>::current_result(const double load) const
     {
       LoadLevelResult res;
       res.load            = load;
       res.cavity_volume   = cavity_volume();
+      res.cavity_pressure = nan;
+      if (volume_control)
+        res.cavity_pressure = cavity_pressure;
+      else if (parameters.cavity_id >= 0 && parameters.pressure.count(static_cast<unsigned int>(parameters.cavity_id)) > 0)
+        res.cavity_pressure = load * parameters.pressure.at(static_cast<unsigned int>(parameters.cavity_id));
       res.probe_positions = probe_positions();
+      return res;
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::record_level(const double load)
+    {
+      const LoadLevelResult res = current_result(load);
       results.push_back(res);
-      std::vector<double> row = {load, res.cavity_volume / units::mL};
+      std::vector<double> row = {load, res.cavity_volume / units::mL, res.cavity_pressure / units::kPa};
       for (const auto &x : res.probe_positions)
         for (unsigned int d = 0; d < 3; ++d)
           row.push_back(x[d] / units::mm);
@@ -871,6 +1091,8 @@ namespace ifed
       if (parameters.cavity_id >= 0)
         log << "  cavity volume " << std::setprecision(6)
             << res.cavity_volume / units::mL << " mL";
+      if (volume_control)
+        log << "  cavity pressure " << cavity_pressure / units::kPa << " kPa";
       for (unsigned int i = 0; i < res.probe_positions.size(); ++i)
         log << "  " << parameters.probes[i].name << " = ("
             << res.probe_positions[i][0] / units::mm << ", "
@@ -931,6 +1153,8 @@ namespace ifed
       solution = 0;
       if (mixed)
         pressure = 0;
+      cavity_pressure = 0;
+      load_path.assign(1, {0.0, 0.0});
       record_level(0.0);
       reference_volume = results.back().cavity_volume;
       write_output(0.0, 0);
@@ -945,6 +1169,7 @@ namespace ifed
               const double step = std::min(dl, target - lambda);
               TrilinosWrappers::MPI::Vector saved;
               pack_state(saved);
+              const double saved_cavity_pressure = cavity_pressure;
               StepStats    stats;
               Timer        step_timer;
               const bool   ok = newton(lambda + step, stats);
@@ -967,36 +1192,22 @@ namespace ifed
                                        step_timer.wall_time()});
                   if (Utilities::MPI::this_mpi_process(comm) == 0)
                     step_series.flush();
+                  load_path.emplace_back(lambda, displacement_norm());
                   if (stats.newton_iterations <= 5)
                     dl = std::min(1.5 * dl, 1.0);
                 }
               else
                 {
                   unpack_state(saved, solution, pressure);
+                  cavity_pressure = saved_cavity_pressure;
                   ++n_cuts;
                   dl = 0.5 * step;
                   log << "  Newton failed at load " << lambda + step
                       << "; cutting the load step to " << dl << "\n";
                   if (Utilities::MPI::this_mpi_process(comm) == 0)
                     step_series.flush();
-                  require(dl >= parameters.minimum_load_step,
-                          "Structure/Nonlinear solver: Newton failed at load "
-                          "factor " +
-                            std::to_string(lambda + step) + " (from " +
-                            std::to_string(lambda) +
-                            ") and the load step would fall below Minimum "
-                            "load step = " +
-                            std::to_string(parameters.minimum_load_step) +
-                            ". The deformation is non-physical (det F <= 0) "
-                            "or the solve diverges: refine the mesh, lower "
-                            "the load, or lower Beta" +
-                            std::string(parameters.degree == 2 && !parameters.mean_dilatation ?
-                                          " (or, for P2 at a large Beta, set Structure/Volumetric "
-                                          "formulation = mean dilatation)" :
-                                          "") +
-                            ". Results up to load " +
-                            std::to_string(lambda) + " are in the output "
-                            "directory.");
+                  if (dl < parameters.minimum_load_step)
+                    throw InputError(failure_message(lambda, lambda + step));
                 }
             }
           ++level;
@@ -1075,7 +1286,14 @@ namespace ifed
         {
           s.set("cavity_volume_reference_ml", reference_volume / units::mL);
           s.set("cavity_volume_ml", last.cavity_volume / units::mL);
+          if (std::isfinite(last.cavity_pressure))
+            s.set("cavity_pressure_kpa", last.cavity_pressure / units::kPa);
+          if (volume_control)
+            for (unsigned int k = 1; k < results.size(); ++k)
+              s.set("cavity_pressure_level_" + std::to_string(k) + "_kpa", results[k].cavity_pressure / units::kPa);
         }
+      if (parameters.thick_sphere)
+        fill_thick_sphere_summary(s);
       if (parameters.thick_cylinder)
         {
           // the inner radius at every level against the closed form
@@ -1102,19 +1320,31 @@ namespace ifed
         {
           // Klotz et al. 2006: EDP = A_n EDV_n^B_n, EDV_n = (V-V0)/(V30-V0),
           // with V0 the unloaded model volume (the seed paper's convention).
+          // Under volume control V30 is interpolated linearly between the
+          // levels whose pressures bracket 30 mmHg.
           const double An = 27.78, Bn = 2.76;
-          const auto   pit =
-            parameters.pressure.find(static_cast<unsigned int>(parameters.cavity_id));
-          require(pit != parameters.pressure.end(),
+          require(volume_control ||
+                    parameters.pressure.count(static_cast<unsigned int>(parameters.cavity_id)) > 0,
                   "Structure/Measurements/Klotz: the cavity boundary carries "
-                  "no Pressure");
-          const double pmax = pit->second / units::mmHg;
-          double       V30  = nan;
-          for (const auto &r : results)
-            if (std::abs(r.load * pmax - 30.0) < 1e-6)
-              V30 = r.cavity_volume;
+                  "no Pressure and no Cavity volume");
+          double V30 = nan;
+          for (unsigned int k = 0; k < results.size() && !std::isfinite(V30); ++k)
+            {
+              const double p1 = results[k].cavity_pressure / units::mmHg;
+              // under volume control the pressure is solved for: to the
+              // Newton tolerance (about 1e-7 relative), well inside 1e-4 mmHg
+              if (std::abs(p1 - 30.0) < (volume_control ? 1e-4 : 1e-6))
+                V30 = results[k].cavity_volume;
+              else if (volume_control && k > 0 && results[k - 1].cavity_pressure / units::mmHg < 30.0 && p1 > 30.0)
+                {
+                  const double p0 = results[k - 1].cavity_pressure / units::mmHg;
+                  V30             = results[k - 1].cavity_volume +
+                        (30.0 - p0) / (p1 - p0) * (results[k].cavity_volume - results[k - 1].cavity_volume);
+                }
+            }
           require(std::isfinite(V30),
-                  "Structure/Measurements/Klotz: no load level gives 30 mmHg");
+                  volume_control ? "Structure/Measurements/Klotz: no load level reaches 30 mmHg (raise Cavity volume)" :
+                                   "Structure/Measurements/Klotz: no load level gives 30 mmHg");
           double       e_all = 0, e_525 = 0;
           unsigned int n_all = 0, n_525 = 0;
           CsvSeries    klotz(parameters.output_directory + "/klotz.csv",
@@ -1124,23 +1354,23 @@ namespace ifed
                            "klotz_pressure_mmhg"});
           for (const auto &r : results)
             {
-              const double p = r.load * pmax;
+              const double p = r.cavity_pressure / units::mmHg;
               const double En =
                 (r.cavity_volume - reference_volume) / (V30 - reference_volume);
               const double pk = An * std::pow(std::max(En, 0.0), Bn);
               klotz.add_row({p, r.cavity_volume / units::mL, En, pk});
-              if (p < 5.0 - 1e-9)
+              // 1e-4 mmHg: the pressures of volume-controlled levels (above)
+              if (p < 5.0 - 1e-4)
                 continue;
               e_all += (p - pk) * (p - pk);
               ++n_all;
-              if (p <= 25.0 + 1e-9)
+              if (p <= 25.0 + 1e-4)
                 {
                   e_525 += (p - pk) * (p - pk);
                   ++n_525;
                 }
-              s.set("volume_at_" + std::to_string(int(std::round(p))) +
-                      "_mmhg_ml",
-                    r.cavity_volume / units::mL);
+              if (!volume_control)
+                s.set("volume_at_" + std::to_string(int(std::round(p))) + "_mmhg_ml", r.cavity_volume / units::mL);
             }
           if (Utilities::MPI::this_mpi_process(comm) == 0)
             klotz.flush();
@@ -1148,6 +1378,93 @@ namespace ifed
           s.set("klotz_rmse_5_25_mmhg", std::sqrt(e_525 / std::max(1u, n_525)));
         }
     }
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::fill_failure_summary(Summary &s) const
+    {
+      s.set("structure_cells", double(part.tria.n_global_active_cells()));
+      s.set("element_degree", double(parameters.degree));
+      s.set("load_steps", double(n_load_steps));
+      s.set("load_step_cuts", double(n_cuts));
+      s.set("newton_iterations", double(total_newton));
+      s.set("failed_at_load", failed_load);
+      s.set("last_converged_load", last_converged.load);
+      if (parameters.cavity_id >= 0)
+        s.set("last_converged_cavity_volume_ml", last_converged.cavity_volume / units::mL);
+      if (std::isfinite(last_converged.cavity_pressure))
+        s.set("last_converged_cavity_pressure_kpa", last_converged.cavity_pressure / units::kPa);
+      for (unsigned int i = 0; i < parameters.probes.size(); ++i)
+        for (unsigned int d = 0; d < 3; ++d)
+          s.set("last_converged_" + parameters.probes[i].name + "_" + std::string(1, char('x' + d)) + "_mm",
+                last_converged.probe_positions[i][d] / units::mm);
+      s.set("last_converged_min_det_f", last_min_jacobian);
+      if (std::isfinite(load_slope_ratio))
+        s.set("load_slope_ratio", load_slope_ratio);
+      s.set("limit_load_suspected", limit_suspected ? 1.0 : 0.0);
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::fill_thick_sphere_summary(Summary &s) const
+    {
+      const double   lu = parameters.length_unit;
+      const double   A = parameters.annulus_radii[0] * lu, B = parameters.annulus_radii[1] * lu;
+      const double   mu = parameters.materials.at(0).a;
+      const Point<3> O(parameters.annulus_centre[0] * lu, parameters.annulus_centre[1] * lu,
+                       parameters.annulus_centre[2] * lu);
+      const double   a_limit = thick_sphere::limit_radius(A, B, mu);
+      const double   p_limit = thick_sphere::inner_pressure(a_limit, A, B, mu);
+      s.set("thick_sphere_limit_pressure_exact_kpa", p_limit / units::kPa);
+      s.set("thick_sphere_limit_radius_exact_mm", a_limit / units::mm);
+      std::vector<double> a, p;
+      for (const auto &r : results)
+        {
+          a.push_back((r.probe_positions[0] - O).norm());
+          p.push_back(r.cavity_pressure);
+        }
+      double worst = 0;
+      if (!volume_control)
+        {
+          // the inner radius at every level against the closed form
+          double a_exact = A;
+          for (unsigned int k = 1; k < a.size(); ++k)
+            {
+              a_exact = p[k] < p_limit ? thick_sphere::inner_radius(p[k], A, B, mu) : nan;
+              worst   = std::max(worst, std::abs(a[k] - a_exact) / (a_exact - A));
+            }
+          s.set("thick_sphere_radius_error_max", std::isfinite(worst) ? worst : 1e300);
+          s.set("thick_sphere_inner_radius_mm", a.back() / units::mm);
+          s.set("thick_sphere_inner_radius_exact_mm", a_exact / units::mm);
+          return;
+        }
+      // the cavity pressure against p(a) at the measured inner radius
+      unsigned int k_max = 0;
+      for (unsigned int k = 1; k < a.size(); ++k)
+        {
+          worst = std::max(worst, std::abs(p[k] - thick_sphere::inner_pressure(a[k], A, B, mu)) / p_limit);
+          if (p[k] > p[k_max])
+            k_max = k;
+        }
+      s.set("thick_sphere_pressure_error_max", worst);
+      // the largest level pressure, refined by the parabola p(a) through it
+      // and its neighbours
+      double a_top = a[k_max], p_top = p[k_max];
+      if (k_max > 0 && k_max + 1 < a.size())
+        {
+          const double x0 = a[k_max - 1], x1 = a[k_max], x2 = a[k_max + 1];
+          const double f01  = (p[k_max] - p[k_max - 1]) / (x1 - x0);
+          const double f12  = (p[k_max + 1] - p[k_max]) / (x2 - x1);
+          const double f012 = (f12 - f01) / (x2 - x0);
+          if (f012 < 0)
+            {
+              a_top = 0.5 * (x0 + x1) - f01 / (2 * f012);
+              p_top = p[k_max - 1] + f01 * (a_top - x0) + f012 * (a_top - x0) * (a_top - x1);
+            }
+        }
+      s.set("thick_sphere_limit_pressure_kpa", p_top / units::kPa);
+      s.set("thick_sphere_limit_radius_mm", a_top / units::mm);
+    }
+
     template class QuasiStaticSolver<2>;
     template class QuasiStaticSolver<3>;
   } // namespace structure

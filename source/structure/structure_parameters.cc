@@ -112,9 +112,9 @@ namespace ifed
         prm.enter_subsection("Mesh");
         prm.declare_entry("Source",
                           "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|ball|rectangle|annulus|ring|disk|polar_disk|"
+                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|shell_octant|ball|rectangle|annulus|ring|disk|polar_disk|"
                                              "turek_hron"),
-                          "3D: beam, lv_ellipsoid, lv_layered, file, shell, ball; 2D (plane "
+                          "3D: beam, lv_ellipsoid, lv_layered, file, shell, shell_octant, ball; 2D (plane "
                           "strain, triangles): rectangle, annulus, ring, disk, polar_disk, file, turek_hron "
                           "(the cylinder and beam of Turek & Hron 2006 meshed by gmsh from "
                           "mesh/turek_hron.geo with <Mesh size>, in m: material 1 the beam, 2 the cylinder). "
@@ -147,7 +147,10 @@ namespace ifed
                           "6 hexahedra of a cube-sphere refined <Global "
                           "refinements> times on the spheres, 24 tetrahedra per "
                           "hexahedron (boundary ids: inner 1, outer 2), P2 nodes "
-                          "on the spheres; ball: the 3D disk, deal.II's 7-hexahedron "
+                          "on the spheres; shell_octant: its octant x, y, z >= 0 "
+                          "(relative to the centre), deal.II's 3 hexahedra refined "
+                          "<Global refinements> times (boundary ids: inner 1, outer "
+                          "2, x = 0: 3, y = 0: 4, z = 0: 5); ball: the 3D disk, deal.II's 7-hexahedron "
                           "ball refined <Global refinements> times, 24 tetrahedra "
                           "per hexahedron (boundary id 2).");
         prm.declare_entry("Shell cells",
@@ -358,6 +361,18 @@ namespace ifed
                           Patterns::Anything(),
                           "Damping eta per material id, kPa s/<Length unit>^2, e.g. '0: 0.1' (several separated by ';'): the force "
                           "density -eta U on the cells of that material (immersed scenes).");
+        prm.declare_entry("Cavity volume",
+                          "",
+                          Patterns::Anything(),
+                          "Volume control: the volume of the cavity (Measurements/Cavity boundary id "
+                          "and Cavity base z) at load 1, in <Cavity volume unit>; at load factor s the "
+                          "prescribed volume is V0 + s (V1 - V0), V0 the unloaded one. Or a list, one "
+                          "volume per load level (Nonlinear solver/Load levels), linear in s between "
+                          "them. The cavity pressure is then an unknown (a Lagrange multiplier acting as a follower "
+                          "pressure on the cavity surface), solved with the displacement: the way past "
+                          "a limit point of pressure loading. Empty: pressure control (Pressure).");
+        prm.declare_entry("Cavity volume unit", "ratio", Patterns::Selection("ratio|mL"),
+                          "ratio: Cavity volume is V1 / V0; mL: V1 in millilitres.");
         prm.leave_subsection();
 
         prm.enter_subsection("Active contraction");
@@ -442,6 +457,19 @@ namespace ifed
                           "Compare the pressure-volume curve at the load "
                           "levels with Klotz et al. 2006 (needs the cavity and "
                           "a 30 mmHg level).");
+        prm.declare_entry("Thick sphere",
+                          "false",
+                          Patterns::Bool(),
+                          "Compare with the closed form of an incompressible neo-Hookean thick sphere "
+                          "(Source = shell_octant, material 0 neo_hookean, the first probe on the inner "
+                          "surface): under pressure control (Pressure on id 1) the inner radius at every "
+                          "level, summary keys thick_sphere_radius_error_max (relative to the exact "
+                          "radial displacement), thick_sphere_inner_radius_mm and its _exact; under "
+                          "volume control (Cavity volume, cavity id 1) the cavity pressure against p(a) "
+                          "at the measured inner radius, thick_sphere_pressure_error_max (relative to "
+                          "the limit pressure), and the largest pressure of the levels refined by a "
+                          "parabola through its neighbours, thick_sphere_limit_pressure_kpa and "
+                          "thick_sphere_limit_radius_mm with their _exact.");
         prm.declare_entry("Thick cylinder",
                           "false",
                           Patterns::Bool(),
@@ -521,7 +549,8 @@ namespace ifed
           require(std::abs(length_unit - 1e-3) < 1e-15,
                   "Structure/Mesh/Length unit must be mm for Source = " + mesh_source +
                     " (the Land ellipsoid, its fibres and curved geometry are in mm)");
-        if ((mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && mesh_source != "ball" &&
+        if ((mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && mesh_source != "shell_octant" &&
+             mesh_source != "ball" &&
              dimension() == 3) ||
             mesh_source == "file")
           {
@@ -644,6 +673,14 @@ namespace ifed
           };
           tethers      = per_material("Tethers");
           body_damping = per_material("Body damping");
+          cavity_volume_is_ratio = prm.get("Cavity volume unit") == "ratio";
+          for (const auto &v : Utilities::split_string_list(prm.get("Cavity volume")))
+            {
+              const double V = to_double(v, where + "Cavity volume");
+              require(V > 0, where + "Cavity volume = " + prm.get("Cavity volume") +
+                               ": a prescribed volume must be positive");
+              cavity_volumes.push_back(cavity_volume_is_ratio ? V : V * units::mL);
+            }
         }
         prm.leave_subsection();
 
@@ -697,6 +734,26 @@ namespace ifed
                                     materials.count(0) > 0 && materials.at(0).law == Law::neo_hookean),
                 "Structure/Measurements/Thick cylinder = true needs Mesh/Source = annulus, a probe on the inner "
                 "surface, a Pressure on boundary id 1 and material 0 neo_hookean");
+        thick_sphere = prm.get_bool("Thick sphere");
+        require(!thick_sphere || (mesh_source == "shell_octant" && !probes.empty() && materials.count(0) > 0 &&
+                                  materials.at(0).law == Law::neo_hookean &&
+                                  (pressure.count(1) > 0 || !cavity_volumes.empty())),
+                "Structure/Measurements/Thick sphere = true needs Mesh/Source = shell_octant, a probe on the inner "
+                "surface, material 0 neo_hookean and a Pressure on boundary id 1 or a Cavity volume");
+        if (!cavity_volumes.empty())
+          {
+            require(cavity_volumes.size() == 1 || cavity_volumes.size() == load_levels.size(),
+                    "Structure/Boundary conditions/Cavity volume: " + std::to_string(cavity_volumes.size()) +
+                      " volumes for " + std::to_string(load_levels.size()) +
+                      " Load levels: give one (at load 1) or one per load level");
+            require(cavity_id >= 0,
+                    "Structure/Boundary conditions/Cavity volume needs a closed cavity: set "
+                    "Structure/Measurements/Cavity boundary id (and Cavity base z)");
+            require(pressure.count(static_cast<unsigned int>(cavity_id)) == 0,
+                    "Structure/Boundary conditions/Cavity volume: the cavity boundary " + std::to_string(cavity_id) +
+                      " also carries a Pressure; under volume control the cavity pressure is the unknown: "
+                      "remove it from Pressure");
+          }
         require(!klotz || cavity_id >= 0,
                 "Structure/Measurements/Klotz = true needs a Cavity boundary "
                 "id");

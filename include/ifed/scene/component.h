@@ -52,6 +52,16 @@ namespace ifed
     {}
     virtual void
     fill_summary(Summary &summary) const = 0;
+    /**
+     * After a failure in advance(): the stage for summary.json's failed_in
+     * and, in @p steps, the steps it completed; empty: the scene's own
+     * ("time loop", its step count).
+     */
+    virtual std::string
+    failure_stage(unsigned long long & /*steps*/) const
+    {
+      return "";
+    }
 
     /** Whether save() and load() work (a scene with checkpoints needs every component to). */
     virtual bool

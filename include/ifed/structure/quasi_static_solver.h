@@ -39,7 +39,8 @@ namespace ifed
     struct LoadLevelResult
     {
       double              load;
-      double              cavity_volume; ///< m^3, NaN without a cavity
+      double              cavity_volume;   ///< m^3, NaN without a cavity
+      double              cavity_pressure; ///< Pa on the cavity surface, NaN without one
       std::vector<Point<3>> probe_positions; ///< deformed, m
     };
 
@@ -72,6 +73,28 @@ namespace ifed
       void
       fill_summary(Summary &summary) const;
 
+      /** Whether run() stopped because the load step fell below its minimum. */
+      bool
+      failed() const
+      {
+        return run_failed;
+      }
+
+      /** The load steps that converged. */
+      unsigned int
+      converged_load_steps() const
+      {
+        return n_load_steps;
+      }
+
+      /**
+       * After failed(): the attempted load, the last converged load and its
+       * key results (cavity volume and pressure, probes), the limit-load
+       * diagnosis, and the costs so far.
+       */
+      void
+      fill_failure_summary(Summary &summary) const;
+
       const std::vector<LoadLevelResult> &
       get_results() const
       {
@@ -80,7 +103,14 @@ namespace ifed
 
       /** Cavity volume at the current state (m^3). */
       double
-      cavity_volume() const;
+      cavity_volume() const
+      {
+        return cavity_volume(solution);
+      }
+
+      /** Cavity volume at the ghosted displacement @p u (m^3). */
+      double
+      cavity_volume(const TrilinosWrappers::MPI::Vector &u) const;
 
       /** Deformed positions of the probes at the current state (m). */
       std::vector<Point<3>>
@@ -108,12 +138,15 @@ namespace ifed
       /**
        * Assemble the residual (and the tangent if @p with_matrix) at the
        * displacement @p u_ghosted and, for the mixed formulation, the
-       * pressure @p p_ghosted (Pa).
+       * pressure @p p_ghosted (Pa); under volume control with the cavity
+       * pressure @p cavity_p (Pa) and the gradient of the cavity volume in
+       * cavity_gradient.
        */
       void
       assemble(const TrilinosWrappers::MPI::Vector &u_ghosted,
                const TrilinosWrappers::MPI::Vector &p_ghosted,
                const double                         load,
+               const double                         cavity_p,
                const bool                           with_matrix);
       /**
        * The mixed formulation's terms of one cell: the pressure's internal
@@ -129,12 +162,23 @@ namespace ifed
                       Vector<double>                           &r,
                       FullMatrix<double>                       &K,
                       FullMatrix<double>                       &S);
-      /** Norm of the residual at the state @p x_owned (system layout). */
+      /**
+       * Norm of the residual at the state @p x_owned (system layout) and,
+       * under volume control, the cavity pressure @p cavity_p: the force rows
+       * and the volume constraint V - V*(load) (in volume_residual) weighted
+       * by volume_weight.
+       */
       double
       residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
-                    const double                         load);
+                    const double                         load,
+                    const double                         cavity_p);
+      /** Solve K x_k = b_k for each right-hand side with one factorisation or preconditioner. */
       unsigned int
-      solve_linear(TrilinosWrappers::MPI::Vector &dx);
+      solve_linear(const std::vector<const TrilinosWrappers::MPI::Vector *> &b,
+                   const std::vector<TrilinosWrappers::MPI::Vector *>       &x);
+      /** The prescribed cavity volume at load factor @p load (m^3). */
+      double
+      prescribed_volume(const double load) const;
       /**
        * The Newton unknowns in one vector over system_owned: the
        * displacement DoFs, then (mixed formulation) the pressure DoFs shifted
@@ -155,8 +199,28 @@ namespace ifed
       /** Newton at load @p load from the current state; false on failure. */
       bool
       newton(const double load, StepStats &stats);
+      /** The key results of the current state at load @p load. */
+      LoadLevelResult
+      current_result(const double load) const;
       void
       record_level(const double load);
+      /** Structure/Measurements/Thick sphere: the levels against the closed form. */
+      void
+      fill_thick_sphere_summary(Summary &summary) const;
+      /** The l2 norm of the current displacement vector (m). */
+      double
+      displacement_norm() const;
+      /** The smallest det F over the quadrature points of the current state. */
+      double
+      min_jacobian() const;
+      /**
+       * The message when the load step falls below its minimum between the
+       * converged load @p from and the attempted @p to: the cause, the limit
+       * load diagnosis, and only remedies that differ from the scene's
+       * settings. Sets the failure's summary data.
+       */
+      std::string
+      failure_message(const double from, const double to);
       void
       write_output(const double load, const unsigned int index);
 
@@ -198,8 +262,27 @@ namespace ifed
       std::unique_ptr<Amesos_BaseSolver>           direct_solver;
       double                                       reference_residual = 0;
       double                                       reference_volume = 0;
+      // Volume control: the cavity pressure (Pa) is a scalar unknown beside
+      // the Newton vector, the cavity's follower pressure at unit pressure
+      // gives both its load and the volume's gradient g = dV/du.
+      bool                                         volume_control  = false;
+      double                                       cavity_pressure = 0;
+      std::unique_ptr<FollowerPressure<dim>>         cavity_force;
+      TrilinosWrappers::MPI::Vector                cavity_gradient; ///< system layout
+      double                                       volume_residual = 0; ///< V - V*, m^3
+      double                                       volume_weight   = 0; ///< N per m^3 in the residual norm
 
       std::vector<LoadLevelResult> results;
+      // the failure report: why the last Newton solve failed, the converged
+      // (load, |u|) path, and what was known when the run stopped
+      std::string                            newton_failure;
+      std::vector<std::pair<double, double>> load_path;
+      bool                                   run_failed        = false;
+      double                                 failed_load       = 0;
+      LoadLevelResult                        last_converged;
+      double                                 last_min_jacobian = 0;
+      double                                 load_slope_ratio  = 0;
+      bool                                   limit_suspected   = false;
       CsvSeries                    step_series;
       CsvSeries                    level_series;
       unsigned int                 n_load_steps      = 0;

@@ -75,6 +75,9 @@ namespace ifed
       std::map<unsigned int, double>              springs;  ///< Pa/m
       std::map<unsigned int, double>              tethers;      ///< per material id, Pa/m^2
       std::map<unsigned int, double>              body_damping; ///< per material id, Pa s/m^2
+      /** Volume control: the cavity volume at load 1, or at each load level (ratios or m^3); empty: pressure control. */
+      std::vector<double> cavity_volumes;
+      bool                cavity_volume_is_ratio = true;
       double pressure_unit = 1e3; ///< Pa per unit of the pressure values
       std::string pressure_unit_name = "kPa";
 
@@ -101,6 +104,7 @@ namespace ifed
       double             cavity_base = 0; ///< z of the base plane, m
       bool               klotz       = false;
       bool               thick_cylinder = false;
+      bool               thick_sphere   = false;
 
       // Output
       bool        write_vtu = true;

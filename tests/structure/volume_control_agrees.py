@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""Pressure and volume control trace the same pressure-volume curve.
+
+Land et al. 2015 problem 2 and the Klotz EDPVR scene (both on the coarse
+gmsh mesh h = 4 mm) run twice: under pressure control as shipped, and under
+volume control with Cavity volume = the volumes the first run found at its
+load levels (mL, one per level) and no Pressure on the cavity. Both runs
+solve for the same equilibria, so at every level the volume-controlled
+cavity pressure must equal the prescribed one and the apex positions must
+agree. Tolerance: both runs converge Newton to the relative residual 1e-9 and
+the volumes are passed with 12 significant digits, so the pressures agree to
+about 1e-7 relative; 1e-5 relative (and 1e-5 mm) bounds that, while a wrong
+volume gradient, sign or scaling of the multiplier misses by percents.
+Usage: volume_control_agrees.py <ifed> <ranks> <source dir> <work dir>
+"""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+ifed, ranks, src, work = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+
+SCENES = {"land_lv_passive": ("kPa", 1.0, "10"), "klotz_lv": ("mmHg", 0.133322387, "30")}
+
+
+def run(name, scene, extra):
+    out = os.path.join(work, name)
+    prm = os.path.join(work, name + ".prm")
+    with open(prm, "w") as f:
+        f.write("include %s/parameters/%s.prm\nset Output directory = %s\n"
+                "subsection Structure\n  set Write VTU = false\n  subsection Mesh\n    set Mesh size = 4\n  end\n"
+                "%s\nend\n" % (src, scene, out, extra))
+    cmd = [ifed, prm]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks), "--allow-run-as-root", "--oversubscribe"] + cmd
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode not in (0, 2):
+        print("FAIL: %s exited with %d:\n%s" % (name, p.returncode, p.stderr[-2000:]))
+        sys.exit(1)
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    with open(os.path.join(out, "load_levels.csv")) as f:
+        levels = list(csv.DictReader(f))
+    return summary, levels
+
+
+failures = []
+for scene, (unit, kpa_per_unit, _) in SCENES.items():
+    s_p, by_pressure = run(scene + "_pressure", scene, "")
+    volumes = ", ".join("%.12g" % float(r["cavity_volume_ml"]) for r in by_pressure[1:])
+    s_v, by_volume = run(scene + "_volume", scene,
+                         "  subsection Boundary conditions\n    set Pressure =\n"
+                         "    set Cavity volume = %s\n    set Cavity volume unit = mL\n  end" % volumes)
+    for a, b in zip(by_pressure[1:], by_volume[1:]):
+        pa, pb = float(a["cavity_pressure_kpa"]), float(b["cavity_pressure_kpa"])
+        ok = abs(pb - pa) <= 1e-5 * abs(pa)
+        print("%s load %s: pressure control %.9g kPa, volume control %.9g kPa (%s)" % (
+            scene, a["load"], pa, pb, "ok" if ok else "differs"))
+        if not ok:
+            failures.append(scene)
+    for key in ("endo_apex_z_mm", "epi_apex_z_mm"):
+        if key in s_p:
+            ok = abs(s_p[key] - s_v[key]) <= 1e-5
+            print("%s %s: %.9g against %.9g (%s)" % (scene, key, s_p[key], s_v[key], "ok" if ok else "differs"))
+            if not ok:
+                failures.append(scene + " " + key)
+    if "klotz_rmse_mmhg" in s_p:
+        # the same levels: the same Klotz comparison
+        ok = abs(s_p["klotz_rmse_mmhg"] - s_v["klotz_rmse_mmhg"]) <= 1e-4
+        print("%s klotz_rmse_mmhg: %.9g against %.9g (%s)" % (
+            scene, s_p["klotz_rmse_mmhg"], s_v["klotz_rmse_mmhg"], "ok" if ok else "differs"))
+        if not ok:
+            failures.append(scene + " klotz")
+print("FAIL: " + ", ".join(failures) if failures else "PASS")
