@@ -9,6 +9,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py shell_split  # the shell's pressure jump: nodal, elemental, elemental with split forces
   python3 contrib/benchmarks/fsi_study.py stability    # the largest stable dt against Beta and h (disk in the cavity, band; P1, P2), by bisection
   python3 contrib/benchmarks/fsi_study.py kernel_stability  # the band's largest stable dt for each kernel, nodal and elemental
+  python3 contrib/benchmarks/fsi_study.py kernel_stability_disk  # the same on the disk in the cavity, away from walls
   python3 contrib/benchmarks/fsi_study.py band     # the elastic band under a differential pressure over N, against its static reference
   python3 contrib/benchmarks/fsi_study.py band_trade  # the band: N x kernel x coupling x P1/P2 x mesh factor, error against cost, Pareto front
   python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006, the steady cases: CFD2 (rigid body) and FSI1 over N
@@ -261,11 +262,11 @@ def stable(s):
             and abs(s.get("structure_area_drift_max", 1)) < 1e-2)
 
 
-def stability_case(n, beta_pa, interaction, dt, name, refinements=2, degree=2):
-    """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) at n^2 for 0.1 s."""
+def stability_case(n, beta_pa, interaction, dt, name, refinements=2, degree=2, kernel="BSPLINE_3", steps=None):
+    """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) at n^2 for 0.1 s (or @p steps steps)."""
     overrides = {"Fluid/Cells": "%d, %d" % (n, n), "Fluid/Time/Time step": repr(dt),
                  "Structure/Mesh/Global refinements": str(refinements),
-                 "Fluid/Time/End time": repr(0.1), "Fluid/Output/Write VTU": "false",
+                 "Fluid/Time/End time": repr(0.1 if steps is None else steps * dt), "Fluid/Output/Write VTU": "false",
                  "Structure/Write VTU": "false", "Structure/Material 0/Beta": repr(beta_pa / 1e3),
                  "Coupling/Interaction": interaction, "Coupling/Stability constant": "1e9",
                  "Coupling/Series interval": "1000000", "Fluid/Output/Series interval": "1000000"}
@@ -273,6 +274,8 @@ def stability_case(n, beta_pa, interaction, dt, name, refinements=2, degree=2):
         overrides["Coupling/Mass matrix"] = "consistent"
     if degree == 1:
         overrides["Structure/Element degree"] = "1"
+    if kernel != "BSPLINE_3":
+        overrides["Coupling/Kernel"] = kernel
     return ifedrun.run("disk_cavity_2d.prm", overrides, name)[0]
 
 
@@ -428,6 +431,31 @@ def kernel_stability():
                         "933 Pa and 2e5 Pa = 1e3 mu_s) on 32 x 16 cells, P2, under the full +-5 Pa from t = 0, %d "
                         "steps, for each kernel; stable and the bisection as in fsi_study.py stability."
                         % BAND_STABILITY_STEPS)
+
+
+DISK_STABILITY_STEPS = 500
+
+
+def kernel_stability_disk():
+    """The disk in the cavity's largest stable dt for each kernel (32^2, P2, the scene's mesh), nodal and
+    elemental, at 1e2 and 1e4 mu_s: the disk lies 6.4 cells from the nearest wall, farther than any kernel
+    reaches, so that walls and kernel width are separated (the band touches the walls)."""
+    import functools
+    cases = []
+    for kernel in ("PIECEWISE_LINEAR", "IB_3", "IB_4", "BSPLINE_3", "IB_6"):
+        for interaction in ("nodal", "elemental"):
+            run = functools.partial(lambda k, c, beta, dt, name: stability_case(32, beta, c, dt, name, 2, 2, k,
+                                                                                DISK_STABILITY_STEPS),
+                                    kernel, interaction)
+            cases.append((interaction + " " + kernel, 2, 1.0 / 32, "32^2, disk refinements 2", 0.99 / 32,
+                          "CFL bound (stable at 0.99 h)", run, "fsi_kernel_stability_disk_%s_%s" % (kernel, interaction)))
+    rows, _ = stability_rows(cases, 0.1, (1e1, 1e3))
+    ifedrun.write_table("fsi_study.py", "kernel_stability_disk", "fsi_kernel_stability_disk", STABILITY_HEADER, rows,
+                        "The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm: neo-Hookean mu_s = 0.1 Pa, "
+                        "rho = 1, R = 0.2 at (0.6, 0.5): 6.4 cells from the nearest wall at 32^2) on 32^2 cells, P2, "
+                        "Beta = 1e2 and 1e4 mu_s, %d steps from rest (the lid moving at 1), for each kernel; stable "
+                        "and the bisection as in fsi_study.py stability (cap: the fluid's CFL bound at the lid)."
+                        % DISK_STABILITY_STEPS)
 
 
 def band_mesh(n):
@@ -1063,4 +1091,4 @@ if __name__ == "__main__":
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
      "stability": stability, "band": band, "turek_hron": turek_hron,
      "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,
-     "kernel_stability": kernel_stability,     "turek_hron_cost": turek_hron_cost, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()
+     "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()

@@ -258,14 +258,15 @@ def sphere():
     p_limit, a_limit = 4.9351893444, 16.0343435813  # closed form (include/ifed/structure/thick_sphere.h)
     rows = []
     # (label, overrides): the scene's mixed P2-P1 at Beta = 1e5 mu, and the
-    # other volumetric formulations (pointwise P2 at Beta = 1e3 mu, where it
-    # does not lock)
+    # other volumetric formulations at Beta = 1e3 mu (at 1e5 mu they lock:
+    # mean-dilatation P2 took 18 Newton steps per load step past the limit)
+    soft = {"Structure/Material 0/Beta": 1e4}
     forms = (("P2-P1 mixed", {}),
-             ("P2 mean dilatation", {"Structure/Volumetric formulation": "mean dilatation"}),
-             ("P2 pointwise, Beta 1e3 mu", {"Structure/Volumetric formulation": "pointwise",
-                                            "Structure/Material 0/Beta": 1e4}),
-             ("P1 mean dilatation", {"Structure/Element degree": 1,
-                                     "Structure/Volumetric formulation": "mean dilatation"}))
+             ("P2-P1 mixed, Beta 1e3 mu", dict(soft)),
+             ("P2 mean dilatation, Beta 1e3 mu", dict(soft, **{"Structure/Volumetric formulation": "mean dilatation"})),
+             ("P2 pointwise, Beta 1e3 mu", dict(soft, **{"Structure/Volumetric formulation": "pointwise"})),
+             ("P1 mean dilatation, Beta 1e3 mu", dict(soft, **{"Structure/Element degree": 1,
+                                                              "Structure/Volumetric formulation": "mean dilatation"})))
     for label, ov in forms:
         for refinements in ((0, 1, 2) if label.startswith("P2-P1") else (1,)):
             for control in ("volume", "pressure"):
@@ -275,7 +276,7 @@ def sphere():
                               "Structure/Boundary conditions/Pressure": "1: 4.9",
                               "Structure/Nonlinear solver/Load levels": "0.25, 0.5, 0.75, 0.9, 1"})
                 s, wall, _ = ifedrun.run("thick_sphere.prm", o, "sphere_%s_%s_r%d" % (
-                    label.split(",")[0].replace(" ", "_"), control, refinements))
+                    label.replace(",", "").replace(" ", "_"), control, refinements))
                 if control == "volume":
                     pl, al = s.get("thick_sphere_limit_pressure_kpa", float("nan")), \
                         s.get("thick_sphere_limit_radius_mm", float("nan"))
@@ -293,7 +294,8 @@ def sphere():
                            "error in a - A", "max error in a - A (pressure control)", "Newton its", "wall (s)",
                            "status"], rows,
           "Inflation of an incompressible neo-Hookean thick sphere (octant, A = 10 mm, B = 15 mm, mu = 10 kPa, "
-          "Beta = 1e6 kPa unless stated), parameters/thick_sphere.prm. Volume control: the cavity volume raised "
+          "Beta = 1e6 kPa = 1e5 mu unless stated: at 1e3 mu the compressibility error is of order 1e-3), "
+          "parameters/thick_sphere.prm. Volume control: the cavity volume raised "
           "to 6 V0 in 20 levels (a = 18.17 mm, past the limit); error: the largest |P - p(a)| over the levels "
           "relative to the limit pressure, p(a) the closed form at the measured inner radius; the limit: the "
           "largest level pressure refined by the parabola through its neighbours, against the closed form's "
