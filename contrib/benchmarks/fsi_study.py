@@ -263,10 +263,12 @@ def stable(s):
 
 
 def stability_case(n, beta_pa, interaction, dt, name, refinements=2, degree=2, kernel="BSPLINE_3", steps=None):
-    """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) at n^2 for 0.1 s (or @p steps steps)."""
+    """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) at n^2 for 0.1 s (or @p steps steps, at
+    most 2.5 s: the lid's flow brings the disk within IB_6's reach of a wall at t = 3.1 s)."""
     overrides = {"Fluid/Cells": "%d, %d" % (n, n), "Fluid/Time/Time step": repr(dt),
                  "Structure/Mesh/Global refinements": str(refinements),
-                 "Fluid/Time/End time": repr(0.1 if steps is None else steps * dt), "Fluid/Output/Write VTU": "false",
+                 "Fluid/Time/End time": repr(0.1 if steps is None else min(steps * dt, 2.5)),
+                 "Fluid/Output/Write VTU": "false",
                  "Structure/Write VTU": "false", "Structure/Material 0/Beta": repr(beta_pa / 1e3),
                  "Coupling/Interaction": interaction, "Coupling/Stability constant": "1e9",
                  "Coupling/Series interval": "1000000", "Fluid/Output/Series interval": "1000000"}
@@ -453,7 +455,8 @@ def kernel_stability_disk():
     ifedrun.write_table("fsi_study.py", "kernel_stability_disk", "fsi_kernel_stability_disk", STABILITY_HEADER, rows,
                         "The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm: neo-Hookean mu_s = 0.1 Pa, "
                         "rho = 1, R = 0.2 at (0.6, 0.5): 6.4 cells from the nearest wall at 32^2) on 32^2 cells, P2, "
-                        "Beta = 1e2 and 1e4 mu_s, %d steps from rest (the lid moving at 1), for each kernel; stable "
+                        "Beta = 1e2 and 1e4 mu_s, %d steps from rest (the lid moving at 1) but at most 2.5 s (the "
+                        "lid's flow brings the disk within IB_6's reach of a wall at t = 3.1 s), for each kernel; stable "
                         "and the bisection as in fsi_study.py stability (cap: the fluid's CFL bound at the lid)."
                         % DISK_STABILITY_STEPS)
 
