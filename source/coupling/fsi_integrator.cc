@@ -972,34 +972,12 @@ namespace ifed
     {
       TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
       u = displacement;
-      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(),
-                        update_values | update_gradients | update_JxW_values | update_quadrature_points);
-      std::vector<Tensor<2, dim>> g(part.quadrature().size());
-      std::vector<Tensor<1, dim>> v(part.quadrature().size());
-      double                      V = 0, J_min = std::numeric_limits<double>::max();
-      Tensor<1, dim>              first_moment;
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            fev.reinit(cell);
-            fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
-            fev[FEValuesExtractors::Vector(0)].get_function_values(u, v);
-            for (unsigned int q = 0; q < g.size(); ++q)
-              {
-                const double J  = determinant(unit_symmetric_tensor<dim>() + g[q]);
-                const double dV = J * fev.JxW(q);
-                J_min           = std::min(J_min, J);
-                V += dV;
-                first_moment += (fev.quadrature_point(q) + v[q]) * dV;
-              }
-          }
-      V = Utilities::MPI::sum(V, comm);
+      const auto m = part.deformed_measure(u);
       if (centroid)
-        for (unsigned int d = 0; d < dim; ++d)
-          (*centroid)[d] = Utilities::MPI::sum(first_moment[d], comm) / V;
+        *centroid = m.centroid;
       if (smallest_J)
-        *smallest_J = Utilities::MPI::min(J_min, comm);
-      return V;
+        *smallest_J = m.min_J;
+      return m.measure;
     }
 
     template <int dim>

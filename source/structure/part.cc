@@ -18,6 +18,7 @@
 #include <ifed/structure/part.h>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace ifed
@@ -323,6 +324,39 @@ namespace ifed
             lumped_mass.add(ind, local);
           }
       lumped_mass.compress(VectorOperation::add);
+    }
+
+    template <int dim>
+    typename Part<dim>::DeformedMeasure
+    Part<dim>::deformed_measure(const TrilinosWrappers::MPI::Vector &u) const
+    {
+      FEValues<dim> fev(*mapping, *fe, quadrature(),
+                        update_values | update_gradients | update_JxW_values | update_quadrature_points);
+      std::vector<Tensor<2, dim>> g(quadrature().size());
+      std::vector<Tensor<1, dim>> v(quadrature().size());
+      double                      V = 0, J_min = std::numeric_limits<double>::max();
+      Tensor<1, dim>              first_moment;
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
+            fev[FEValuesExtractors::Vector(0)].get_function_values(u, v);
+            for (unsigned int q = 0; q < g.size(); ++q)
+              {
+                const double J  = determinant(unit_symmetric_tensor<dim>() + g[q]);
+                const double dV = J * fev.JxW(q);
+                J_min           = std::min(J_min, J);
+                V += dV;
+                first_moment += (fev.quadrature_point(q) + v[q]) * dV;
+              }
+          }
+      DeformedMeasure m;
+      m.measure = Utilities::MPI::sum(V, comm);
+      for (unsigned int d = 0; d < dim; ++d)
+        m.centroid[d] = Utilities::MPI::sum(first_moment[d], comm) / m.measure;
+      m.min_J = Utilities::MPI::min(J_min, comm);
+      return m;
     }
 
     template class Part<2>;

@@ -986,31 +986,13 @@ namespace ifed
     }
 
     template <int dim>
-    double
-    QuasiStaticSolver<dim>::min_jacobian() const
-    {
-      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients);
-      std::vector<Tensor<2, dim>> g(part.quadrature().size());
-      double                      J = std::numeric_limits<double>::max();
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            fev.reinit(cell);
-            fev[FEValuesExtractors::Vector(0)].get_function_gradients(solution, g);
-            for (const auto &G : g)
-              J = std::min(J, determinant(unit_symmetric_tensor<dim>() + G));
-          }
-      return Utilities::MPI::min(J, comm);
-    }
-
-    template <int dim>
     std::string
     QuasiStaticSolver<dim>::failure_message(const double from, const double to)
     {
       run_failed        = true;
       failed_load       = to;
       last_converged    = current_result(from);
-      last_min_jacobian = min_jacobian();
+      last_min_jacobian = part.deformed_measure(solution).min_J;
       // the load-displacement slope d(load)/d|u| of the last converged step
       // against the first one: near a limit point it falls to zero
       load_slope_ratio = nan;

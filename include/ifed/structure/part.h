@@ -116,6 +116,18 @@ namespace ifed
         return f.norm() > 0 ? f / f.norm() : f;
       }
 
+      /** The deformed measure of the part (area in 2D, volume in 3D), its centroid and the smallest det F. */
+      struct DeformedMeasure
+      {
+        double     measure = 0;
+        Point<dim> centroid;
+        double     min_J = 0;
+      };
+
+      /** DeformedMeasure at the ghosted displacement @p u, by quadrature() (collective). */
+      DeformedMeasure
+      deformed_measure(const TrilinosWrappers::MPI::Vector &u) const;
+
       /** The quadrature of the forces (QGaussSimplex of Quadrature points). */
       const Quadrature<dim> &
       quadrature() const

@@ -210,9 +210,6 @@ namespace ifed
       /** The l2 norm of the current displacement vector (m). */
       double
       displacement_norm() const;
-      /** The smallest det F over the quadrature points of the current state. */
-      double
-      min_jacobian() const;
       /**
        * The message when the load step falls below its minimum between the
        * converged load @p from and the attempted @p to: the cause, the limit

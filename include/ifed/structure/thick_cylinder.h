@@ -3,6 +3,8 @@
 #ifndef ifed_structure_thick_cylinder_h
 #define ifed_structure_thick_cylinder_h
 
+#include <ifed/base/bisection.h>
+
 #include <cmath>
 
 namespace ifed
@@ -34,15 +36,10 @@ namespace ifed
       inline double
       inner_radius(const double p, const double A, const double B, const double mu)
       {
-        double lo = A, hi = 2 * A;
+        double hi = 2 * A;
         while (inner_pressure(hi, A, B, mu) < p && hi < 1e6 * A)
           hi *= 2;
-        for (unsigned int it = 0; it < 200; ++it)
-          {
-            const double mid = 0.5 * (lo + hi);
-            (inner_pressure(mid, A, B, mu) < p ? lo : hi) = mid;
-          }
-        return 0.5 * (lo + hi);
+        return bisect_increasing([&](const double a) { return inner_pressure(a, A, B, mu); }, p, A, hi);
       }
     } // namespace thick_cylinder
   }   // namespace structure

@@ -3,6 +3,8 @@
 #ifndef ifed_structure_thick_sphere_h
 #define ifed_structure_thick_sphere_h
 
+#include <ifed/base/bisection.h>
+
 #include <cmath>
 
 namespace ifed
@@ -54,13 +56,8 @@ namespace ifed
       inline double
       inner_radius(const double p, const double A, const double B, const double mu)
       {
-        double lo = A, hi = limit_radius(A, B, mu);
-        for (unsigned int it = 0; it < 200; ++it)
-          {
-            const double mid = 0.5 * (lo + hi);
-            (inner_pressure(mid, A, B, mu) < p ? lo : hi) = mid;
-          }
-        return 0.5 * (lo + hi);
+        return bisect_increasing([&](const double a) { return inner_pressure(a, A, B, mu); }, p, A,
+                                 limit_radius(A, B, mu));
       }
     } // namespace thick_sphere
   }   // namespace structure
