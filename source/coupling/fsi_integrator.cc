@@ -1057,8 +1057,8 @@ namespace ifed
     std::string
     FsiIntegrator<dim>::instability_diagnosis() const
     {
-      // a start from rest grows like a power of t: within the first steps only a growth no start has (1e6 in
-      // 16 steps, a thousandfold speed) counts
+      // a start from rest grows like a power of t, whose growth per step slows: within the first steps only
+      // a growth no start has (1e6 in 16 steps, a thousandfold speed) counts, or a growth that does not slow
       const std::size_t window = recent_kinetic_energy.size();
       if (window < 2)
         return "";
@@ -1067,12 +1067,26 @@ namespace ifed
         if (std::isfinite(e))
           last = e;
       const double first = recent_kinetic_energy.front(), growth = last / first;
-      if (!(first > 0) || !(growth > (n_steps < 48 ? 1e6 : 100)))
+      if (!(first > 0) || !(growth > (n_steps < 48 ? 1e6 : 100) || exponential_growth()))
         return "";
       std::ostringstream s;
       s << "; the structure's kinetic energy grew " << growth << " times over the last " << window - 1
         << " steps (to " << last << " J): " << instability_remedy();
       return s.str();
+    }
+
+    template <int dim>
+    bool
+    FsiIntegrator<dim>::exponential_growth() const
+    {
+      // tenfold over the last 8 steps, and not slower than over the 8 steps before (spans of even length,
+      // so that an energy alternating from step to step is compared at the same phase)
+      const std::size_t window = recent_kinetic_energy.size();
+      if (window < 16)
+        return false;
+      const auto  &e = recent_kinetic_energy;
+      const double early = e[window - 8] / e[window - 16], late = e[window - 1] / e[window - 9];
+      return e[window - 16] > 0 && e[window - 9] > 0 && std::isfinite(late) && late >= 10 && late >= early;
     }
 
     template <int dim>

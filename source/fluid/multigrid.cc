@@ -218,9 +218,9 @@ namespace ifed
       alpha       = alpha_;
       beta        = beta_;
       is_singular = (alpha == 0.0) && levels[0].signs.all_neumann;
-      // alpha h^2 / (2 dim beta) large: the operator is nearly its diagonal
-      // and one Gauss-Seidel sweep reduces the error by about the square of
-      // the inverse of this ratio; the coarse levels would be wasted work
+      // d = alpha h^2 / (2 dim beta) large: the operator is nearly its
+      // diagonal and one Gauss-Seidel sweep reduces the error by about
+      // 1/(1 + d)^2; the coarse levels would be wasted work
       const double h = levels[0].h;
       dominance      = beta > 0 ? alpha * h * h / (2.0 * levels[0].layout.dim * beta) : 1e300;
       smoother_only  = dominance >= prm.smoother_only_dominance;

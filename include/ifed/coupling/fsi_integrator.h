@@ -223,11 +223,15 @@ namespace ifed
       kinetic_energy() const;
       /**
        * For a failure message: when the structure's kinetic energy grew by more than 100 times over the last
-       * 16 steps (1e6 times within the first 48), a sentence naming the explicit coupling's instability and its
+       * 16 steps (1e6 times within the first 48) or exponential_growth(), a sentence naming the explicit coupling's instability and its
        * remedy; otherwise empty.
        */
       std::string
       instability_diagnosis() const;
+      /** Whether the kinetic energy grew tenfold over the last 8 steps without slowing (as an instability
+       * does; a start from rest grows like a power of t, ever slower per step). */
+      bool
+      exponential_growth() const;
       /** Keep the series written so far and throw @p message (with instability_diagnosis() if @p diagnose). */
       [[noreturn]] void
       stop_run(const std::string &message, const bool diagnose = true) const;

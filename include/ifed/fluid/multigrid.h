@@ -85,12 +85,14 @@ namespace ifed
       /** Sweeps on the coarsest level (stopped early at 1e-10 reduction). */
       unsigned int coarse_sweeps = 400;
       /**
-       * When alpha h^2 / (2 dim beta) exceeds this (a Helmholtz operator
+       * When d = alpha h^2 / (2 dim beta) exceeds this (a Helmholtz operator
        * dominated by its diagonal, e.g. rho/dt against mu/h^2 at the small
        * time steps of FSI), a "V-cycle" is pre_smoothing sweeps on the fine
-       * level only: each reduces the error by at least this ratio squared.
+       * level only: a Gauss-Seidel sweep reduces even the smoothest error by
+       * about 1/(1 + d)^2, so from d = 1 on two sweeps reduce it as much as a
+       * V-cycle does, at a third of its work.
        */
-      double smoother_only_dominance = 100;
+      double smoother_only_dominance = 1;
       /**
        * Both colours of a Gauss-Seidel sweep in one pass over the arrays
        * (false: a red pass, then a black pass; the same arithmetic, kept as
