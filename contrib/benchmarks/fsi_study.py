@@ -16,6 +16,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py turek_hron_periodic  # the periodic cases: CFD3 (rigid body) and FSI3 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_fine  # FSI3 at 768 x 128 to t = 6 s on 2 ranks (~35 min)
   python3 contrib/benchmarks/fsi_study.py extremes # stiff (chordae) and large-Re disks in the cavity: converge, or stop naming the cause
+  python3 contrib/benchmarks/fsi_study.py turek_hron_trade  # FSI3 over N, kernel, coupling, element, mesh size: the trade (~1.5 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_cost  # FSI3 at 384 x 64 and 768 x 128: cost per step, its parts, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
@@ -719,6 +720,67 @@ def turek_hron_periodic():
                         "midrange - amplitude/2); the last rows are the published values.")
 
 
+def turek_hron_trade():
+    """FSI3 over N x kernel x coupling x element (P1, P2) x mesh size, one rank: the tip's amplitude and
+    frequency errors against the cost per simulated second. A run that goes unstable is repeated once at half
+    the time step (the table says which dt ran)."""
+    kernels = ("PIECEWISE_LINEAR", "IB_3", "IB_4", "BSPLINE_3", "IB_6")
+    ref_mid, ref_amp, ref_freq = TH_FSI3["u_y(A)"]
+    cases = [(32, 4e-4, degree, size, kernel, interaction) for degree, size in ((2, 0.01), (1, 0.005))
+             for kernel in kernels for interaction in ("nodal", "elemental")]
+    cases += [(64, 2e-4, 2, 0.01, kernel, "nodal") for kernel in kernels]
+    cases += [(64, 2e-4, 2, 0.02, "BSPLINE_3", "nodal"), (64, 2e-4, 1, 0.005, "BSPLINE_3", "nodal"),
+              (64, 1e-4, 2, 0.01, "IB_3", "elemental")]
+    rows, points = [], []
+    for n, dt, degree, size, kernel, interaction in cases:
+        for attempt in range(2):
+            name = "fsi_th_trade_n%d_p%d_s%g_%s_%s_dt%g" % (n, degree, size, kernel, interaction, dt)
+            overrides = {"Structure/Element degree": str(degree), "Structure/Mesh/Mesh size": repr(size),
+                         "Coupling/Kernel": kernel, "Coupling/Interaction": interaction,
+                         "Coupling/Mass matrix": "consistent", "Coupling/Averages from": "4"}
+            head, s, wall = turek_hron_row("FSI3", "turek_hron_fsi3.prm", n, dt, overrides, name)
+            if s.get("_returncode") == 0 or "went unstable" not in (s.get("error") or s.get("_stderr", "")):
+                break
+            dt /= 2
+        ok = s.get("_returncode") == 0
+        stats = series_statistics(name, 4, ["A_uy"])["A_uy"] if ok else None
+        amp_error = abs(1e3 * stats[1] / ref_amp - 1) if ok else None
+        freq_error = abs(stats[2] / ref_freq - 1) if ok else None
+        per_second = step_seconds(s) / dt
+        rows.append(["%d x %d" % (6 * n, n), "%g" % dt, "P%d" % degree, "%g" % size, kernel, interaction,
+                     "%.3g ± %.3g [%.2f]" % (1e3 * stats[0], 1e3 * stats[1], stats[2]) if ok else "-",
+                     fmt(amp_error), fmt(freq_error), fmt(per_second), fmt(s.get("_max_rss_mb")), outcome(s)])
+        if ok:
+            points.append((per_second, amp_error, n, degree, kernel, interaction, len(rows) - 1))
+    front = pareto(points)
+    for row in rows:
+        row.insert(-1, "")
+    for k, point in enumerate(points):
+        rows[point[-1]][-2] = "front" if k in front else ""
+    ifedrun.write_table("fsi_study.py", "turek_hron_trade", "fsi_turek_hron_trade",
+                        ["grid", "dt (s)", "element", "mesh size (m)", "kernel", "coupling", "u_y(A) (mm)",
+                         "amplitude error", "frequency error", "s per simulated s", "memory (MB)", "Pareto",
+                         "status"], rows,
+                        "Turek & Hron FSI3 (parameters/turek_hron_fsi3.prm) to t = 6 s, one rank: the tip's "
+                        "u_y(A) midrange +- amplitude [frequency] over 4 <= t <= 6 s (ifed --statistics) against "
+                        "the published %g +- %g mm [%g Hz]; P1 at half the P2 mesh size has the same node "
+                        "spacing; elemental: consistent mass, point density 2. A run that went unstable was "
+                        "repeated once at half the time step (dt is the one that ran). Cost: wall seconds per "
+                        "simulated second (force, routing, spread, fluid, interpolation; one run each, +-20 %% "
+                        "noise), memory: the largest resident set. Pareto 'front': no other setting is both "
+                        "cheaper and closer in amplitude." % (ref_mid, ref_amp, ref_freq))
+    plt = pyplot()
+    if plt is None:
+        return
+    fig, ax = plt.subplots(figsize=(8, 6))
+    for cost, err, n, degree, kernel, interaction, _ in points:
+        ax.scatter(cost, err, s=20 if n == 32 else 50, marker="o" if interaction == "nodal" else "s",
+                   color="C%d" % kernels.index(kernel), alpha=0.9 if degree == 2 else 0.4)
+    finish_trade_plot(fig, ax, kernels, "wall s per simulated s (1 rank)", "u_y(A) amplitude error (relative)",
+                      "Turek & Hron FSI3: 192 x 32 (small) and 384 x 64 (large), P2 solid, P1 faint",
+                      "fsi_turek_hron_trade.png")
+
+
 def turek_hron_fine():
     """FSI3 at 768 x 128 (h = H/128) to t = 6 s on 2 ranks (about 35 minutes): the third resolution."""
     # dt = 1e-4 (dt / (h sqrt(rho / (lambda + 2 mu))) = 3.4, as at 384 x 64 with 2e-4) blew up at t = 3.43 s
@@ -1094,4 +1156,4 @@ if __name__ == "__main__":
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
      "stability": stability, "band": band, "turek_hron": turek_hron,
      "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,
-     "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()
+     "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_trade": turek_hron_trade, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()
