@@ -16,6 +16,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py turek_hron_periodic  # the periodic cases: CFD3 (rigid body) and FSI3 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_fine  # FSI3 at 768 x 128 to t = 6 s on 2 ranks (~35 min)
   python3 contrib/benchmarks/fsi_study.py extremes # stiff (chordae) and large-Re disks in the cavity: converge, or stop naming the cause
+  python3 contrib/benchmarks/fsi_study.py turek_hron_fsi2  # FSI2 (rho_s = 10 rho_f) at 192 x 32 and 384 x 64 to t = 15 s, springs 25-200 Hz (~20 min)
   python3 contrib/benchmarks/fsi_study.py turek_hron_trade  # FSI3 over N, kernel, coupling, element, mesh size: the trade (~1.5 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_cost  # FSI3 at 384 x 64 and 768 x 128: cost per step, its parts, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (consistent) over N
@@ -538,6 +539,18 @@ def finish_trade_plot(fig, ax, kernels, xlabel, ylabel, title, png):
     fig.savefig(os.path.join(ifedrun.ROOT, "doc", png), dpi=120)
 
 
+def plot_kernel_trade(points, kernels, small_n, ylabel, title, png):
+    """points: (cost, error, n, degree, kernel, interaction, row); small markers for n == small_n, P1 faint."""
+    plt = pyplot()
+    if plt is None:
+        return
+    fig, ax = plt.subplots(figsize=(8, 6))
+    for cost, err, n, degree, kernel, interaction, _ in points:
+        ax.scatter(cost, err, s=20 if n == small_n else 50, marker="o" if interaction == "nodal" else "s",
+                   color="C%d" % kernels.index(kernel), alpha=0.9 if degree == 2 else 0.4)
+    finish_trade_plot(fig, ax, kernels, "wall s per simulated s (1 rank)", ylabel, title, png)
+
+
 def pareto(points):
     """points: (cost, error, ...); the indices of those no other point beats in both (cheaper and not worse, or
     not dearer and better)."""
@@ -593,14 +606,7 @@ def band_trade():
                         "(force, routing, spread, fluid, interpolation; one run each, +-20 %% noise), memory: the "
                         "largest resident set. Pareto 'front': no other setting is both cheaper and more accurate "
                         "in the centre's deflection." % ref_centre)
-    plt = pyplot()
-    if plt is None:
-        return
-    fig, ax = plt.subplots(figsize=(8, 6))
-    for cost, err, n, degree, kernel, interaction, _ in points:
-        ax.scatter(cost, err, s=20 if n == 16 else 50, marker="o" if interaction == "nodal" else "s",
-                   color="C%d" % kernels.index(kernel), alpha=0.9 if degree == 2 else 0.4)
-    finish_trade_plot(fig, ax, kernels, "wall s per simulated s (1 rank)", "centre deflection error (relative)",
+    plot_kernel_trade(points, kernels, 16, "centre deflection error (relative)",
                       "elastic band: 32 x 16 (small) and 64 x 32 (large), P2 solid, P1 faint", "fsi_band_trade.png")
 
 
@@ -610,6 +616,8 @@ TH_CFD2 = {"drag": 136.7, "lift": 10.53}
 TH_FSI1 = {"u_x(A)": 0.0227, "u_y(A)": 0.8209, "drag": 14.295, "lift": 0.7638}
 # the published CFD3 frequency is the lift's for both (the drag's own period is half of it)
 TH_CFD3 = {"drag": (439.45, 5.6183, 4.3956), "lift": (-11.893, 437.81, 4.3956)}
+TH_FSI2 = {"u_x(A)": (-14.58, 12.44, 3.8), "u_y(A)": (1.23, 80.6, 2.0), "drag": (208.83, 73.75, 3.8),
+           "lift": (0.88, 234.2, 2.0)}
 TH_FSI3 = {"u_x(A)": (-2.69, 2.53, 10.9), "u_y(A)": (1.48, 34.38, 5.3), "drag": (457.3, 22.66, 10.9),
            "lift": (2.22, 149.78, 5.3)}
 
@@ -720,6 +728,32 @@ def turek_hron_periodic():
                         "midrange - amplitude/2); the last rows are the published values.")
 
 
+def turek_hron_fsi2():
+    """FSI2 (the beam ten times denser than the fluid: the excess mass on springs) at 6N x N cells, N = 32, 64,
+    to t = 15 s, one rank; statistics over 10 <= t <= 15 s."""
+    rows = []
+    # the scene's springs (100 Hz), and at N = 32 softer and stiffer ones: the trade of the excess mass's model
+    for n, dt, f in ((32, 4e-4, 100), (64, 2e-4, 100), (32, 4e-4, 25), (32, 4e-4, 50), (32, 4e-4, 200)):
+        name = "fsi_th_fsi2_n%d_f%d" % (n, f)
+        head, s, wall = turek_hron_row("FSI2" + ("" if f == 100 else ", springs %d Hz" % f), "turek_hron_fsi2.prm", n,
+                                       dt, {"Coupling/Averages from": "10", "Coupling/Excess mass frequency": str(f)},
+                                       name)
+        rows.append(head + periodic_cells(s, name, 10, TIP_AND_FORCES) +
+                    [fmt(s.get("excess_mass_max_lag_cells")), fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    rows.append(["FSI2 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI2[k] for k in ("u_x(A)", "u_y(A)", "drag",
+                                                                                       "lift")] + ["", "", "", ""])
+    ifedrun.write_table("fsi_study.py", "turek_hron_fsi2", "fsi_turek_hron_fsi2",
+                        ["case", "grid", "h (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)", "lift (N/m)",
+                         "copy's largest lag (cells)", "ms per step", "wall (s)", "status"], rows,
+                        "Turek & Hron 2006 FSI2 in IBAMR's 2.46 m channel (parameters/turek_hron_fsi2.prm: rho_s = 10 "
+                        "rho_f, the excess mass on a copy held by 100 Hz springs unless stated), nodal coupling, BSPLINE_3, P2 "
+                        "structure (mesh size 0.01 m), one rank, to t = 15 s. Drag and lift: the fluid's force on the "
+                        "structure (traction_x, traction_y). Midrange +- amplitude [frequency in Hz] over "
+                        "10 <= t <= 15 s by ifed --statistics as in fsi_study.py turek_hron_periodic; the copy's lag: "
+                        "the largest distance of the massive copy from the beam's nodes over the run, in fluid cells; "
+                        "the last row is the published values.")
+
+
 def turek_hron_trade():
     """FSI3 over N x kernel x coupling x element (P1, P2) x mesh size, one rank: the tip's amplitude and
     frequency errors against the cost per simulated second. A run that goes unstable is repeated once at half
@@ -769,14 +803,7 @@ def turek_hron_trade():
                         "simulated second (force, routing, spread, fluid, interpolation; one run each, +-20 %% "
                         "noise), memory: the largest resident set. Pareto 'front': no other setting is both "
                         "cheaper and closer in amplitude." % (ref_mid, ref_amp, ref_freq))
-    plt = pyplot()
-    if plt is None:
-        return
-    fig, ax = plt.subplots(figsize=(8, 6))
-    for cost, err, n, degree, kernel, interaction, _ in points:
-        ax.scatter(cost, err, s=20 if n == 32 else 50, marker="o" if interaction == "nodal" else "s",
-                   color="C%d" % kernels.index(kernel), alpha=0.9 if degree == 2 else 0.4)
-    finish_trade_plot(fig, ax, kernels, "wall s per simulated s (1 rank)", "u_y(A) amplitude error (relative)",
+    plot_kernel_trade(points, kernels, 32, "u_y(A) amplitude error (relative)",
                       "Turek & Hron FSI3: 192 x 32 (small) and 384 x 64 (large), P2 solid, P1 faint",
                       "fsi_turek_hron_trade.png")
 
@@ -1156,4 +1183,4 @@ if __name__ == "__main__":
      "trade": trade, "tension": tension, "ibamr": ibamr, "scaling": scaling, "shell_split": shell_split,
      "stability": stability, "band": band, "turek_hron": turek_hron,
      "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,
-     "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_trade": turek_hron_trade, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()
+     "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_trade": turek_hron_trade, "turek_hron_fsi2": turek_hron_fsi2, "turek_hron_fine": turek_hron_fine, "leak": leak}[study]()

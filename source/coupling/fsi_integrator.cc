@@ -198,6 +198,21 @@ namespace ifed
                         "midrange (max + min)/2, amplitude (max - min)/2 and frequency (upward crossings of "
                         "the midrange) of both forces and of every probe's displacement, Turek & Hron's "
                         "mean +- amplitude [frequency]: structure_traction_y_amplitude, A_uy_frequency, ...");
+      prm.declare_entry("Structure density",
+                        "",
+                        Patterns::Anything(),
+                        "Density per material id in kg/m^3, e.g. '1: 10000' (several separated by ';'); "
+                        "materials not listed have the fluid's density (the IFED structure is neutrally "
+                        "buoyant). A denser material's excess density rho_s - rho_f sits on a massive copy "
+                        "of its nodes held to them by springs (penalty immersed boundary, Kim & Peskin 2007; "
+                        "Excess mass frequency); lighter than the fluid is not supported.");
+      prm.declare_entry("Excess mass frequency",
+                        "0",
+                        Patterns::Double(0),
+                        "Frequency f in Hz of the springs that hold the excess mass to the structure: the "
+                        "copy lags by about a / (2 pi f)^2 under an acceleration a; needs "
+                        "2 pi f Time step < 2 (the copy's explicit step). Required when a Structure density "
+                        "exceeds the fluid's.");
       prm.declare_entry("Enclosed boundary id",
                         "-1",
                         Patterns::Integer(-1, 254),
@@ -223,6 +238,13 @@ namespace ifed
       stability_constant   = prm.get_double("Stability constant");
       enclosed_boundary_id = prm.get_integer("Enclosed boundary id");
       average_from         = prm.get_double("Averages from");
+      for (const auto &kv : split_map(prm.get("Structure density"), "Coupling/Structure density"))
+        {
+          const double rho = to_double(kv.second, "Coupling/Structure density");
+          require(rho > 0, "Coupling/Structure density: the density of material " + kv.first + " must be > 0");
+          structure_density[to_id(kv.first, "Coupling/Structure density")] = rho;
+        }
+      excess_mass_frequency = prm.get_double("Excess mass frequency");
       for (const std::string &name : Utilities::split_string_list(prm.get("Wall contact")))
         {
           const int side = fluid::side_index(name);
@@ -278,6 +300,7 @@ namespace ifed
           throw InputError(s.str());
         }
 
+      const bool denser_than_fluid = check_excess_mass();
       {
         Triangulation<dim> serial;
         structure::build_serial_mesh(sp, sp.output_directory, comm, serial);
@@ -346,6 +369,14 @@ namespace ifed
             grid.contact[side] = true;
           }
       transfer = std::make_unique<MacTransfer<dim>>(grid, Kernel(prm.kernel));
+      const bool touches_wall = std::find(prm.wall_contact.begin(), prm.wall_contact.end(), true) !=
+                                prm.wall_contact.end();
+      if (touches_wall && (prm.kernel == "IB_3" || prm.kernel == "IB_4" || prm.kernel == "IB_6"))
+        log << "Coupling: warning: kernel " << prm.kernel
+            << " with a structure at a wall (Wall contact): on the elastic band clamped between walls the explicit "
+               "coupling with IB_3, IB_4 and IB_6 was unstable below the volumetric estimate (down to a quarter of "
+               "it; PIECEWISE_LINEAR and BSPLINE_3 stable above it, doc/verification.md); if the run stops, take "
+               "one of those or a smaller Time step\n";
       for (unsigned int c = 0; c < dim; ++c)
         mean_velocity[c].assign(fluid.layout().size, 0.0);
 
@@ -407,6 +438,9 @@ namespace ifed
       check_state(displacement);
       prepare_points(displacement);
       interpolate_velocity(fluid.state().u, velocity, velocity_history);
+      if (denser_than_fluid)
+        excess_mass = std::make_unique<ExcessMass<dim>>(part, prm.structure_density, fp.density,
+                                                        prm.excess_mass_frequency, displacement, velocity);
       initial_measure  = structure_measure();
       initial_enclosed = enclosed_measure();
 
@@ -415,6 +449,39 @@ namespace ifed
       log << "Coupling: " << Utilities::MPI::sum(nodes.size(), comm) << " nodes, " << prm.interaction
           << " coupling, kernel "
           << prm.kernel << ", dt = " << fp.time_step << "\n";
+    }
+
+    template <int dim>
+    bool
+    FsiIntegrator<dim>::check_excess_mass() const
+    {
+      bool denser = false;
+      for (const auto &d : prm.structure_density)
+        {
+          const std::string material = "Coupling/Structure density: material " + std::to_string(d.first);
+          require(sp.materials.count(d.first) > 0,
+                  material + " is not in Structure/Materials/Material ids");
+          std::ostringstream s;
+          s << material << " has " << d.second << " kg/m^3, less than the fluid's Density = " << fp.density
+            << ": a structure lighter than the fluid is not supported (its excess mass would be negative)";
+          require(d.second >= fp.density, s.str());
+          denser = denser || d.second > fp.density;
+        }
+      if (!denser)
+        return false;
+      require(prm.excess_mass_frequency > 0,
+              "Coupling/Structure density: a material is denser than the fluid, and its excess mass needs the "
+              "springs that hold it: set Coupling/Excess mass frequency (Hz; e.g. 50)");
+      const double omega_dt = 2 * M_PI * prm.excess_mass_frequency * fp.time_step;
+      if (omega_dt >= 2)
+        {
+          std::ostringstream s;
+          s << "Coupling/Excess mass frequency = " << prm.excess_mass_frequency
+            << " Hz: its springs need 2 pi f Time step < 2, here " << omega_dt
+            << ": use a frequency below " << 1 / (M_PI * fp.time_step) << " Hz or a smaller Fluid/Time/Time step";
+          throw InputError(s.str());
+        }
+      return true;
     }
 
     template <int dim>
@@ -535,6 +602,8 @@ namespace ifed
                    ") the structure is inverted (" + e.what() +
                    "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)");
         }
+      if (excess_mass)
+        excess_mass->step(half, dt, load);
       force_seconds += timer.wall_time();
       // the net force of the structure on the fluid (0 for internal forces)
       load_size = 0;
@@ -1050,7 +1119,7 @@ namespace ifed
       for (const auto &node : node_owned_lids)
         for (unsigned int c = 0; c < dim; ++c)
           ke += 0.5 * fp.density * m[node[c]] * U[node[c]] * U[node[c]];
-      return Utilities::MPI::sum(ke, comm);
+      return Utilities::MPI::sum(ke, comm) + (excess_mass ? excess_mass->kinetic_energy() : 0.0);
     }
 
     template <int dim>
@@ -1326,6 +1395,13 @@ namespace ifed
           add_oscillation_statistics(s);
         }
       s.set("structure_" + measure + "_drift_max", max_measure_drift);
+      if (excess_mass)
+        {
+          // kg (kg/m in 2D); the largest distance of the massive copy from the structure, m and in cells
+          s.set("excess_mass", excess_mass->total_mass());
+          s.set("excess_mass_max_lag", excess_mass->max_lag());
+          s.set("excess_mass_max_lag_cells", excess_mass->max_lag() / fp.h);
+        }
       if (prm.enclosed_boundary_id >= 0)
         {
           s.set("enclosed_" + measure + "_initial", initial_enclosed);
@@ -1368,31 +1444,13 @@ namespace ifed
       s.set("fsi_mass_solve_seconds_per_step", t[5] / n);
     }
 
-    namespace
-    {
-      /** The owned entries of a part vector, in raw bytes. */
-      void
-      write_owned(std::ostream &out, const TrilinosWrappers::MPI::Vector &v)
-      {
-        const double *a = v.trilinos_vector()[0];
-        binary::write(out, std::vector<double>(a, a + v.locally_owned_size()));
-      }
-
-      void
-      read_owned(std::istream &in, TrilinosWrappers::MPI::Vector &v)
-      {
-        std::vector<double> a;
-        binary::read(in, a, (long long)v.locally_owned_size());
-        std::copy(a.begin(), a.end(), v.trilinos_vector()[0]);
-      }
-    } // namespace
-
     template <int dim>
     void
     FsiIntegrator<dim>::save_state(std::ostream &out) const
     {
       fluid.save_state(out);
       using binary::write;
+      using binary::write_owned;
       for (const auto *v : {&displacement, &velocity, &half_velocity, &force_density})
         write_owned(out, *v);
       for (const auto *h : {&force_density_history, &half_velocity_history, &velocity_history})
@@ -1410,6 +1468,8 @@ namespace ifed
         write(out, v);
       for (const auto *v : {&last_total_force, &force_integral, &last_traction, &traction_integral})
         write(out, *v);
+      if (excess_mass)
+        excess_mass->save_state(out);
       // rank 0: the series rows and the output records
       binary::write_rows_and_records(out, series.all_rows(), pvd_records);
     }
@@ -1420,6 +1480,7 @@ namespace ifed
     {
       fluid.load_state(in);
       using binary::read;
+      using binary::read_owned;
       for (auto *v : {&displacement, &velocity, &half_velocity, &force_density})
         read_owned(in, *v);
       for (auto *h : {&force_density_history, &half_velocity_history, &velocity_history})
@@ -1440,6 +1501,8 @@ namespace ifed
         read(in, *v);
       for (auto *v : {&last_total_force, &force_integral, &last_traction, &traction_integral})
         read(in, *v);
+      if (excess_mass)
+        excess_mass->load_state(in);
       std::vector<std::vector<double>> rows;
       binary::read_rows_and_records(in, rows, pvd_records);
       series.set_rows(rows);

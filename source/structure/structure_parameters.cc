@@ -15,44 +15,6 @@ namespace ifed
   {
     namespace
     {
-      /** Split "a: b; c: d" into pairs. */
-      std::vector<std::pair<std::string, std::string>>
-      split_map(const std::string &text, const std::string &where)
-      {
-        std::vector<std::pair<std::string, std::string>> out;
-        std::istringstream                               all(text);
-        std::string                                      item;
-        while (std::getline(all, item, ';'))
-          {
-            item = trim(item);
-            if (item.empty())
-              continue;
-            const auto colon = item.find(':');
-            require(colon != std::string::npos,
-                    where + ": <" + item + "> is not of the form 'key: value'");
-            out.emplace_back(trim(item.substr(0, colon)),
-                             trim(item.substr(colon + 1)));
-          }
-        return out;
-      }
-
-      unsigned int
-      to_id(const std::string &s, const std::string &where)
-      {
-        try
-          {
-            std::size_t n  = 0;
-            const int   id = std::stoi(s, &n);
-            require(n == s.size() && id >= 0 && id < 255, "");
-            return static_cast<unsigned int>(id);
-          }
-        catch (...)
-          {
-            throw InputError(where + ": <" + s +
-                             "> is not a boundary/material id in [0, 254]");
-          }
-      }
-
       Tensor<1, 3>
       to_vector(const std::string &s, const std::string &where)
       {

@@ -10,7 +10,9 @@
 # of another rank count must be refused with a message.
 # With "fsi" as fifth argument the scene is the immersed disk in the cavity
 # (parameters/disk_cavity_2d.prm, coarse, elemental coupling with consistent
-# mass solves, whose first guesses come from the steps before): the resumed
+# mass solves, whose first guesses come from the steps before, and three times
+# the fluid's density, whose excess mass rides on a copy with its own state
+# on springs): the resumed
 # run must also end with the same structure_state_checksum (displacement and
 # velocity of every rank) and a byte-identical structure_series.csv.
 # Usage: kill_resume.sh <ifed> <ranks> <source dir> <work dir> [fsi]
@@ -40,9 +42,11 @@ subsection Fluid
   end
 end
 subsection Coupling
-  set Interaction     = elemental
-  set Mass matrix     = consistent
-  set Series interval = 1
+  set Interaction           = elemental
+  set Mass matrix           = consistent
+  set Series interval       = 1
+  set Structure density     = 0: 3
+  set Excess mass frequency = 20
 end
 $2
 PRM

@@ -7,6 +7,7 @@
 #include <mpi.h>
 
 #include <array>
+#include <algorithm>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -74,6 +75,24 @@ namespace ifed
       std::vector<char> c;
       read(in, c);
       s.assign(c.begin(), c.end());
+    }
+
+    /** The owned entries of a distributed (Trilinos) vector, in raw bytes. */
+    template <typename Vector>
+    void
+    write_owned(std::ostream &out, const Vector &v)
+    {
+      const double *a = v.trilinos_vector()[0];
+      write(out, std::vector<double>(a, a + v.locally_owned_size()));
+    }
+
+    template <typename Vector>
+    void
+    read_owned(std::istream &in, Vector &v)
+    {
+      std::vector<double> a;
+      read(in, a, (long long)v.locally_owned_size());
+      std::copy(a.begin(), a.end(), v.trilinos_vector()[0]);
     }
 
     /** A series' rows and its output records (time, file) as a component saves them. */

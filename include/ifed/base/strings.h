@@ -5,7 +5,10 @@
 #include <ifed/base/exceptions.h>
 
 #include <cmath>
+#include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ifed
 {
@@ -38,6 +41,42 @@ namespace ifed
       {
       }
     throw InputError(where + ": <" + s + "> is not a number");
+  }
+
+  /** Split "a: b; c: d" into trimmed pairs; an item without ':' is an InputError naming @p where. */
+  inline std::vector<std::pair<std::string, std::string>>
+  split_map(const std::string &text, const std::string &where)
+  {
+    std::vector<std::pair<std::string, std::string>> out;
+    std::istringstream                               all(text);
+    std::string                                      item;
+    while (std::getline(all, item, ';'))
+      {
+        item = trim(item);
+        if (item.empty())
+          continue;
+        const auto colon = item.find(':');
+        require(colon != std::string::npos, where + ": <" + item + "> is not of the form 'key: value'");
+        out.emplace_back(trim(item.substr(0, colon)), trim(item.substr(colon + 1)));
+      }
+    return out;
+  }
+
+  /** The boundary or material id @p s in [0, 254]; otherwise an InputError naming @p where. */
+  inline unsigned int
+  to_id(const std::string &s, const std::string &where)
+  {
+    try
+      {
+        std::size_t n  = 0;
+        const int   id = std::stoi(s, &n);
+        if (n == s.size() && id >= 0 && id < 255)
+          return static_cast<unsigned int>(id);
+      }
+    catch (...)
+      {
+      }
+    throw InputError(where + ": <" + s + "> is not a boundary/material id in [0, 254]");
   }
 } // namespace ifed
 

@@ -14,6 +14,7 @@
 #include <deal.II/lac/full_matrix.h>
 
 #include <ifed/base/summary.h>
+#include <ifed/coupling/excess_mass.h>
 #include <ifed/coupling/mac_transfer.h>
 #include <ifed/coupling/mass_solver.h>
 #include <ifed/fluid/fluid_parameters.h>
@@ -54,6 +55,8 @@ namespace ifed
       int          enclosed_boundary_id = -1;  ///< the area/volume inside this boundary is recorded
       std::array<bool, 6> wall_contact{{false, false, false, false, false, false}}; ///< per side 2 d + upper
       double       average_from = -1; ///< the net force is averaged from this time on (< 0: not)
+      std::map<unsigned int, double> structure_density; ///< kg/m^3 per material id (others: the fluid's)
+      double       excess_mass_frequency = 0; ///< Hz, of the springs that hold the excess mass
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -218,7 +221,7 @@ namespace ifed
       /** momentum_weights: int phi_i dX of each DoF on the reference configuration. */
       void
       setup_momentum_weights();
-      /** 1/2 rho U^T M_lumped U of the structure's velocity (rho the fluid's). */
+      /** 1/2 rho U^T M_lumped U of the structure's velocity (rho the fluid's), plus the excess mass's. */
       double
       kinetic_energy() const;
       /**
@@ -238,6 +241,9 @@ namespace ifed
       /** "the explicit coupling went unstable ...; reduce the Time step (...)": the cause and its remedy. */
       std::string
       instability_remedy() const;
+      /** Whether a material is denser than the fluid (Coupling/Structure density); refuses what cannot run. */
+      bool
+      check_excess_mass() const;
       /** The structure's momentum rho int U dX (U owned; rho the fluid's: a neutrally buoyant structure). */
       Tensor<1, dim>
       momentum(const dealii::TrilinosWrappers::MPI::Vector &U) const;
@@ -286,6 +292,7 @@ namespace ifed
       };
       std::vector<CellRule>                                           cell_rules;
       MassSolver<dim>                        mass_solver;
+      std::unique_ptr<ExcessMass<dim>>       excess_mass; ///< null: the structure has the fluid's density
       /** U^{n+1/2} and (elemental) the force density of the last step: first guesses of the mass solves. */
       dealii::TrilinosWrappers::MPI::Vector half_velocity, force_density;
       unsigned long long                     mass_cg_iterations = 0, mass_solves = 0;
