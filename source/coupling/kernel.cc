@@ -96,6 +96,35 @@ namespace ifed
         n[5] = 1;
       }
 
+      /**
+       * ib6_particular without the solves: p and n are cubic in r (the
+       * moment conditions in d_k = r + 2 - k are a unit-triangular transform
+       * of those in 2 - k, with right-hand sides cubic in r), so they are
+       * interpolated exactly from their values at r = 0, 1/3, 2/3, 1.
+       */
+      void
+      ib6_particular_cubic(const double r, double p[6], double n[6])
+      {
+        struct Table
+        {
+          double p[4][6], n[4][6];
+          Table()
+          {
+            for (int j = 0; j < 4; ++j)
+              ib6_particular(j / 3.0, p[j], n[j]);
+          }
+        };
+        static const Table table;
+        const double       r0 = r, r1 = r - 1.0 / 3, r2 = r - 2.0 / 3, r3 = r - 1;
+        // the Lagrange basis of the nodes 0, 1/3, 2/3, 1
+        const double L[4] = {r1 * r2 * r3 * (-4.5), r0 * r2 * r3 * 13.5, r0 * r1 * r3 * (-13.5), r0 * r1 * r2 * 4.5};
+        for (int k = 0; k < 6; ++k)
+          {
+            p[k] = L[0] * table.p[0][k] + L[1] * table.p[1][k] + L[2] * table.p[2][k] + L[3] * table.p[3][k];
+            n[k] = L[0] * table.n[0][k] + L[1] * table.n[1][k] + L[2] * table.n[2][k] + L[3] * table.n[3][k];
+          }
+      }
+
       /** The sum of squares of IB_6: its value at r = 0. */
       double
       ib6_sum_of_squares()
@@ -212,7 +241,7 @@ namespace ifed
     {
       static const double C = ib6_sum_of_squares();
       double              p[6], n[6];
-      ib6_particular(r, p, n);
+      ib6_particular_cubic(r, p, n);
       // |p + t n|^2 = C; of the two roots, the kernel is the one whose
       // smallest weight is largest (the nonnegative, Gaussian-like branch;
       // at r = 0 it is t = 0)
