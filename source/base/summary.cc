@@ -253,13 +253,9 @@ namespace ifed
   parse_checks(const std::string &text, const std::string &parameter_name)
   {
     std::vector<Check> checks;
-    std::istringstream all(text);
-    std::string        item;
-    while (std::getline(all, item, ';'))
+    for (const std::string &item : split_trimmed(text, ';'))
       {
-        item = trim(item);
-        if (item.empty())
-          continue;
+        // empty parts count: 'key: : 1' is malformed
         std::vector<std::string> parts;
         std::istringstream       in(item);
         std::string              part;

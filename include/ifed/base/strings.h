@@ -43,18 +43,26 @@ namespace ifed
     throw InputError(where + ": <" + s + "> is not a number");
   }
 
+  /** The non-empty items of @p text between separators @p separator, trimmed. */
+  inline std::vector<std::string>
+  split_trimmed(const std::string &text, const char separator)
+  {
+    std::vector<std::string> out;
+    std::istringstream       all(text);
+    std::string              item;
+    while (std::getline(all, item, separator))
+      if (!trim(item).empty())
+        out.push_back(trim(item));
+    return out;
+  }
+
   /** Split "a: b; c: d" into trimmed pairs; an item without ':' is an InputError naming @p where. */
   inline std::vector<std::pair<std::string, std::string>>
   split_map(const std::string &text, const std::string &where)
   {
     std::vector<std::pair<std::string, std::string>> out;
-    std::istringstream                               all(text);
-    std::string                                      item;
-    while (std::getline(all, item, ';'))
+    for (const std::string &item : split_trimmed(text, ';'))
       {
-        item = trim(item);
-        if (item.empty())
-          continue;
         const auto colon = item.find(':');
         require(colon != std::string::npos, where + ": <" + item + "> is not of the form 'key: value'");
         out.emplace_back(trim(item.substr(0, colon)), trim(item.substr(colon + 1)));
