@@ -86,11 +86,9 @@ namespace ifed
       const unsigned int n = mass.locally_owned_size();
       for (unsigned int i = 0; i < n; ++i)
         {
+          // DoFs of materials at the fluid's density carry no copy
           if (M[i] == 0)
-            {
-              Y[i] = x[i];
-              continue;
-            }
+            continue;
           const double y = Y[i] + 0.5 * dt * V[i], stretch = y - x[i];
           b[i] += M[i] * omega2 * stretch;
           V[i] -= dt * omega2 * stretch;
