@@ -730,10 +730,11 @@ def turek_hron_periodic():
 
 def turek_hron_fsi2():
     """FSI2 (the beam ten times denser than the fluid: the excess mass on springs) at 6N x N cells, N = 32, 64,
-    to t = 15 s, one rank; statistics over 10 <= t <= 15 s."""
+    128 (about 80 minutes), to t = 15 s, one rank; statistics over 10 <= t <= 15 s."""
     rows = []
     # the scene's springs (100 Hz), and at N = 32 softer and stiffer ones: the trade of the excess mass's model
-    for n, dt, f in ((32, 4e-4, 100), (64, 2e-4, 100), (32, 4e-4, 25), (32, 4e-4, 50), (32, 4e-4, 200)):
+    for n, dt, f in ((32, 4e-4, 100), (64, 2e-4, 100), (128, 1e-4, 100), (32, 4e-4, 25), (32, 4e-4, 50),
+                     (32, 4e-4, 200)):
         name = "fsi_th_fsi2_n%d_f%d" % (n, f)
         head, s, wall = turek_hron_row("FSI2" + ("" if f == 100 else ", springs %d Hz" % f), "turek_hron_fsi2.prm", n,
                                        dt, {"Coupling/Averages from": "10", "Coupling/Excess mass frequency": str(f)},

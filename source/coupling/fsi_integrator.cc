@@ -435,8 +435,7 @@ namespace ifed
           columns.push_back(probe.name + "_u" + std::string(1, "xyz"[d]));
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         series = CsvSeries(sp.output_directory + "/structure_series.csv", columns);
-      check_state(displacement);
-      prepare_points(displacement);
+      prepare_points(displacement, false, checked_node_positions(displacement));
       interpolate_velocity(fluid.state().u, velocity, velocity_history);
       if (denser_than_fluid)
         excess_mass = std::make_unique<ExcessMass<dim>>(part, prm.structure_density, fp.density,
@@ -511,7 +510,9 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::prepare_points(const TrilinosWrappers::MPI::Vector &u, const bool with_surface)
+    FsiIntegrator<dim>::prepare_points(const TrilinosWrappers::MPI::Vector &u,
+                                       const bool                           with_surface,
+                                       std::vector<Point<dim>>            &&nodes)
     {
       if (prm.interaction == "elemental")
         {
@@ -520,6 +521,8 @@ namespace ifed
           if (with_surface)
             points.X.insert(points.X.end(), surface.X.begin(), surface.X.end());
         }
+      else if (nodes.size() == node_owned_lids.size())
+        points.X = std::move(nodes);
       else
         points.X = node_positions(u);
       transfer->prepare(points.X);
@@ -547,11 +550,12 @@ namespace ifed
     }
 
     template <int dim>
-    void
-    FsiIntegrator<dim>::check_state(const TrilinosWrappers::MPI::Vector &u)
+    std::vector<Point<dim>>
+    FsiIntegrator<dim>::checked_node_positions(const TrilinosWrappers::MPI::Vector &u)
     {
-      double     distance = 0;
-      const auto bad      = transfer->first_point_off_limits(node_positions(u), distance);
+      std::vector<Point<dim>> X = node_positions(u);
+      double                  distance = 0;
+      const auto              bad      = transfer->first_point_off_limits(X, distance);
       if (bad >= 0)
         {
           std::ostringstream s;
@@ -573,6 +577,7 @@ namespace ifed
       if (!std::isfinite(u.l2_norm()))
         stop_run("Coupling: the structure's displacement is not finite at step " + std::to_string(n_steps) +
                  "; reduce Fluid/Time/Time step (the series so far is kept)");
+      return X;
     }
 
     template <int dim>
@@ -581,7 +586,7 @@ namespace ifed
     {
       const double         dt = fluid.next_time_step();
       const double         t  = fluid.time();
-      const Tensor<1, dim> momentum_start = momentum(velocity);
+      const Tensor<1, dim> momentum_start = end_momentum_known ? end_momentum : momentum(velocity);
       // 1. predictor: chi^{n+1/2} = X + u^n + dt/2 U^n
       TrilinosWrappers::MPI::Vector half(displacement);
       half.add(0.5 * dt, velocity);
@@ -667,10 +672,10 @@ namespace ifed
       interpolate_velocity(mean_velocity, half_velocity, half_velocity_history);
       displacement.add(dt, half_velocity);
       ++n_steps;
-      check_state(displacement);
+      std::vector<Point<dim>> nodes = checked_node_positions(displacement);
       // 6. U^{n+1} at the new positions
       timer.restart();
-      prepare_points(displacement);
+      prepare_points(displacement, false, std::move(nodes));
       routing_seconds += timer.wall_time();
       interpolate_velocity(v1, velocity, velocity_history);
       recent_kinetic_energy.push_back(kinetic_energy());
@@ -678,7 +683,9 @@ namespace ifed
         recent_kinetic_energy.pop_front();
       // the structure's momentum balance over the step: the fluid's force on it is its momentum rate less the
       // net force it exerts on the fluid (tethers, loads)
-      last_traction = (momentum(velocity) - momentum_start) / dt - last_total_force;
+      end_momentum       = momentum(velocity);
+      end_momentum_known = true;
+      last_traction      = (end_momentum - momentum_start) / dt - last_total_force;
       if (prm.average_from >= 0 && t + 0.5 * dt >= prm.average_from)
         traction_integral += dt * last_traction;
       if (n_steps % prm.series_interval == 0 || fluid.finished())
@@ -1483,6 +1490,7 @@ namespace ifed
       using binary::read_owned;
       for (auto *v : {&displacement, &velocity, &half_velocity, &force_density})
         read_owned(in, *v);
+      end_momentum_known = false;
       for (auto *h : {&force_density_history, &half_velocity_history, &velocity_history})
         {
           read(in, h->n_solutions);

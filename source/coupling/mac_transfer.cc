@@ -189,11 +189,13 @@ namespace ifed
     void
     MacTransfer<dim>::prepare(const std::vector<Point<dim>> &X)
     {
-      std::vector<Point<dim>> Xr;
+      // the scratch arrays are members, so that a step allocates nothing
+      std::vector<Point<dim>> &Xr = routed_points;
       route(X, Xr);
-      const unsigned int               s = delta.support();
-      std::vector<double>              xi(n_received);
-      std::array<std::vector<int>, 2>  first[3];
+      const unsigned int   s  = delta.support();
+      std::vector<double> &xi = grid_coordinate;
+      xi.resize(n_received);
+      auto &first = first_index;
       for (unsigned int d = 0; d < dim; ++d)
         for (unsigned int shifted = 0; shifted < 2; ++shifted)
           {

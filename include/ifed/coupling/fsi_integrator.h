@@ -138,10 +138,13 @@ namespace ifed
        * The interaction points at the positions X + @p u (the nodes, or the
        * elemental quadrature points), routed with their stencils
        * (MacTransfer::prepare): the spread and the interpolations that
-       * follow work on them.
+       * follow work on them. @p nodes: the node positions X + @p u when
+       * already computed (the nodal coupling's points; empty: computed here).
        */
       void
-      prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u, bool with_surface = false);
+      prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u,
+                     bool                                         with_surface = false,
+                     std::vector<Point<dim>>                    &&nodes        = {});
       /** The last solution but one of a mass solve repeated every step (first guesses by extrapolation). */
       struct SolveHistory
       {
@@ -153,8 +156,12 @@ namespace ifed
       interpolate_velocity(const std::array<std::vector<double>, 3> &v,
                            dealii::TrilinosWrappers::MPI::Vector    &U,
                            SolveHistory                             &history);
-      void
-      check_state(const dealii::TrilinosWrappers::MPI::Vector &u);
+      /**
+       * The node positions X + @p u; the run stops with a message if one
+       * leaves the fluid's domain or @p u is not finite.
+       */
+      std::vector<Point<dim>>
+      checked_node_positions(const dealii::TrilinosWrappers::MPI::Vector &u);
 
       // elemental coupling (Griffith & Luo 2017)
       /** The size of a deformed element from its node positions x[a * dim + c]: its largest vertex distance. */
@@ -333,6 +340,9 @@ namespace ifed
       Tensor<1, dim> last_total_force;
       /** The fluid's force on the structure over the last step, (P^{n+1} - P^n) / dt - F^{n+1/2}, and its integral. */
       Tensor<1, dim> last_traction, traction_integral;
+      /** The momentum of the last step's end velocity (the next step's start), if computed. */
+      Tensor<1, dim> end_momentum;
+      bool           end_momentum_known = false;
       /** The structure's kinetic energy after each of the last steps (oldest first), for instability_diagnosis. */
       std::deque<double> recent_kinetic_energy;
       /** int phi_i dX of each DoF (owned): the momentum's weights. */

@@ -151,6 +151,11 @@ namespace ifed
       std::array<std::array<std::vector<double>, 2>, 3> weights_along;
       std::array<std::vector<std::size_t>, 3>           first_entry;
       std::vector<double>                               values; ///< per point dim values, in the received order
+      // prepare()'s scratch: the received points, one direction's grid
+      // coordinates, and per direction and shift the first index
+      std::vector<Point<dim>>                           routed_points;
+      std::vector<double>                               grid_coordinate;
+      std::array<std::array<std::vector<int>, 2>, 3>    first_index;
     };
   } // namespace coupling
 } // namespace ifed
