@@ -9,8 +9,6 @@
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
 
-#include <Epetra_Export.h>
-#include <Epetra_Import.h>
 #include <Epetra_Vector.h>
 
 #include <ifed/base/binary_io.h>
@@ -266,6 +264,7 @@ namespace ifed
       , comm(comm)
       , log(log)
       , part(sp, comm)
+      , output(part, sp.output_directory)
       , fluid(fp, comm, Utilities::MPI::this_mpi_process(comm) == 0 ? log.get_stream() : quiet)
     {
       require(prm.interaction != "elemental" || prm.consistent_mass || sp.degree == 1,
@@ -394,7 +393,7 @@ namespace ifed
       ghosted_work.reinit(part.owned, part.relevant, comm);
       load_scratch.reinit(part.owned, comm);
       if (prm.interaction == "elemental")
-        setup_cell_dofs();
+        setup_elemental();
       if (prm.split_forces)
         {
           require(!sp.mean_dilatation, "Coupling/Split forces = true: the boundary traction is the pointwise law's; "
@@ -484,18 +483,6 @@ namespace ifed
     }
 
     template <int dim>
-    void
-    FsiIntegrator<dim>::import_ghosts(const TrilinosWrappers::MPI::Vector &owned, TrilinosWrappers::MPI::Vector &ghosted)
-    {
-      if (!owned_to_ghosted)
-        owned_to_ghosted =
-          std::make_unique<Epetra_Import>(ghosted.trilinos_partitioner(), owned.trilinos_partitioner());
-      Assert(ghosted.trilinos_partitioner().SameAs(owned_to_ghosted->TargetMap()), ExcInternalError());
-      const int error = ghosted.trilinos_vector().Import(owned.trilinos_vector(), *owned_to_ghosted, Insert);
-      AssertThrow(error == 0, ExcTrilinosError(error));
-    }
-
-    template <int dim>
     std::vector<Point<dim>>
     FsiIntegrator<dim>::node_positions(const TrilinosWrappers::MPI::Vector &u) const
     {
@@ -516,7 +503,7 @@ namespace ifed
     {
       if (prm.interaction == "elemental")
         {
-          import_ghosts(u, ghosted_work);
+          part.import_ghosts(u, ghosted_work);
           elemental_points(ghosted_work);
           if (with_surface)
             points.X.insert(points.X.end(), surface.X.begin(), surface.X.end());
@@ -590,8 +577,8 @@ namespace ifed
       // 1. predictor: chi^{n+1/2} = X + u^n + dt/2 U^n
       TrilinosWrappers::MPI::Vector half(displacement);
       half.add(0.5 * dt, velocity);
-      import_ghosts(half, ghosted_u);
-      import_ghosts(velocity, ghosted_v);
+      part.import_ghosts(half, ghosted_u);
+      part.import_ghosts(velocity, ghosted_v);
       // 2. the forces at the midpoint
       Timer timer;
       part.set_time(t + 0.5 * dt);
@@ -743,26 +730,10 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup_cell_dofs()
+    FsiIntegrator<dim>::setup_elemental()
     {
       n_cell_nodes = part.fe->n_dofs_per_cell() / dim;
-      owned_cells.clear();
-      cell_dofs.clear();
-      const Epetra_BlockMap               &map = ghosted_work.trilinos_partitioner();
-      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            owned_cells.push_back(cell);
-            cell->get_dof_indices(ind);
-            for (unsigned int a = 0; a < n_cell_nodes; ++a)
-              for (unsigned int c = 0; c < dim; ++c)
-                cell_dofs.push_back(
-                  map.LID(static_cast<TrilinosWrappers::types::int_type>(ind[part.fe->component_to_system_index(c, a)])));
-          }
-      AssertThrow(map.SameAs(part.reference_position.trilinos_partitioner()), ExcInternalError());
-      ghost_sums     = std::make_unique<Epetra_Vector>(map);
-      ghost_to_owned = std::make_unique<Epetra_Export>(map, load.trilinos_partitioner());
+      ghost_sums   = std::make_unique<Epetra_Vector>(part.reference_position.trilinos_partitioner());
       cell_rules.assign(part.tria.n_active_cells(), CellRule());
     }
 
@@ -771,20 +742,20 @@ namespace ifed
     FsiIntegrator<dim>::elemental_points(const TrilinosWrappers::MPI::Vector &u)
     {
       points.X.clear();
-      points.first.resize(owned_cells.size());
-      points.rules.resize(owned_cells.size());
+      points.first.resize(part.local.cells.size());
+      points.rules.resize(part.local.cells.size());
       const double *X0 = part.reference_position.trilinos_vector()[0];
       const double *du = u.trilinos_vector()[0];
       with_cell_nodes(n_cell_nodes, [&](auto node_count) {
         constexpr unsigned int NN = decltype(node_count)::value;
         const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
         std::vector<double>    x(n);
-        for (std::size_t k = 0; k < owned_cells.size(); ++k)
+        for (std::size_t k = 0; k < part.local.cells.size(); ++k)
           {
-            const int *dofs = &cell_dofs[k * n];
+            const int *dofs = &part.local.cell_dofs[k * n];
             for (unsigned int i = 0; i < n; ++i)
               x[i] = X0[dofs[i]] + du[dofs[i]];
-            const ElementRule rule = element_rule(owned_cells[k], deformed_size(x.data()) / fluid.cell_size());
+            const ElementRule rule = element_rule(part.local.cells[k], deformed_size(x.data()) / fluid.cell_size());
             points.first[k]        = points.X.size();
             points.rules[k]        = rule;
             const std::size_t nq   = rule.n_points();
@@ -845,11 +816,11 @@ namespace ifed
     {
       boundary_faces.clear();
       std::map<unsigned int, std::unique_ptr<FEFaceValues<dim>>> rules; // by points per direction
-      for (std::size_t k = 0; k < owned_cells.size(); ++k)
-        for (const unsigned int f : owned_cells[k]->face_indices())
-          if (owned_cells[k]->at_boundary(f))
+      for (std::size_t k = 0; k < part.local.cells.size(); ++k)
+        for (const unsigned int f : part.local.cells[k]->face_indices())
+          if (part.local.cells[k]->at_boundary(f))
             {
-              const double       size = owned_cells[k]->face(f)->diameter();
+              const double       size = part.local.cells[k]->face(f)->diameter();
               const unsigned int m =
                 std::max(sp.degree + 1, (unsigned int)std::ceil(prm.point_density * size / fluid.cell_size() - 1e-12));
               auto &fev = rules[m];
@@ -857,7 +828,7 @@ namespace ifed
                 fev = std::make_unique<FEFaceValues<dim>>(*part.mapping, *part.fe, face_rule<dim>(m),
                                                           update_values | update_gradients | update_normal_vectors |
                                                             update_JxW_values | update_quadrature_points);
-              fev->reinit(owned_cells[k], f);
+              fev->reinit(part.local.cells[k], f);
               BoundaryFace       face;
               const unsigned int nq = fev->n_quadrature_points;
               face.cell             = k;
@@ -895,8 +866,8 @@ namespace ifed
       std::vector<double> x(n), uc(n), local(n);
       for (const auto &face : boundary_faces)
         {
-          const auto &cell = owned_cells[face.cell];
-          const int  *dofs = &cell_dofs[face.cell * n];
+          const auto &cell = part.local.cells[face.cell];
+          const int  *dofs = &part.local.cell_dofs[face.cell * n];
           for (unsigned int i = 0; i < n; ++i)
             {
               uc[i] = du[dofs[i]];
@@ -935,8 +906,7 @@ namespace ifed
           for (unsigned int i = 0; i < n; ++i)
             sums[dofs[i]] += local[i];
         }
-      interior_load.trilinos_vector().PutScalar(0.0);
-      interior_load.trilinos_vector().Export(*ghost_sums, *ghost_to_owned, Add);
+      part.export_sums(*ghost_sums, interior_load);
       interior_load.add(1.0, load);
     }
 
@@ -947,16 +917,16 @@ namespace ifed
       // F = M^-1 b, evaluated at the points, times their JxW (split: b
       // without its boundary term, and the boundary points' tractions)
       mass_solve(prm.split_forces ? interior_load : load, force_density, force_density_history);
-      import_ghosts(force_density, ghosted_work);
+      part.import_ghosts(force_density, ghosted_work);
       const double               *F = ghosted_work.trilinos_vector()[0];
       std::vector<Tensor<1, dim>> &V = point_values;
       V.resize(points.X.size());
       with_cell_nodes(n_cell_nodes, [&](auto node_count) {
         constexpr unsigned int NN = decltype(node_count)::value;
         const unsigned int     nn = NN > 0 ? NN : n_cell_nodes, n = nn * dim;
-        for (std::size_t k = 0; k < owned_cells.size(); ++k)
+        for (std::size_t k = 0; k < part.local.cells.size(); ++k)
           {
-            const int    *dofs = &cell_dofs[k * n];
+            const int    *dofs = &part.local.cell_dofs[k * n];
             const auto   &JxW  = *points.rules[k].JxW;
             const double *N    = points.rules[k].N->data();
             for (unsigned int q = 0; q < JxW.size(); ++q, N += nn)
@@ -993,7 +963,7 @@ namespace ifed
         std::vector<double> local_heap(NN > 0 ? 0 : n);
         double              local_stack[NN > 0 ? NN * dim : 1];
         double             *local = NN > 0 ? local_stack : local_heap.data();
-        for (std::size_t k = 0; k < owned_cells.size(); ++k)
+        for (std::size_t k = 0; k < part.local.cells.size(); ++k)
           {
             const auto   &JxW = *points.rules[k].JxW;
             const double *N   = points.rules[k].N->data();
@@ -1006,14 +976,13 @@ namespace ifed
                   for (unsigned int c = 0; c < dim; ++c)
                     local[a * dim + c] += N[a] * w[c];
               }
-            const int *dofs = &cell_dofs[k * n];
+            const int *dofs = &part.local.cell_dofs[k * n];
             for (unsigned int i = 0; i < n; ++i)
               sums[dofs[i]] += local[i];
           }
       });
       TrilinosWrappers::MPI::Vector &rhs = load_scratch;
-      rhs.trilinos_vector().PutScalar(0.0);
-      rhs.trilinos_vector().Export(*ghost_sums, *ghost_to_owned, Add);
+      part.export_sums(*ghost_sums, rhs);
       mass_solve(rhs, U, history);
     }
 
@@ -1221,7 +1190,7 @@ namespace ifed
       row.push_back(J_min);
       if (probes)
         {
-          import_ghosts(displacement, ghosted_work);
+          part.import_ghosts(displacement, ghosted_work);
           probe_displacements = probes->displacements(ghosted_work);
           for (const auto &u : probe_displacements)
             for (unsigned int d = 0; d < dim; ++d)
@@ -1245,85 +1214,10 @@ namespace ifed
     {
       if (!sp.write_vtu || !fp.write_vtu)
         return;
-      // the deformed configuration: a mapping of the positions X + u
-      TrilinosWrappers::MPI::Vector x(part.owned, comm), chi(part.owned, part.relevant, comm),
-        u(part.owned, part.relevant, comm);
-      x = part.reference_position;
-      x.add(1.0, displacement);
-      chi = x;
-      u   = displacement;
-      const MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector> deformed(part.dof_handler, chi);
-      DataOut<dim>                                                 data_out;
-      data_out.attach_dof_handler(part.dof_handler);
-      std::vector<DataComponentInterpretation::DataComponentInterpretation> interpretation(
-        dim, DataComponentInterpretation::component_is_part_of_vector);
-      data_out.add_data_vector(u, std::vector<std::string>(dim, "displacement"), DataOut<dim>::type_dof_data,
-                               interpretation);
-      TrilinosWrappers::MPI::Vector v(part.owned, part.relevant, comm);
+      TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm), v(part.owned, part.relevant, comm);
+      u = displacement;
       v = velocity;
-      data_out.add_data_vector(v, std::vector<std::string>(dim, "velocity"), DataOut<dim>::type_dof_data,
-                               interpretation);
-      // per cell: the mean J, the mean Cauchy stress of the law (pointwise
-      // volumetric part), the mean fibre direction (reference), the material
-      const unsigned int         n_cells = part.tria.n_active_cells();
-      Vector<float>              J_cell(n_cells), material(n_cells);
-      std::vector<Vector<float>> fibre(3, Vector<float>(n_cells)), stress(6, Vector<float>(n_cells));
-      const unsigned int         stress_i[6] = {0, 1, 2, 0, 0, 1}, stress_j[6] = {0, 1, 2, 1, 2, 2};
-      {
-        FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values);
-        std::vector<Tensor<2, dim>> g(part.quadrature().size());
-        for (const auto &cell : part.dof_handler.active_cell_iterators())
-          if (cell->is_locally_owned())
-            {
-              fev.reinit(cell);
-              fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
-              const unsigned int id  = cell->material_id();
-              const auto        &Gs  = part.reference_gradients(cell);
-              double             J = 0, V = 0;
-              Tensor<2, 3>       sigma;
-              for (unsigned int q = 0; q < g.size(); ++q)
-                {
-                  const Tensor<2, dim> F  = unit_symmetric_tensor<dim>() + g[q];
-                  const double         Jq = determinant(F);
-                  Tensor<2, 3>         P, F3 = unit_symmetric_tensor<3>();
-                  for (unsigned int a = 0; a < dim; ++a)
-                    for (unsigned int b = 0; b < dim; ++b)
-                      F3[a][b] = F[a][b];
-                  structure::mesh_stress<dim>(part.material(id), F, Gs.empty() ? nullptr : &Gs[q],
-                                              part.fibre_frames(cell)[q], part.active_fibre_strain(id), 0.0, P,
-                                              nullptr);
-                  sigma += (P * transpose(F3)) * fev.JxW(q); // J sigma = P F^T
-                  J += Jq * fev.JxW(q);
-                  V += fev.JxW(q);
-                }
-              // the mean over the deformed cell: int sigma dx / int dx
-              for (unsigned int k = 0; k < 6; ++k)
-                stress[k][cell->active_cell_index()] = sigma[stress_i[k]][stress_j[k]] / J;
-              J_cell[cell->active_cell_index()]   = J / V;
-              material[cell->active_cell_index()] = cell->material_id();
-              const Tensor<1, 3> f = part.mean_fibre_direction(cell);
-              for (unsigned int d = 0; d < 3; ++d)
-                fibre[d][cell->active_cell_index()] = f[d];
-            }
-      }
-      data_out.add_data_vector(J_cell, "J");
-      const char *stress_names[6] = {"stress_xx", "stress_yy", "stress_zz", "stress_xy", "stress_xz", "stress_yz"};
-      for (unsigned int k = 0; k < 6; ++k)
-        if (dim == 3 || k <= 3)
-          data_out.add_data_vector(stress[k], stress_names[k]);
-      data_out.add_data_vector(material, "material_id");
-      data_out.add_data_vector(fibre[0], "fibre_x");
-      data_out.add_data_vector(fibre[1], "fibre_y");
-      data_out.add_data_vector(fibre[2], "fibre_z");
-      data_out.build_patches(deformed, sp.degree);
-      const std::string name =
-        data_out.write_vtu_with_pvtu_record(sp.output_directory + "/", "structure", index, comm, 4);
-      pvd_records.emplace_back(fluid.time(), name);
-      if (Utilities::MPI::this_mpi_process(comm) == 0)
-        {
-          std::ofstream pvd(sp.output_directory + "/structure.pvd");
-          DataOutBase::write_pvd_record(pvd, pvd_records);
-        }
+      output.write(u, fluid.time(), index, true, 1.0, sp.active_tension, {{"velocity", &v}});
     }
 
     template <int dim>
@@ -1478,7 +1372,7 @@ namespace ifed
       if (excess_mass)
         excess_mass->save_state(out);
       // rank 0: the series rows and the output records
-      binary::write_rows_and_records(out, series.all_rows(), pvd_records);
+      binary::write_rows_and_records(out, series.all_rows(), output.records);
     }
 
     template <int dim>
@@ -1512,7 +1406,7 @@ namespace ifed
       if (excess_mass)
         excess_mass->load_state(in);
       std::vector<std::vector<double>> rows;
-      binary::read_rows_and_records(in, rows, pvd_records);
+      binary::read_rows_and_records(in, rows, output.records);
       series.set_rows(rows);
     }
 

@@ -1,7 +1,6 @@
 // ifed-heart: force contributions of a structure part.
 #include <deal.II/base/mpi.h>
 
-#include <Epetra_Export.h>
 #include <Epetra_Vector.h>
 #include <ifed/structure/force.h>
 
@@ -391,26 +390,6 @@ namespace ifed
 
     template <int dim>
     void
-    ForceSet<dim>::build_local_layout(const Part<dim> &part)
-    {
-      const Epetra_BlockMap               &map = part.reference_position.trilinos_partitioner();
-      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
-      local.cell_dofs.clear();
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            cell->get_dof_indices(ind);
-            for (const auto i : ind)
-              local.cell_dofs.push_back(map.LID(static_cast<TrilinosWrappers::types::int_type>(i)));
-          }
-      const TrilinosWrappers::MPI::Vector owned(part.owned, part.comm);
-      local.sums     = std::make_unique<Epetra_Vector>(map);
-      local.to_owned = std::make_unique<Epetra_Export>(map, owned.trilinos_partitioner());
-      local.part     = &part;
-    }
-
-    template <int dim>
-    void
     ForceSet<dim>::compute_force(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &u,
                                  const TrilinosWrappers::MPI::Vector &v, const double t, const double load,
                                  TrilinosWrappers::MPI::Vector &b)
@@ -423,15 +402,10 @@ namespace ifed
       state.velocity.reinit(n);
       state.time = t;
       state.load = load;
-      // the same choices on every rank, so that all take the same path
+      // the same choice on every rank, so that all take the same path
       // through the collective calls below: the fast path (vectors of the
-      // part's layout), and whether its local layout is (re)built (for
-      // another part, or one made anew at the same address)
-      int choices[2] = {int(has_part_layout(part, u) && has_part_layout(part, v)),
-                        int(local.part == &part &&
-                            same_local_elements(local.sums->Map(), part.reference_position.trilinos_partitioner()))};
-      Utilities::MPI::min(ArrayView<const int>(choices, 2), part.comm, ArrayView<int>(choices, 2));
-      const bool fast = choices[0] > 0, current = choices[1] > 0;
+      // part's layout)
+      const bool fast = Utilities::MPI::min(int(has_part_layout(part, u) && has_part_layout(part, v)), part.comm) > 0;
       if (!fast)
         {
           b = 0;
@@ -449,31 +423,27 @@ namespace ifed
           b.compress(VectorOperation::add);
           return;
         }
-      if (!current)
-        build_local_layout(part);
+      const Epetra_BlockMap &map = part.reference_position.trilinos_partitioner();
+      if (!sums || !same_local_elements(sums->Map(), map))
+        sums = std::make_unique<Epetra_Vector>(map);
       const double *uv = u.trilinos_vector()[0], *vv = v.trilinos_vector()[0];
-      local.sums->PutScalar(0.0);
-      double     *sums = local.sums->Values();
-      std::size_t k    = 0;
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            const int *dofs = &local.cell_dofs[k];
-            k += n;
-            state.cell = cell;
-            for (unsigned int i = 0; i < n; ++i)
-              {
-                state.displacement[i] = uv[dofs[i]];
-                state.velocity[i]     = vv[dofs[i]];
-              }
-            cell_load = 0;
-            add_cell(state, cell_load, nullptr);
-            for (unsigned int i = 0; i < n; ++i)
-              sums[dofs[i]] += cell_load[i];
-          }
-      b.trilinos_vector().PutScalar(0.0);
-      const int error = b.trilinos_vector().Export(*local.sums, *local.to_owned, Add);
-      AssertThrow(error == 0, ExcMessage("ForceSet::compute_force: the load vector must have the part's owned layout"));
+      sums->PutScalar(0.0);
+      double *s = sums->Values();
+      for (std::size_t k = 0; k < part.local.cells.size(); ++k)
+        {
+          const int *dofs = &part.local.cell_dofs[k * n];
+          state.cell      = part.local.cells[k];
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              state.displacement[i] = uv[dofs[i]];
+              state.velocity[i]     = vv[dofs[i]];
+            }
+          cell_load = 0;
+          add_cell(state, cell_load, nullptr);
+          for (unsigned int i = 0; i < n; ++i)
+            s[dofs[i]] += cell_load[i];
+        }
+      part.export_sums(*sums, b);
     }
 
     template void

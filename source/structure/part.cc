@@ -17,6 +17,10 @@
 #include <ifed/structure/land_ellipsoid.h>
 #include <ifed/structure/part.h>
 
+#include <Epetra_Export.h>
+#include <Epetra_Import.h>
+#include <Epetra_Vector.h>
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -113,6 +117,53 @@ namespace ifed
       setup_fibres();
       setup_lumped_mass();
       setup_reference_gradients();
+      setup_local_indices();
+    }
+
+    template <int dim>
+    void
+    Part<dim>::setup_local_indices()
+    {
+      // FESystem of one base element numbers a cell's DoFs node by node
+      for (unsigned int a = 0; a < fe->n_dofs_per_cell() / dim; ++a)
+        for (unsigned int c = 0; c < dim; ++c)
+          AssertThrow(fe->component_to_system_index(c, a) == a * dim + c, ExcInternalError());
+      const Epetra_BlockMap               &map = reference_position.trilinos_partitioner();
+      std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
+      local.cells.clear();
+      local.cell_dofs.clear();
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            local.cells.push_back(cell);
+            cell->get_dof_indices(ind);
+            for (const auto i : ind)
+              local.cell_dofs.push_back(map.LID(static_cast<TrilinosWrappers::types::int_type>(i)));
+          }
+      const TrilinosWrappers::MPI::Vector owned_layout(owned, comm);
+      owned_to_ghosted = std::make_unique<Epetra_Import>(map, owned_layout.trilinos_partitioner());
+      ghosted_to_owned = std::make_unique<Epetra_Export>(map, owned_layout.trilinos_partitioner());
+    }
+
+    template <int dim>
+    void
+    Part<dim>::import_ghosts(const TrilinosWrappers::MPI::Vector &owned_vector,
+                             TrilinosWrappers::MPI::Vector       &ghosted) const
+    {
+      AssertThrow(ghosted.trilinos_partitioner().SameAs(owned_to_ghosted->TargetMap()) &&
+                    owned_vector.trilinos_partitioner().SameAs(owned_to_ghosted->SourceMap()),
+                  ExcMessage("Part::import_ghosts: the vectors must have the part's owned and ghosted layouts"));
+      const int error = ghosted.trilinos_vector().Import(owned_vector.trilinos_vector(), *owned_to_ghosted, Insert);
+      AssertThrow(error == 0, ExcTrilinosError(error));
+    }
+
+    template <int dim>
+    void
+    Part<dim>::export_sums(const Epetra_Vector &ghosted_sums, TrilinosWrappers::MPI::Vector &owned_vector) const
+    {
+      owned_vector.trilinos_vector().PutScalar(0.0);
+      const int error = owned_vector.trilinos_vector().Export(ghosted_sums, *ghosted_to_owned, Add);
+      AssertThrow(error == 0, ExcMessage("Part::export_sums: the vector must have the part's owned layout"));
     }
 
     template <int dim>

@@ -125,6 +125,7 @@ namespace ifed
       , comm(comm)
       , log(log)
       , part(this->parameters, comm)
+      , output(part, this->parameters.output_directory)
     {}
 
     template <int dim>
@@ -1089,43 +1090,11 @@ namespace ifed
     {
       if (!parameters.write_vtu)
         return;
-      DataOut<dim> data_out;
-      data_out.attach_dof_handler(part.dof_handler);
-      std::vector<DataComponentInterpretation::DataComponentInterpretation>
-        interpretation(dim,
-                       DataComponentInterpretation::component_is_part_of_vector);
-      data_out.add_data_vector(solution,
-                               std::vector<std::string>(dim, "displacement"),
-                               DataOut<dim>::type_dof_data,
-                               interpretation);
-      if (mixed)
-        data_out.add_data_vector(pressure_dof_handler, pressure, "pressure");
-      Vector<float> material(part.tria.n_active_cells()), rank(part.tria.n_active_cells());
-      std::vector<Vector<float>> fibre(3, Vector<float>(part.tria.n_active_cells()));
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            material[cell->active_cell_index()] = cell->material_id();
-            rank[cell->active_cell_index()] =
-              Utilities::MPI::this_mpi_process(comm);
-            const Tensor<1, 3> f = part.mean_fibre_direction(cell);
-            for (unsigned int d = 0; d < 3; ++d)
-              fibre[d][cell->active_cell_index()] = f[d];
-          }
-      data_out.add_data_vector(material, "material_id");
-      data_out.add_data_vector(rank, "rank");
-      data_out.add_data_vector(fibre[0], "fibre_x");
-      data_out.add_data_vector(fibre[1], "fibre_y");
-      data_out.add_data_vector(fibre[2], "fibre_z");
-      data_out.build_patches(*part.mapping, parameters.degree);
-      const std::string name = data_out.write_vtu_with_pvtu_record(
-        parameters.output_directory + "/", "structure", index, comm, 4);
-      pvd_records.emplace_back(load, name);
-      if (Utilities::MPI::this_mpi_process(comm) == 0)
-        {
-          std::ofstream pvd(parameters.output_directory + "/structure.pvd");
-          DataOutBase::write_pvd_record(pvd, pvd_records);
-        }
+      // on the reference mesh (warp by the displacement), the time being the load
+      output.write(solution, load, index, false, load, parameters.active_tension, {}, [&](DataOut<dim> &data_out) {
+        if (mixed)
+          data_out.add_data_vector(pressure_dof_handler, pressure, "pressure");
+      });
     }
 
     template <int dim>

@@ -21,6 +21,7 @@
 #include <ifed/fluid/navier_stokes.h>
 #include <ifed/structure/force.h>
 #include <ifed/structure/part.h>
+#include <ifed/structure/part_output.h>
 #include <ifed/structure/probes.h>
 #include <ifed/structure/structure_parameters.h>
 
@@ -33,8 +34,6 @@
 #include <string>
 #include <vector>
 
-class Epetra_Export;
-class Epetra_Import;
 class Epetra_Vector;
 
 namespace ifed
@@ -124,13 +123,6 @@ namespace ifed
       enclosed_measure() const;
 
     private:
-      /**
-       * @p ghosted = @p owned with the ghost entries from their owners, by one
-       * import plan kept for all the part's vectors (deal.II's assignment
-       * builds a new plan every time).
-       */
-      void
-      import_ghosts(const dealii::TrilinosWrappers::MPI::Vector &owned, dealii::TrilinosWrappers::MPI::Vector &ghosted);
       /** Node positions chi = X + @p u at the owned nodes. */
       std::vector<Point<dim>>
       node_positions(const dealii::TrilinosWrappers::MPI::Vector &u) const;
@@ -188,13 +180,13 @@ namespace ifed
       void
       elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u);
       /**
-       * The owned cells and, per cell k, the local index (in the ghosted
-       * vectors' storage) of the DoF of node a and component c at
-       * cell_dofs[(k n_nodes + a) dim + c]; the export that sums a ghosted
-       * array into the owned vector.
+       * The nodes per cell, the ghosted scratch and the per-cell rules of
+       * the elemental coupling (its passes over the cells use Part::local:
+       * the DoF of node a and component c of cell k at
+       * cell_dofs[(k n_nodes + a) dim + c]).
        */
       void
-      setup_cell_dofs();
+      setup_elemental();
       /** Solve M x = b with the lumped or the consistent mass matrix (unit density); @p x: the first guess. */
       void
       mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b,
@@ -268,6 +260,7 @@ namespace ifed
       std::ostringstream                   quiet;
 
       structure::Part<dim>                   part;
+      structure::PartOutput<dim>             output;
       structure::ForceSet<dim>               forces;
       fluid::NavierStokes<dim>               fluid;
       std::unique_ptr<MacTransfer<dim>>      transfer;
@@ -281,11 +274,7 @@ namespace ifed
       dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
       /** elemental: scratch on the ghosted layout (positions, force density). */
       dealii::TrilinosWrappers::MPI::Vector ghosted_work, load_scratch;
-      std::vector<typename dealii::DoFHandler<dim>::active_cell_iterator> owned_cells;
-      std::vector<int>                       cell_dofs;
       unsigned int                           n_cell_nodes = 0;
-      std::unique_ptr<Epetra_Export>         ghost_to_owned;
-      std::unique_ptr<Epetra_Import>         owned_to_ghosted;
       std::unique_ptr<Epetra_Vector>         ghost_sums; ///< on the ghosted layout
       std::array<std::vector<double>, 3>     mean_velocity;
       std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>> element_rules; ///< by points per direction
@@ -307,7 +296,7 @@ namespace ifed
       /** Split forces: per boundary face of an owned cell its rule on the reference configuration. */
       struct BoundaryFace
       {
-        std::size_t         cell; ///< index in owned_cells
+        std::size_t         cell; ///< index in Part::local.cells
         std::vector<double> N, JxW; ///< N[q n_nodes + a]
         std::vector<Tensor<1, dim>> grad_N, normal; ///< grad_N[q n_nodes + a]
         std::vector<Tensor<2, dim>> G; ///< the reference gradient at the points (empty: none)
@@ -348,7 +337,6 @@ namespace ifed
       /** int phi_i dX of each DoF (owned): the momentum's weights. */
       dealii::TrilinosWrappers::MPI::Vector momentum_weights;
       CsvSeries      series;
-      std::vector<std::pair<double, std::string>> pvd_records;
       unsigned int   vtu_count = 0;
     };
   } // namespace coupling

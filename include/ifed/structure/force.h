@@ -16,7 +16,6 @@
 #include <string>
 #include <vector>
 
-class Epetra_Export;
 class Epetra_Vector;
 
 namespace ifed
@@ -244,28 +243,13 @@ namespace ifed
       }
 
     private:
-      /**
-       * For vectors of the part's ghosted layout (that of its reference
-       * positions): each owned cell's DoFs as local indices, and the sums
-       * in that layout exported to the owners, so that a pass reads and
-       * adds without a global-to-local lookup per DoF. Built on the first
-       * such call for a part.
-       */
-      struct LocalLayout
-      {
-        const Part<dim>                 *part = nullptr;
-        std::vector<int>                 cell_dofs;
-        std::unique_ptr<Epetra_Vector>   sums;
-        std::unique_ptr<Epetra_Export>   to_owned;
-      };
       /** Whether @p v has the layout of the part's reference positions (a local check). */
       static bool
       has_part_layout(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &v);
-      void
-      build_local_layout(const Part<dim> &part);
 
       std::vector<std::unique_ptr<ForceContribution<dim>>> contributions;
-      LocalLayout                                          local;
+      /** The cells' loads summed on the part's ghosted layout (Part::local), then exported to the owners. */
+      std::unique_ptr<Epetra_Vector> sums;
     };
 
   } // namespace structure

@@ -24,6 +24,10 @@
 #include <memory>
 #include <vector>
 
+class Epetra_Export;
+class Epetra_Import;
+class Epetra_Vector;
+
 namespace ifed
 {
   namespace structure
@@ -174,6 +178,27 @@ namespace ifed
       /** The fibre field of a 3D part (every rule); a 2D part has constant frames. */
       FibreField fibres;
 
+      /**
+       * The owned cells in order and their DoFs as local indices of the
+       * ghosted layout (that of reference_position), cell after cell in each
+       * cell's DoF order, which is node by node with a node's components
+       * together (index a dim + c): passes over the cells read and add
+       * without a global-to-local lookup per DoF.
+       */
+      struct LocalIndices
+      {
+        std::vector<typename DoFHandler<dim>::active_cell_iterator> cells;
+        std::vector<int>                                            cell_dofs;
+      };
+      LocalIndices local;
+
+      /** @p ghosted = @p owned with the ghost entries from their owners (one import plan for all vectors). */
+      void
+      import_ghosts(const TrilinosWrappers::MPI::Vector &owned, TrilinosWrappers::MPI::Vector &ghosted) const;
+      /** @p owned = the sums over the ranks of @p ghosted_sums (on the ghosted layout), entry by entry. */
+      void
+      export_sums(const Epetra_Vector &ghosted_sums, TrilinosWrappers::MPI::Vector &owned) const;
+
     private:
       void
       setup_reference_position();
@@ -183,6 +208,8 @@ namespace ifed
       setup_lumped_mass();
       void
       setup_reference_gradients();
+      void
+      setup_local_indices();
 
       std::unique_ptr<Quadrature<dim>>       cell_quadrature;
       std::unique_ptr<Quadrature<dim - 1>>   boundary_quadrature;
@@ -192,6 +219,8 @@ namespace ifed
       std::vector<std::vector<Tensor<2, dim>>> gradients; ///< by active cell (owned cells filled)
       std::unique_ptr<FunctionParser<dim>>      gradient_function; ///< G(X / length unit), row by row
       double                                 current_time = 0;
+      std::unique_ptr<Epetra_Import>         owned_to_ghosted;
+      std::unique_ptr<Epetra_Export>         ghosted_to_owned;
     };
   } // namespace structure
 } // namespace ifed

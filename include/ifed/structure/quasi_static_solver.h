@@ -21,6 +21,7 @@
 #include <ifed/base/summary.h>
 #include <ifed/structure/force.h>
 #include <ifed/structure/part.h>
+#include <ifed/structure/part_output.h>
 #include <ifed/structure/probes.h>
 #include <ifed/structure/structure_parameters.h>
 
@@ -291,7 +292,7 @@ namespace ifed
       unsigned int                 n_assemblies      = 0;
       double                       solve_seconds     = 0;
       double                       setup_seconds     = 0;
-      std::vector<std::pair<double, std::string>> pvd_records;
+      PartOutput<dim>                             output;
     };
   } // namespace structure
 } // namespace ifed

@@ -1,0 +1,172 @@
+// The structure's one VTU writer (PartOutput, used by the quasi-static and
+// the coupled runs): under a homogeneous deformation F of a box (2D plane
+// strain, 3D; P1, P2) every cell's mean J is det F and its mean Cauchy stress
+// is P F^T / J of the law itself (Material::stress at F, with fibres and an
+// active fibre strain), both exact for a homogeneous field up to round-off
+// (1e-10 relative to |sigma|: sums of a few dozen terms of size |P|); the
+// files: the PVTU lists one piece per rank, each piece holds its rank's
+// cells and names the fields (displacement, the caller's velocity, J,
+// stress, material, rank, fibres), the PVD lists every call with its time.
+#include "../tests.h"
+
+#include <deal.II/base/function.h>
+
+#include <deal.II/grid/grid_generator.h>
+
+#include <deal.II/numerics/vector_tools.h>
+
+#include <ifed/structure/part.h>
+#include <ifed/structure/part_output.h>
+
+#include <sstream>
+#include <sys/stat.h>
+
+using namespace dealii;
+using namespace ifed::structure;
+
+namespace
+{
+  std::string
+  read(const std::string &path)
+  {
+    std::ifstream      in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  unsigned int
+  count(const std::string &text, const std::string &what)
+  {
+    unsigned int n = 0;
+    for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
+      ++n;
+    return n;
+  }
+
+  /** u = (F - I) X. */
+  template <int dim>
+  class Homogeneous : public Function<dim>
+  {
+  public:
+    Homogeneous(const Tensor<2, dim> &F)
+      : Function<dim>(dim)
+      , F(F)
+    {}
+    double
+    value(const Point<dim> &p, const unsigned int c) const override
+    {
+      double u = -p[c];
+      for (unsigned int d = 0; d < dim; ++d)
+        u += F[c][d] * p[d];
+      return u;
+    }
+
+  private:
+    const Tensor<2, dim> F;
+  };
+
+  template <int dim>
+  void
+  check(const unsigned int degree)
+  {
+    StructureParameters p;
+    p.degree            = degree;
+    p.quadrature_points = degree + 1;
+    MaterialParameters m;
+    Material::apply_preset("ventricles", m); // Holzapfel-Ogden
+    m.beta              = 5.0e4;
+    m.activation        = "none";
+    m.prestrain_gamma_f = -0.05;
+    p.materials[0]      = m;
+    p.fibre_rule        = "constant";
+    p.fibre_direction   = Tensor<1, 3>({std::cos(0.3), std::sin(0.3), 0.0});
+    p.sheet_direction   = Tensor<1, 3>({-std::sin(0.3), std::cos(0.3), 0.0});
+    p.active_strain_time = -1;
+    Triangulation<dim> quads, simplices;
+    GridGenerator::subdivided_hyper_cube(quads, 3, 0.0, 1.0);
+    GridGenerator::convert_hypercube_to_simplex_mesh(quads, simplices);
+    Part<dim> part(p, MPI_COMM_WORLD);
+    part.setup(simplices);
+
+    Tensor<2, dim> F;
+    for (unsigned int a = 0; a < dim; ++a)
+      for (unsigned int b = 0; b < dim; ++b)
+        F[a][b] = (a == b ? 1.0 + 0.1 * (a + 1) : 0.0) + (a < b ? 0.05 * (a + b) : 0.0);
+    TrilinosWrappers::MPI::Vector owned(part.owned, part.comm), u(part.owned, part.relevant, part.comm),
+      v(part.owned, part.relevant, part.comm);
+    VectorTools::interpolate(*part.mapping, part.dof_handler, Homogeneous<dim>(F), owned);
+    u = owned;
+    v = owned; // any nodal field
+
+    // the reference: the law at F (plane strain: F_33 = 1)
+    Tensor<2, 3> F3 = unit_symmetric_tensor<3>();
+    for (unsigned int a = 0; a < dim; ++a)
+      for (unsigned int b = 0; b < dim; ++b)
+        F3[a][b] = F[a][b];
+    const double       J     = determinant(F3);
+    const double       Ta    = 3.0e3;
+    const Tensor<2, 3> sigma = part.material(0).stress(F3, part.fibre_frames(part.local.cells[0])[0],
+                                                       part.active_fibre_strain(0), Ta) *
+                               transpose(F3) / J;
+    PartOutput<dim>    output(part, dim == 2 ? "out-2d" : "out-3d");
+    const auto         cells     = output.cell_fields(u, 1.0, Ta);
+    const unsigned int index_i[6] = {0, 1, 2, 0, 0, 1}, index_j[6] = {0, 1, 2, 1, 2, 2};
+    double             J_error = 0, stress_error = 0;
+    for (const auto &cell : part.local.cells)
+      {
+        const unsigned int k = cell->active_cell_index();
+        J_error              = std::max(J_error, std::abs(cells.J[k] - J));
+        for (unsigned int s = 0; s < 6; ++s)
+          stress_error = std::max(stress_error, std::abs(cells.stress[s][k] - sigma[index_i[s]][index_j[s]]));
+      }
+    J_error      = Utilities::MPI::max(J_error, part.comm);
+    stress_error = Utilities::MPI::max(stress_error, part.comm) / sigma.norm();
+
+    // the files, twice
+    const std::string dir = dim == 2 ? "out-2d" : "out-3d";
+    if (Utilities::MPI::this_mpi_process(part.comm) == 0)
+      mkdir(dir.c_str(), 0755);
+    MPI_Barrier(part.comm);
+    output.write(u, 0.25, 0, false, 1.0, Ta, {{"velocity", &v}});
+    output.write(u, 0.5, 1, true, 1.0, Ta, {{"velocity", &v}});
+    MPI_Barrier(part.comm);
+    const unsigned int ranks = Utilities::MPI::n_mpi_processes(part.comm);
+    bool               files = output.records.size() == 2 && output.records[1].first == 0.5;
+    if (Utilities::MPI::this_mpi_process(part.comm) == 0 && files)
+      {
+        const std::string pvtu = read(dir + "/" + output.records[1].second);
+        files                  = count(pvtu, "<Piece ") == ranks && count(read(dir + "/structure.pvd"), "<DataSet ") == 2;
+        unsigned int n_cells   = 0;
+        for (std::size_t at = pvtu.find("Source=\""); at != std::string::npos; at = pvtu.find("Source=\"", at + 1))
+          {
+            const std::string piece = read(dir + "/" + pvtu.substr(at + 8, pvtu.find('"', at + 8) - at - 8));
+            for (const std::string name : {"displacement", "velocity", "\"J\"", "stress_xx", "stress_xy",
+                                           "material_id", "rank", "fibre_x"})
+              files = files && piece.find(name) != std::string::npos;
+            const auto cells_at = piece.find("NumberOfCells=\"");
+            if (cells_at != std::string::npos)
+              n_cells += std::stoi(piece.substr(cells_at + 15));
+          }
+        // deal.II's patches: one VTU cell per mesh cell (P2: its subdivision into the patch's cells)
+        files = files && n_cells >= part.tria.n_global_active_cells();
+      }
+    files = Utilities::MPI::min(int(files), part.comm) > 0;
+    deallog << dim << "D P" << degree << ": |J - det F| < 1e-12: " << (J_error < 1e-12 ? "yes" : "NO")
+            << ", |sigma - P F^T / J| < 1e-10 |sigma|: " << (stress_error < 1e-10 ? "yes" : "NO")
+            << ", PVTU pieces, fields and PVD records: " << (files ? "yes" : "NO") << std::endl;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  if (Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    ifed_tests::initlog();
+  for (const unsigned int degree : {1u, 2u})
+    {
+      check<2>(degree);
+      check<3>(degree);
+    }
+}
