@@ -33,6 +33,12 @@ FOREACH(_ranks 1 2)
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/summary/limit_load.ranks=${_ranks})
   SET_TESTS_PROPERTIES(summary/limit_load.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
+  # the kernel advisory at walls: in the log and summary.json, and only there
+  ADD_TEST(NAME summary/kernel_wall_warning.ranks=${_ranks}
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary/kernel_wall_warning.py $<TARGET_FILE:ifed> ${_ranks}
+      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/summary/kernel_wall_warning.ranks=${_ranks})
+  SET_TESTS_PROPERTIES(summary/kernel_wall_warning.ranks=${_ranks} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
   # what a failed run leaves in summary.json (error, failed_in, failed_after_step)
   ADD_TEST(NAME summary/failed_run.ranks=${_ranks}
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary/failed_run.py $<TARGET_FILE:ifed> ${_ranks}

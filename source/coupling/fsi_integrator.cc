@@ -371,11 +371,14 @@ namespace ifed
       const bool touches_wall = std::find(prm.wall_contact.begin(), prm.wall_contact.end(), true) !=
                                 prm.wall_contact.end();
       if (touches_wall && (prm.kernel == "IB_3" || prm.kernel == "IB_4" || prm.kernel == "IB_6"))
-        log << "Coupling: warning: kernel " << prm.kernel
-            << " with a structure at a wall (Wall contact): on the elastic band clamped between walls the explicit "
-               "coupling with IB_3, IB_4 and IB_6 was unstable below the volumetric estimate (down to a quarter of "
-               "it; PIECEWISE_LINEAR and BSPLINE_3 stable above it, doc/verification.md); if the run stops, take "
-               "one of those or a smaller Time step\n";
+        {
+          warning = "kernel " + prm.kernel +
+                    " with a structure at a wall (Wall contact): on the elastic band clamped between walls the "
+                    "explicit coupling with IB_3, IB_4 and IB_6 was unstable below the volumetric estimate (down to a "
+                    "quarter of it; PIECEWISE_LINEAR and BSPLINE_3 stable above it, doc/verification.md); if the run "
+                    "stops, take one of those or a smaller Time step";
+          log << "Coupling: warning: " << warning << "\n";
+        }
       for (unsigned int c = 0; c < dim; ++c)
         mean_velocity[c].assign(fluid.layout().size, 0.0);
 
@@ -1277,6 +1280,8 @@ namespace ifed
       fluid.fill_summary(s);
       const std::string measure = dim == 2 ? "area" : "volume";
       s.set("fsi_steps", double(n_steps));
+      if (!warning.empty())
+        s.set("coupling_warning", warning);
       s.set("structure_nodes", double(Utilities::MPI::sum(nodes.size(), comm)));
       s.set("structure_" + measure + "_initial", initial_measure);
       Point<dim> centroid;

@@ -338,6 +338,8 @@ namespace ifed
       dealii::TrilinosWrappers::MPI::Vector momentum_weights;
       CsvSeries      series;
       unsigned int   vtu_count = 0;
+      /** The setup's advisory (log and summary.json's coupling_warning), or empty. */
+      std::string warning;
     };
   } // namespace coupling
 } // namespace ifed
