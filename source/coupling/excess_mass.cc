@@ -28,33 +28,27 @@ namespace ifed
       assemble_excess_mass(const structure::Part<dim> &part, const std::map<unsigned int, double> &excess,
                            TrilinosWrappers::MPI::Vector &mass)
       {
-        FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_values | update_JxW_values);
-        const unsigned int                   n = part.fe->n_dofs_per_cell();
-        Vector<double>                       local(n);
-        std::vector<types::global_dof_index> ind(n);
-        for (const auto &cell : part.dof_handler.active_cell_iterators())
-          {
+        std::vector<double> diagonal_sum(dim);
+        part.assemble_cell_sums(
+          part.quadrature(),
+          [&](const auto &cell, const FEValues<dim> &fev, Vector<double> &local) {
             const auto it = excess.find(cell->material_id());
-            if (!cell->is_locally_owned() || it == excess.end())
-              continue;
-            fev.reinit(cell);
+            if (it == excess.end())
+              return;
             double volume = 0;
             for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
               volume += fev.JxW(q);
-            std::vector<double> diagonal_sum(dim, 0.0);
-            for (unsigned int i = 0; i < n; ++i)
+            std::fill(diagonal_sum.begin(), diagonal_sum.end(), 0.0);
+            for (unsigned int i = 0; i < local.size(); ++i)
               {
-                local(i) = 0;
                 for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
                   local(i) += std::pow(fev.shape_value_component(i, q, part.component[i]), 2) * fev.JxW(q);
                 diagonal_sum[part.component[i]] += local(i);
               }
-            for (unsigned int i = 0; i < n; ++i)
+            for (unsigned int i = 0; i < local.size(); ++i)
               local(i) *= it->second * volume / diagonal_sum[part.component[i]];
-            cell->get_dof_indices(ind);
-            mass.add(ind, local);
-          }
-        mass.compress(VectorOperation::add);
+          },
+          mass);
       }
     } // namespace
 

@@ -1069,23 +1069,13 @@ namespace ifed
     FsiIntegrator<dim>::setup_momentum_weights()
     {
       // int phi_i dX on the reference configuration, so that int U_h dX = sum_i w_i U_i exactly
-      momentum_weights.reinit(part.owned, comm);
-      FEValues<dim> fev(*part.mapping, *part.fe, part.quadrature(), update_values | update_JxW_values);
-      Vector<double>                       local(part.fe->n_dofs_per_cell());
-      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
-      for (const auto &cell : part.dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
-          {
-            fev.reinit(cell);
-            local = 0;
-            for (unsigned int i = 0; i < local.size(); ++i)
-              for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
-                local(i) += fev.shape_value_component(i, q, part.fe->system_to_component_index(i).first) *
-                            fev.JxW(q);
-            cell->get_dof_indices(ind);
-            momentum_weights.add(ind, local);
-          }
-      momentum_weights.compress(VectorOperation::add);
+      part.assemble_cell_sums(part.quadrature(),
+                              [&](const auto &, const FEValues<dim> &fev, Vector<double> &local) {
+                                for (unsigned int i = 0; i < local.size(); ++i)
+                                  for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+                                    local(i) += fev.shape_value_component(i, q, part.component[i]) * fev.JxW(q);
+                              },
+                              momentum_weights);
     }
 
     template <int dim>

@@ -355,26 +355,38 @@ namespace ifed
     void
     Part<dim>::setup_lumped_mass()
     {
-      const Quadrature<dim> nodal = nodal_quadrature(parameters.degree);
-      FEValues<dim>         fev(*mapping, *fe, nodal, update_values | update_JxW_values);
-      lumped_mass.reinit(owned, comm);
+      assemble_cell_sums(nodal_quadrature(parameters.degree),
+                         [&](const auto &, const FEValues<dim> &fev, Vector<double> &local) {
+                           for (unsigned int i = 0; i < local.size(); ++i)
+                             for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+                               local(i) += std::pow(fev.shape_value_component(i, q, component[i]), 2) * fev.JxW(q);
+                         },
+                         lumped_mass);
+    }
+
+    template <int dim>
+    void
+    Part<dim>::assemble_cell_sums(
+      const Quadrature<dim> &rule,
+      const std::function<void(const typename DoFHandler<dim>::active_cell_iterator &,
+                               const FEValues<dim, dim> &,
+                               Vector<double> &)>                                   &cell_term,
+      TrilinosWrappers::MPI::Vector                                                &v) const
+    {
+      FEValues<dim>                        fev(*mapping, *fe, rule, update_values | update_JxW_values);
       Vector<double>                       local(fe->n_dofs_per_cell());
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
+      v.reinit(owned, comm);
       for (const auto &cell : dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             fev.reinit(cell);
             local = 0;
-            for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i)
-              for (unsigned int q = 0; q < nodal.size(); ++q)
-                {
-                  const double phi = fev.shape_value_component(i, q, component[i]);
-                  local(i) += phi * phi * fev.JxW(q);
-                }
+            cell_term(cell, fev, local);
             cell->get_dof_indices(ind);
-            lumped_mass.add(ind, local);
+            v.add(ind, local);
           }
-      lumped_mass.compress(VectorOperation::add);
+      v.compress(VectorOperation::add);
     }
 
     template <int dim>

@@ -20,6 +20,7 @@
 #include <ifed/structure/material.h>
 #include <ifed/structure/structure_parameters.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <vector>
@@ -191,6 +192,20 @@ namespace ifed
         std::vector<int>                                            cell_dofs;
       };
       LocalIndices local;
+
+      /**
+       * @p v (owned) = the sum over the owned cells of the local vector
+       * @p cell_term fills (zeroed before; one entry per cell DoF) from an
+       * FEValues of @p rule with values and JxW on the cell: the per-DoF
+       * integrals (lumped mass, momentum weights, excess mass). Collective.
+       */
+      void
+      assemble_cell_sums(
+        const Quadrature<dim> &rule,
+        const std::function<void(const typename DoFHandler<dim>::active_cell_iterator &,
+                                 const FEValues<dim, dim> &,
+                                 Vector<double> &)>                                   &cell_term,
+        TrilinosWrappers::MPI::Vector                                                &v) const;
 
       /** @p ghosted = @p owned with the ghost entries from their owners (one import plan for all vectors). */
       void
