@@ -24,18 +24,6 @@ namespace ifed
         return F3;
       }
 
-      /** grad u at quadrature point @p q from the cell's DoF values. */
-      template <int dim>
-      Tensor<2, dim>
-      gradient(const FEValues<dim> &fev, const std::vector<unsigned int> &comp, const Vector<double> &u,
-               const unsigned int q)
-      {
-        Tensor<2, dim> G;
-        for (unsigned int i = 0; i < u.size(); ++i)
-          G[comp[i]] += u(i) * fev.shape_grad_component(i, q, comp[i]);
-        return G;
-      }
-
       /** u at quadrature point @p q from the cell's DoF values. */
       template <int dim, class Values>
       Tensor<1, dim>
@@ -146,7 +134,7 @@ namespace ifed
       const auto &Gs = part.reference_gradients(state.cell);
       for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
         {
-          const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + gradient(fev, comp, state.displacement, q);
+          const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + cell_gradient(fev, comp, state.displacement, q);
           // plane strain without the tangent: the in-plane P only (4 AD directions, not 9)
           mesh_stress(mat, F, Gs.empty() ? nullptr : &Gs[q], frames[q], gamma_f, Ta, P, K ? &A : nullptr,
                       dim == 2 && !K);
@@ -446,6 +434,21 @@ namespace ifed
       part.export_sums(*sums, b);
     }
 
+    template <int dim>
+    Tensor<2, dim>
+    cell_gradient(const FEValues<dim> &fev, const std::vector<unsigned int> &comp, const Vector<double> &u,
+                  const unsigned int q)
+    {
+      Tensor<2, dim> G;
+      for (unsigned int i = 0; i < u.size(); ++i)
+        G[comp[i]] += u(i) * fev.shape_grad_component(i, q, comp[i]);
+      return G;
+    }
+
+    template Tensor<2, 2>
+    cell_gradient<2>(const FEValues<2> &, const std::vector<unsigned int> &, const Vector<double> &, unsigned int);
+    template Tensor<2, 3>
+    cell_gradient<3>(const FEValues<3> &, const std::vector<unsigned int> &, const Vector<double> &, unsigned int);
     template void
     add_cofactor_derivative<2>(FullMatrix<double> &, double, double, const Tensor<2, 2> &,
                                const std::vector<Tensor<1, 2>> &, const std::vector<unsigned int> &, double);

@@ -529,10 +529,7 @@ namespace ifed
       std::vector<double>       g_q(n);
       for (unsigned int q = 0; q < quad.size(); ++q)
         {
-          Tensor<2, dim> grad_u;
-          for (unsigned int i = 0; i < n; ++i)
-            grad_u[comp[i]] += u_local(i) * fev.shape_grad_component(i, q, comp[i]);
-          const Tensor<2, dim> F   = unit_symmetric_tensor<dim>() + grad_u;
+          const Tensor<2, dim> F   = unit_symmetric_tensor<dim>() + cell_gradient(fev, comp, u_local, q);
           const double       JxW = fev.JxW(q);
           for (unsigned int i = 0; i < n; ++i)
             dN[i] = fev.shape_grad_component(i, q, comp[i]);

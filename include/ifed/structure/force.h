@@ -75,6 +75,12 @@ namespace ifed
     mesh_stress(const Material &mat, const Tensor<2, dim> &F, const Tensor<2, dim> *G, const FibreFrame &frame,
                 double gamma_f, double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A, bool in_plane_only = false);
 
+    /** grad u at quadrature point @p q of @p fev from the cell's DoF values @p u (@p comp: their components). */
+    template <int dim>
+    Tensor<2, dim>
+    cell_gradient(const FEValues<dim> &fev, const std::vector<unsigned int> &comp, const Vector<double> &u,
+                  unsigned int q);
+
     template <int dim>
     class ElasticForce : public ForceContribution<dim>
     {
