@@ -275,6 +275,11 @@ namespace ifed
       require(!sp.mixed_pressure,
               "Structure/Discretisation/Volumetric formulation = mixed is for quasi-static scenes; the coupling "
               "takes pointwise or mean dilatation");
+      // the boundary traction of split forces takes each cell's first fibre frame
+      require(!prm.split_forces || (sp.fibre_rule != "land_ellipsoid" && sp.fibre_rule != "laplace_transmural"),
+              "Coupling/Split forces = true with Structure/Fibres/Rule = " + sp.fibre_rule +
+                ": the boundary traction takes one fibre frame per cell (exact for the rules constant and file, "
+                "whose frames are constant in a cell), this rule's vary within it; set Split forces = false");
     }
 
     template <int dim>
