@@ -2,14 +2,18 @@
 //   ifed-bench stream [MB]                      STREAM triad a = b + s c, GB/s
 //   ifed-bench mg dim N wall|open|periodic c alpha [double|single]
 //                                               V-cycle factor, time, exchange time
+//   ifed-bench kernel NAME [points]             ns per point of Kernel::weights
+//                                               (the batch call, points at random shifts)
 // c = -1: cell-centred (pressure), 0: face-centred (velocity component 0);
 // alpha: the Helmholtz coefficient (0: Poisson), h = 1/N, beta = 1.
 #include <deal.II/base/mpi.h>
 
+#include <ifed/coupling/kernel.h>
 #include <ifed/fluid/multigrid.h>
 
 #include <chrono>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -24,7 +28,7 @@ main(int argc, char **argv)
   if (args.empty())
     {
       std::cerr << "usage: ifed-bench stream [MB] | mg dim N wall|open|periodic centring alpha "
-                   "[double|single]\n";
+                   "[double|single] | kernel NAME [points]\n";
       return 1;
     }
   if (args[0] == "stream")
@@ -90,6 +94,34 @@ main(int argc, char **argv)
       if (root)
         std::cout << "factor " << factor << " levels " << mg.n_levels() << " vcycle_seconds " << t
                   << " exchange_seconds " << te << "\n";
+      return 0;
+    }
+  if (args[0] == "kernel" && (args.size() == 2 || args.size() == 3))
+    {
+      // the weights of n points (default: ex4's elemental point count), best of 10 repetitions of 100 calls
+      const ifed::coupling::Kernel kernel(args[1]);
+      const std::size_t            n = args.size() == 3 ? std::stoul(args[2]) : 14600;
+      std::vector<double>          x(n), w(n * kernel.support());
+      std::vector<int>             first(n);
+      std::mt19937                 g(1);
+      std::uniform_real_distribution<double> position(10.0, 50.0);
+      for (auto &v : x)
+        v = position(g);
+      double best = 1e300, check = 0;
+      for (int rep = 0; rep < 10; ++rep)
+        {
+          const auto t0 = std::chrono::steady_clock::now();
+          for (int call = 0; call < 100; ++call)
+            {
+              x[call % n] += 1e-9; // a changed input per call
+              kernel.weights(n, x.data(), first.data(), w.data());
+              check += w[call % w.size()];
+            }
+          best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        }
+      if (root)
+        std::cout << "kernel " << args[1] << " points " << n << " ns_per_point " << best / 100 / n * 1e9
+                  << " check " << check << "\n";
       return 0;
     }
   std::cerr << "ifed-bench: unknown command\n";
