@@ -4,11 +4,15 @@
 //                                               V-cycle factor, time, exchange time
 //   ifed-bench kernel NAME [points]             ns per point of Kernel::weights
 //                                               (the batch call, points at random shifts)
+//   ifed-bench material LAW                     ns per Material::stress (plane strain,
+//                                               3D) and stress_and_tangent (LAW: a preset
+//                                               or neo_hookean)
 // c = -1: cell-centred (pressure), 0: face-centred (velocity component 0);
 // alpha: the Helmholtz coefficient (0: Poisson), h = 1/N, beta = 1.
 #include <deal.II/base/mpi.h>
 
 #include <ifed/coupling/kernel.h>
+#include <ifed/structure/material.h>
 #include <ifed/fluid/multigrid.h>
 
 #include <chrono>
@@ -28,7 +32,7 @@ main(int argc, char **argv)
   if (args.empty())
     {
       std::cerr << "usage: ifed-bench stream [MB] | mg dim N wall|open|periodic centring alpha "
-                   "[double|single] | kernel NAME [points]\n";
+                   "[double|single] | kernel NAME [points] | material LAW\n";
       return 1;
     }
   if (args[0] == "stream")
@@ -122,6 +126,57 @@ main(int argc, char **argv)
       if (root)
         std::cout << "kernel " << args[1] << " points " << n << " ns_per_point " << best / 100 / n * 1e9
                   << " check " << check << "\n";
+      return 0;
+    }
+  if (args[0] == "material" && args.size() == 2)
+    {
+      // a fibre-stretched, sheared F with an active fibre strain; the best of 5 repetitions
+      using namespace ifed::structure;
+      MaterialParameters m;
+      if (args[1] == "neo_hookean")
+        {
+          m.law = Law::neo_hookean;
+          m.a   = 2e3;
+        }
+      else
+        Material::apply_preset(args[1], m);
+      m.beta       = 5e4;
+      m.activation = "none";
+      const Material mat(m);
+      FibreFrame     frame;
+      frame.f = dealii::Tensor<1, 3>({0.8, 0.6, 0.0});
+      frame.s = dealii::Tensor<1, 3>({-0.6, 0.8, 0.0});
+      frame.n = dealii::Tensor<1, 3>({0.0, 0.0, 1.0});
+      dealii::Tensor<2, 3> F;
+      F[0][0] = 1.1, F[0][1] = 0.05, F[1][1] = 0.95, F[2][2] = 1.0;
+      double check = 0;
+      for (const std::string what : {"plane_strain_stress", "stress", "stress_and_tangent"})
+        {
+          const int n    = what == "stress_and_tangent" ? 20000 : 200000;
+          double    best = 1e300;
+          for (int rep = 0; rep < 5; ++rep)
+            {
+              const auto t0 = std::chrono::steady_clock::now();
+              for (int i = 0; i < n; ++i)
+                {
+                  F[0][0] = 1.1 + 1e-9 * i;
+                  if (what == "stress_and_tangent")
+                    {
+                      dealii::Tensor<2, 3> P;
+                      dealii::Tensor<4, 3> A;
+                      mat.stress_and_tangent(F, frame, -0.05, 0.0, P, A);
+                      check += A[0][0][0][0];
+                    }
+                  else
+                    check += mat.stress(F, frame, -0.05, 0.0, what == "plane_strain_stress")[0][0];
+                }
+              best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            }
+          if (root)
+            std::cout << "material " << args[1] << " " << what << " ns " << best / n * 1e9 << "\n";
+        }
+      if (root)
+        std::cout << "check " << check << "\n";
       return 0;
     }
   std::cerr << "ifed-bench: unknown command\n";

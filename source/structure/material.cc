@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <type_traits>
 
 namespace ifed
 {
@@ -41,6 +42,45 @@ namespace ifed
       value_of(const AD2 &x)
       {
         return x.val().val();
+      }
+
+      // x^c and exp(x) for a double or a (nested) Sacado Fad with the
+      // function evaluated once per level (Sacado's pow and exp evaluate it
+      // again for every derivative component): r = f(v) + f'(v) (x - v) at
+      // the value v has the value f(v) exactly and the derivatives f' dx,
+      // to every order, since f(v) and f'(v) carry v's own derivatives.
+
+      /** x^c, one pow per level. */
+      template <typename N>
+      N
+      power(const N &x, const double c)
+      {
+        if constexpr (std::is_same_v<N, double>)
+          return std::pow(x, c);
+        else
+          {
+            using V      = std::decay_t<decltype(x.val())>;
+            const V v    = x.val();
+            const V p    = power<V>(v, c);
+            const V d    = c * p / v;
+            return N(p + d * (x - v));
+          }
+      }
+
+      /** exp(x), one exp per level. */
+      template <typename N>
+      N
+      exponential(const N &x)
+      {
+        if constexpr (std::is_same_v<N, double>)
+          return std::exp(x);
+        else
+          {
+            using V   = std::decay_t<decltype(x.val())>;
+            const V v = x.val();
+            const V e = exponential<V>(v);
+            return N(e + e * (x - v));
+          }
       }
 
       template <typename N>
@@ -113,7 +153,7 @@ namespace ifed
                 }
           }
 
-        const N J23   = pow(J, -2.0 / 3.0);
+        const N J23   = power<N>(J, -2.0 / 3.0);
         const N I1bar = J23 * (CE[0][0] + CE[1][1] + CE[2][2]);
 
         N W = 0.0;
@@ -139,14 +179,14 @@ namespace ifed
                 const N Q   = m.b_f * Eff * Eff +
                             m.b_t * (Ess * Ess + Enn * Enn + 2.0 * Esn * Esn) +
                             2.0 * m.b_fs * (Efs * Efs + Efn * Efn);
-                W = 0.5 * m.a * (exp(Q) - 1.0);
+                W = 0.5 * m.a * (exponential<N>(Q) - 1.0);
                 break;
               }
 
             case Law::holzapfel_ogden:
             case Law::augustin:
               {
-                W = m.a / (2.0 * m.b) * (exp(m.b * (I1bar - 3.0)) - 1.0);
+                W = m.a / (2.0 * m.b) * (exponential<N>(m.b * (I1bar - 3.0)) - 1.0);
                 auto family = [&](const Tensor<1, 3> &e,
                                   const double        ai,
                                   const double        bi,
@@ -155,7 +195,7 @@ namespace ifed
                   if (m.tension_only && value_of(I4) < 1.0)
                     I4 = 1.0;
                   const N E = kappa * I1bar + (1.0 - 3.0 * kappa) * I4 - 1.0;
-                  return ai / (2.0 * bi) * (exp(bi * E * E) - 1.0);
+                  return ai / (2.0 * bi) * (exponential<N>(bi * E * E) - 1.0);
                 };
                 W += family(fr.f, m.a_f, m.b_f, m.kappa_f);
                 if (m.law == Law::holzapfel_ogden)
@@ -163,14 +203,14 @@ namespace ifed
                     W += family(fr.s, m.a_s, m.b_s, m.kappa_s);
                     const N I8 = quad(CE, fr.f, fr.s);
                     W += m.a_fs / (2.0 * m.b_fs) *
-                         (exp(m.b_fs * I8 * I8) - 1.0);
+                         (exponential<N>(m.b_fs * I8 * I8) - 1.0);
                   }
                 break;
               }
 
             case Law::hgo_murdock:
               {
-                W = m.a * (exp(m.b * (I1bar - 3.0)) - 1.0);
+                W = m.a * (exponential<N>(m.b * (I1bar - 3.0)) - 1.0);
                 for (const double sign : {1.0, -1.0})
                   {
                     const Tensor<1, 3> e = std::cos(m.theta_f) * fr.f +
@@ -179,7 +219,7 @@ namespace ifed
                     if (m.tension_only && value_of(I4) < 1.0)
                       I4 = 1.0;
                     W += m.a_f / (2.0 * m.b_f) *
-                         (exp(m.b_f * (I4 - 1.0) * (I4 - 1.0)) - 1.0);
+                         (exponential<N>(m.b_f * (I4 - 1.0) * (I4 - 1.0)) - 1.0);
                   }
                 break;
               }
