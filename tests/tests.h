@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
 
 // Every Assert is checked, also in release builds.
 #undef Assert
@@ -40,6 +42,26 @@ namespace ifed_tests
   random_value(const double lo = 0.0, const double hi = 1.0)
   {
     return std::uniform_real_distribution<double>(lo, hi)(rng());
+  }
+
+  /** The whole text of the file at @p path (empty if it cannot be read). */
+  inline std::string
+  read_file(const std::string &path)
+  {
+    std::ifstream      in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  /** How often @p what occurs in @p text. */
+  inline unsigned int
+  count_of(const std::string &text, const std::string &what)
+  {
+    unsigned int n = 0;
+    for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
+      ++n;
+    return n;
   }
 } // namespace ifed_tests
 

@@ -25,6 +25,8 @@ import os
 import shutil
 import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from ifed_command import ifed_command  # noqa: E402
 
 R, L, P_SOURCE = 0.15, 0.005, 10.0  # mmHg s/mL, mmHg s^2/mL, mmHg
 TAU = L / R
@@ -48,9 +50,7 @@ subsection Fluid
   end
 end
 """ % (src, os.path.join(work, name), R, L, P_SOURCE, dt, END))
-    cmd = [ifed, prm]
-    if ranks > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+    cmd = ifed_command(ifed, ranks, prm)
     done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if done.returncode != 0:
         print(done.stdout)

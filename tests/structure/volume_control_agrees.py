@@ -19,6 +19,8 @@ import os
 import shutil
 import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from ifed_command import ifed_command  # noqa: E402
 
 ifed, ranks, src, work = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
 shutil.rmtree(work, ignore_errors=True)
@@ -34,9 +36,7 @@ def run(name, scene, extra):
         f.write("include %s/parameters/%s.prm\nset Output directory = %s\n"
                 "subsection Structure\n  set Write VTU = false\n  subsection Mesh\n    set Mesh size = 4\n  end\n"
                 "%s\nend\n" % (src, scene, out, extra))
-    cmd = [ifed, prm]
-    if ranks > 1:
-        cmd = ["mpirun", "-np", str(ranks), "--allow-run-as-root", "--oversubscribe"] + cmd
+    cmd = ifed_command(ifed, ranks, prm)
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode not in (0, 2):
         print("FAIL: %s exited with %d:\n%s" % (name, p.returncode, p.stderr[-2000:]))

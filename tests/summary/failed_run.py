@@ -17,6 +17,8 @@ import re
 import shutil
 import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from ifed_command import ifed_command  # noqa: E402
 
 SCENES = {
     "loop": """include %(src)s/parameters/disk_cavity_2d.prm
@@ -78,9 +80,7 @@ def main():
         prm = os.path.join(work, stage + ".prm")
         with open(prm, "w") as f:
             f.write(text % {"src": src, "out": out})
-        cmd = [ifed, prm]
-        if ranks > 1:
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+        cmd = ifed_command(ifed, ranks, prm)
         done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         if done.returncode != 1:
             fail("%s: exit status %d, expected 1\n%s" % (stage, done.returncode, done.stdout))

@@ -14,6 +14,8 @@ import os
 import shutil
 import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from ifed_command import ifed_command  # noqa: E402
 
 BAND = """include %(src)s/parameters/elastic_band_2d.prm
 set Output directory = %(out)s
@@ -78,9 +80,7 @@ def main():
         prm = os.path.join(work, "case%d.prm" % k)
         with open(prm, "w") as f:
             f.write((BAND if scene == "band" else RING) % {"src": src, "out": out, "kernel": kernel})
-        cmd = [ifed, prm]
-        if ranks > 1:
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+        cmd = ifed_command(ifed, ranks, prm)
         done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         if done.returncode != 0:
             fail("%s, %s: exit status %d\n%s" % (scene, kernel, done.returncode, done.stdout))

@@ -19,6 +19,8 @@ import os
 import shutil
 import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from ifed_command import ifed_command  # noqa: E402
 
 ifed, ranks, src, work = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
 shutil.rmtree(work, ignore_errors=True)
@@ -42,9 +44,7 @@ subsection Structure
   end
 end
 """ % (src, out))
-cmd = [ifed, prm]
-if ranks > 1:
-    cmd = ["mpirun", "-np", str(ranks), "--allow-run-as-root", "--oversubscribe"] + cmd
+cmd = ifed_command(ifed, ranks, prm)
 p = subprocess.run(cmd, capture_output=True, text=True)
 failures = []
 

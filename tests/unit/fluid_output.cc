@@ -12,23 +12,8 @@
 #include <sstream>
 #include <sys/stat.h>
 
-std::string
-read(const std::string &path)
-{
-  std::ifstream      in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-unsigned int
-count(const std::string &text, const std::string &what)
-{
-  unsigned int n = 0;
-  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
-    ++n;
-  return n;
-}
+using ifed_tests::count_of;
+using ifed_tests::read_file;
 
 int
 main(int argc, char **argv)
@@ -70,14 +55,14 @@ main(int argc, char **argv)
                 }
           int ok = same ? 1 : 0;
           MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-          const std::string xdmf = rank == 0 ? read(dir + "/fluid.xdmf") : "";
+          const std::string xdmf = rank == 0 ? read_file(dir + "/fluid.xdmf") : "";
           if (rank == 0)
             {
               dealii::deallog << "HDF5 p and u equal the solver's cells on every rank: " << (ok ? "yes" : "NO")
                               << std::endl;
               dealii::deallog << "XDMF: 2 steps, 3D co-rectilinear grid of 13^3 points, 4 fields each: "
-                              << (count(xdmf, "<Time ") == 2 && count(xdmf, "Dimensions=\"13 13 13\"") == 2 &&
-                                      count(xdmf, "<Attribute ") == 8 ?
+                              << (count_of(xdmf, "<Time ") == 2 && count_of(xdmf, "Dimensions=\"13 13 13\"") == 2 &&
+                                      count_of(xdmf, "<Attribute ") == 8 ?
                                     "yes" :
                                     "NO")
                               << std::endl;
@@ -85,18 +70,18 @@ main(int argc, char **argv)
         }
       else if (rank == 0)
         {
-          const std::string pvtu = read(dir + "/fluid-00001.pvtu");
+          const std::string pvtu = read_file(dir + "/fluid-00001.pvtu");
           unsigned int      cells = 0;
           for (unsigned int r = 0; r < ranks; ++r)
             {
-              const std::string piece = read(dir + "/fluid-00001." + std::to_string(r) + ".vtu");
+              const std::string piece = read_file(dir + "/fluid-00001." + std::to_string(r) + ".vtu");
               const auto        at    = piece.find("NumberOfCells=\"");
               if (at != std::string::npos)
                 cells += std::stoi(piece.substr(at + 15));
             }
           dealii::deallog << "VTU: the pieces hold 12^3 cells, the PVTU lists every piece, the PVD two steps: "
-                          << (cells == 12 * 12 * 12 && count(pvtu, "<Piece ") == ranks &&
-                                  count(read(dir + "/fluid.pvd"), "<DataSet ") == 2 ?
+                          << (cells == 12 * 12 * 12 && count_of(pvtu, "<Piece ") == ranks &&
+                                  count_of(read_file(dir + "/fluid.pvd"), "<DataSet ") == 2 ?
                                 "yes" :
                                 "NO")
                           << std::endl;

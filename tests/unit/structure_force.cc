@@ -27,6 +27,7 @@
 // error of order 1) cannot meet; the exact identities hold to round-off,
 // 1e-10 relative to the largest |b_i|.
 #include "../tests.h"
+#include "structure_helpers.h"
 
 #include <deal.II/base/function.h>
 
@@ -41,6 +42,7 @@
 
 using namespace dealii;
 using namespace ifed::structure;
+using ifed_tests::Homogeneous;
 
 namespace
 {
@@ -65,28 +67,6 @@ namespace
 
   private:
     const double scale, phase;
-  };
-
-  /** The homogeneous displacement u = (F - I) X. */
-  template <int dim>
-  class Homogeneous : public Function<dim>
-  {
-  public:
-    Homogeneous(const Tensor<2, dim> &F)
-      : Function<dim>(dim)
-      , F(F)
-    {}
-    double
-    value(const Point<dim> &p, const unsigned int c) const override
-    {
-      double s = -p[c];
-      for (unsigned int d = 0; d < dim; ++d)
-        s += F[c][d] * p[d];
-      return s;
-    }
-
-  private:
-    const Tensor<2, dim> F;
   };
 
   template <int dim>

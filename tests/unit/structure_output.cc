@@ -8,6 +8,7 @@
 // cells and names the fields (displacement, the caller's velocity, J,
 // stress, material, rank, fibres), the PVD lists every call with its time.
 #include "../tests.h"
+#include "structure_helpers.h"
 
 #include <deal.II/base/function.h>
 
@@ -18,54 +19,16 @@
 #include <ifed/structure/part.h>
 #include <ifed/structure/part_output.h>
 
-#include <sstream>
 #include <sys/stat.h>
 
 using namespace dealii;
 using namespace ifed::structure;
+using ifed_tests::count_of;
+using ifed_tests::Homogeneous;
+using ifed_tests::read_file;
 
 namespace
 {
-  std::string
-  read(const std::string &path)
-  {
-    std::ifstream      in(path);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
-  unsigned int
-  count(const std::string &text, const std::string &what)
-  {
-    unsigned int n = 0;
-    for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
-      ++n;
-    return n;
-  }
-
-  /** u = (F - I) X. */
-  template <int dim>
-  class Homogeneous : public Function<dim>
-  {
-  public:
-    Homogeneous(const Tensor<2, dim> &F)
-      : Function<dim>(dim)
-      , F(F)
-    {}
-    double
-    value(const Point<dim> &p, const unsigned int c) const override
-    {
-      double u = -p[c];
-      for (unsigned int d = 0; d < dim; ++d)
-        u += F[c][d] * p[d];
-      return u;
-    }
-
-  private:
-    const Tensor<2, dim> F;
-  };
-
   template <int dim>
   void
   check(const unsigned int degree)
@@ -135,12 +98,12 @@ namespace
     bool               files = output.records.size() == 2 && output.records[1].first == 0.5;
     if (Utilities::MPI::this_mpi_process(part.comm) == 0 && files)
       {
-        const std::string pvtu = read(dir + "/" + output.records[1].second);
-        files                  = count(pvtu, "<Piece ") == ranks && count(read(dir + "/structure.pvd"), "<DataSet ") == 2;
+        const std::string pvtu = read_file(dir + "/" + output.records[1].second);
+        files                  = count_of(pvtu, "<Piece ") == ranks && count_of(read_file(dir + "/structure.pvd"), "<DataSet ") == 2;
         unsigned int n_cells   = 0;
         for (std::size_t at = pvtu.find("Source=\""); at != std::string::npos; at = pvtu.find("Source=\"", at + 1))
           {
-            const std::string piece = read(dir + "/" + pvtu.substr(at + 8, pvtu.find('"', at + 8) - at - 8));
+            const std::string piece = read_file(dir + "/" + pvtu.substr(at + 8, pvtu.find('"', at + 8) - at - 8));
             for (const std::string name : {"displacement", "velocity", "\"J\"", "stress_xx", "stress_xy",
                                            "material_id", "rank", "fibre_x"})
               files = files && piece.find(name) != std::string::npos;
