@@ -748,7 +748,7 @@ def turek_hron_fsi2():
                          "copy's largest lag (cells)", "ms per step", "wall (s)", "status"], rows,
                         "Turek & Hron 2006 FSI2 in IBAMR's 2.46 m channel (parameters/turek_hron_fsi2.prm: rho_s = 10 "
                         "rho_f, the excess mass on a copy held by 100 Hz springs unless stated), nodal coupling, BSPLINE_3, P2 "
-                        "structure (mesh size 0.01 m), one rank, to t = 15 s. Drag and lift: the fluid's force on the "
+                        "structure (mesh size 0.01 m; 0.005 m at 768 x 128), one rank, to t = 15 s. Drag and lift: the fluid's force on the "
                         "structure (traction_x, traction_y). Midrange +- amplitude [frequency in Hz] over "
                         "10 <= t <= 15 s by ifed --statistics as in fsi_study.py turek_hron_periodic; the copy's lag: "
                         "the largest distance of the massive copy from the beam's nodes over the run, in fluid cells; "
