@@ -26,7 +26,7 @@ import shutil
 import subprocess
 import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from ifed_command import ifed_command  # noqa: E402
+from ifed_command import fail, ifed_command  # noqa: E402
 
 R, L, P_SOURCE = 0.15, 0.005, 10.0  # mmHg s/mL, mmHg s^2/mL, mmHg
 TAU = L / R
@@ -61,11 +61,6 @@ end
     Q = [float(r["la_Q_mL_per_s"]) for r in rows]
     p = [float(r["la_p_sampled_mmHg"]) for r in rows]
     return t, Q, p
-
-
-def fail(message):
-    print("FAIL: " + message)
-    sys.exit(1)
 
 
 def reference(t, p, dt):

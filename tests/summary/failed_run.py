@@ -18,7 +18,7 @@ import shutil
 import subprocess
 import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from ifed_command import ifed_command  # noqa: E402
+from ifed_command import fail, ifed_command  # noqa: E402
 
 SCENES = {
     "loop": """include %(src)s/parameters/disk_cavity_2d.prm
@@ -64,11 +64,6 @@ subsection Coupling
 end
 """,
 }
-
-
-def fail(message):
-    print("FAIL: " + message)
-    sys.exit(1)
 
 
 def main():

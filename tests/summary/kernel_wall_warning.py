@@ -15,7 +15,7 @@ import shutil
 import subprocess
 import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from ifed_command import ifed_command  # noqa: E402
+from ifed_command import fail, ifed_command  # noqa: E402
 
 BAND = """include %(src)s/parameters/elastic_band_2d.prm
 set Output directory = %(out)s
@@ -64,11 +64,6 @@ end
 # (scene, kernel, warned)
 CASES = [("band", "IB_4", True), ("band", "IB_3", True), ("band", "IB_6", True), ("band", "BSPLINE_3", False),
          ("band", "PIECEWISE_LINEAR", False), ("ring", "IB_4", False)]
-
-
-def fail(message):
-    print("FAIL: " + message)
-    sys.exit(1)
 
 
 def main():
