@@ -1,5 +1,6 @@
 # deal.II-style test suite: each sub-folder is a category picked up by DEAL_II_PICKUP_TESTS.
-SET(TEST_LIBRARIES ifed-lib)
+# zlib: tests/unit/structure_output decodes the VTU points (zlib comes with deal.II)
+SET(TEST_LIBRARIES ifed-lib z)
 SET(TEST_TARGET ifed-test)
 SET(TEST_MPI_RANK_LIMIT 2)
 SET(TEST_TIME_LIMIT 900)

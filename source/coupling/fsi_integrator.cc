@@ -507,7 +507,7 @@ namespace ifed
     void
     FsiIntegrator<dim>::prepare_points(const TrilinosWrappers::MPI::Vector &u,
                                        const bool                           with_surface,
-                                       std::vector<Point<dim>>            &&nodes)
+                                       std::vector<Point<dim>>            &&node_positions_known)
     {
       if (prm.interaction == "elemental")
         {
@@ -516,8 +516,8 @@ namespace ifed
           if (with_surface)
             points.X.insert(points.X.end(), surface.X.begin(), surface.X.end());
         }
-      else if (nodes.size() == node_owned_lids.size())
-        points.X = std::move(nodes);
+      else if (node_positions_known.size() == node_owned_lids.size())
+        points.X = std::move(node_positions_known);
       else
         points.X = node_positions(u);
       transfer->prepare(points.X);
@@ -667,10 +667,10 @@ namespace ifed
       interpolate_velocity(mean_velocity, half_velocity, half_velocity_history);
       displacement.add(dt, half_velocity);
       ++n_steps;
-      std::vector<Point<dim>> nodes = checked_node_positions(displacement);
+      std::vector<Point<dim>> end_positions = checked_node_positions(displacement);
       // 6. U^{n+1} at the new positions
       timer.restart();
-      prepare_points(displacement, false, std::move(nodes));
+      prepare_points(displacement, false, std::move(end_positions));
       routing_seconds += timer.wall_time();
       interpolate_velocity(v1, velocity, velocity_history);
       recent_kinetic_energy.push_back(kinetic_energy());
@@ -686,7 +686,16 @@ namespace ifed
       if (n_steps % prm.series_interval == 0 || fluid.finished())
         record();
       if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)
-        write_structure(vtu_count++);
+        try
+          {
+            write_structure(vtu_count++);
+          }
+        catch (const structure::NonPhysicalDeformation &e)
+          {
+            stop_run("Coupling: at step " + std::to_string(n_steps) + " (t = " + std::to_string(fluid.time()) +
+                     ") the structure is inverted (" + e.what() +
+                     "); reduce Fluid/Time/Time step or raise the resolution (the series so far is kept)");
+          }
     }
 
     template <int dim>
@@ -872,48 +881,50 @@ namespace ifed
       ghost_sums->PutScalar(0.0);
       double             *sums = ghost_sums->Values();
       std::vector<double> x(n), uc(n), local(n);
-      for (const auto &face : boundary_faces)
-        {
-          const auto &cell = part.local.cells[face.cell];
-          const int  *dofs = &part.local.cell_dofs[face.cell * n];
-          for (unsigned int i = 0; i < n; ++i)
-            {
-              uc[i] = du[dofs[i]];
-              x[i]  = X0[dofs[i]] + uc[i];
-            }
-          const unsigned int          id    = cell->material_id();
-          const structure::Material  &mat   = part.material(id);
-          const double                gamma = part.active_fibre_strain(id);
-          const structure::FibreFrame &frame = part.fibre_frames(cell)[0];
-          std::fill(local.begin(), local.end(), 0.0);
-          for (unsigned int q = 0; q < face.JxW.size(); ++q)
-            {
-              const double         *N  = &face.N[q * n_cell_nodes];
-              const Tensor<1, dim> *dN = &face.grad_N[q * n_cell_nodes];
-              Tensor<2, dim>        F  = unit_symmetric_tensor<dim>();
-              Point<dim>            X;
-              for (unsigned int a = 0; a < n_cell_nodes; ++a)
+      structure::on_every_rank(comm, [&]() {
+        for (const auto &face : boundary_faces)
+          {
+            const auto &cell = part.local.cells[face.cell];
+            const int  *dofs = &part.local.cell_dofs[face.cell * n];
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                uc[i] = du[dofs[i]];
+                x[i]  = X0[dofs[i]] + uc[i];
+              }
+            const unsigned int          id    = cell->material_id();
+            const structure::Material  &mat   = part.material(id);
+            const double                gamma = part.active_fibre_strain(id);
+            const structure::FibreFrame &frame = part.fibre_frames(cell)[0];
+            std::fill(local.begin(), local.end(), 0.0);
+            for (unsigned int q = 0; q < face.JxW.size(); ++q)
+              {
+                const double         *N  = &face.N[q * n_cell_nodes];
+                const Tensor<1, dim> *dN = &face.grad_N[q * n_cell_nodes];
+                Tensor<2, dim>        F  = unit_symmetric_tensor<dim>();
+                Point<dim>            X;
+                for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                  for (unsigned int c = 0; c < dim; ++c)
+                    {
+                      X[c] += N[a] * x[a * dim + c];
+                      F[c] += uc[a * dim + c] * dN[a];
+                    }
+                Tensor<2, 3> P;
+                structure::mesh_stress<dim>(mat, F, face.G.empty() ? nullptr : &face.G[q], frame, gamma,
+                                            sp.active_tension, P, nullptr, dim == 2);
+                Tensor<1, dim> T;
                 for (unsigned int c = 0; c < dim; ++c)
-                  {
-                    X[c] += N[a] * x[a * dim + c];
-                    F[c] += uc[a * dim + c] * dN[a];
-                  }
-              Tensor<2, 3> P;
-              structure::mesh_stress<dim>(mat, F, face.G.empty() ? nullptr : &face.G[q], frame, gamma,
-                                          sp.active_tension, P, nullptr, dim == 2);
-              Tensor<1, dim> T;
-              for (unsigned int c = 0; c < dim; ++c)
-                for (unsigned int d = 0; d < dim; ++d)
-                  T[c] += P[c][d] * face.normal[q][d];
-              for (unsigned int a = 0; a < n_cell_nodes; ++a)
-                for (unsigned int c = 0; c < dim; ++c)
-                  local[a * dim + c] += T[c] * N[a] * face.JxW[q];
-              surface.X.push_back(X);
-              surface.V.push_back(-face.JxW[q] * T);
-            }
-          for (unsigned int i = 0; i < n; ++i)
-            sums[dofs[i]] += local[i];
-        }
+                  for (unsigned int d = 0; d < dim; ++d)
+                    T[c] += P[c][d] * face.normal[q][d];
+                for (unsigned int a = 0; a < n_cell_nodes; ++a)
+                  for (unsigned int c = 0; c < dim; ++c)
+                    local[a * dim + c] += T[c] * N[a] * face.JxW[q];
+                surface.X.push_back(X);
+                surface.V.push_back(-face.JxW[q] * T);
+              }
+            for (unsigned int i = 0; i < n; ++i)
+              sums[dofs[i]] += local[i];
+          }
+      });
       part.export_sums(*ghost_sums, interior_load);
       interior_load.add(1.0, load);
     }

@@ -397,8 +397,8 @@ namespace ifed
       if (!fast)
         {
           b = 0;
-          for (const auto &cell : part.dof_handler.active_cell_iterators())
-            if (cell->is_locally_owned())
+          on_every_rank(part.comm, [&]() {
+            for (const auto &cell : part.local.cells)
               {
                 state.cell = cell;
                 cell->get_dof_values(u, state.displacement);
@@ -408,6 +408,7 @@ namespace ifed
                 cell->get_dof_indices(ind);
                 b.add(ind, cell_load);
               }
+          });
           b.compress(VectorOperation::add);
           return;
         }
@@ -417,20 +418,22 @@ namespace ifed
       const double *uv = u.trilinos_vector()[0], *vv = v.trilinos_vector()[0];
       sums->PutScalar(0.0);
       double *s = sums->Values();
-      for (std::size_t k = 0; k < part.local.cells.size(); ++k)
-        {
-          const int *dofs = &part.local.cell_dofs[k * n];
-          state.cell      = part.local.cells[k];
-          for (unsigned int i = 0; i < n; ++i)
-            {
-              state.displacement[i] = uv[dofs[i]];
-              state.velocity[i]     = vv[dofs[i]];
-            }
-          cell_load = 0;
-          add_cell(state, cell_load, nullptr);
-          for (unsigned int i = 0; i < n; ++i)
-            s[dofs[i]] += cell_load[i];
-        }
+      on_every_rank(part.comm, [&]() {
+        for (std::size_t k = 0; k < part.local.cells.size(); ++k)
+          {
+            const int *dofs = &part.local.cell_dofs[k * n];
+            state.cell      = part.local.cells[k];
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                state.displacement[i] = uv[dofs[i]];
+                state.velocity[i]     = vv[dofs[i]];
+              }
+            cell_load = 0;
+            add_cell(state, cell_load, nullptr);
+            for (unsigned int i = 0; i < n; ++i)
+              s[dofs[i]] += cell_load[i];
+          }
+      });
       part.export_sums(*sums, b);
     }
 

@@ -150,15 +150,11 @@ namespace ifed
     Part<dim>::import_ghosts(const TrilinosWrappers::MPI::Vector &owned_vector,
                              TrilinosWrappers::MPI::Vector       &ghosted) const
     {
-      // a local check here; the full one (SameAs: a reduction over the ranks) in debug builds only
-      AssertThrow(ghosted.trilinos_partitioner().NumMyElements() == owned_to_ghosted->TargetMap().NumMyElements() &&
-                    owned_vector.locally_owned_size() == owned.n_elements(),
-                  ExcMessage("Part::import_ghosts: the vectors must have the part's owned and ghosted layouts"));
-      Assert(ghosted.trilinos_partitioner().SameAs(owned_to_ghosted->TargetMap()) &&
-               owned_vector.trilinos_partitioner().SameAs(owned_to_ghosted->SourceMap()),
-             ExcInternalError());
+      // Epetra checks both layouts against the plan (on every rank alike)
       const int error = ghosted.trilinos_vector().Import(owned_vector.trilinos_vector(), *owned_to_ghosted, Insert);
-      AssertThrow(error == 0, ExcTrilinosError(error));
+      AssertThrow(error == 0,
+                  ExcMessage("Part::import_ghosts: the vectors must have the part's owned and ghosted layouts (Epetra "
+                             "error " + std::to_string(error) + ")"));
     }
 
     template <int dim>

@@ -101,32 +101,34 @@ namespace ifed
       const unsigned int          stress_i[6] = {0, 1, 2, 0, 0, 1}, stress_j[6] = {0, 1, 2, 1, 2, 2};
       FEValues<dim>               fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values);
       std::vector<Tensor<2, dim>> g(part.quadrature().size());
-      for (const auto &cell : part.local.cells)
-        {
-          fev.reinit(cell);
-          fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
-          const unsigned int id = cell->material_id();
-          const auto        &Gs = part.reference_gradients(cell);
-          double             J = 0, V = 0;
-          Tensor<2, 3>       J_sigma;
-          for (unsigned int q = 0; q < g.size(); ++q)
-            {
-              const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + g[q];
-              Tensor<2, 3>         P, F3 = unit_symmetric_tensor<3>();
-              for (unsigned int a = 0; a < dim; ++a)
-                for (unsigned int b = 0; b < dim; ++b)
-                  F3[a][b] = F[a][b];
-              mesh_stress<dim>(part.material(id), F, Gs.empty() ? nullptr : &Gs[q], part.fibre_frames(cell)[q],
-                               load * part.active_fibre_strain(id), load * active_tension, P, nullptr);
-              J_sigma += (P * transpose(F3)) * fev.JxW(q); // J sigma = P F^T
-              J += determinant(F) * fev.JxW(q);
-              V += fev.JxW(q);
-            }
-          const unsigned int k = cell->active_cell_index();
-          for (unsigned int s = 0; s < 6; ++s)
-            out.stress[s][k] = J_sigma[stress_i[s]][stress_j[s]] / J;
-          out.J[k] = J / V;
-        }
+      on_every_rank(part.comm, [&]() {
+        for (const auto &cell : part.local.cells)
+          {
+            fev.reinit(cell);
+            fev[FEValuesExtractors::Vector(0)].get_function_gradients(u, g);
+            const unsigned int id = cell->material_id();
+            const auto        &Gs = part.reference_gradients(cell);
+            double             J = 0, V = 0;
+            Tensor<2, 3>       J_sigma;
+            for (unsigned int q = 0; q < g.size(); ++q)
+              {
+                const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + g[q];
+                Tensor<2, 3>         P, F3 = unit_symmetric_tensor<3>();
+                for (unsigned int a = 0; a < dim; ++a)
+                  for (unsigned int b = 0; b < dim; ++b)
+                    F3[a][b] = F[a][b];
+                mesh_stress<dim>(part.material(id), F, Gs.empty() ? nullptr : &Gs[q], part.fibre_frames(cell)[q],
+                                 load * part.active_fibre_strain(id), load * active_tension, P, nullptr);
+                J_sigma += (P * transpose(F3)) * fev.JxW(q); // J sigma = P F^T
+                J += determinant(F) * fev.JxW(q);
+                V += fev.JxW(q);
+              }
+            const unsigned int k = cell->active_cell_index();
+            for (unsigned int s = 0; s < 6; ++s)
+              out.stress[s][k] = J_sigma[stress_i[s]][stress_j[s]] / J;
+            out.J[k] = J / V;
+          }
+      });
       return out;
     }
 

@@ -83,7 +83,7 @@ def main():
             s = json.load(f)
         warning = s.get("coupling_warning", "")
         in_log = "warning: kernel " + kernel in done.stdout
-        if warned != bool(warning) or warned != in_log or (warned and kernel not in warning):
+        if warned != bool(warning) or warned != in_log or (warned and not warning.startswith("kernel %s " % kernel)):
             fail("%s, %s: expected %s, summary <%s>, in the log: %s" %
                  (scene, kernel, "a warning" if warned else "none", warning, in_log))
         print("%s, %s: %s" % (scene, kernel, "warned" if warned else "no warning"))

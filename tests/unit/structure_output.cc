@@ -6,7 +6,10 @@
 // (1e-10 relative to |sigma|: sums of a few dozen terms of size |P|); the
 // files: the PVTU lists one piece per rank, each piece holds its rank's
 // cells and names the fields (displacement, the caller's velocity, J,
-// stress, material, rank, fibres), the PVD lists every call with its time.
+// stress, material, rank, fibres), the PVD lists every call with its time;
+// the points of the deformed output (zlib-compressed Float32, decoded here)
+// are F X of the unit box and span it (F^-1 x within 1e-6 of [0, 1]^dim:
+// float32 round-off), those of the reference output the box itself.
 #include "../tests.h"
 #include "structure_helpers.h"
 
@@ -19,7 +22,9 @@
 #include <ifed/structure/part.h>
 #include <ifed/structure/part_output.h>
 
+#include <cstring>
 #include <sys/stat.h>
+#include <zlib.h>
 
 using namespace dealii;
 using namespace ifed::structure;
@@ -29,6 +34,93 @@ using ifed_tests::read_file;
 
 namespace
 {
+  /** Base64 (RFC 4648) to bytes, up to the first padding character. */
+  std::vector<unsigned char>
+  base64(const std::string &text)
+  {
+    const std::string          table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::vector<unsigned char> out;
+    unsigned int               bits = 0, n = 0;
+    for (const char c : text)
+      {
+        const auto v = table.find(c);
+        if (v == std::string::npos)
+          break;
+        bits = ((bits << 6) | v) & 0xffffff;
+        n += 6;
+        if (n >= 8)
+          {
+            n -= 8;
+            out.push_back((bits >> n) & 0xff);
+          }
+      }
+    return out;
+  }
+
+  /**
+   * The points of a VTU piece written by deal.II (one zlib block of
+   * Float32: a header of four 32-bit counts, then the compressed data, each
+   * base64-encoded), 3 coordinates each; empty if the layout differs.
+   */
+  std::vector<float>
+  vtu_points(const std::string &vtu)
+  {
+    const auto array = vtu.find("<DataArray", vtu.find("<Points>"));
+    if (array == std::string::npos)
+      return {};
+    const auto  begin = vtu.find('>', array) + 1, end = vtu.find("</DataArray>", begin);
+    std::string text;
+    for (const char c : vtu.substr(begin, end - begin))
+      if (!std::isspace(static_cast<unsigned char>(c)))
+        text += c;
+    const std::vector<unsigned char> header = base64(text.substr(0, 24));
+    if (header.size() != 16 || text.size() < 24)
+      return {};
+    std::uint32_t counts[4];
+    std::memcpy(counts, header.data(), 16);
+    if (counts[0] != 1)
+      return {};
+    const std::vector<unsigned char> data = base64(text.substr(24));
+    std::vector<float>               points(counts[1] / sizeof(float));
+    uLongf                           size = counts[1];
+    if (data.size() < counts[3] ||
+        uncompress(reinterpret_cast<Bytef *>(points.data()), &size, data.data(), counts[3]) != Z_OK ||
+        size != counts[1])
+      return {};
+    return points;
+  }
+
+  /** Whether F^-1 x of every point lies in [0, 1]^dim within 1e-6 and the points reach 0 and 1 along each axis. */
+  template <int dim>
+  bool
+  spans_image_of_unit_box(const std::vector<float> &points, const Tensor<2, dim> &F)
+  {
+    if (points.empty())
+      return false;
+    const Tensor<2, dim> F_inverse = invert(F);
+    double               lo[dim], hi[dim];
+    for (unsigned int d = 0; d < dim; ++d)
+      lo[d] = 1, hi[d] = 0;
+    for (std::size_t p = 0; p + 2 < points.size(); p += 3)
+      {
+        Tensor<1, dim> x;
+        for (unsigned int d = 0; d < dim; ++d)
+          x[d] = points[p + d];
+        const Tensor<1, dim> X = F_inverse * x;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            if (X[d] < -1e-6 || X[d] > 1 + 1e-6)
+              return false;
+            lo[d] = std::min(lo[d], X[d]);
+            hi[d] = std::max(hi[d], X[d]);
+          }
+      }
+    bool spans = true;
+    for (unsigned int d = 0; d < dim; ++d)
+      spans = spans && lo[d] < 1e-6 && hi[d] > 1 - 1e-6;
+    return spans;
+  }
+
   template <int dim>
   void
   check(const unsigned int degree)
@@ -60,7 +152,8 @@ namespace
       v(part.owned, part.relevant, part.comm);
     VectorTools::interpolate(*part.mapping, part.dof_handler, Homogeneous<dim>(F), owned);
     u = owned;
-    v = owned; // any nodal field
+    owned *= 2.0;
+    v = owned; // a nodal field other than u
 
     // the reference: the law at F (plane strain: F_33 = 1)
     Tensor<2, 3> F3 = unit_symmetric_tensor<3>();
@@ -98,21 +191,31 @@ namespace
     bool               files = output.records.size() == 2 && output.records[1].first == 0.5;
     if (Utilities::MPI::this_mpi_process(part.comm) == 0 && files)
       {
-        const std::string pvtu = read_file(dir + "/" + output.records[1].second);
-        files                  = count_of(pvtu, "<Piece ") == ranks && count_of(read_file(dir + "/structure.pvd"), "<DataSet ") == 2;
-        unsigned int n_cells   = 0;
-        for (std::size_t at = pvtu.find("Source=\""); at != std::string::npos; at = pvtu.find("Source=\"", at + 1))
+        files = count_of(read_file(dir + "/structure.pvd"), "<DataSet ") == 2;
+        // record 0 on the reference mesh (X), record 1 on the deformed one (F X)
+        for (unsigned int r = 0; r < 2; ++r)
           {
-            const std::string piece = read_file(dir + "/" + pvtu.substr(at + 8, pvtu.find('"', at + 8) - at - 8));
-            for (const std::string name : {"displacement", "velocity", "\"J\"", "stress_xx", "stress_xy",
-                                           "material_id", "rank", "fibre_x"})
-              files = files && piece.find(name) != std::string::npos;
-            const auto cells_at = piece.find("NumberOfCells=\"");
-            if (cells_at != std::string::npos)
-              n_cells += std::stoi(piece.substr(cells_at + 15));
+            const std::string pvtu    = read_file(dir + "/" + output.records[r].second);
+            unsigned int      n_cells = 0;
+            std::vector<float> points; // of all pieces
+            files                     = files && count_of(pvtu, "<Piece ") == ranks;
+            for (std::size_t at = pvtu.find("Source=\""); at != std::string::npos; at = pvtu.find("Source=\"", at + 1))
+              {
+                const std::string piece = read_file(dir + "/" + pvtu.substr(at + 8, pvtu.find('"', at + 8) - at - 8));
+                for (const std::string name : {"displacement", "velocity", "\"J\"", "stress_xx", "stress_xy",
+                                               "material_id", "rank", "fibre_x"})
+                  files = files && piece.find(name) != std::string::npos;
+                const std::vector<float> p = vtu_points(piece);
+                files                      = files && !p.empty();
+                points.insert(points.end(), p.begin(), p.end());
+                const auto cells_at = piece.find("NumberOfCells=\"");
+                if (cells_at != std::string::npos)
+                  n_cells += std::stoi(piece.substr(cells_at + 15));
+              }
+            // deal.II's patches: at least one VTU cell per mesh cell (P2: the patch's subdivision)
+            files = files && n_cells >= part.tria.n_global_active_cells() &&
+                    spans_image_of_unit_box<dim>(points, r == 0 ? unit_symmetric_tensor<dim>() : F);
           }
-        // deal.II's patches: one VTU cell per mesh cell (P2: its subdivision into the patch's cells)
-        files = files && n_cells >= part.tria.n_global_active_cells();
       }
     files = Utilities::MPI::min(int(files), part.comm) > 0;
     deallog << dim << "D P" << degree << ": |J - det F| < 1e-12: " << (J_error < 1e-12 ? "yes" : "NO")

@@ -130,13 +130,14 @@ namespace ifed
        * The interaction points at the positions X + @p u (the nodes, or the
        * elemental quadrature points), routed with their stencils
        * (MacTransfer::prepare): the spread and the interpolations that
-       * follow work on them. @p nodes: the node positions X + @p u when
-       * already computed (the nodal coupling's points; empty: computed here).
+       * follow work on them. @p node_positions_known: the node positions
+       * X + @p u when already computed (the nodal coupling's points; empty:
+       * computed here).
        */
       void
       prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u,
-                     bool                                         with_surface = false,
-                     std::vector<Point<dim>>                    &&nodes        = {});
+                     bool                                         with_surface         = false,
+                     std::vector<Point<dim>>                    &&node_positions_known = {});
       /** The last solution but one of a mass solve repeated every step (first guesses by extrapolation). */
       struct SolveHistory
       {

@@ -22,6 +22,30 @@ namespace ifed
 {
   namespace structure
   {
+    /**
+     * Run @p body on this rank; if it throws NonPhysicalDeformation on any
+     * rank, throw it on every rank after the reduction (the message of the
+     * failing rank there, "on another rank" elsewhere), so that the
+     * collective calls after it are reached by all ranks or by none.
+     * Collective.
+     */
+    template <class Body>
+    void
+    on_every_rank(const MPI_Comm comm, const Body &body)
+    {
+      std::string failure;
+      try
+        {
+          body();
+        }
+      catch (const NonPhysicalDeformation &e)
+        {
+          failure = e.what();
+        }
+      if (Utilities::MPI::max(int(!failure.empty()), comm) > 0)
+        throw NonPhysicalDeformation(failure.empty() ? "an inverted element on another rank" : failure);
+    }
+
     /** What a force contribution sees on one locally owned cell. */
     template <int dim>
     struct CellState
