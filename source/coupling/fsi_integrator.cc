@@ -1224,8 +1224,8 @@ namespace ifed
       if (!sp.write_vtu || !fp.write_vtu)
         return;
       TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm), v(part.owned, part.relevant, comm);
-      u = displacement;
-      v = velocity;
+      part.import_ghosts(displacement, u);
+      part.import_ghosts(velocity, v);
       output.write(u, fluid.time(), index, true, 1.0, sp.active_tension, {{"velocity", &v}});
     }
 

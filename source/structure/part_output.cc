@@ -74,7 +74,7 @@ namespace ifed
           du = u;
           x.add(1.0, du);
           chi.reinit(part.owned, part.relevant, part.comm);
-          chi   = x;
+          part.import_ghosts(x, chi);
           moved = std::make_unique<MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector>>(part.dof_handler, chi);
         }
       data_out.build_patches(deformed ? *moved : *part.mapping, part.parameters.degree);
