@@ -16,6 +16,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py turek_hron_periodic  # the periodic cases: CFD3 (rigid body) and FSI3 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_fine  # FSI3 at 768 x 128 to t = 6 s on 2 ranks (~35 min)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined  # CFD2 and FSI3 on a coarse grid with a refined box (~1 h)
+  python3 contrib/benchmarks/fsi_study.py turek_hron_refined_fine  # FSI3 at 1.6 mm: a box 8x around the structure (~2 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined_cost  # FSI3 per step: uniform 768 x 128 against the box, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py extremes # stiff (chordae) and large-Re disks in the cavity: converge, or stop naming the cause
   python3 contrib/benchmarks/fsi_study.py turek_hron_fsi2  # FSI2 (rho_s = 10 rho_f) at 192 x 32 and 384 x 64 to t = 15 s, springs 25-200 Hz (~20 min)
@@ -24,6 +25,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py coupling # the ring at equilibrium: nodal against elemental (consistent) over N
   python3 contrib/benchmarks/fsi_study.py tension  # IBAMR ex0 (ring of linear fibres): smooth and sharp case, nodal and elemental, over N
   python3 contrib/benchmarks/fsi_study.py ibamr    # the issue's IBAMR configurations (ex0, ex4): cost per step and its parts, 1 and 2 ranks
+  python3 contrib/benchmarks/fsi_study.py points   # elemental rule by degree (IBAMR's) against by spacing: ex0 errors over N, ex4
   python3 contrib/benchmarks/fsi_study.py scaling  # 1 against 2 ranks in interleaved pairs: ex0 and the 3D sphere in the cavity
   python3 contrib/benchmarks/fsi_study.py leak     # ex0 smooth: mesh factor 0.25-4, nodal and elemental: area drift, pressure jump
   python3 contrib/benchmarks/fsi_study.py trade    # ex0 smooth: N x mesh factor x kernel x coupling, error against cost, Pareto front
@@ -870,6 +872,31 @@ def turek_hron_refined():
                         % (TH_CFD2["drag"], TH_CFD2["lift"]))
 
 
+def turek_hron_refined_fine():
+    """FSI3 at h = 1.6 mm near the structure: 192 x 32 with a box 8x around the cylinder and the beam only
+    (coarse cells [9, 56) x [8, 24)), P2 of size 0.0025 m (the mesh factor of the 3.2 mm run), dt = 2.5e-5 s
+    (the 3.2 mm run's 5e-5 halved with h); one rank, ~2 h."""
+    name = "fsi_th_fsi3_refined_r8"
+    overrides = {"Structure/Write VTU": "false", "Fluid/Output/Write VTU": "false", "Coupling/Averages from": "4",
+                 "Structure/Mesh/Mesh size": "0.0025", "Fluid/Time/Time step": "2.5e-5",
+                 "Fluid/Refinement/Ratio": "8", "Fluid/Refinement/Box lower": "0.1153125, 0.1025",
+                 "Fluid/Refinement/Box upper": "0.7175, 0.3075", "Fluid/Output/Series interval": "40",
+                 "Coupling/Series interval": "40"}
+    s, wall, _ = ifedrun.run("turek_hron_fsi3_refined.prm", overrides, name, timeout=6 * 3600)
+    rows = [["FSI3", "192 x 32, box 8x over [0.115, 0.718] x [0.103, 0.308]", "0.001602", "2.5e-5"] +
+            periodic_cells(s, name, 4, TIP_AND_FORCES) + [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)],
+            ["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
+                                                                                    "lift")] + ["", "", ""]]
+    ifedrun.write_table("fsi_study.py", "turek_hron_refined_fine", "fsi_turek_hron_refined_fine",
+                        ["case", "grid", "h near the body (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)",
+                         "lift (N/m)", "ms per step", "wall (s)", "status"], rows,
+                        "Turek & Hron 2006 FSI3 (parameters/turek_hron_fsi3_refined.prm) at h = 1.6 mm near the "
+                        "structure: the coarse 192 x 32 grid (12.8 mm) with a box refined 8x around the cylinder and "
+                        "the beam, nodal, BSPLINE_3, P2 structure of size 0.0025 m, one rank; statistics over "
+                        "4 <= t <= 6 s as in fsi_study.py turek_hron_periodic. The 3.2 mm run is in the table "
+                        "fsi_turek_hron_refined.")
+
+
 def extremes_case(overrides, name):
     """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) with @overrides, one rank."""
     base = {"Fluid/Output/Write VTU": "false", "Structure/Write VTU": "false"}
@@ -1133,6 +1160,9 @@ def ibamr():
            "Coupling/Mass matrix": "consistent"}
     cases.append(("ex4 disk, 64^2, mesh factor 2, elemental", 10.8, lambda r, k: ifedrun.run(
         "disk_cavity_2d.prm", ex4, "fsi_ibamr_ex4_np%d_%d" % (r, k), ranks=r)))
+    spaced4 = dict(ex4, **{"Coupling/Interaction points": "spacing"})
+    cases.append(("ex4 disk, 64^2, mesh factor 2, elemental, points by spacing", 10.8, lambda r, k: ifedrun.run(
+        "disk_cavity_2d.prm", spaced4, "fsi_ibamr_ex4s_np%d_%d" % (r, k), ranks=r)))
     nodal4 = dict(ex4)
     nodal4["Coupling/Interaction"] = "nodal"
     cases.append(("ex4 disk, 64^2, mesh factor 2, nodal", 10.8, lambda r, k: ifedrun.run(
@@ -1155,8 +1185,58 @@ def ibamr():
                         "dt, kernel and coupling: ex0 = parameters/ring_tension_2d.prm at 128^2 (P2 triangles of 4h "
                         "along the ring for IBAMR's QUAD9 at mesh factor 4, 32 steps); ex4 = parameters/"
                         "disk_cavity_2d.prm with Source = polar_disk of edge 2h (IBAMR: Triangle's TRI6 of edge "
-                        "~2h), 256 steps of h/32. Medians of three runs of each part (summary.json); coupling = "
+                        "~2h), 256 steps of h/32; points by spacing: Coupling/Interaction points = spacing (fsi_study.py "
+                        "points). Medians of three runs of each part (summary.json); coupling = "
                         "force + routing + spread + interpolation.")
+
+
+def points():
+    """The elemental rule by degree (IBAMR's) against the rule by spacing (Coupling/Interaction points): IBAMR's
+    ex0 (smooth and sharp, mesh factor 4, point density 2) over N, and ex4 (disk in the cavity, point density 3)."""
+    import math
+    rows = []
+    keys = ["velocity_error_l2", "pressure_error_l1", "pressure_error_linf"]
+    for case in ("smooth", "sharp"):
+        for rule in ("degree", "spacing"):
+            previous = None
+            for n in (32, 64, 128, 256):
+                s, wall, _ = tension_case(n, case, "elemental", 4, name="fsi_points_%s_%s_n%d" % (case, rule, n),
+                                          extra={"Coupling/Interaction points": rule})
+                e = [s.get(k) for k in keys]
+                row = ["ex0 " + case, rule, "%d^2" % n, fmt(s.get("elemental_points"))]
+                for k in range(len(keys)):
+                    order = ""
+                    if previous is not None and e[k] and previous[k]:
+                        order = " (%s)" % fmt(math.log(previous[k] / e[k], 2), 2)
+                    row.append(fmt(e[k]) + order)
+                previous = e
+                coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)
+                rows.append(row + [fmt(s.get("enclosed_area_drift_max")), fmt(coupling * 1e3),
+                                   fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
+    for rule in ("degree", "spacing"):
+        # ex4 as in fsi_study.py ibamr, to t = 2 (the disk's first passage near the lid)
+        ex4 = {"Structure/Mesh/Source": "polar_disk", "Structure/Mesh/Mesh size": "0.03125",
+               "Structure/Write VTU": "false", "Fluid/Output/Write VTU": "false",
+               "Fluid/Time/Time step": "0.00048828125", "Coupling/Kernel": "IB_4",
+               "Coupling/Interaction": "elemental", "Coupling/Point density": "3",
+               "Coupling/Mass matrix": "consistent", "Coupling/Interaction points": rule}
+        s, wall, _ = ifedrun.run("disk_cavity_2d.prm", ex4, "fsi_points_ex4_%s" % rule)
+        coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)
+        rows.append(["ex4 to t = 2", rule, "64^2", fmt(s.get("elemental_points")), "", "", "",
+                     fmt(s.get("structure_area_drift_max")), fmt(coupling * 1e3),
+                     fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
+    ifedrun.write_table("fsi_study.py", "points", "fsi_points",
+                        ["case", "interaction points", "grid", "points", "u L2", "p L1", "p Linf",
+                         "area drift", "coupling ms per step", "fluid ms per step", "status"], rows,
+                        "The elemental coupling's rule per element with m points per direction: degree (a rule "
+                        "exact to 2m - 1 where a symmetric one exists, as IBAMR's Gauss rules) against spacing "
+                        "(the fewest points of a symmetric rule exact to degree 4 with at least m^2/2 points). "
+                        "ex0 = parameters/ring_tension_2d.prm (IBAMR's ex0: P2 at mesh factor 4, IB_4, point "
+                        "density 2, dt = h/4, N/2 steps; exact u = 0 and piecewise p; area drift: the enclosed "
+                        "area's); ex4 = parameters/disk_cavity_2d.prm with a polar_disk of edge 2h, IB_4, point "
+                        "density 3, dt = h/32 to t = 2 (area drift: the structure's). Coupling = force + routing "
+                        "+ spread + interpolation. One run each, one rank; orders (parentheses) against the "
+                        "previous grid.")
 
 
 def scaling():
@@ -1253,4 +1333,5 @@ if __name__ == "__main__":
      "stability": stability, "band": band, "turek_hron": turek_hron,
      "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,
      "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_trade": turek_hron_trade, "turek_hron_fsi2": turek_hron_fsi2, "turek_hron_fine": turek_hron_fine, "turek_hron_refined": turek_hron_refined,
+     "turek_hron_refined_fine": turek_hron_refined_fine, "points": points,
      "turek_hron_refined_cost": turek_hron_refined_cost, "leak": leak}[study]()

@@ -417,35 +417,48 @@ namespace ifed
             }
           const std::size_t   n_sums = std::size_t(extent[0]) * extent[1] * extent[2];
           std::vector<double> sums(n_sums, 0.0);
-          auto                add    = [&](Index3 ci, const double value) {
-            if (spans[c])
-              ci[c] = (ci[c] + extent[c]) % extent[c];
-            for (unsigned int d = 0; d < dim; ++d)
-              if (ci[d] < 0 || ci[d] >= extent[d])
-                return;
-            sums[std::size_t(ci[0]) + std::size_t(extent[0]) * (ci[1] + std::size_t(extent[1]) * ci[2])] += value;
-          };
-          Index3 b, e;
+          Index3              b, e;
           Fl.owned_range(int(c), b, e);
+          // per direction, each owned fine index's offset m from its coarse
+          // face and the strides of its slot in sums (-1: outside), and along
+          // c the slot of the next coarse face (the hat's other end)
+          std::array<std::vector<int>, 3> offset;
+          std::array<std::vector<long>, 3> slot, slot_up;
+          long stride = 1;
+          for (unsigned int d = 0; d < 3; ++d)
+            {
+              auto strided = [&](int ci) -> long {
+                if (spans[c] && d == c)
+                  ci = (ci + extent[c]) % extent[c];
+                return ci < 0 || ci >= extent[d] ? -1 : ci * stride;
+              };
+              for (int i = b[d]; i < e[d]; ++i)
+                {
+                  const int ci = box_begin[d] + i / r - first[d];
+                  offset[d].push_back(d < dim ? i % r : 0);
+                  slot[d].push_back(strided(ci));
+                  slot_up[d].push_back(strided(d == c ? ci + 1 : ci));
+                }
+              stride *= extent[d];
+            }
+          auto add = [&](const long sx, const long sy, const long sz, const double value) {
+            if (sx >= 0 && sy >= 0 && sz >= 0)
+              sums[std::size_t(sx + sy + sz)] += value;
+          };
           for (int k = b[2]; k < e[2]; ++k)
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
                 {
-                  const Index3 fi{{i, j, k}};
-                  const int    m = fi[c] % r;
+                  const Index3 l{{i - b[0], j - b[1], k - b[2]}};
+                  const int    m = offset[c][l[c]];
                   if (!force && m != 0)
                     continue;
-                  Index3 ci{{0, 0, 0}};
-                  for (unsigned int d = 0; d < dim; ++d)
-                    ci[d] = box_begin[d] + fi[d] / r - first[d];
                   const double v = from[c][Fl.index(i, j, k)] * across;
                   // force: the hat (r - m) / r of the fine face's offset m from coarse face ci
-                  add(ci, force ? v * (r - m) : v);
+                  add(slot[0][l[0]], slot[1][l[1]], slot[2][l[2]], force ? v * (r - m) : v);
                   if (force && m > 0)
-                    {
-                      ci[c] += 1;
-                      add(ci, v * m);
-                    }
+                    add(c == 0 ? slot_up[0][l[0]] : slot[0][l[0]], c == 1 ? slot_up[1][l[1]] : slot[1][l[1]],
+                        c == 2 ? slot_up[2][l[2]] : slot[2][l[2]], v * m);
                 }
           MPI_Allreduce(MPI_IN_PLACE, sums.data(), int(sums.size()), MPI_DOUBLE, MPI_SUM, comm);
           Cl.owned_range(int(c), b, e);
@@ -472,15 +485,20 @@ namespace ifed
             const double               volume = std::pow(grid ? fine->cell_size() : coarse.cell_size(), dim);
             Index3                     b, e;
             L.owned_range(int(c), b, e);
+            double total = 0, magnitude = 0;
             for (int k = b[2]; k < e[2]; ++k)
               for (int j = b[1]; j < e[1]; ++j)
-                for (int i = b[0]; i < e[0]; ++i)
-                  {
-                    const double v = f[L.index(i, j, k)] * volume;
-                    sums[3 * c + grid] += v;
-                    if (grid)
-                      sums[3 * c + 2] += std::abs(v);
-                  }
+                {
+                  const double *row = f.data() + L.index(b[0], j, k);
+                  for (int i = 0; i < e[0] - b[0]; ++i)
+                    {
+                      total += row[i];
+                      magnitude += std::abs(row[i]);
+                    }
+                }
+            sums[3 * c + grid] = total * volume;
+            if (grid)
+              sums[3 * c + 2] = magnitude * volume;
           }
       MPI_Allreduce(MPI_IN_PLACE, sums.data(), int(sums.size()), MPI_DOUBLE, MPI_SUM, comm);
       for (unsigned int c = 0; c < dim; ++c)

@@ -1,9 +1,11 @@
 // ifed-heart: tissue laws, evaluated once as a templated energy and
-// differentiated twice by Sacado forward-mode AD.
+// differentiated twice by Sacado forward-mode AD (St Venant-Kirchhoff's stress
+// also in closed form, checked against the AD).
 #include <ifed/base/exceptions.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/material.h>
 #include <ifed/structure/volumetric_energy.h>
+#include <deal.II/base/symmetric_tensor.h>
 
 #include <Sacado.hpp>
 
@@ -153,8 +155,11 @@ namespace ifed
                 }
           }
 
-        const N J23   = power<N>(J, -2.0 / 3.0);
-        const N I1bar = J23 * (CE[0][0] + CE[1][1] + CE[2][2]);
+        // the modified invariant, for the laws built on it (the power of J is
+        // most of the cost of a plane-strain St Venant-Kirchhoff stress)
+        const bool isochoric = m.law != Law::st_venant_kirchhoff && m.law != Law::linear_fibres;
+        const N    J23       = isochoric ? N(power<N>(J, -2.0 / 3.0)) : N(1.0);
+        const N    I1bar     = J23 * (CE[0][0] + CE[1][1] + CE[2][2]);
 
         N W = 0.0;
         switch (m.law)
@@ -260,7 +265,8 @@ namespace ifed
               }
           }
 
-        W += VolumetricEnergy::energy(m.beta, J);
+        if (m.beta != 0.0)
+          W += VolumetricEnergy::energy(m.beta, J);
 
         // Active stress S_a = T_a f0 (x) f0  <=>  W_a = T_a/2 (I4f - 1),
         // with the total (not elastic) I4f, as in Land et al. 2015.
@@ -660,12 +666,33 @@ namespace ifed
     }
 
     Tensor<2, 3>
+    Material::st_venant_kirchhoff_stress(const Tensor<2, 3> &F, const bool in_plane_only) const
+    {
+      // P = F (lambda tr(E) I + 2 a E), the derivative of the energy above in
+      // closed form (the law's stress in the FSI benchmarks is its hot path;
+      // the unit test material_derivatives checks it against the energy)
+      const double J = determinant(F);
+      if (!(J > 0.0) || !std::isfinite(J))
+        throw NonPhysicalDeformation("non-physical deformation: det F = " + std::to_string(J));
+      const Tensor<2, 3> E = 0.5 * (transpose(F) * F - unit_symmetric_tensor<3>());
+      Tensor<2, 3>       P = F * (parameters.lambda * trace(E) * unit_symmetric_tensor<3>() + 2.0 * parameters.a * E);
+      if (in_plane_only)
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            if (i == 2 || j == 2)
+              P[i][j] = 0.0;
+      return P;
+    }
+
+    Tensor<2, 3>
     Material::stress(const Tensor<2, 3> &F,
                      const FibreFrame   &frame,
                      const double        gamma_f,
                      const double        active_tension,
                      const bool          in_plane_only) const
     {
+      if (parameters.law == Law::st_venant_kirchhoff && gamma_f == 0.0 && active_tension == 0.0)
+        return st_venant_kirchhoff_stress(F, in_plane_only);
       if (in_plane_only)
         {
           Mat3<AD_plane> Fp;

@@ -178,18 +178,30 @@ main()
                 << ' ' << err_obj << ' ' << err_plane << std::endl;
     }
 
-  // St Venant-Kirchhoff against its closed form P = F (lambda tr(E) I + 2 mu E)
-  // at random F (exact arithmetic up to round-off: 1e-12 relative)
+  // St Venant-Kirchhoff: its stress (in closed form, P = F (lambda tr(E) I
+  // + 2 mu E)) against the automatic derivative of its energy, in 3D and in
+  // plane strain, at random F (the same value up to round-off: 1e-12 relative)
   {
     const MaterialParameters &p = cases.back().second;
     const Material            mat(p);
     double                    err = 0;
     for (unsigned int trial = 0; trial < 5; ++trial)
       {
-        const Tensor<2, 3>           F = random_F(0.2);
-        const Tensor<2, 3>           E = 0.5 * (transpose(F) * F - unit_symmetric_tensor<3>());
-        const Tensor<2, 3>           P = F * (p.lambda * trace(E) * unit_symmetric_tensor<3>() + 2 * p.a * E);
+        Tensor<2, 3> F = random_F(0.2), P;
+        Tensor<4, 3> A;
+        if (trial % 2)
+          for (unsigned int i = 0; i < 3; ++i)
+            for (unsigned int j = 0; j < 3; ++j)
+              F[i][j] = i < 2 && j < 2 ? F[i][j] : double(i == j);
+        mat.stress_and_tangent(F, random_frame(), 0, 0, P, A);
         err = std::max(err, (mat.stress(F, random_frame(), 0, 0) - P).norm() / P.norm());
+        if (trial % 2)
+          {
+            Tensor<2, 3> in_plane = P;
+            for (unsigned int i = 0; i < 3; ++i)
+              in_plane[i][2] = in_plane[2][i] = 0;
+            err = std::max(err, (mat.stress(F, random_frame(), 0, 0, true) - in_plane).norm() / P.norm());
+          }
       }
     deallog << "st_venant_kirchhoff: P = F (lambda tr(E) I + 2 mu E) " << (err < 1e-12 ? "ok" : "FAILED")
             << std::endl;
