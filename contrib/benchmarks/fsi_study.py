@@ -17,6 +17,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py turek_hron_fine  # FSI3 at 768 x 128 to t = 6 s on 2 ranks (~35 min)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined  # CFD2 and FSI3 on a coarse grid with a refined box (~1 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined_fine  # FSI3 at 1.6 mm: a box 8x around the structure (~2 h)
+  python3 contrib/benchmarks/fsi_study.py turek_hron_fsi1_refined  # FSI1 at 3.2 mm: 192 x 32 with a box 4x, to t = 60 s (~1 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined_cost  # FSI3 per step: uniform 768 x 128 against the box, 1 and 2 ranks
   python3 contrib/benchmarks/fsi_study.py extremes # stiff (chordae) and large-Re disks in the cavity: converge, or stop naming the cause
   python3 contrib/benchmarks/fsi_study.py turek_hron_fsi2  # FSI2 (rho_s = 10 rho_f) at 192 x 32 and 384 x 64 to t = 15 s, springs 25-200 Hz (~20 min)
@@ -897,6 +898,33 @@ def turek_hron_refined_fine():
                         "fsi_turek_hron_refined.")
 
 
+def turek_hron_fsi1_refined():
+    """FSI1 at h = 3.2 mm near the structure: 192 x 32 with [0, 1.025] x [0, 0.41] m refined 4x, P2 of size 0.005 m,
+    dt = 2e-4 s (the 6.4 mm run's 4e-4 halved with h), to t = 60 s; one rank, ~1 h."""
+    name = "fsi_th_fsi1_refined"
+    overrides = {"Structure/Write VTU": "false", "Fluid/Output/Write VTU": "false", "Fluid/Cells": "192, 32",
+                 "Structure/Mesh/Mesh size": "0.005", "Fluid/Time/Time step": "2e-4", "Fluid/Time/End time": "60",
+                 "Coupling/Averages from": "55", "Fluid/Refinement/Ratio": "4",
+                 "Fluid/Refinement/Box lower": "0, 0", "Fluid/Refinement/Box upper": "1.025, 0.41",
+                 "Fluid/Output/Series interval": "50", "Coupling/Series interval": "50"}
+    s, wall, _ = ifedrun.run("turek_hron_fsi1.prm", overrides, name, timeout=6 * 3600)
+    tip = lambda key, ref: relative(s.get(key, 0) * 1e3, ref) + " ±%.2g" % (s.get(key + "_amplitude", 0) * 1e3)
+    rows = [["FSI1", "192 x 32, box 4x", "0.003203", "2e-4", tip("A_ux", TH_FSI1["u_x(A)"]),
+             tip("A_uy", TH_FSI1["u_y(A)"]), relative(-s.get("structure_force_x_mean"), TH_FSI1["drag"]),
+             relative(-s.get("structure_force_y_mean"), TH_FSI1["lift"]), fmt(step_seconds(s) * 1e3), fmt(wall),
+             status(s)],
+            ["FSI1 reference", "", "", ""] + ["%g" % TH_FSI1[k] for k in ("u_x(A)", "u_y(A)", "drag", "lift")] +
+            ["", "", ""]]
+    ifedrun.write_table("fsi_study.py", "turek_hron_fsi1_refined", "fsi_turek_hron_fsi1_refined",
+                        ["case", "grid", "h near the body (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)",
+                         "lift (N/m)", "ms per step", "wall (s)", "status"], rows,
+                        "Turek & Hron 2006 FSI1 (parameters/turek_hron_fsi1.prm) at h = 3.2 mm near the structure: "
+                        "192 x 32 with [0, 1.025] x [0, 0.41] m refined 4x (Fluid/Refinement), nodal, BSPLINE_3, P2 "
+                        "structure of size 0.005 m, one rank; as in fsi_study.py turek_hron: the tip at t = 60 s +- "
+                        "half its range over 55 <= t <= 60 s, forces averaged over 55 <= t <= 60 s. The uniform "
+                        "192 x 32 and 384 x 64 grids are in the table fsi_turek_hron.")
+
+
 def extremes_case(overrides, name):
     """The disk in the lid-driven cavity (parameters/disk_cavity_2d.prm) with @overrides, one rank."""
     base = {"Fluid/Output/Write VTU": "false", "Structure/Write VTU": "false"}
@@ -997,11 +1025,18 @@ def turek_hron_refined_cost():
             parts = [s.get(k, 0) * 1e3 for k in STEP_KEYS]
             per_step = sum(parts)
             cells = s.get("fluid_cells", 0) + s.get("level1_fluid_cells", 0)
+            # the fluid part split: the coarse grid's step, the box's, the transfers between them
+            split = ""
+            if "level1_fluid_step_seconds" in s:
+                split = "%s + %s + %s" % (fmt(s.get("fluid_step_seconds", 0) * 1e3),
+                                          fmt(s.get("level1_fluid_step_seconds", 0) * 1e3),
+                                          fmt(s.get("refinement_transfer_seconds_per_step", 0) * 1e3))
             rows.append([grid, str(ranks), fmt(cells)] + [fmt(v) for v in parts] +
-                        [fmt(per_step), fmt(per_step * 1e-3 / 5e-5), fmt(wall), status(s)])
+                        [split, fmt(per_step), fmt(per_step * 1e-3 / 5e-5), fmt(wall), status(s)])
     ifedrun.write_table("fsi_study.py", "turek_hron_refined_cost", "fsi_turek_hron_refined_cost",
                         ["grid", "ranks", "fluid cells", "force", "routing", "spread", "fluid", "interpolation",
-                         "ms per step", "s per simulated s", "wall (s)", "status"], rows,
+                         "fluid: coarse + box + transfers", "ms per step", "s per simulated s", "wall (s)", "status"],
+                        rows,
                         "Turek & Hron FSI3 at h = 3.2 mm near the structure (nodal, BSPLINE_3, P2 of size 0.005 m, "
                         "dt = 5e-5 s) to t = 0.25 s: the uniform 768 x 128 grid (parameters/turek_hron_fsi3.prm) "
                         "against 192 x 32 with the box [0, 1.025] x [0, 0.41] m refined 4x "
@@ -1225,16 +1260,31 @@ def points():
         rows.append(["ex4 to t = 2", rule, "64^2", fmt(s.get("elemental_points")), "", "", "",
                      fmt(s.get("structure_area_drift_max")), fmt(coupling * 1e3),
                      fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
+    for rule in ("degree", "spacing"):
+        # 3D: the stretched spherical shell as shipped (32^3, P2 tetrahedra, point density 2, 8 steps)
+        s, wall, _ = ifedrun.run("shell_equilibrium_3d.prm", {"Structure/Write VTU": "false",
+                                                              "Fluid/Output/Write VTU": "false",
+                                                              "Coupling/Interaction": "elemental",
+                                                              "Coupling/Mass matrix": "consistent",
+                                                              "Coupling/Interaction points": rule},
+                                 "fsi_points_shell_%s" % rule)
+        coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)
+        rows.append(["shell 3D", rule, "32^3", fmt(s.get("elemental_points"))] +
+                    [fmt(s.get(k)) for k in keys] +
+                    [fmt(s.get("enclosed_volume_drift_max")), fmt(coupling * 1e3),
+                     fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
     ifedrun.write_table("fsi_study.py", "points", "fsi_points",
                         ["case", "interaction points", "grid", "points", "u L2", "p L1", "p Linf",
                          "area drift", "coupling ms per step", "fluid ms per step", "status"], rows,
                         "The elemental coupling's rule per element with m points per direction: degree (a rule "
                         "exact to 2m - 1 where a symmetric one exists, as IBAMR's Gauss rules) against spacing "
-                        "(the fewest points of a symmetric rule exact to degree 4 with at least m^2/2 points). "
+                        "(the fewest points of a symmetric rule exact to degree 4 with at least m^2/2 points in 2D). "
                         "ex0 = parameters/ring_tension_2d.prm (IBAMR's ex0: P2 at mesh factor 4, IB_4, point "
                         "density 2, dt = h/4, N/2 steps; exact u = 0 and piecewise p; area drift: the enclosed "
                         "area's); ex4 = parameters/disk_cavity_2d.prm with a polar_disk of edge 2h, IB_4, point "
-                        "density 3, dt = h/32 to t = 2 (area drift: the structure's). Coupling = force + routing "
+                        "density 3, dt = h/32 to t = 2 (area drift: the structure's); shell 3D = parameters/"
+                        "shell_equilibrium_3d.prm as shipped (32^3, P2 tetrahedra, point density 2; rule by spacing: "
+                        "at least m^3/6 points; drift: the enclosed volume's). Coupling = force + routing "
                         "+ spread + interpolation. One run each, one rank; orders (parentheses) against the "
                         "previous grid.")
 
@@ -1333,5 +1383,6 @@ if __name__ == "__main__":
      "stability": stability, "band": band, "turek_hron": turek_hron,
      "turek_hron_periodic": turek_hron_periodic, "extremes": extremes, "band_trade": band_trade,
      "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_trade": turek_hron_trade, "turek_hron_fsi2": turek_hron_fsi2, "turek_hron_fine": turek_hron_fine, "turek_hron_refined": turek_hron_refined,
-     "turek_hron_refined_fine": turek_hron_refined_fine, "points": points,
+     "turek_hron_refined_fine": turek_hron_refined_fine,
+     "turek_hron_fsi1_refined": turek_hron_fsi1_refined, "points": points,
      "turek_hron_refined_cost": turek_hron_refined_cost, "leak": leak}[study]()

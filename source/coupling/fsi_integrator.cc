@@ -86,6 +86,34 @@ namespace ifed
         return best;
       }
 
+      /**
+       * The interaction rule by spacing: the fewest points of a symmetric
+       * Witherden-Vincent rule (odd or even order), on the simplex or on its
+       * 2^dim, 4^dim, 8^dim sub-simplices, exact to min_degree, with at least
+       * m^dim / dim! points: per reference area (volume) as many as m^dim
+       * Gauss points on the unit square (cube). Falls back to the collapsed
+       * Gauss rule.
+       */
+      template <int dim>
+      Quadrature<dim>
+      spacing_rule(const unsigned int m, const unsigned int min_degree)
+      {
+        const double       needed = std::pow(double(m), dim) / (dim == 2 ? 2.0 : 6.0);
+        const unsigned int max_n  = dim == 2 ? 7u : 5u;
+        Quadrature<dim>    best   = collapsed_gauss_rule<dim>(m);
+        for (unsigned int copies = 1; copies <= 8; copies *= 2)
+          for (unsigned int n = 1; n <= max_n; ++n)
+            for (const bool odd : {true, false})
+              if ((odd ? 2 * n - 1 : 2 * n) >= min_degree)
+                {
+                  const QWitherdenVincentSimplex<dim> base(n, odd);
+                  if (base.size() * std::pow(double(copies), dim) >= needed &&
+                      base.size() * std::pow(double(copies), dim) < best.size())
+                    best = copies == 1 ? Quadrature<dim>(base) : Quadrature<dim>(QIteratedSimplex<dim>(base, copies));
+                }
+        return best;
+      }
+
       /** The rule on a boundary face of a simplex with m points per direction. */
       template <int dim>
       Quadrature<dim - 1>
@@ -144,6 +172,15 @@ namespace ifed
                         "elemental: Gauss points per fluid cell along an element: an element whose deformed "
                         "size is d fluid cells gets max(ceil(density d), degree + 1) points per direction "
                         "(IBAMR's IB_point_density).");
+      prm.declare_entry("Interaction points",
+                        "degree",
+                        Patterns::Selection("degree|spacing"),
+                        "elemental: the rule of an element with m points per direction. degree: the spacing "
+                        "of m Gauss points per direction in a rule exact to degree 2m - 1 where a symmetric "
+                        "one exists (as IBAMR's Gauss rules); spacing: the fewest points of a symmetric rule "
+                        "exact to degree 2p (the P_p mass matrix) with at least m^dim / dim! points, per "
+                        "reference area as many as m^dim Gauss points on the unit square (cube): about half "
+                        "the points of degree in 2D.");
       prm.declare_entry("Mass matrix",
                         "consistent",
                         Patterns::Selection("lumped|consistent"),
@@ -226,6 +263,7 @@ namespace ifed
       kernel               = prm.get("Kernel");
       interaction          = prm.get("Interaction");
       point_density        = prm.get_double("Point density");
+      points_by_spacing    = prm.get("Interaction points") == "spacing";
       consistent_mass      = prm.get("Mass matrix") == "consistent";
       split_forces         = prm.get_bool("Split forces");
       require(!split_forces || interaction == "elemental",
@@ -719,7 +757,8 @@ namespace ifed
       auto &fev = element_rules[m];
       if (!fev)
         {
-          const Quadrature<dim> rule = interaction_rule<dim>(m);
+          const Quadrature<dim> rule =
+            prm.points_by_spacing ? spacing_rule<dim>(m, 2 * sp.degree) : interaction_rule<dim>(m);
           fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, rule, update_values | update_JxW_values);
           // the shape values do not depend on the cell (FE_SimplexP)
           fev->reinit(cell);

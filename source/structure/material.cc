@@ -1,6 +1,6 @@
 // ifed-heart: tissue laws, evaluated once as a templated energy and
-// differentiated twice by Sacado forward-mode AD (St Venant-Kirchhoff's stress
-// also in closed form, checked against the AD).
+// differentiated twice by Sacado forward-mode AD (the St Venant-Kirchhoff and
+// neo-Hookean stresses also in closed form, checked against the AD).
 #include <ifed/base/exceptions.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/material.h>
@@ -666,16 +666,32 @@ namespace ifed
     }
 
     Tensor<2, 3>
-    Material::st_venant_kirchhoff_stress(const Tensor<2, 3> &F, const bool in_plane_only) const
+    Material::closed_form_stress(const Tensor<2, 3> &F, const bool in_plane_only) const
     {
-      // P = F (lambda tr(E) I + 2 a E), the derivative of the energy above in
-      // closed form (the law's stress in the FSI benchmarks is its hot path;
-      // the unit test material_derivatives checks it against the energy)
+      // the derivative of the energy above in closed form for the two laws
+      // whose stress is one line (the hot path of the FSI benchmarks; the
+      // unit test material_derivatives checks it against the AD):
+      // St Venant-Kirchhoff P = F (lambda tr(E) I + 2 a E), neo-Hookean
+      // P = a J^{-2/3} (F - I1/3 F^{-T}) + U'(J) J F^{-T}
       const double J = determinant(F);
       if (!(J > 0.0) || !std::isfinite(J))
         throw NonPhysicalDeformation("non-physical deformation: det F = " + std::to_string(J));
-      const Tensor<2, 3> E = 0.5 * (transpose(F) * F - unit_symmetric_tensor<3>());
-      Tensor<2, 3>       P = F * (parameters.lambda * trace(E) * unit_symmetric_tensor<3>() + 2.0 * parameters.a * E);
+      const Tensor<2, 3> I = unit_symmetric_tensor<3>();
+      Tensor<2, 3>       P;
+      if (parameters.law == Law::st_venant_kirchhoff)
+        {
+          const Tensor<2, 3> E = 0.5 * (transpose(F) * F - I);
+          P                    = F * (parameters.lambda * trace(E) * I + 2.0 * parameters.a * E);
+        }
+      else
+        {
+          const Tensor<2, 3> F_inv_T = transpose(invert(F));
+          const double       I1      = scalar_product(F, F);
+          P = parameters.a * std::pow(J, -2.0 / 3.0) * (F - I1 / 3.0 * F_inv_T) +
+              (parameters.beta != 0.0 ? VolumetricEnergy::first_derivative(parameters.beta, J) * J : 0.0) * F_inv_T;
+        }
+      if (!std::isfinite(P.norm()))
+        throw NonPhysicalDeformation("non-finite stress");
       if (in_plane_only)
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = 0; j < 3; ++j)
@@ -691,8 +707,9 @@ namespace ifed
                      const double        active_tension,
                      const bool          in_plane_only) const
     {
-      if (parameters.law == Law::st_venant_kirchhoff && gamma_f == 0.0 && active_tension == 0.0)
-        return st_venant_kirchhoff_stress(F, in_plane_only);
+      if ((parameters.law == Law::st_venant_kirchhoff || parameters.law == Law::neo_hookean) && gamma_f == 0.0 &&
+          active_tension == 0.0)
+        return closed_form_stress(F, in_plane_only);
       if (in_plane_only)
         {
           Mat3<AD_plane> Fp;

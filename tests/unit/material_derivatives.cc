@@ -178,34 +178,36 @@ main()
                 << ' ' << err_obj << ' ' << err_plane << std::endl;
     }
 
-  // St Venant-Kirchhoff: its stress (in closed form, P = F (lambda tr(E) I
-  // + 2 mu E)) against the automatic derivative of its energy, in 3D and in
-  // plane strain, at random F (the same value up to round-off: 1e-12 relative)
-  {
-    const MaterialParameters &p = cases.back().second;
-    const Material            mat(p);
-    double                    err = 0;
-    for (unsigned int trial = 0; trial < 5; ++trial)
-      {
-        Tensor<2, 3> F = random_F(0.2), P;
-        Tensor<4, 3> A;
-        if (trial % 2)
-          for (unsigned int i = 0; i < 3; ++i)
-            for (unsigned int j = 0; j < 3; ++j)
-              F[i][j] = i < 2 && j < 2 ? F[i][j] : double(i == j);
-        mat.stress_and_tangent(F, random_frame(), 0, 0, P, A);
-        err = std::max(err, (mat.stress(F, random_frame(), 0, 0) - P).norm() / P.norm());
-        if (trial % 2)
-          {
-            Tensor<2, 3> in_plane = P;
+  // St Venant-Kirchhoff and neo-Hookean (the aorta's parameters): their
+  // stress (in closed form without active strain and stress) against the
+  // automatic derivative of the energy, in 3D and in plane strain, at random
+  // F (the same value up to round-off: 1e-12 relative)
+  for (const std::size_t c : {cases.size() - 1, std::size_t(0)})
+    {
+      const auto    &[name, p] = cases[c];
+      const Material mat(p);
+      double         err = 0;
+      for (unsigned int trial = 0; trial < 6; ++trial)
+        {
+          Tensor<2, 3> F = random_F(0.2), P;
+          Tensor<4, 3> A;
+          if (trial % 2)
             for (unsigned int i = 0; i < 3; ++i)
-              in_plane[i][2] = in_plane[2][i] = 0;
-            err = std::max(err, (mat.stress(F, random_frame(), 0, 0, true) - in_plane).norm() / P.norm());
-          }
-      }
-    deallog << "st_venant_kirchhoff: P = F (lambda tr(E) I + 2 mu E) " << (err < 1e-12 ? "ok" : "FAILED")
-            << std::endl;
-  }
+              for (unsigned int j = 0; j < 3; ++j)
+                F[i][j] = i < 2 && j < 2 ? F[i][j] : double(i == j);
+          mat.stress_and_tangent(F, random_frame(), 0, 0, P, A);
+          err = std::max(err, (mat.stress(F, random_frame(), 0, 0) - P).norm() / P.norm());
+          if (trial % 2)
+            {
+              Tensor<2, 3> in_plane = P;
+              for (unsigned int i = 0; i < 3; ++i)
+                in_plane[i][2] = in_plane[2][i] = 0;
+              err = std::max(err, (mat.stress(F, random_frame(), 0, 0, true) - in_plane).norm() / P.norm());
+            }
+        }
+      deallog << p.law_name << " (" << name << "): closed-form P against the AD of W "
+              << (err < 1e-12 ? "ok" : "FAILED") << std::endl;
+    }
 
   // Tension only: with every fibre family compressed (stretch 0.9 along
   // f and s, volume kept), the fibre laws store exactly the energy of their

@@ -47,6 +47,7 @@ namespace ifed
       std::string  kernel      = "BSPLINE_3";
       std::string  interaction = "nodal";
       double       point_density = 2;         ///< elemental: points per fluid cell along an element
+      bool         points_by_spacing = false; ///< elemental: the rule by point count, not degree (Interaction points)
       bool         consistent_mass = true;    ///< elemental: consistent (CG) or lumped mass solves
       bool         split_forces    = false;   ///< elemental: the boundary traction spread from the boundary
       std::string  initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none

@@ -148,9 +148,9 @@ namespace ifed
                          Tensor<4, 3>       &A) const;
 
     private:
-      /** The closed-form P of st_venant_kirchhoff without active strain or stress. */
+      /** The closed-form P of st_venant_kirchhoff and neo_hookean without active strain or stress. */
       Tensor<2, 3>
-      st_venant_kirchhoff_stress(const Tensor<2, 3> &F, bool in_plane_only) const;
+      closed_form_stress(const Tensor<2, 3> &F, bool in_plane_only) const;
 
       MaterialParameters parameters;
     };
