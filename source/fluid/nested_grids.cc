@@ -590,17 +590,24 @@ namespace ifed
       if (!fine)
         return coarse.advance(dt);
       // the box's force on the coarse faces it covers
+      double start = MPI_Wtime();
       restrict_force(fine->body_force(), coarse.body_force());
       record_force_error();
+      transfer_seconds += MPI_Wtime() - start;
       coarse.advance_state(dt);
+      start = MPI_Wtime();
       std::swap(planes_old, planes_new);
       t_old = t_new;
       sample_planes(planes_new);
       t_new = coarse.time();
+      transfer_seconds += MPI_Wtime() - start;
       fine->advance_state(dt);
+      start = MPI_Wtime();
       restrict_velocity(fine->state().u, coarse.velocity_for_update());
       coarse.velocity_changed(false);
       match_pressure();
+      transfer_seconds += MPI_Wtime() - start;
+      ++n_advances;
       // the series rows and output of the grids as they now are
       coarse.record_step();
       fine->record_step();
@@ -628,6 +635,10 @@ namespace ifed
       summary.set("refinement_ratio", double(ratio));
       // |total force on the coarse grid - the box's| / the box's sum of |f|, largest over the steps
       summary.set("refinement_force_error_max", max_force_error);
+      // the transfers between the grids (restrictions, side samples, the
+      // pressure match; the coarse velocity's update included), max over ranks
+      summary.set("refinement_transfer_seconds_per_step",
+                  n_advances ? dealii::Utilities::MPI::max(transfer_seconds, comm) / n_advances : 0.0);
     }
 
     template <int dim>

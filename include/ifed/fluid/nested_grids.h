@@ -152,6 +152,8 @@ namespace ifed
       double                                         t_old = 0, t_new = 0;
       double                                         nested_area = 0; ///< of the nested sides (m^(dim-1))
       double                                         max_force_error = 0;
+      double                                         transfer_seconds = 0; ///< this run's transfers (not saved)
+      unsigned int                                   n_advances       = 0; ///< this run's steps
     };
   } // namespace fluid
 } // namespace ifed
