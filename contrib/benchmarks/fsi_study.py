@@ -1276,9 +1276,11 @@ def points():
     ifedrun.write_table("fsi_study.py", "points", "fsi_points",
                         ["case", "interaction points", "grid", "points", "u L2", "p L1", "p Linf",
                          "area drift", "coupling ms per step", "fluid ms per step", "status"], rows,
-                        "The elemental coupling's rule per element with m points per direction: degree (a rule "
-                        "exact to 2m - 1 where a symmetric one exists, as IBAMR's Gauss rules) against spacing "
-                        "(the fewest points of a symmetric rule exact to degree 4 with at least m^2/2 points in 2D). "
+                        "The elemental coupling's rule per element with m points per direction: degree (the "
+                        "spacing of m Gauss points per direction: a symmetric rule exact to 2m - 1 up to m = 7, "
+                        "above that copies of such rules on sub-simplices, as IBAMR's Gauss rules) against spacing "
+                        "(the fewest points of a symmetric rule or its copies exact to degree 4 on the reference "
+                        "simplex with at least m^2/2 points in 2D). "
                         "ex0 = parameters/ring_tension_2d.prm (IBAMR's ex0: P2 at mesh factor 4, IB_4, point "
                         "density 2, dt = h/4, N/2 steps; exact u = 0 and piecewise p; area drift: the enclosed "
                         "area's); ex4 = parameters/disk_cavity_2d.prm with a polar_disk of edge 2h, IB_4, point "

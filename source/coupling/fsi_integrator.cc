@@ -15,6 +15,7 @@
 #include <ifed/base/exceptions.h>
 #include <ifed/base/strings.h>
 #include <ifed/coupling/fsi_integrator.h>
+#include <ifed/coupling/interaction_rules.h>
 #include <ifed/structure/mesh.h>
 
 #include <cmath>
@@ -31,89 +32,6 @@ namespace ifed
 
     namespace
     {
-      /** The collapsed (Duffy) m^dim Gauss rule on the unit simplex. */
-      template <int dim>
-      Quadrature<dim>
-      collapsed_gauss_rule(const unsigned int m)
-      {
-        const QGauss<1>         g(m);
-        std::vector<Point<dim>> points;
-        std::vector<double>     weights;
-        for (unsigned int a = 0; a < m; ++a)
-          for (unsigned int b = 0; b < m; ++b)
-            for (unsigned int c = 0; c < (dim == 3 ? m : 1u); ++c)
-              {
-                const double s0 = g.point(a)[0], s1 = g.point(b)[0], s2 = dim == 3 ? g.point(c)[0] : 0.0;
-                Point<dim>   x;
-                x[0]     = s0;
-                x[1]     = s1 * (1 - s0);
-                double w = g.weight(a) * g.weight(b) * (1 - s0);
-                if (dim == 3)
-                  {
-                    x[dim - 1] = s2 * (1 - s0) * (1 - s1);
-                    w *= g.weight(c) * (1 - s0) * (1 - s1);
-                  }
-                points.push_back(x);
-                weights.push_back(w);
-              }
-        return Quadrature<dim>(points, weights);
-      }
-
-      /**
-       * The interaction rule with the spacing of m Gauss points per
-       * direction and the fewest points: a symmetric Witherden-Vincent rule
-       * with positive weights (up to 7 points per direction in 2D, 5 in 3D),
-       * on the simplex or on its 2^dim, 4^dim, ... congruent sub-simplices,
-       * or the collapsed Gauss rule.
-       */
-      template <int dim>
-      Quadrature<dim>
-      interaction_rule(const unsigned int m)
-      {
-        const unsigned int max_symmetric = dim == 2 ? 7u : 5u;
-        if (m <= max_symmetric)
-          return QWitherdenVincentSimplex<dim>(m);
-        Quadrature<dim> best = collapsed_gauss_rule<dim>(m);
-        for (unsigned int copies = 2; copies <= 8; copies *= 2)
-          {
-            const unsigned int m_sub = (m + copies - 1) / copies;
-            if (m_sub > max_symmetric)
-              continue;
-            const QIteratedSimplex<dim> iterated(QWitherdenVincentSimplex<dim>(m_sub), copies);
-            if (iterated.size() < best.size())
-              best = iterated;
-          }
-        return best;
-      }
-
-      /**
-       * The interaction rule by spacing: the fewest points of a symmetric
-       * Witherden-Vincent rule (odd or even order), on the simplex or on its
-       * 2^dim, 4^dim, 8^dim sub-simplices, exact to min_degree, with at least
-       * m^dim / dim! points: per reference area (volume) as many as m^dim
-       * Gauss points on the unit square (cube). Falls back to the collapsed
-       * Gauss rule.
-       */
-      template <int dim>
-      Quadrature<dim>
-      spacing_rule(const unsigned int m, const unsigned int min_degree)
-      {
-        const double       needed = std::pow(double(m), dim) / (dim == 2 ? 2.0 : 6.0);
-        const unsigned int max_n  = dim == 2 ? 7u : 5u;
-        Quadrature<dim>    best   = collapsed_gauss_rule<dim>(m);
-        for (unsigned int copies = 1; copies <= 8; copies *= 2)
-          for (unsigned int n = 1; n <= max_n; ++n)
-            for (const bool odd : {true, false})
-              if ((odd ? 2 * n - 1 : 2 * n) >= min_degree)
-                {
-                  const QWitherdenVincentSimplex<dim> base(n, odd);
-                  if (base.size() * std::pow(double(copies), dim) >= needed &&
-                      base.size() * std::pow(double(copies), dim) < best.size())
-                    best = copies == 1 ? Quadrature<dim>(base) : Quadrature<dim>(QIteratedSimplex<dim>(base, copies));
-                }
-        return best;
-      }
-
       /** The rule on a boundary face of a simplex with m points per direction. */
       template <int dim>
       Quadrature<dim - 1>
@@ -122,7 +40,7 @@ namespace ifed
         if constexpr (dim == 2)
           return QGauss<1>(m);
         else
-          return interaction_rule<dim - 1>(m);
+          return degree_rule<dim - 1>(m);
       }
 
       /**
@@ -176,11 +94,12 @@ namespace ifed
                         "degree",
                         Patterns::Selection("degree|spacing"),
                         "elemental: the rule of an element with m points per direction. degree: the spacing "
-                        "of m Gauss points per direction in a rule exact to degree 2m - 1 where a symmetric "
-                        "one exists (as IBAMR's Gauss rules); spacing: the fewest points of a symmetric rule "
-                        "exact to degree 2p (the P_p mass matrix) with at least m^dim / dim! points, per "
-                        "reference area as many as m^dim Gauss points on the unit square (cube): about half "
-                        "the points of degree in 2D.");
+                        "of m Gauss points per direction, by a symmetric rule exact to degree 2m - 1 (up to "
+                        "m = 7 in 2D, 5 in 3D; above, copies of such rules on sub-simplices or the collapsed "
+                        "Gauss rule), as IBAMR's Gauss rules; spacing: the fewest points of a symmetric rule "
+                        "(or its copies) exact to degree 2p on the reference simplex (the P_p mass matrix of "
+                        "affine elements) with at least m^dim / dim! points, per reference area (volume) as "
+                        "many as m^dim Gauss points on the unit square (cube): fewer points than degree.");
       prm.declare_entry("Mass matrix",
                         "consistent",
                         Patterns::Selection("lumped|consistent"),
@@ -758,7 +677,7 @@ namespace ifed
       if (!fev)
         {
           const Quadrature<dim> rule =
-            prm.points_by_spacing ? spacing_rule<dim>(m, 2 * sp.degree) : interaction_rule<dim>(m);
+            prm.points_by_spacing ? spacing_rule<dim>(m, 2 * sp.degree) : degree_rule<dim>(m);
           fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, rule, update_values | update_JxW_values);
           // the shape values do not depend on the cell (FE_SimplexP)
           fev->reinit(cell);

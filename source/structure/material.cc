@@ -672,7 +672,7 @@ namespace ifed
       // whose stress is one line (the hot path of the FSI benchmarks; the
       // unit test material_derivatives checks it against the AD):
       // St Venant-Kirchhoff P = F (lambda tr(E) I + 2 a E), neo-Hookean
-      // P = a J^{-2/3} (F - I1/3 F^{-T}) + U'(J) J F^{-T}
+      // P = a J^{-2/3} (F - I1/3 F^{-T}), both + U'(J) J F^{-T}
       const double J = determinant(F);
       if (!(J > 0.0) || !std::isfinite(J))
         throw NonPhysicalDeformation("non-physical deformation: det F = " + std::to_string(J));
@@ -684,12 +684,9 @@ namespace ifed
           P                    = F * (parameters.lambda * trace(E) * I + 2.0 * parameters.a * E);
         }
       else
-        {
-          const Tensor<2, 3> F_inv_T = transpose(invert(F));
-          const double       I1      = scalar_product(F, F);
-          P = parameters.a * std::pow(J, -2.0 / 3.0) * (F - I1 / 3.0 * F_inv_T) +
-              (parameters.beta != 0.0 ? VolumetricEnergy::first_derivative(parameters.beta, J) * J : 0.0) * F_inv_T;
-        }
+        P = parameters.a * std::pow(J, -2.0 / 3.0) * (F - scalar_product(F, F) / 3.0 * transpose(invert(F)));
+      if (parameters.beta != 0.0)
+        P += VolumetricEnergy::first_derivative(parameters.beta, J) * J * transpose(invert(F));
       if (!std::isfinite(P.norm()))
         throw NonPhysicalDeformation("non-finite stress");
       if (in_plane_only)
