@@ -834,6 +834,17 @@ def turek_hron_fine():
                         "s as in fsi_study.py turek_hron_periodic.")
 
 
+# the columns of the refined-box tables (turek_hron_refined, turek_hron_refined_fine, turek_hron_fsi1_refined)
+REFINED_COLUMNS = ["case", "grid", "h near the body (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)",
+                   "lift (N/m)", "ms per step", "wall (s)", "status"]
+
+
+def fsi3_reference_row():
+    """Turek & Hron's FSI3 values as a row of the refined-box tables."""
+    return ["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
+                                                                                  "lift")] + ["", "", ""]
+
+
 def turek_hron_refined():
     """CFD2 and FSI3 with the upstream part of the channel, [0, 1.025] x [0, 0.41] m, refined (Fluid/Refinement)
     on a coarse 192 x 32 or 96 x 16 grid, against the uniform grids of the same h near the body; one rank."""
@@ -859,11 +870,8 @@ def turek_hron_refined():
                                                             "Coupling/Averages from": "4"}, name, timeout=4 * 3600)
     rows.append(["FSI3", "192 x 32, box 4x", "0.003203", "5e-5"] + periodic_cells(s, name, 4, TIP_AND_FORCES) +
                 [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
-    rows.append(["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
-                                                                                         "lift")] + ["", "", ""])
-    ifedrun.write_table("fsi_study.py", "turek_hron_refined", "fsi_turek_hron_refined",
-                        ["case", "grid", "h near the body (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)",
-                         "lift (N/m)", "ms per step", "wall (s)", "status"], rows,
+    rows.append(fsi3_reference_row())
+    ifedrun.write_table("fsi_study.py", "turek_hron_refined", "fsi_turek_hron_refined", REFINED_COLUMNS, rows,
                         "Turek & Hron 2006 (parameters/turek_hron_cfd2.prm, turek_hron_fsi3_refined.prm) on a coarse "
                         "grid with [0, 1.025] x [0, 0.41] m refined 2x or 4x (Fluid/Refinement), nodal, BSPLINE_3, "
                         "P2 structure of size 0.01 m (0.005 m at h = 3.2 mm), one rank. CFD2: -int F dX averaged over "
@@ -886,11 +894,9 @@ def turek_hron_refined_fine():
     s, wall, _ = ifedrun.run("turek_hron_fsi3_refined.prm", overrides, name, timeout=6 * 3600)
     rows = [["FSI3", "192 x 32, box 8x over [0.115, 0.718] x [0.103, 0.308]", "0.001602", "2.5e-5"] +
             periodic_cells(s, name, 4, TIP_AND_FORCES) + [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)],
-            ["FSI3 reference", "", "", ""] + ["%g ± %g [%g]" % TH_FSI3[k] for k in ("u_x(A)", "u_y(A)", "drag",
-                                                                                    "lift")] + ["", "", ""]]
-    ifedrun.write_table("fsi_study.py", "turek_hron_refined_fine", "fsi_turek_hron_refined_fine",
-                        ["case", "grid", "h near the body (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)",
-                         "lift (N/m)", "ms per step", "wall (s)", "status"], rows,
+            fsi3_reference_row()]
+    ifedrun.write_table("fsi_study.py", "turek_hron_refined_fine", "fsi_turek_hron_refined_fine", REFINED_COLUMNS,
+                        rows,
                         "Turek & Hron 2006 FSI3 (parameters/turek_hron_fsi3_refined.prm) at h = 1.6 mm near the "
                         "structure: the coarse 192 x 32 grid (12.8 mm) with a box refined 8x around the cylinder and "
                         "the beam, nodal, BSPLINE_3, P2 structure of size 0.0025 m, one rank; statistics over "
@@ -915,9 +921,8 @@ def turek_hron_fsi1_refined():
              status(s)],
             ["FSI1 reference", "", "", ""] + ["%g" % TH_FSI1[k] for k in ("u_x(A)", "u_y(A)", "drag", "lift")] +
             ["", "", ""]]
-    ifedrun.write_table("fsi_study.py", "turek_hron_fsi1_refined", "fsi_turek_hron_fsi1_refined",
-                        ["case", "grid", "h near the body (m)", "dt (s)", "u_x(A) (mm)", "u_y(A) (mm)", "drag (N/m)",
-                         "lift (N/m)", "ms per step", "wall (s)", "status"], rows,
+    ifedrun.write_table("fsi_study.py", "turek_hron_fsi1_refined", "fsi_turek_hron_fsi1_refined", REFINED_COLUMNS,
+                        rows,
                         "Turek & Hron 2006 FSI1 (parameters/turek_hron_fsi1.prm) at h = 3.2 mm near the structure: "
                         "192 x 32 with [0, 1.025] x [0, 0.41] m refined 4x (Fluid/Refinement), nodal, BSPLINE_3, P2 "
                         "structure of size 0.005 m, one rank; as in fsi_study.py turek_hron: the tip at t = 60 s +- "

@@ -1903,7 +1903,10 @@ namespace ifed
             }
         }
       output(true);
-      eps  = 1e-8 * prm.time_step;
+      // the end-time tolerance: a remainder below 1e-3 dt joins the last step
+      // (the time summed over 1e5 steps falls short by ~1e-11 s, and a step
+      // of that length would give a meaningless force row)
+      eps  = 1e-3 * prm.time_step;
       umax = max_velocity(); // of the current state; updated after each step
     }
 
