@@ -71,8 +71,8 @@ namespace ifed
             if ((odd ? 2 * n - 1 : 2 * n) >= min_degree)
               {
                 const QWitherdenVincentSimplex<dim> base(n, odd);
-                if (base.size() * std::pow(double(copies), dim) >= needed &&
-                    base.size() * std::pow(double(copies), dim) < best.size())
+                const double                        size = base.size() * std::pow(double(copies), dim);
+                if (size >= needed && size < best.size())
                   best = copies == 1 ? Quadrature<dim>(base) : Quadrature<dim>(QIteratedSimplex<dim>(base, copies));
               }
       return best;

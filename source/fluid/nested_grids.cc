@@ -420,8 +420,8 @@ namespace ifed
           Index3              b, e;
           Fl.owned_range(int(c), b, e);
           // per direction, each owned fine index's offset m from its coarse
-          // face and the strides of its slot in sums (-1: outside), and along
-          // c the slot of the next coarse face (the hat's other end)
+          // face and the strides of its slot in sums (-1: outside); slot_up:
+          // the same with, along c, the next coarse face (the hat's other end)
           std::array<std::vector<int>, 3> offset;
           std::array<std::vector<long>, 3> slot, slot_up;
           long stride = 1;
@@ -457,8 +457,7 @@ namespace ifed
                   // force: the hat (r - m) / r of the fine face's offset m from coarse face ci
                   add(slot[0][l[0]], slot[1][l[1]], slot[2][l[2]], force ? v * (r - m) : v);
                   if (force && m > 0)
-                    add(c == 0 ? slot_up[0][l[0]] : slot[0][l[0]], c == 1 ? slot_up[1][l[1]] : slot[1][l[1]],
-                        c == 2 ? slot_up[2][l[2]] : slot[2][l[2]], v * m);
+                    add(slot_up[0][l[0]], slot_up[1][l[1]], slot_up[2][l[2]], v * m);
                 }
           MPI_Allreduce(MPI_IN_PLACE, sums.data(), int(sums.size()), MPI_DOUBLE, MPI_SUM, comm);
           Cl.owned_range(int(c), b, e);

@@ -683,10 +683,12 @@ namespace ifed
           const Tensor<2, 3> E = 0.5 * (transpose(F) * F - I);
           P                    = F * (parameters.lambda * trace(E) * I + 2.0 * parameters.a * E);
         }
-      else
-        P = parameters.a * std::pow(J, -2.0 / 3.0) * (F - scalar_product(F, F) / 3.0 * transpose(invert(F)));
+      const bool         neo_hookean = parameters.law == Law::neo_hookean;
+      const Tensor<2, 3> F_inv_T     = neo_hookean || parameters.beta != 0.0 ? transpose(invert(F)) : Tensor<2, 3>();
+      if (neo_hookean)
+        P = parameters.a * std::pow(J, -2.0 / 3.0) * (F - scalar_product(F, F) / 3.0 * F_inv_T);
       if (parameters.beta != 0.0)
-        P += VolumetricEnergy::first_derivative(parameters.beta, J) * J * transpose(invert(F));
+        P += VolumetricEnergy::first_derivative(parameters.beta, J) * J * F_inv_T;
       if (!std::isfinite(P.norm()))
         throw NonPhysicalDeformation("non-finite stress");
       if (in_plane_only)
