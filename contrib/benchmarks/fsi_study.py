@@ -15,6 +15,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006, the steady cases: CFD2 (rigid body) and FSI1 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_periodic  # the periodic cases: CFD3 (rigid body) and FSI3 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_fine  # FSI3 at 768 x 128 to t = 6 s on 2 ranks (~35 min)
+  python3 contrib/benchmarks/fsi_study.py turek_hron_dt  # FSI3 at 384 x 64 over dt = 2e-4, 1e-4, 5e-5 s (~30 min)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined  # CFD2 and FSI3 on a coarse grid with a refined box (~1 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined_fine  # FSI3 at 1.6 mm: a box 8x around the structure (~2 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_fsi1_refined  # FSI1 at 3.2 mm: 192 x 32 with a box 4x, to t = 60 s (~1 h)
@@ -845,6 +846,22 @@ def fsi3_reference_row():
                                                                                   "lift")] + ["", "", ""]
 
 
+def turek_hron_dt():
+    """FSI3 at 384 x 64 (h = 6.4 mm), nodal, BSPLINE_3, P2 of 0.01 m over dt = 2e-4, 1e-4, 5e-5 s: how much of
+    the amplitude's error is the time step's; one rank (~30 min)."""
+    rows = []
+    for dt in (2e-4, 1e-4, 5e-5):
+        name = "fsi_th_fsi3_dt_n64_%g" % dt
+        head, s, wall = turek_hron_row("FSI3", "turek_hron_fsi3.prm", 64, dt, {"Coupling/Averages from": "4"}, name)
+        rows.append(head + periodic_cells(s, name, 4, TIP_AND_FORCES) + [fmt(step_seconds(s) * 1e3), fmt(wall),
+                                                                         status(s)])
+    rows.append(fsi3_reference_row())
+    ifedrun.write_table("fsi_study.py", "turek_hron_dt", "fsi_turek_hron_dt", REFINED_COLUMNS, rows,
+                        "Turek & Hron 2006 FSI3 (parameters/turek_hron_fsi3.prm) at 384 x 64 cells (h = 6.4 mm), "
+                        "nodal, BSPLINE_3, P2 structure of size 0.01 m, one rank, over the time step; statistics "
+                        "over 4 <= t <= 6 s as in fsi_study.py turek_hron_periodic.")
+
+
 def turek_hron_refined():
     """CFD2 and FSI3 with the upstream part of the channel, [0, 1.025] x [0, 0.41] m, refined (Fluid/Refinement)
     on a coarse 192 x 32 or 96 x 16 grid, against the uniform grids of the same h near the body; one rank."""
@@ -1135,19 +1152,21 @@ def leak():
     rows, points = [], []
     probes = {"Fluid/Output/Probes": "inside: 0.5, 0.5; outside: 0.02, 0.02"}
     for kernel in ("BSPLINE_3", "IB_4"):
-        for interaction in ("nodal", "elemental"):
+        for coupling in ("nodal", "elemental", "elemental, spacing"):
+            interaction, spacing = coupling.split(", ")[0], coupling.endswith("spacing")
+            extra = dict(probes, **({"Coupling/Interaction points": "spacing"} if spacing else {}))
             for mfac in (0.25, 0.5, 1, 2, 3, 4):
-                name = "fsi_leak_%s_%s_m%g" % (kernel, interaction, mfac)
+                name = "fsi_leak_%s_%s%s_m%g" % (kernel, interaction, "_spacing" if spacing else "", mfac)
                 s, wall, _ = tension_case(64, "smooth", interaction, mfac, kernel=kernel, steps=256, name=name,
-                                          extra=probes)
+                                          extra=extra)
                 jump = s.get("inside_p", 0) - s.get("outside_p", 0)
                 # the exact jump mu_s / R = 4 Pa between the ring's inside and the fluid outside it
                 jump_error = abs(jump - 4.0) / 4.0
-                rows.append([kernel, interaction, mfac, fmt(s.get("enclosed_area_drift_max")), fmt(jump, 5),
+                rows.append([kernel, coupling, mfac, fmt(s.get("enclosed_area_drift_max")), fmt(jump, 5),
                              fmt(jump_error), fmt(s.get("pressure_error_l1")), fmt(s.get("velocity_error_l2")),
                              fmt(step_seconds(s) * 1e3), status(s)])
                 if s.get("_returncode") == 0:
-                    points.append((kernel, interaction, mfac, s.get("enclosed_area_drift_max"),
+                    points.append((kernel, coupling, mfac, s.get("enclosed_area_drift_max"),
                                    s.get("pressure_error_l1")))
     ifedrun.write_table("fsi_study.py", "leak", "fsi_leak",
                         ["kernel", "coupling", "mesh factor", "enclosed area drift (max)", "p inside - p outside",
@@ -1155,7 +1174,8 @@ def leak():
                         "IBAMR's ex0 ring, smooth case (parameters/ring_tension_2d.prm with a = 0, a_f = 0.016: exact "
                         "u = 0, p = 4 Pa inside the ring, 0 outside) at 64^2, dt = h/4, 256 steps (t = 1 s). Mesh "
                         "factor = P2 element size / h along the ring (the node spacing is half of it); elemental: "
-                        "point density 2, consistent mass. The jump is p at the centre minus p at (0.02, 0.02), "
+                        "point density 2, consistent mass, points by degree (IBAMR's) or by spacing "
+                        "(Coupling/Interaction points). The jump is p at the centre minus p at (0.02, 0.02), "
                         "against 4; the enclosed area drift is the largest relative change of the area inside the "
                         "ring: the fluid that passes through the wall.")
     plt = pyplot()
@@ -1163,7 +1183,7 @@ def leak():
         return
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for kernel, style in (("BSPLINE_3", "-"), ("IB_4", "--")):
-        for interaction, marker in (("nodal", "o"), ("elemental", "s")):
+        for interaction, marker in (("nodal", "o"), ("elemental", "s"), ("elemental, spacing", "^")):
             mine = [(m, a, j) for k, i, m, a, j in points if k == kernel and i == interaction]
             label = "%s, %s" % (interaction, kernel)
             axes[0].loglog([m for m, a, j in mine], [max(a, 1e-12) for m, a, j in mine], style, marker=marker,
@@ -1251,7 +1271,7 @@ def points():
                     row.append(fmt(e[k]) + order)
                 previous = e
                 coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)
-                rows.append(row + [fmt(s.get("enclosed_area_drift_max")), fmt(coupling * 1e3),
+                rows.append(row + ["", fmt(s.get("enclosed_area_drift_max")), fmt(coupling * 1e3),
                                    fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
     for rule in ("degree", "spacing"):
         # ex4 as in fsi_study.py ibamr, to t = 2 (the disk's first passage near the lid)
@@ -1262,7 +1282,7 @@ def points():
                "Coupling/Mass matrix": "consistent", "Coupling/Interaction points": rule}
         s, wall, _ = ifedrun.run("disk_cavity_2d.prm", ex4, "fsi_points_ex4_%s" % rule)
         coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)
-        rows.append(["ex4 to t = 2", rule, "64^2", fmt(s.get("elemental_points")), "", "", "",
+        rows.append(["ex4 to t = 2", rule, "64^2", fmt(s.get("elemental_points")), "", "", "", "",
                      fmt(s.get("structure_area_drift_max")), fmt(coupling * 1e3),
                      fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
     for rule in ("degree", "spacing"):
@@ -1276,10 +1296,24 @@ def points():
         coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)
         rows.append(["shell 3D", rule, "32^3", fmt(s.get("elemental_points"))] +
                     [fmt(s.get(k)) for k in keys] +
-                    [fmt(s.get("enclosed_volume_drift_max")), fmt(coupling * 1e3),
+                    ["", fmt(s.get("enclosed_volume_drift_max")), fmt(coupling * 1e3),
                      fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
+    for rule in ("degree", "spacing"):
+        # the elastic band as in fsi_study.py band (P2 of about h, BSPLINE_3, point density 2, dt = h/32, t = 20)
+        for n in (16, 32, 64):
+            s, wall, _ = ifedrun.run("elastic_band_2d.prm",
+                                     {"Structure/Mesh/Beam subdivisions": band_mesh(n), "Structure/Write VTU": "false",
+                                      "Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(1.0 / n / 32),
+                                      "Fluid/Output/Write VTU": "false", "Coupling/Interaction points": rule},
+                                     "fsi_points_band_%s_n%d" % (rule, n), timeout=7200)
+            jump = s.get("left_p", 0) - s.get("right_p", 0)
+            coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)
+            rows.append(["band", rule, "%d x %d" % (2 * n, n), fmt(s.get("elemental_points")),
+                         fmt(s.get("velocity_error_l2")), "", "", fmt(abs(jump - 10)),
+                         fmt(s.get("structure_area_drift_max")), fmt(coupling * 1e3),
+                         fmt(s.get("fsi_fluid_seconds_per_step", 0) * 1e3), status(s)])
     ifedrun.write_table("fsi_study.py", "points", "fsi_points",
-                        ["case", "interaction points", "grid", "points", "u L2", "p L1", "p Linf",
+                        ["case", "interaction points", "grid", "points", "u L2", "p L1", "p Linf", "p jump error",
                          "area drift", "coupling ms per step", "fluid ms per step", "status"], rows,
                         "The elemental coupling's rule per element with m points per direction: degree (the "
                         "spacing of m Gauss points per direction: a symmetric rule exact to 2m - 1 up to m = 7, "
@@ -1291,7 +1325,9 @@ def points():
                         "area's); ex4 = parameters/disk_cavity_2d.prm with a polar_disk of edge 2h, IB_4, point "
                         "density 3, dt = h/32 to t = 2 (area drift: the structure's); shell 3D = parameters/"
                         "shell_equilibrium_3d.prm as shipped (32^3, P2 tetrahedra, point density 2; rule by spacing: "
-                        "at least m^3/6 points; drift: the enclosed volume's). Coupling = force + routing "
+                        "at least m^3/6 points; drift: the enclosed volume's); band = parameters/elastic_band_2d.prm "
+                        "as in fsi_study.py band (P2 of about h, BSPLINE_3, point density 2, dt = h/32, at t = 20; "
+                        "exact u = 0 and p jump 10 Pa between the probes; drift: the band's area). Coupling = force + routing "
                         "+ spread + interpolation. One run each, one rank; orders (parentheses) against the "
                         "previous grid.")
 
@@ -1392,4 +1428,4 @@ if __name__ == "__main__":
      "kernel_stability": kernel_stability, "kernel_stability_disk": kernel_stability_disk,     "turek_hron_cost": turek_hron_cost, "turek_hron_trade": turek_hron_trade, "turek_hron_fsi2": turek_hron_fsi2, "turek_hron_fine": turek_hron_fine, "turek_hron_refined": turek_hron_refined,
      "turek_hron_refined_fine": turek_hron_refined_fine,
      "turek_hron_fsi1_refined": turek_hron_fsi1_refined, "points": points,
-     "turek_hron_refined_cost": turek_hron_refined_cost, "leak": leak}[study]()
+     "turek_hron_refined_cost": turek_hron_refined_cost, "leak": leak, "turek_hron_dt": turek_hron_dt}[study]()
