@@ -2,7 +2,7 @@
 # zlib: tests/unit/structure_output decodes the VTU points (zlib comes with deal.II)
 SET(TEST_LIBRARIES ifed-lib z)
 SET(TEST_TARGET ifed-test)
-SET(TEST_MPI_RANK_LIMIT 2)
+SET(TEST_MPI_RANK_LIMIT 3)
 SET(TEST_TIME_LIMIT 900)
 ADD_SUBDIRECTORY(unit)
 ADD_SUBDIRECTORY(scenes)

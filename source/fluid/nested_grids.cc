@@ -166,6 +166,7 @@ namespace ifed
             }
       });
       fine->setup();
+      setup_restrictions();
       setup_planes();
       sample_planes(planes_new);
       planes_old = planes_new;
@@ -392,56 +393,149 @@ namespace ifed
     }
 
     template <int dim>
+    typename NestedGrids<dim>::RestrictionRoute
+    NestedGrids<dim>::restriction_route(const unsigned int c, const bool force) const
+    {
+      // velocity (a flux): the coarse faces inside the box, each the mean of
+      // the fine faces on it; force (a density): every coarse face of the
+      // box, the fine faces weighted by the hat of the coarse spacing along
+      // the component
+      const Layout    &Fl = fine->layout();
+      const Layout    &Cl = coarse.layout();
+      const int        r  = int(ratio);
+      RestrictionRoute route;
+      Index3          &first = route.first, &extent = route.extent;
+      first                  = box_begin;
+      for (unsigned int d = 0; d < dim; ++d)
+        extent[d] = box_end[d] - box_begin[d];
+      if (!spans[c])
+        {
+          first[c] += force ? 0 : 1;
+          extent[c] += force ? 1 : -1;
+        }
+      Index3 b, e;
+      Fl.owned_range(int(c), b, e);
+      // per direction: each owned fine index's coarse face (and along c the
+      // next one, the hat's other end; -1 outside), the faces touched
+      std::array<std::vector<int>, 3> at, up, touched;
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          auto wrapped = [&](int ci) {
+            if (spans[c] && d == c)
+              ci = (ci + extent[c]) % extent[c];
+            return ci < 0 || ci >= extent[d] ? -1 : ci;
+          };
+          for (int i = b[d]; i < e[d]; ++i)
+            {
+              const int ci = box_begin[d] + i / r - first[d];
+              const int m  = d < dim ? i % r : 0;
+              route.offset[d].push_back(m);
+              at[d].push_back(wrapped(ci));
+              up[d].push_back(wrapped(d == c ? ci + 1 : ci));
+              if (at[d].back() >= 0 && (d != c || force || m == 0))
+                touched[d].push_back(at[d].back());
+              if (up[d].back() >= 0 && d == c && force && m > 0)
+                touched[d].push_back(up[d].back());
+            }
+          std::sort(touched[d].begin(), touched[d].end());
+          touched[d].erase(std::unique(touched[d].begin(), touched[d].end()), touched[d].end());
+        }
+      // the partial sums: the tensor product of the touched faces
+      std::array<std::size_t, 3> stride{{1, 1, 1}};
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          std::vector<long> place(extent[d], -1);
+          for (std::size_t q = 0; q < touched[d].size(); ++q)
+            place[touched[d][q]] = long(q * stride[d]);
+          for (std::size_t l = 0; l < at[d].size(); ++l)
+            {
+              route.slot[d].push_back(at[d][l] < 0 ? -1 : place[at[d][l]]);
+              route.slot_up[d].push_back(up[d][l] < 0 ? -1 : place[up[d][l]]);
+            }
+          if (d + 1 < 3)
+            stride[d + 1] = stride[d] * touched[d].size();
+        }
+      route.n_sums = stride[2] * touched[2].size();
+      // each rank's share of them: the faces it owns
+      const auto         boxes   = Cl.boxes();
+      const int          n_ranks = int(boxes.size());
+      std::vector<int>   counts(n_ranks, 0), triples;
+      std::vector<int>   displ(n_ranks + 1, 0);
+      route.send_from.resize(n_ranks);
+      for (int q = 0; q < n_ranks; ++q)
+        {
+          Index3 qb = boxes[q][0], qe = boxes[q][1];
+          if (!Cl.periodic[c] && qe[c] == Cl.n[c])
+            qe[c] += 1;
+          std::array<std::vector<std::size_t>, 3> mine;
+          for (unsigned int d = 0; d < 3; ++d)
+            for (std::size_t p = 0; p < touched[d].size(); ++p)
+              if (first[d] + touched[d][p] >= qb[d] && first[d] + touched[d][p] < qe[d])
+                mine[d].push_back(p);
+          for (const auto k : mine[2])
+            for (const auto j : mine[1])
+              for (const auto i : mine[0])
+                {
+                  route.send_from[q].push_back(i + j * stride[1] + k * stride[2]);
+                  triples.insert(triples.end(), {first[0] + touched[0][i], first[1] + touched[1][j],
+                                                 first[2] + touched[2][k]});
+                }
+          counts[q]    = int(3 * route.send_from[q].size());
+          displ[q + 1] = displ[q] + counts[q];
+        }
+      std::vector<int> in_counts(n_ranks), in_displ(n_ranks + 1, 0);
+      MPI_Alltoall(counts.data(), 1, MPI_INT, in_counts.data(), 1, MPI_INT, comm);
+      for (int q = 0; q < n_ranks; ++q)
+        in_displ[q + 1] = in_displ[q] + in_counts[q];
+      std::vector<int> in(in_displ[n_ranks]);
+      MPI_Alltoallv(triples.data(), counts.data(), displ.data(), MPI_INT, in.data(), in_counts.data(),
+                    in_displ.data(), MPI_INT, comm);
+      route.add_to.resize(n_ranks);
+      for (int q = 0; q < n_ranks; ++q)
+        {
+          for (int m = in_displ[q]; m < in_displ[q + 1]; m += 3)
+            route.add_to[q].push_back(Cl.index(in[m], in[m + 1], in[m + 2]));
+          if (!route.send_from[q].empty() || !route.add_to[q].empty())
+            route.ranks.push_back(q);
+        }
+      Cl.owned_range(int(c), b, e);
+      for (int k = std::max(b[2], first[2]); k < std::min(e[2], first[2] + extent[2]); ++k)
+        for (int j = std::max(b[1], first[1]); j < std::min(e[1], first[1] + extent[1]); ++j)
+          for (int i = std::max(b[0], first[0]); i < std::min(e[0], first[0] + extent[0]); ++i)
+            route.region.push_back(Cl.index(i, j, k));
+      return route;
+    }
+
+    template <int dim>
+    void
+    NestedGrids<dim>::setup_restrictions()
+    {
+      for (unsigned int c = 0; c < dim; ++c)
+        for (const bool force : {false, true})
+          routes[force][c] = restriction_route(c, force);
+    }
+
+    template <int dim>
     void
     NestedGrids<dim>::restrict_to_coarse(const std::array<std::vector<double>, 3> &from,
                                          std::array<std::vector<double>, 3>       &to,
                                          const bool                                force) const
     {
-      // velocity (a flux): the coarse faces inside the box, each the mean of
-      // the fine faces on it; force (a density): every coarse face of the
-      // box, the fine faces weighted by the hat of the coarse spacing along
-      // the component, so that the total force is kept
-      const Layout &Fl = fine->layout();
-      const Layout &Cl = coarse.layout();
-      const int     r  = int(ratio);
+      // the partial sums of this rank's fine faces (velocity: the mean of the
+      // fine faces on a coarse face; force: the hat weights, total kept),
+      // added into the owners' coarse faces in rank order
+      const Layout &Fl     = fine->layout();
+      const int     r      = int(ratio);
+      const int     me     = dealii::Utilities::MPI::this_mpi_process(comm);
       const double  across = std::pow(double(r), -(double(dim) - 1)) / (force ? r * r : 1);
       for (unsigned int c = 0; c < dim; ++c)
         {
-          Index3 first = box_begin, extent{{1, 1, 1}};
-          for (unsigned int d = 0; d < dim; ++d)
-            extent[d] = box_end[d] - box_begin[d];
-          if (!spans[c])
-            {
-              first[c] += force ? 0 : 1;
-              extent[c] += force ? 1 : -1;
-            }
-          const std::size_t   n_sums = std::size_t(extent[0]) * extent[1] * extent[2];
-          std::vector<double> sums(n_sums, 0.0);
-          Index3              b, e;
+          const RestrictionRoute &route = routes[force][c];
+          std::vector<double>     sums(route.n_sums, 0.0);
+          Index3                  b, e;
           Fl.owned_range(int(c), b, e);
-          // per direction, each owned fine index's offset m from its coarse
-          // face and the strides of its slot in sums (-1: outside); slot_up:
-          // the same with, along c, the next coarse face (the hat's other end)
-          std::array<std::vector<int>, 3> offset;
-          std::array<std::vector<long>, 3> slot, slot_up;
-          long stride = 1;
-          for (unsigned int d = 0; d < 3; ++d)
-            {
-              auto strided = [&](int ci) -> long {
-                if (spans[c] && d == c)
-                  ci = (ci + extent[c]) % extent[c];
-                return ci < 0 || ci >= extent[d] ? -1 : ci * stride;
-              };
-              for (int i = b[d]; i < e[d]; ++i)
-                {
-                  const int ci = box_begin[d] + i / r - first[d];
-                  offset[d].push_back(d < dim ? i % r : 0);
-                  slot[d].push_back(strided(ci));
-                  slot_up[d].push_back(strided(d == c ? ci + 1 : ci));
-                }
-              stride *= extent[d];
-            }
-          auto add = [&](const long sx, const long sy, const long sz, const double value) {
+          const auto &slot = route.slot, &slot_up = route.slot_up;
+          auto        add  = [&](const long sx, const long sy, const long sz, const double value) {
             if (sx >= 0 && sy >= 0 && sz >= 0)
               sums[std::size_t(sx + sy + sz)] += value;
           };
@@ -450,7 +544,7 @@ namespace ifed
               for (int i = b[0]; i < e[0]; ++i)
                 {
                   const Index3 l{{i - b[0], j - b[1], k - b[2]}};
-                  const int    m = offset[c][l[c]];
+                  const int    m = route.offset[c][l[c]];
                   if (!force && m != 0)
                     continue;
                   const double v = from[c][Fl.index(i, j, k)] * across;
@@ -459,14 +553,35 @@ namespace ifed
                   if (force && m > 0)
                     add(slot_up[0][l[0]], slot_up[1][l[1]], slot_up[2][l[2]], v * m);
                 }
-          MPI_Allreduce(MPI_IN_PLACE, sums.data(), int(sums.size()), MPI_DOUBLE, MPI_SUM, comm);
-          Cl.owned_range(int(c), b, e);
-          for (int k = std::max(b[2], first[2]); k < std::min(e[2], first[2] + extent[2]); ++k)
-            for (int j = std::max(b[1], first[1]); j < std::min(e[1], first[1] + extent[1]); ++j)
-              for (int i = std::max(b[0], first[0]); i < std::min(e[0], first[0] + extent[0]); ++i)
-                to[c][Cl.index(i, j, k)] =
-                  sums[std::size_t(i - first[0]) +
-                       std::size_t(extent[0]) * (std::size_t(j - first[1]) + std::size_t(extent[1]) * (k - first[2]))];
+          const std::size_t                n = route.ranks.size();
+          std::vector<std::vector<double>> incoming(n), outgoing(n);
+          std::vector<MPI_Request>         requests;
+          const int                        tag = 61 + int(c) + (force ? 3 : 0);
+          for (std::size_t q = 0; q < n; ++q)
+            {
+              const int rank = route.ranks[q];
+              if (rank == me)
+                continue;
+              incoming[q].resize(route.add_to[rank].size());
+              if (!incoming[q].empty())
+                MPI_Irecv(incoming[q].data(), int(incoming[q].size()), MPI_DOUBLE, rank, tag, comm,
+                          &requests.emplace_back());
+              for (const auto p : route.send_from[rank])
+                outgoing[q].push_back(sums[p]);
+              if (!outgoing[q].empty())
+                MPI_Isend(outgoing[q].data(), int(outgoing[q].size()), MPI_DOUBLE, rank, tag, comm,
+                          &requests.emplace_back());
+            }
+          for (const auto entry : route.region)
+            to[c][entry] = 0;
+          MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+          for (std::size_t q = 0; q < n; ++q)
+            {
+              const int   rank    = route.ranks[q];
+              const auto &targets = route.add_to[rank];
+              for (std::size_t m = 0; m < targets.size(); ++m)
+                to[c][targets[m]] += rank == me ? sums[route.send_from[me][m]] : incoming[q][m];
+            }
         }
     }
 

@@ -124,6 +124,28 @@ namespace ifed
       void
       restrict_to_coarse(const std::array<std::vector<double>, 3> &from, std::array<std::vector<double>, 3> &to,
                          bool force) const;
+      /**
+       * One restriction's routing (a component, velocity or force): this
+       * rank's partial sums over the coarse faces its fine faces touch, in a
+       * compact array, and the messages that add them into their owners'
+       * faces, so that no rank holds the whole box.
+       */
+      struct RestrictionRoute
+      {
+        Index3                           first{{0, 0, 0}}, extent{{1, 1, 1}}; ///< the box's coarse faces
+        std::array<std::vector<int>, 3>  offset;        ///< per owned fine index: its offset in the coarse cell
+        std::array<std::vector<long>, 3> slot, slot_up; ///< its strided place in the partial sums (-1: none)
+        std::size_t                      n_sums = 0;
+        std::vector<int>                         ranks;     ///< the ranks this one sends to or receives from
+        std::vector<std::vector<std::size_t>>    send_from; ///< per rank: the partial sums it gets
+        std::vector<std::vector<std::size_t>>    add_to;    ///< per rank: the owned coarse entries its values add to
+        std::vector<std::size_t>                 region;    ///< this rank's coarse entries of the box's faces
+      };
+      /** The routes of every component's restrictions (collective). */
+      void
+      setup_restrictions();
+      RestrictionRoute
+      restriction_route(unsigned int c, bool force) const;
       /** The largest relative difference of the two grids' total force so far (max_force_error). */
       void
       record_force_error();
@@ -141,6 +163,7 @@ namespace ifed
       std::array<bool, 6>                nested{{false, false, false, false, false, false}};
       std::array<bool, 6>                on_wall{{false, false, false, false, false, false}};
       std::array<bool, 3>                spans{{false, false, false}}; ///< periodic direction the box spans
+      std::array<std::array<RestrictionRoute, 3>, 2> routes; ///< [force][component]
 
       // the boundary planes: per (component, side) slot, its stencils over the samples
       std::vector<std::array<unsigned int, 2>>       plane_slots; ///< (c, side)
