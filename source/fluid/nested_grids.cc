@@ -300,7 +300,7 @@ namespace ifed
               plane_stencils.push_back(std::move(stencils));
             }
         }
-      gather_samples(mine);
+      route_samples(mine);
       nested_area = 0;
       for (std::size_t s = 0; s < plane_slots.size(); ++s)
         if (nested[plane_slots[s][1]])
@@ -310,37 +310,102 @@ namespace ifed
 
     template <int dim>
     void
-    NestedGrids<dim>::gather_samples(const std::array<std::vector<std::array<double, 3>>, 3> &mine)
+    NestedGrids<dim>::route_samples(const std::array<std::vector<std::array<double, 3>>, 3> &mine)
     {
-      // every rank's samples, in rank order (the owner of each computes it)
+      // every rank's samples once (setup only), each rank picks those it
+      // owns and tells their ranks which of their samples it computes
       const int n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
-      const int rank    = dealii::Utilities::MPI::this_mpi_process(comm);
+      sample_route      = SampleRoute();
+      sample_route.evaluate.resize(n_ranks);
+      sample_route.receive.resize(n_ranks);
+      std::vector<bool> talks(n_ranks, false);
       for (unsigned int c = 0; c < dim; ++c)
         {
-          const int        count = int(mine[c].size() * 3);
+          n_samples[c]     = mine[c].size();
+          const int count  = int(mine[c].size() * 3);
           std::vector<int> counts(n_ranks), displ(n_ranks + 1, 0);
           MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
           for (int r = 0; r < n_ranks; ++r)
             displ[r + 1] = displ[r] + counts[r];
-          samples[c].resize(displ[n_ranks] / 3);
-          MPI_Allgatherv(mine[c].data(), count, MPI_DOUBLE, samples[c].data(), counts.data(), displ.data(),
-                         MPI_DOUBLE, comm);
-          my_first[c] = displ[rank] / 3;
+          std::vector<std::array<double, 3>> all(displ[n_ranks] / 3);
+          MPI_Allgatherv(mine[c].data(), count, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE,
+                         comm);
+          std::vector<int> owned, owned_counts(n_ranks, 0), owned_displ(n_ranks + 1, 0);
+          for (int r = 0; r < n_ranks; ++r)
+            {
+              for (int q = displ[r] / 3; q < displ[r + 1] / 3; ++q)
+                if (coarse.owns_point(all[q]))
+                  {
+                    sample_route.evaluate[r][c].push_back(all[q]);
+                    owned.push_back(q - displ[r] / 3);
+                  }
+              owned_counts[r]    = int(sample_route.evaluate[r][c].size());
+              owned_displ[r + 1] = owned_displ[r] + owned_counts[r];
+            }
+          std::vector<int> in_counts(n_ranks), in_displ(n_ranks + 1, 0);
+          MPI_Alltoall(owned_counts.data(), 1, MPI_INT, in_counts.data(), 1, MPI_INT, comm);
+          for (int r = 0; r < n_ranks; ++r)
+            in_displ[r + 1] = in_displ[r] + in_counts[r];
+          std::vector<int> in(in_displ[n_ranks]);
+          MPI_Alltoallv(owned.data(), owned_counts.data(), owned_displ.data(), MPI_INT, in.data(), in_counts.data(),
+                        in_displ.data(), MPI_INT, comm);
+          for (int r = 0; r < n_ranks; ++r)
+            {
+              sample_route.receive[r][c].assign(in.begin() + in_displ[r], in.begin() + in_displ[r + 1]);
+              talks[r] = talks[r] || owned_counts[r] > 0 || in_counts[r] > 0;
+            }
         }
+      for (int r = 0; r < n_ranks; ++r)
+        if (talks[r])
+          sample_route.ranks.push_back(r);
     }
 
     template <int dim>
     void
     NestedGrids<dim>::sample_planes(std::vector<std::vector<double>> &planes) const
     {
-      std::vector<double>        values;
-      std::array<std::size_t, 4> first{{0, 0, 0, 0}};
+      // the owners compute the samples and send them to the ranks that need them
+      const int                          me = dealii::Utilities::MPI::this_mpi_process(comm);
+      const auto                        &route = sample_route;
+      std::array<std::vector<double>, 3> samples;
       for (unsigned int c = 0; c < dim; ++c)
-        first[c + 1] = first[c] + samples[c].size();
-      values.assign(first[dim], 0.0);
-      for (unsigned int c = 0; c < dim; ++c)
-        coarse.add_owned_values(int(c), samples[c], values.data() + first[c]);
-      MPI_Allreduce(MPI_IN_PLACE, values.data(), int(values.size()), MPI_DOUBLE, MPI_SUM, comm);
+        samples[c].assign(n_samples[c], 0.0);
+      std::vector<std::vector<double>> incoming(route.ranks.size()), outgoing(route.ranks.size());
+      std::vector<MPI_Request>         requests;
+      for (std::size_t q = 0; q < route.ranks.size(); ++q)
+        {
+          const int   rank = route.ranks[q];
+          std::size_t in = 0, out = 0;
+          for (unsigned int c = 0; c < dim; ++c)
+            {
+              in += route.receive[rank][c].size();
+              out += route.evaluate[rank][c].size();
+            }
+          outgoing[q].assign(out, 0.0);
+          std::size_t first = 0;
+          for (unsigned int c = 0; c < dim; ++c)
+            {
+              coarse.add_owned_values(int(c), route.evaluate[rank][c], outgoing[q].data() + first);
+              first += route.evaluate[rank][c].size();
+            }
+          if (rank == me)
+            continue;
+          incoming[q].resize(in);
+          if (in > 0)
+            MPI_Irecv(incoming[q].data(), int(in), MPI_DOUBLE, rank, 71, comm, &requests.emplace_back());
+          if (out > 0)
+            MPI_Isend(outgoing[q].data(), int(out), MPI_DOUBLE, rank, 71, comm, &requests.emplace_back());
+        }
+      MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+      for (std::size_t q = 0; q < route.ranks.size(); ++q)
+        {
+          const int                  rank   = route.ranks[q];
+          const std::vector<double> &values = rank == me ? outgoing[q] : incoming[q];
+          std::size_t                m      = 0;
+          for (unsigned int c = 0; c < dim; ++c)
+            for (const auto target : route.receive[rank][c])
+              samples[c][target] = values[m++];
+        }
       planes.resize(plane_slots.size());
       // the net outflow of the normal values (this rank's faces)
       double     flux = 0;
@@ -348,7 +413,7 @@ namespace ifed
       for (std::size_t s = 0; s < plane_slots.size(); ++s)
         {
           const unsigned int c    = plane_slots[s][0];
-          const double      *mine = values.data() + first[c] + my_first[c];
+          const double      *mine = samples[c].data();
           planes[s].assign(plane_stencils[s].size(), 0.0);
           for (std::size_t m = 0; m < plane_stencils[s].size(); ++m)
             {

@@ -260,6 +260,9 @@ namespace ifed
        */
       void
       add_owned_values(int centring, const std::vector<std::array<double, 3>> &points, double *values) const;
+      /** Whether this rank's box holds the cell around @p q (exactly one rank does; outside: clamped). */
+      bool
+      owns_point(const std::array<double, 3> &q) const;
       /** The velocity, whose owned entries a caller may overwrite; then velocity_changed(). */
       std::array<std::vector<double>, 3> &
       velocity_for_update()
@@ -292,9 +295,6 @@ namespace ifed
 
       using Planes = std::array<std::vector<double>, 6>;
 
-      /** Whether this rank's box holds the cell around @p q (exactly one rank does; outside: clamped). */
-      bool
-      owns_point(const std::array<double, 3> &q) const;
       /** The (bi/tri)linear interpolation at @p q of @p a, the pressure (@p centring -1) or velocity component. */
       double
       interpolate_at(const std::vector<double> &a, int centring, const std::array<double, 3> &q) const;

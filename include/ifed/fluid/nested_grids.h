@@ -106,9 +106,9 @@ namespace ifed
       /** The sample points and stencils of every nested side's boundary planes on this rank. */
       void
       setup_planes();
-      /** Every rank's samples per component, in rank order (samples, my_first; collective). */
+      /** Which rank computes each of this rank's samples, and whose this one computes (collective). */
       void
-      gather_samples(const std::array<std::vector<std::array<double, 3>>, 3> &mine);
+      route_samples(const std::array<std::vector<std::array<double, 3>>, 3> &mine);
       /** The box's side velocities from the coarse grid's state now (collective). */
       void
       sample_planes(std::vector<std::vector<double>> &planes) const;
@@ -169,8 +169,19 @@ namespace ifed
       std::vector<std::array<unsigned int, 2>>       plane_slots; ///< (c, side)
       std::vector<std::vector<Stencil>>              plane_stencils;
       std::vector<std::vector<bool>>                 plane_owned; ///< normal slots: this rank's faces
-      std::array<std::vector<std::array<double, 3>>, 3> samples;  ///< all ranks' sample points per component
-      std::array<std::size_t, 3>                     my_first{{0, 0, 0}}; ///< this rank's first sample
+      /**
+       * The side samples' routes: per rank exchanged with (ascending), the
+       * points this rank computes for it and where its values go among this
+       * rank's samples, per component.
+       */
+      struct SampleRoute
+      {
+        std::vector<int>                                                ranks;
+        std::vector<std::array<std::vector<std::array<double, 3>>, 3>> evaluate;
+        std::vector<std::array<std::vector<std::size_t>, 3>>            receive;
+      };
+      SampleRoute                                    sample_route;
+      std::array<std::size_t, 3>                     n_samples{{0, 0, 0}}; ///< this rank's, per component
       std::vector<std::vector<double>>               planes_old, planes_new;
       double                                         t_old = 0, t_new = 0;
       double                                         nested_area = 0; ///< of the nested sides (m^(dim-1))
