@@ -15,7 +15,7 @@ Usage (from the repository root, after building in build/):
   python3 contrib/benchmarks/fsi_study.py turek_hron  # Turek & Hron 2006, the steady cases: CFD2 (rigid body) and FSI1 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_periodic  # the periodic cases: CFD3 (rigid body) and FSI3 over N
   python3 contrib/benchmarks/fsi_study.py turek_hron_fine  # FSI3 at 768 x 128 to t = 6 s on 2 ranks (~35 min)
-  python3 contrib/benchmarks/fsi_study.py turek_hron_dt  # FSI3 at 384 x 64 over dt = 2e-4, 1e-4, 5e-5 s (~30 min)
+  python3 contrib/benchmarks/fsi_study.py turek_hron_dt  # FSI3 over dt: 384 x 64 at 2e-4-5e-5 s, 3.2 mm at 1e-4, 5e-5 s (~1.5 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined  # CFD2 and FSI3 on a coarse grid with a refined box (~1 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_refined_fine  # FSI3 at 1.6 mm: a box 8x around the structure (~2 h)
   python3 contrib/benchmarks/fsi_study.py turek_hron_fsi1_refined  # FSI1 at 3.2 mm: 192 x 32 with a box 4x, to t = 60 s (~1 h)
@@ -855,11 +855,23 @@ def turek_hron_dt():
         head, s, wall = turek_hron_row("FSI3", "turek_hron_fsi3.prm", 64, dt, {"Coupling/Averages from": "4"}, name)
         rows.append(head + periodic_cells(s, name, 4, TIP_AND_FORCES) + [fmt(step_seconds(s) * 1e3), fmt(wall),
                                                                          status(s)])
+    # h = 3.2 mm near the structure: parameters/turek_hron_fsi3_refined.prm (dt = 5e-5 s: the run of
+    # fsi_study.py turek_hron_refined, the same name and overrides) and at twice its dt
+    for dt, name in ((1e-4, "fsi_th_fsi3_refined_dt1e-4"), (5e-5, "fsi_th_fsi3_refined")):
+        overrides = {"Structure/Write VTU": "false", "Fluid/Output/Write VTU": "false", "Coupling/Averages from": "4"}
+        if dt != 5e-5:
+            overrides["Fluid/Time/Time step"] = repr(dt)
+        s, wall, _ = ifedrun.run("turek_hron_fsi3_refined.prm", overrides, name, timeout=4 * 3600)
+        rows.append(["FSI3", "192 x 32, box 4x", "0.003203", "%g" % dt] + periodic_cells(s, name, 4, TIP_AND_FORCES) +
+                    [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
     rows.append(fsi3_reference_row())
     ifedrun.write_table("fsi_study.py", "turek_hron_dt", "fsi_turek_hron_dt", REFINED_COLUMNS, rows,
-                        "Turek & Hron 2006 FSI3 (parameters/turek_hron_fsi3.prm) at 384 x 64 cells (h = 6.4 mm), "
-                        "nodal, BSPLINE_3, P2 structure of size 0.01 m, one rank, over the time step; statistics "
-                        "over 4 <= t <= 6 s as in fsi_study.py turek_hron_periodic.")
+                        "Turek & Hron 2006 FSI3 over the time step, nodal, BSPLINE_3, one rank: at 384 x 64 cells "
+                        "(h = 6.4 mm; parameters/turek_hron_fsi3.prm, P2 structure of size 0.01 m) and on 192 x 32 "
+                        "with the box [0, 1.025] x [0, 0.41] m refined 4x (h = 3.2 mm near the structure; "
+                        "parameters/turek_hron_fsi3_refined.prm, P2 of 0.005 m); statistics over 4 <= t <= 6 s as "
+                        "in fsi_study.py turek_hron_periodic. With IFED_STUDY_REUSE=1 the runs of the same settings "
+                        "are read back, not repeated.")
 
 
 def turek_hron_refined():

@@ -90,7 +90,8 @@ def write_table(script, study, name, header, rows, notes=""):
     text += "| " + " | ".join(header) + " |\n"
     text += "|" + "---|" * len(header) + "\n"
     for r in rows:
-        text += "| " + " | ".join(str(x) for x in r) + " |\n"
+        # a '|' inside a cell (a message's |u|) would split it: escaped
+        text += "| " + " | ".join(str(x).replace("|", "\\|") for x in r) + " |\n"
     print(text)
     with open(os.path.join(tables, name + ".md"), "w") as f:
         f.write(text)
