@@ -465,9 +465,6 @@ namespace ifed
       // the fine faces on it; force (a density): every coarse face of the
       // box, the fine faces weighted by the hat of the coarse spacing along
       // the component
-      const Layout    &Fl = fine->layout();
-      const Layout    &Cl = coarse.layout();
-      const int        r  = int(ratio);
       RestrictionRoute route;
       Index3          &first = route.first, &extent = route.extent;
       first                  = box_begin;
@@ -478,6 +475,24 @@ namespace ifed
           first[c] += force ? 0 : 1;
           extent[c] += force ? 1 : -1;
         }
+      route_to_owners(c, route_partial_sums(c, force, route), route);
+      const Layout &Cl = coarse.layout();
+      Index3        b, e;
+      Cl.owned_range(int(c), b, e);
+      for (int k = std::max(b[2], first[2]); k < std::min(e[2], first[2] + extent[2]); ++k)
+        for (int j = std::max(b[1], first[1]); j < std::min(e[1], first[1] + extent[1]); ++j)
+          for (int i = std::max(b[0], first[0]); i < std::min(e[0], first[0] + extent[0]); ++i)
+            route.region.push_back(Cl.index(i, j, k));
+      return route;
+    }
+
+    template <int dim>
+    std::array<std::vector<int>, 3>
+    NestedGrids<dim>::route_partial_sums(const unsigned int c, const bool force, RestrictionRoute &route) const
+    {
+      const Layout &Fl = fine->layout();
+      const int     r  = int(ratio);
+      const Index3 &first = route.first, &extent = route.extent;
       Index3 b, e;
       Fl.owned_range(int(c), b, e);
       // per direction: each owned fine index's coarse face (and along c the
@@ -521,7 +536,20 @@ namespace ifed
             stride[d + 1] = stride[d] * touched[d].size();
         }
       route.n_sums = stride[2] * touched[2].size();
-      // each rank's share of them: the faces it owns
+      return touched;
+    }
+
+    template <int dim>
+    void
+    NestedGrids<dim>::route_to_owners(const unsigned int                     c,
+                                      const std::array<std::vector<int>, 3> &touched,
+                                      RestrictionRoute                      &route) const
+    {
+      const Layout                    &Cl     = coarse.layout();
+      const Index3                    &first  = route.first;
+      const std::array<std::size_t, 3> stride = {{1, touched[0].size(), touched[0].size() * touched[1].size()}};
+      // each rank's share of them: the faces it owns (boxes() is indexed by
+      // the rank in comm: the layouts' Cartesian communicators keep the ranks)
       const auto         boxes   = Cl.boxes();
       const int          n_ranks = int(boxes.size());
       std::vector<int>   counts(n_ranks, 0), triples;
@@ -563,12 +591,6 @@ namespace ifed
           if (!route.send_from[q].empty() || !route.add_to[q].empty())
             route.ranks.push_back(q);
         }
-      Cl.owned_range(int(c), b, e);
-      for (int k = std::max(b[2], first[2]); k < std::min(e[2], first[2] + extent[2]); ++k)
-        for (int j = std::max(b[1], first[1]); j < std::min(e[1], first[1] + extent[1]); ++j)
-          for (int i = std::max(b[0], first[0]); i < std::min(e[0], first[0] + extent[0]); ++i)
-            route.region.push_back(Cl.index(i, j, k));
-      return route;
     }
 
     template <int dim>

@@ -133,10 +133,10 @@ namespace ifed
       struct RestrictionRoute
       {
         Index3                           first{{0, 0, 0}}, extent{{1, 1, 1}}; ///< the box's coarse faces
-        std::array<std::vector<int>, 3>  offset;        ///< per owned fine index: its offset in the coarse cell
+        std::array<std::vector<int>, 3>  offset;        ///< per owned fine index: its offset from its coarse face
         std::array<std::vector<long>, 3> slot, slot_up; ///< its strided place in the partial sums (-1: none)
         std::size_t                      n_sums = 0;
-        std::vector<int>                         ranks;     ///< the ranks this one sends to or receives from
+        std::vector<int>                         ranks;     ///< the ranks it sends to or receives from (itself too)
         std::vector<std::vector<std::size_t>>    send_from; ///< per rank: the partial sums it gets
         std::vector<std::vector<std::size_t>>    add_to;    ///< per rank: the owned coarse entries its values add to
         std::vector<std::size_t>                 region;    ///< this rank's coarse entries of the box's faces
@@ -144,8 +144,15 @@ namespace ifed
       /** The routes of every component's restrictions (collective). */
       void
       setup_restrictions();
+      /** The route of the restriction of component @p c (velocity or force; collective). */
       RestrictionRoute
       restriction_route(unsigned int c, bool force) const;
+      /** The route's compact partial sums (each owned fine index's slots); returns the touched faces per direction. */
+      std::array<std::vector<int>, 3>
+      route_partial_sums(unsigned int c, bool force, RestrictionRoute &route) const;
+      /** The route's messages: which partial sums go to which owner, and where they add (collective). */
+      void
+      route_to_owners(unsigned int c, const std::array<std::vector<int>, 3> &touched, RestrictionRoute &route) const;
       /** The largest relative difference of the two grids' total force so far (max_force_error). */
       void
       record_force_error();
@@ -170,9 +177,9 @@ namespace ifed
       std::vector<std::vector<Stencil>>              plane_stencils;
       std::vector<std::vector<bool>>                 plane_owned; ///< normal slots: this rank's faces
       /**
-       * The side samples' routes: per rank exchanged with (ascending), the
-       * points this rank computes for it and where its values go among this
-       * rank's samples, per component.
+       * The side samples' routes: per rank (by its number), the points this
+       * rank computes for it and where its values go among this rank's
+       * samples, per component; ranks: those with either (itself too).
        */
       struct SampleRoute
       {
