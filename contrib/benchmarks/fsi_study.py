@@ -497,17 +497,21 @@ def band_reference(n=240):
     return s["centre_x_mm"] / 1e3 - 1.0, s["right_x_mm"] / 1e3 - 1.05
 
 
+def band_overrides(n):
+    """parameters/elastic_band_2d.prm at 2n x n cells, its mesh with the grid, dt = h/32, no VTU."""
+    return {"Structure/Mesh/Beam subdivisions": band_mesh(n), "Structure/Write VTU": "false",
+            "Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(1.0 / n / 32),
+            "Fluid/Output/Write VTU": "false"}
+
+
 def band():
     """The elastic band (parameters/elastic_band_2d.prm) over N, nodal and elemental, dt = h/32, to t = 20."""
     ref_centre, ref_right = band_reference()
     rows = []
     for n in (16, 32, 64):
         for interaction in ("elemental", "nodal"):
-            h = 1.0 / n
             s, wall, _ = ifedrun.run("elastic_band_2d.prm",
-                                     {"Structure/Mesh/Beam subdivisions": band_mesh(n), "Structure/Write VTU": "false",
-                                      "Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(h / 32),
-                                      "Fluid/Output/Write VTU": "false", "Coupling/Interaction": interaction},
+                                     dict(band_overrides(n), **{"Coupling/Interaction": interaction}),
                                      "fsi_band_n%d_%s" % (n, interaction), timeout=7200)
             c = s.get("centre_ux")
             p_left, p_right = s.get("left_p"), s.get("right_p")
@@ -846,6 +850,17 @@ def fsi3_reference_row():
                                                                                   "lift")] + ["", "", ""]
 
 
+def fsi3_refined_row(dt, name):
+    """FSI3 as parameters/turek_hron_fsi3_refined.prm (192 x 32, box 4x: h = 3.2 mm near the structure; its dt is
+    5e-5 s) at time step dt: the table row (REFINED_COLUMNS)."""
+    overrides = {"Structure/Write VTU": "false", "Fluid/Output/Write VTU": "false", "Coupling/Averages from": "4"}
+    if dt != 5e-5:
+        overrides["Fluid/Time/Time step"] = repr(dt)
+    s, wall, _ = ifedrun.run("turek_hron_fsi3_refined.prm", overrides, name, timeout=4 * 3600)
+    return (["FSI3", "192 x 32, box 4x", "0.003203", "%g" % dt] + periodic_cells(s, name, 4, TIP_AND_FORCES) +
+            [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+
+
 def turek_hron_dt():
     """FSI3 at 384 x 64 (h = 6.4 mm), nodal, BSPLINE_3, P2 of 0.01 m over dt = 2e-4, 1e-4, 5e-5 s: how much of
     the amplitude's error is the time step's; one rank (~30 min)."""
@@ -857,13 +872,8 @@ def turek_hron_dt():
                                                                          status(s)])
     # h = 3.2 mm near the structure: parameters/turek_hron_fsi3_refined.prm (dt = 5e-5 s: the run of
     # fsi_study.py turek_hron_refined, the same name and overrides) and at twice its dt
-    for dt, name in ((1e-4, "fsi_th_fsi3_refined_dt1e-4"), (5e-5, "fsi_th_fsi3_refined")):
-        overrides = {"Structure/Write VTU": "false", "Fluid/Output/Write VTU": "false", "Coupling/Averages from": "4"}
-        if dt != 5e-5:
-            overrides["Fluid/Time/Time step"] = repr(dt)
-        s, wall, _ = ifedrun.run("turek_hron_fsi3_refined.prm", overrides, name, timeout=4 * 3600)
-        rows.append(["FSI3", "192 x 32, box 4x", "0.003203", "%g" % dt] + periodic_cells(s, name, 4, TIP_AND_FORCES) +
-                    [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    rows.append(fsi3_refined_row(1e-4, "fsi_th_fsi3_refined_dt1e-4"))
+    rows.append(fsi3_refined_row(5e-5, "fsi_th_fsi3_refined"))
     rows.append(fsi3_reference_row())
     ifedrun.write_table("fsi_study.py", "turek_hron_dt", "fsi_turek_hron_dt", REFINED_COLUMNS, rows,
                         "Turek & Hron 2006 FSI3 over the time step, nodal, BSPLINE_3, one rank: at 384 x 64 cells "
@@ -892,13 +902,7 @@ def turek_hron_refined():
                      relative(-s.get("structure_force_x_mean"), TH_CFD2["drag"]),
                      relative(-s.get("structure_force_y_mean"), TH_CFD2["lift"]), fmt(step_seconds(s) * 1e3),
                      fmt(wall), status(s)])
-    # FSI3 as parameters/turek_hron_fsi3_refined.prm (192 x 32, box 4x: h = 3.2 mm near the structure)
-    name = "fsi_th_fsi3_refined"
-    s, wall, _ = ifedrun.run("turek_hron_fsi3_refined.prm", {"Structure/Write VTU": "false",
-                                                            "Fluid/Output/Write VTU": "false",
-                                                            "Coupling/Averages from": "4"}, name, timeout=4 * 3600)
-    rows.append(["FSI3", "192 x 32, box 4x", "0.003203", "5e-5"] + periodic_cells(s, name, 4, TIP_AND_FORCES) +
-                [fmt(step_seconds(s) * 1e3), fmt(wall), status(s)])
+    rows.append(fsi3_refined_row(5e-5, "fsi_th_fsi3_refined"))
     rows.append(fsi3_reference_row())
     ifedrun.write_table("fsi_study.py", "turek_hron_refined", "fsi_turek_hron_refined", REFINED_COLUMNS, rows,
                         "Turek & Hron 2006 (parameters/turek_hron_cfd2.prm, turek_hron_fsi3_refined.prm) on a coarse "
@@ -1314,9 +1318,7 @@ def points():
         # the elastic band as in fsi_study.py band (P2 of about h, BSPLINE_3, point density 2, dt = h/32, t = 20)
         for n in (16, 32, 64):
             s, wall, _ = ifedrun.run("elastic_band_2d.prm",
-                                     {"Structure/Mesh/Beam subdivisions": band_mesh(n), "Structure/Write VTU": "false",
-                                      "Fluid/Cells": "%d, %d" % (2 * n, n), "Fluid/Time/Time step": repr(1.0 / n / 32),
-                                      "Fluid/Output/Write VTU": "false", "Coupling/Interaction points": rule},
+                                     dict(band_overrides(n), **{"Coupling/Interaction points": rule}),
                                      "fsi_points_band_%s_n%d" % (rule, n), timeout=7200)
             jump = s.get("left_p", 0) - s.get("right_p", 0)
             coupling = sum(s.get(k, 0) for k in STEP_KEYS) - s.get("fsi_fluid_seconds_per_step", 0)

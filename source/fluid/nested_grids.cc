@@ -33,6 +33,58 @@ namespace ifed
           }
         return i;
       }
+
+      /** Each rank's list for each other rank, delivered: result[r] is what rank r sent this one (collective). */
+      std::vector<std::vector<int>>
+      exchange_lists(const std::vector<std::vector<int>> &to, MPI_Comm comm)
+      {
+        const int        n = int(to.size());
+        std::vector<int> counts(n), displ(n + 1, 0), flat;
+        for (int r = 0; r < n; ++r)
+          {
+            counts[r]    = int(to[r].size());
+            displ[r + 1] = displ[r] + counts[r];
+            flat.insert(flat.end(), to[r].begin(), to[r].end());
+          }
+        std::vector<int> in_counts(n), in_displ(n + 1, 0);
+        MPI_Alltoall(counts.data(), 1, MPI_INT, in_counts.data(), 1, MPI_INT, comm);
+        for (int r = 0; r < n; ++r)
+          in_displ[r + 1] = in_displ[r] + in_counts[r];
+        std::vector<int> in(in_displ[n]);
+        MPI_Alltoallv(flat.data(), counts.data(), displ.data(), MPI_INT, in.data(), in_counts.data(), in_displ.data(),
+                      MPI_INT, comm);
+        std::vector<std::vector<int>> from(n);
+        for (int r = 0; r < n; ++r)
+          from[r].assign(in.begin() + in_displ[r], in.begin() + in_displ[r + 1]);
+        return from;
+      }
+
+      /**
+       * outgoing[q] sent to ranks[q] and incoming[q] (sized by the caller)
+       * received from it, for every rank but this one (@p me).
+       */
+      void
+      exchange_values(const std::vector<int>           &ranks,
+                      const int                         me,
+                      const int                         tag,
+                      std::vector<std::vector<double>> &outgoing,
+                      std::vector<std::vector<double>> &incoming,
+                      MPI_Comm                          comm)
+      {
+        std::vector<MPI_Request> requests;
+        for (std::size_t q = 0; q < ranks.size(); ++q)
+          {
+            if (ranks[q] == me)
+              continue;
+            if (!incoming[q].empty())
+              MPI_Irecv(incoming[q].data(), int(incoming[q].size()), MPI_DOUBLE, ranks[q], tag, comm,
+                        &requests.emplace_back());
+            if (!outgoing[q].empty())
+              MPI_Isend(outgoing[q].data(), int(outgoing[q].size()), MPI_DOUBLE, ranks[q], tag, comm,
+                        &requests.emplace_back());
+          }
+        MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+      }
     } // namespace
 
     template <int dim>
@@ -330,29 +382,19 @@ namespace ifed
           std::vector<std::array<double, 3>> all(displ[n_ranks] / 3);
           MPI_Allgatherv(mine[c].data(), count, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE,
                          comm);
-          std::vector<int> owned, owned_counts(n_ranks, 0), owned_displ(n_ranks + 1, 0);
+          std::vector<std::vector<int>> owned(n_ranks);
+          for (int r = 0; r < n_ranks; ++r)
+            for (int q = displ[r] / 3; q < displ[r + 1] / 3; ++q)
+              if (coarse.owns_point(all[q]))
+                {
+                  sample_route.evaluate[r][c].push_back(all[q]);
+                  owned[r].push_back(q - displ[r] / 3);
+                }
+          const auto in = exchange_lists(owned, comm);
           for (int r = 0; r < n_ranks; ++r)
             {
-              for (int q = displ[r] / 3; q < displ[r + 1] / 3; ++q)
-                if (coarse.owns_point(all[q]))
-                  {
-                    sample_route.evaluate[r][c].push_back(all[q]);
-                    owned.push_back(q - displ[r] / 3);
-                  }
-              owned_counts[r]    = int(sample_route.evaluate[r][c].size());
-              owned_displ[r + 1] = owned_displ[r] + owned_counts[r];
-            }
-          std::vector<int> in_counts(n_ranks), in_displ(n_ranks + 1, 0);
-          MPI_Alltoall(owned_counts.data(), 1, MPI_INT, in_counts.data(), 1, MPI_INT, comm);
-          for (int r = 0; r < n_ranks; ++r)
-            in_displ[r + 1] = in_displ[r] + in_counts[r];
-          std::vector<int> in(in_displ[n_ranks]);
-          MPI_Alltoallv(owned.data(), owned_counts.data(), owned_displ.data(), MPI_INT, in.data(), in_counts.data(),
-                        in_displ.data(), MPI_INT, comm);
-          for (int r = 0; r < n_ranks; ++r)
-            {
-              sample_route.receive[r][c].assign(in.begin() + in_displ[r], in.begin() + in_displ[r + 1]);
-              talks[r] = talks[r] || owned_counts[r] > 0 || in_counts[r] > 0;
+              sample_route.receive[r][c].assign(in[r].begin(), in[r].end());
+              talks[r] = talks[r] || !owned[r].empty() || !in[r].empty();
             }
         }
       for (int r = 0; r < n_ranks; ++r)
@@ -371,7 +413,6 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         samples[c].assign(n_samples[c], 0.0);
       std::vector<std::vector<double>> incoming(route.ranks.size()), outgoing(route.ranks.size());
-      std::vector<MPI_Request>         requests;
       for (std::size_t q = 0; q < route.ranks.size(); ++q)
         {
           const int   rank = route.ranks[q];
@@ -388,15 +429,10 @@ namespace ifed
               coarse.add_owned_values(int(c), route.evaluate[rank][c], outgoing[q].data() + first);
               first += route.evaluate[rank][c].size();
             }
-          if (rank == me)
-            continue;
-          incoming[q].resize(in);
-          if (in > 0)
-            MPI_Irecv(incoming[q].data(), int(in), MPI_DOUBLE, rank, 71, comm, &requests.emplace_back());
-          if (out > 0)
-            MPI_Isend(outgoing[q].data(), int(out), MPI_DOUBLE, rank, 71, comm, &requests.emplace_back());
+          if (rank != me)
+            incoming[q].resize(in);
         }
-      MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+      exchange_values(route.ranks, me, 71, outgoing, incoming, comm);
       for (std::size_t q = 0; q < route.ranks.size(); ++q)
         {
           const int                  rank   = route.ranks[q];
@@ -552,8 +588,7 @@ namespace ifed
       // the rank in comm: the layouts' Cartesian communicators keep the ranks)
       const auto         boxes   = Cl.boxes();
       const int          n_ranks = int(boxes.size());
-      std::vector<int>   counts(n_ranks, 0), triples;
-      std::vector<int>   displ(n_ranks + 1, 0);
+      std::vector<std::vector<int>> triples(n_ranks);
       route.send_from.resize(n_ranks);
       for (int q = 0; q < n_ranks; ++q)
         {
@@ -570,24 +605,16 @@ namespace ifed
               for (const auto i : mine[0])
                 {
                   route.send_from[q].push_back(i + j * stride[1] + k * stride[2]);
-                  triples.insert(triples.end(), {first[0] + touched[0][i], first[1] + touched[1][j],
-                                                 first[2] + touched[2][k]});
+                  triples[q].insert(triples[q].end(), {first[0] + touched[0][i], first[1] + touched[1][j],
+                                                       first[2] + touched[2][k]});
                 }
-          counts[q]    = int(3 * route.send_from[q].size());
-          displ[q + 1] = displ[q] + counts[q];
         }
-      std::vector<int> in_counts(n_ranks), in_displ(n_ranks + 1, 0);
-      MPI_Alltoall(counts.data(), 1, MPI_INT, in_counts.data(), 1, MPI_INT, comm);
-      for (int q = 0; q < n_ranks; ++q)
-        in_displ[q + 1] = in_displ[q] + in_counts[q];
-      std::vector<int> in(in_displ[n_ranks]);
-      MPI_Alltoallv(triples.data(), counts.data(), displ.data(), MPI_INT, in.data(), in_counts.data(),
-                    in_displ.data(), MPI_INT, comm);
+      const auto in = exchange_lists(triples, comm);
       route.add_to.resize(n_ranks);
       for (int q = 0; q < n_ranks; ++q)
         {
-          for (int m = in_displ[q]; m < in_displ[q + 1]; m += 3)
-            route.add_to[q].push_back(Cl.index(in[m], in[m + 1], in[m + 2]));
+          for (std::size_t m = 0; m < in[q].size(); m += 3)
+            route.add_to[q].push_back(Cl.index(in[q][m], in[q][m + 1], in[q][m + 2]));
           if (!route.send_from[q].empty() || !route.add_to[q].empty())
             route.ranks.push_back(q);
         }
@@ -642,26 +669,18 @@ namespace ifed
                 }
           const std::size_t                n = route.ranks.size();
           std::vector<std::vector<double>> incoming(n), outgoing(n);
-          std::vector<MPI_Request>         requests;
-          const int                        tag = 61 + int(c) + (force ? 3 : 0);
           for (std::size_t q = 0; q < n; ++q)
             {
               const int rank = route.ranks[q];
               if (rank == me)
                 continue;
               incoming[q].resize(route.add_to[rank].size());
-              if (!incoming[q].empty())
-                MPI_Irecv(incoming[q].data(), int(incoming[q].size()), MPI_DOUBLE, rank, tag, comm,
-                          &requests.emplace_back());
               for (const auto p : route.send_from[rank])
                 outgoing[q].push_back(sums[p]);
-              if (!outgoing[q].empty())
-                MPI_Isend(outgoing[q].data(), int(outgoing[q].size()), MPI_DOUBLE, rank, tag, comm,
-                          &requests.emplace_back());
             }
+          exchange_values(route.ranks, me, 61 + int(c) + (force ? 3 : 0), outgoing, incoming, comm);
           for (const auto entry : route.region)
             to[c][entry] = 0;
-          MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
           for (std::size_t q = 0; q < n; ++q)
             {
               const int   rank    = route.ranks[q];
