@@ -7,6 +7,10 @@ SET(TEST_TIME_LIMIT 900)
 ADD_SUBDIRECTORY(unit)
 ADD_SUBDIRECTORY(scenes)
 ADD_SUBDIRECTORY(errors)
+# No golden holds FAIL, FAILED or NO, and no variant golden exists.
+ADD_TEST(NAME lint/goldens COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/lint/goldens.py ${CMAKE_CURRENT_SOURCE_DIR})
+SET_TESTS_PROPERTIES(lint/goldens PROPERTIES
+  PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL:" TIMEOUT 60)
 # Restart: kill -9 after a checkpoint, resume, the same state bit for bit
 # (tests/restart/kill_resume.sh), on 1 and 2 ranks; the source ODE in the
 # fluid (tests/circulation/source_transient.py).
@@ -51,6 +55,20 @@ FOREACH(_ranks 1 2)
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary/failed_run.py $<TARGET_FILE:ifed> ${_ranks}
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/summary/failed_run.ranks=${_ranks})
   SET_TESTS_PROPERTIES(summary/failed_run.ranks=${_ranks} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
+  # exit status and summary.json status: checks pass (0, ok), a check fails
+  # (2, checks_failed), input errors (1, the message names the parameter or file)
+  ADD_TEST(NAME summary/exit_status.ranks=${_ranks}
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary/exit_status.py $<TARGET_FILE:ifed> ${_ranks}
+      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/summary/exit_status.ranks=${_ranks})
+  SET_TESTS_PROPERTIES(summary/exit_status.ranks=${_ranks} PROPERTIES
+    PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
+  # SIGTERM after the first checkpoint (to mpirun on 2 ranks): exit 0, status
+  # stopped; --resume ends bit for bit as the uninterrupted run
+  ADD_TEST(NAME restart/sigterm_resume.ranks=${_ranks}
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart/sigterm_resume.py $<TARGET_FILE:ifed> ${_ranks}
+      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart/sigterm.ranks=${_ranks})
+  SET_TESTS_PROPERTIES(restart/sigterm_resume.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
 ENDFOREACH()
 # Pressure and volume control on the same levels of Land problem 2 and the

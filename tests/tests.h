@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -19,15 +20,66 @@
 
 namespace ifed_tests
 {
-  /** deallog to the file "output", which the harness compares. */
+  /** How many verdicts of this process said no (see yes() and ok()). */
+  inline unsigned int &
+  failures()
+  {
+    static unsigned int n = 0;
+    return n;
+  }
+
+  /** The file "output", which the harness compares. */
+  inline std::ofstream &
+  output_file()
+  {
+    static std::ofstream out("output");
+    return out;
+  }
+
+  /**
+   * At exit: a process that recorded a failed verdict ends with status 1, so
+   * that the harness fails the test whatever the golden holds (a golden with
+   * a failure in it cannot pass). The output is flushed first.
+   */
+  inline void
+  exit_with_verdicts()
+  {
+    if (failures() == 0)
+      return;
+    output_file().flush();
+    std::cerr << failures() << " verdict(s) failed\n";
+    std::cerr.flush();
+    std::_Exit(1);
+  }
+
+  /** deallog to the file "output"; failed verdicts set the exit status. */
   inline std::ofstream &
   initlog()
   {
-    static std::ofstream out("output");
+    std::ofstream &out = output_file();
     dealii::deallog.attach(out, false);
     dealii::deallog.depth_console(0);
     dealii::deallog << std::setprecision(6);
+    std::atexit(exit_with_verdicts);
     return out;
+  }
+
+  /** "yes" or "NO"; a NO is counted and fails the test at exit. */
+  inline const char *
+  yes(const bool pass)
+  {
+    if (!pass)
+      ++failures();
+    return pass ? "yes" : "NO";
+  }
+
+  /** "ok" or "FAILED"; a FAILED is counted and fails the test at exit. */
+  inline const char *
+  ok(const bool pass)
+  {
+    if (!pass)
+      ++failures();
+    return pass ? "ok" : "FAILED";
   }
 
   /** A reproducible random number generator. */

@@ -2,8 +2,10 @@
 // Runs a scene like ifed and writes the file "output" that the deal.II test
 // harness compares: the scene's check lines (PASS/FAIL against the
 // references in the scene's Verification/Checks), or, when the scene stops
-// with an error, the error message with source paths replaced by $SRC.
-// The exit status is 0 in both cases, so the golden file decides.
+// with an error, the error message with source paths replaced by $SRC (the
+// error tests expect it: status 0, the golden decides). A failed check ends
+// with status 2, so that the harness fails the test whatever the golden
+// holds: a FAIL cannot be blessed into a golden.
 #include <deal.II/base/mpi.h>
 
 #include <ifed/base/summary.h>
@@ -23,16 +25,17 @@ main(int argc, char **argv)
       return 1;
     }
   std::string text;
+  bool        passed = true;
   try
     {
       std::string report;
-      bool        passed = true;
       ifed::run_scene(argv[1], comm, report, passed);
       text = report;
     }
   catch (const std::exception &e)
     {
-      text = std::string("error: ") + e.what() + "\n";
+      passed = true; // an error is what an error test expects: the golden decides
+      text   = std::string("error: ") + e.what() + "\n";
       const std::string src = IFED_SOURCE_DIR;
       for (std::size_t pos; (pos = text.find(src)) != std::string::npos;)
         text.replace(pos, src.size(), "$SRC");
@@ -41,5 +44,5 @@ main(int argc, char **argv)
     }
   if (root)
     ifed::write_file_atomically("output", "\n" + text);
-  return 0;
+  return passed ? 0 : 2;
 }

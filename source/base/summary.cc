@@ -287,6 +287,10 @@ namespace ifed
                   "> is not of the form 'key: reference: tolerance'");
         Check c;
         c.key = parts[0];
+        // a tolerance 'x%' is relative: x/100 of |reference|
+        const bool relative = !parts[2].empty() && parts[2].back() == '%';
+        if (relative)
+          parts[2] = trim(parts[2].substr(0, parts[2].size() - 1));
         try
           {
             std::size_t n1 = 0, n2 = 0;
@@ -298,6 +302,13 @@ namespace ifed
           {
             throw InputError(parameter_name + ": <" + item +
                              ">: reference and tolerance must be numbers");
+          }
+        if (relative)
+          {
+            require(c.reference != 0,
+                    parameter_name + ": the relative tolerance of <" + c.key +
+                      "> needs a reference other than 0");
+            c.tolerance *= std::abs(c.reference) / 100.0;
           }
         require(c.tolerance > 0,
                 parameter_name + ": tolerance of <" + c.key + "> must be > 0");
@@ -318,7 +329,7 @@ namespace ifed
       {
         if (!summary.has(c.key))
           {
-            report << "check " << c.key << ": FAIL (not in summary)\n";
+            report << (c.pin ? "pin " : "check ") << c.key << ": FAIL (not in summary)\n";
             all_passed = false;
             continue;
           }
@@ -329,10 +340,10 @@ namespace ifed
         // The value is printed too, so that the golden file of a test pins
         // it (numdiff: 1e-6 absolute or 1e-8 relative), which checks that 1
         // and 2 MPI ranks give the same answer.
-        report << "check " << c.key << " = " << std::setprecision(10) << v
+        report << (c.pin ? "pin " : "check ") << c.key << " = " << std::setprecision(10) << v
                << ": " << (pass ? "PASS" : "FAIL") << " (reference "
                << c.reference << " +- " << c.tolerance << ")\n";
-        log << std::setprecision(8) << "check " << c.key << " = " << v
+        log << std::setprecision(8) << (c.pin ? "pin " : "check ") << c.key << " = " << v
             << " (reference " << c.reference << " +- " << c.tolerance
             << ", error " << v - c.reference << "): "
             << (pass ? "PASS" : "FAIL") << "\n";

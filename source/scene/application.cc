@@ -21,6 +21,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -79,9 +80,17 @@ namespace ifed
                         "",
                         dealii::Patterns::Anything(),
                         "Reference values this scene must reproduce, "
-                        "'summary_key: reference: tolerance; ...'. The run "
+                        "'summary_key: reference: tolerance; ...'; a "
+                        "tolerance 'x%' is x percent of |reference|. The run "
                         "reports PASS or FAIL for each and exits with status "
                         "2 when one fails.");
+      prm.declare_entry("Regression pins",
+                        "",
+                        dealii::Patterns::Anything(),
+                        "Values of the scene's own earlier runs it must keep, in the form of Checks "
+                        "(reported as 'pin' lines after the checks, and failing the run the same way): "
+                        "for quantities without an independent reference, and for small ones that the "
+                        "golden files' absolute floor of 1e-6 would not see.");
       prm.leave_subsection();
       prm.enter_subsection("Checkpoint");
       prm.declare_entry("Interval steps",
@@ -342,10 +351,21 @@ namespace ifed
       }
     require(dealii::Utilities::MPI::min(dir_ok, comm) == 1,
             "Output directory: cannot create <" + out_dir + ">");
+    // a new run over an earlier one's folder: that run's verdict goes first, so
+    // that a run stopped by bad input leaves no summary that is not its own
+    if (rank == 0 && !resuming)
+      {
+        std::remove((out_dir + "/summary.json").c_str());
+        std::remove((out_dir + "/checks.txt").c_str());
+      }
 
     prm.enter_subsection("Verification");
-    const std::vector<Check> checks =
-      parse_checks(prm.get("Checks"), "Verification/Checks");
+    std::vector<Check> checks = parse_checks(prm.get("Checks"), "Verification/Checks");
+    for (Check &c : parse_checks(prm.get("Regression pins"), "Verification/Regression pins"))
+      {
+        c.pin = true;
+        checks.push_back(c);
+      }
     prm.leave_subsection();
 
     const std::string              components = prm.get("Components");

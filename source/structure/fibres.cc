@@ -15,6 +15,7 @@
 
 #include <deal.II/numerics/vector_tools.h>
 
+#include <ifed/base/collective_error.h>
 #include <ifed/base/exceptions.h>
 #include <ifed/base/strings.h>
 #include <ifed/base/summary.h>
@@ -251,6 +252,10 @@ namespace ifed
       std::vector<double>       phi_q(quadrature.size());
       std::vector<Tensor<1, 3>> grad_q(quadrature.size());
       double                    lo = 1e300, hi = -1e300;
+      // On Land's ellipsoid, the angle of each Laplace fibre to the analytic
+      // rule's (an independent construction of the same helix)
+      const bool compare_land = p.fibre_rule == "laplace_transmural" && p.mesh_source == "lv_ellipsoid";
+      double     land_angle_sum = 0, land_points = 0;
 
       for (const auto &cell : dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
@@ -322,22 +327,26 @@ namespace ifed
                                            et);
                     lo = std::min(lo, phi_q[q]);
                     hi = std::max(hi, phi_q[q]);
+                    if (compare_land)
+                      {
+                        const FibreFrame land =
+                          land_ellipsoid_frame(fev.quadrature_point(q), p.helix_endo, p.helix_epi);
+                        land_angle_sum += std::acos(std::min(1.0, std::abs(fr[q].f * land.f))) * 180.0 / pi;
+                        land_points += 1;
+                      }
                   }
               }
           }
       // every rank stops together when a cell had no frame in the file
       if (p.fibre_rule == "file")
-        {
-          const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
-          const unsigned int first   = Utilities::MPI::min(
-            missing.empty() ? n_ranks : Utilities::MPI::this_mpi_process(comm), comm);
-          if (first < n_ranks)
-            throw InputError(Utilities::MPI::broadcast(comm, missing, first));
-        }
+        throw_on_every_rank<InputError>(missing, comm);
       if (p.fibre_rule == "laplace_transmural")
         {
           phi_min = Utilities::MPI::min(lo, comm);
           phi_max = Utilities::MPI::max(hi, comm);
+          if (compare_land)
+            land_rule_angle_mean =
+              Utilities::MPI::sum(land_angle_sum, comm) / Utilities::MPI::sum(land_points, comm);
         }
     }
 

@@ -12,6 +12,7 @@
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria_description.h>
 
+#include <ifed/base/collective_error.h>
 #include <ifed/base/exceptions.h>
 #include <ifed/structure/activation.h>
 #include <ifed/structure/land_ellipsoid.h>
@@ -311,8 +312,9 @@ namespace ifed
         }
       FEValues<dim> fev(*mapping, *fe, *cell_quadrature, update_quadrature_points);
       gradients.assign(tria.n_active_cells(), {});
+      std::string bad; // this rank's first point with det G <= 0
       for (const auto &cell : dof_handler.active_cell_iterators())
-        if (cell->is_locally_owned())
+        if (cell->is_locally_owned() && bad.empty())
           {
             fev.reinit(cell);
             auto &G = gradients[cell->active_cell_index()];
@@ -325,10 +327,12 @@ namespace ifed
                     std::ostringstream m;
                     m << where << ": det G = " << determinant(G[q]) << " at the mesh point (" << X
                       << "); G must be invertible and keep the orientation (det G > 0)";
-                    throw InputError(m.str());
+                    bad = m.str();
+                    break;
                   }
               }
           }
+      throw_on_every_rank<InputError>(bad, comm);
     }
 
     template <int dim>

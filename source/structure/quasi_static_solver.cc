@@ -1221,6 +1221,8 @@ namespace ifed
         {
           s.set("transmural_phi_min", part.fibres.phi_min);
           s.set("transmural_phi_max", part.fibres.phi_max);
+          if (part.fibres.land_rule_angle_mean >= 0)
+            s.set("fibre_angle_to_land_rule_mean_deg", part.fibres.land_rule_angle_mean);
         }
       const LoadLevelResult &last = results.back();
       for (unsigned int i = 0; i < parameters.probes.size(); ++i)

@@ -38,11 +38,17 @@ def run(name, scene, extra):
                 "%s\nend\n" % (src, scene, out, extra))
     cmd = ifed_command(ifed, ranks, prm)
     p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode not in (0, 2):
-        print("FAIL: %s exited with %d:\n%s" % (name, p.returncode, p.stderr[-2000:]))
+    # both scenes' Verification/Checks hold at h = 4 mm (Land 2's apex
+    # positions, the Klotz RMSE), under either control: status 2 is a failure
+    if p.returncode != 0:
+        print("FAIL: %s exited with %d, expected 0:\n%s%s" % (name, p.returncode, p.stdout[-2000:],
+                                                              p.stderr[-2000:]))
         sys.exit(1)
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
+    if summary.get("status") != "ok":
+        print("FAIL: %s: summary.json status %s, expected ok" % (name, summary.get("status")))
+        sys.exit(1)
     with open(os.path.join(out, "load_levels.csv")) as f:
         levels = list(csv.DictReader(f))
     return summary, levels
@@ -55,6 +61,12 @@ for scene, (unit, kpa_per_unit, _) in SCENES.items():
     s_v, by_volume = run(scene + "_volume", scene,
                          "  subsection Boundary conditions\n    set Pressure =\n"
                          "    set Cavity volume = %s\n    set Cavity volume unit = mL\n  end" % volumes)
+    # one row per level in both runs (row 0: the unloaded state), so that
+    # every level is compared, not only the common prefix of the two
+    if len(by_volume) != len(by_pressure) or len(by_pressure) < 2:
+        print("%s: %d load levels under pressure control, %d under volume control (differs)" % (
+            scene, len(by_pressure), len(by_volume)))
+        failures.append(scene + " levels")
     for a, b in zip(by_pressure[1:], by_volume[1:]):
         pa, pb = float(a["cavity_pressure_kpa"]), float(b["cavity_pressure_kpa"])
         ok = abs(pb - pa) <= 1e-5 * abs(pa)

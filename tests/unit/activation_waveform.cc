@@ -37,9 +37,9 @@ main()
       // max|g'| dt = pi/(2 t_drop) dt = 2.6e-3 (ventricles, drop branch).
       continuity = std::max(continuity, std::abs(v.g(t + 0.0005) - v.g(t)));
     }
-  dealii::deallog << "periodic: " << (periodic < 1e-12 ? "ok" : "FAILED")
-                  << ", within [0,1]: " << (bounded_ok ? "ok" : "FAILED")
-                  << ", continuous: " << (continuity < 2.7e-3 ? "ok" : "FAILED")
+  dealii::deallog << "periodic: " << ifed_tests::ok(periodic < 1e-12)
+                  << ", within [0,1]: " << ifed_tests::ok(bounded_ok)
+                  << ", continuous: " << ifed_tests::ok(continuity < 2.7e-3)
                   << std::endl;
   // Peak contraction shortens the fibres by 30 %: gamma_f = -0.3, and the
   // cross-fibre strain gamma_s = (1 + gamma_f)^{-1/2} - 1 = 0.195229...

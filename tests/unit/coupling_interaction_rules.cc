@@ -83,10 +83,10 @@ namespace
         enough       = enough && by_spacing.size() >= std::pow(double(m), dim) / factorial(dim);
         fewer        = fewer && by_spacing.size() <= by_degree.size();
       }
-    dealii::deallog << dim << "D, P" << p << ": positive and inside " << (inside ? "ok" : "FAILED") << ", exact to degree "
-            << 2 * p << ' ' << (exact ? "ok" : "FAILED") << ", single rules by degree exact to 2m - 1 "
-            << (exact_degree ? "ok" : "FAILED") << ", by spacing m^dim/dim! points or more "
-            << (enough ? "ok" : "FAILED") << ", by spacing no more than by degree " << (fewer ? "ok" : "FAILED")
+    dealii::deallog << dim << "D, P" << p << ": positive and inside " << ifed_tests::ok(inside) << ", exact to degree "
+            << 2 * p << ' ' << ifed_tests::ok(exact) << ", single rules by degree exact to 2m - 1 "
+            << ifed_tests::ok(exact_degree) << ", by spacing m^dim/dim! points or more "
+            << ifed_tests::ok(enough) << ", by spacing no more than by degree " << ifed_tests::ok(fewer)
             << std::endl;
   }
 } // namespace

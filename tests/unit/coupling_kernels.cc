@@ -64,7 +64,7 @@ main(int argc, char **argv)
       // continuity at the breakpoints (integers and half-integers)
       for (int b = -6; b <= 6; ++b)
         jump = std::max(jump, std::abs(kernel.value(0.5 * b + 1e-9) - kernel.value(0.5 * b - 1e-9)));
-      const auto yes = [](const bool ok) { return ok ? "yes" : "NO"; };
+      const auto yes = [](const bool ok) { return ifed_tests::yes(ok); };
       dealii::deallog << name << ": sum 1 " << yes(sum_err < 1e-13) << ", first moment 0 " << yes(m1_err < 1e-13)
                       << ", value() = weights() " << yes(value_err < 1e-13) << ", continuous " << yes(jump < 1e-7);
       if (name == "IB_3")

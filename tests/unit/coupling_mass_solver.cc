@@ -118,10 +118,10 @@ namespace
         if (Utilities::MPI::this_mpi_process(comm) == 0)
           {
             deallog << name << (linear ? " linear" : " constant") << ": projection exact: "
-                    << (error <= 1e-9 ? "yes" : "NO") << std::endl;
+                    << ifed_tests::yes(error <= 1e-9) << std::endl;
             if (solver.uses_factor() && one_rank)
               deallog << name << (linear ? " linear" : " constant")
-                      << ": one iteration with the exact factor: " << (iterations <= 1 ? "yes" : "NO") << std::endl;
+                      << ": one iteration with the exact factor: " << ifed_tests::yes(iterations <= 1) << std::endl;
             if (!(error <= 1e-9))
               std::cout << name << ": error " << error << " iterations " << iterations << "\n";
           }

@@ -78,7 +78,7 @@ namespace
   {
     if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
       {
-        dealii::deallog << what << ": " << (error <= tolerance ? "yes" : "NO") << std::endl;
+        dealii::deallog << what << ": " << ifed_tests::yes(error <= tolerance) << std::endl;
         if (!(error <= tolerance))
           std::cout << what << ": " << error << " > " << tolerance << "\n";
       }

@@ -1,6 +1,7 @@
 // Fibre frames read from file (Structure/Fibres/Rule = file): transmural
 // Laplace fibres on the coarse Land LV are written per cell (Output file),
-// read back by a second run that writes them again. The frames must survive
+// read back by a second run that writes them again. The frames (fibre f,
+// sheet s and sheet-normal n directions: every column of the CSV) must survive
 // the round trip to the 10 digits the CSV holds (1e-9: the file's
 // precision), for every cell. Every rank reads the whole file and matches
 // its cells by their centres, so the 2-rank variant reads on a split mesh.
@@ -87,14 +88,17 @@ main(int argc, char **argv)
                 d = std::max(d, std::abs(ra[q] - rb[q]));
               if (d > 1e-9)
                 continue;
-              for (unsigned int q = 3; q < 6; ++q) // the fibre direction
+              // the whole frame: f (columns 3-5), s (6-8) and n (9-11)
+              if (ra.size() != 12 || rb.size() != 12)
+                e = 1e300;
+              for (unsigned int q = 3; q < std::min(ra.size(), rb.size()); ++q)
                 e = std::max(e, std::abs(ra[q] - rb[q]));
               best = std::min(best, e);
             }
           worst = std::max(worst, best);
         }
       *out << "DEAL::cells written and read: " << (a.size() == b.size() ? "same count" : "DIFFERENT")
-                      << "; fibre directions agree to 1e-9: " << (worst <= 1e-9 ? "yes" : "NO") << std::endl;
+                      << "; fibre frames (f, s, n) agree to 1e-9: " << ifed_tests::yes(worst <= 1e-9) << std::endl;
       std::cout << a.size() << " cells, worst " << worst << "\n";
       // a file that lacks half of the cells
       std::ifstream in("out-write/fibres.csv");
@@ -109,14 +113,14 @@ main(int argc, char **argv)
     {
       ifed::run_scene("missing.prm", MPI_COMM_WORLD, report, passed);
       if (root)
-        *out << "DEAL::a file lacking cells is refused: NO" << std::endl;
+        *out << "DEAL::a file lacking cells is refused: " << ifed_tests::yes(false) << std::endl;
     }
   catch (const ifed::InputError &e)
     {
       const std::string what = e.what();
       if (root)
         *out << "DEAL::a file lacking cells is refused with a message naming Structure/Fibres/Input file: "
-                        << (what.find("Structure/Fibres/Input file") != std::string::npos ? "yes" : "NO")
+                        << ifed_tests::yes(what.find("Structure/Fibres/Input file") != std::string::npos)
                         << std::endl;
     }
 }

@@ -27,7 +27,7 @@ report(const std::string &what, const double value, const double exact)
   const bool ok = std::abs(value - exact) <= 1e-8 * std::abs(exact);
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
     {
-      dealii::deallog << what << ": " << (ok ? "yes" : "NO") << std::endl;
+      dealii::deallog << what << ": " << ifed_tests::yes(ok) << std::endl;
       std::cout << what << " " << value << " exact " << exact << "\n";
     }
 }

@@ -45,7 +45,7 @@ compare(const std::string &name, const std::string &text)
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
     {
       dealii::deallog << name << ": " << ranks << " ranks vs 1 agree to 1e-12: "
-                      << (du <= 1e-12 && dp <= 1e-12 ? "yes" : "NO") << std::endl;
+                      << ifed_tests::yes(du <= 1e-12 && dp <= 1e-12) << std::endl;
       std::cout << name << " du " << du << " dp " << dp << " steps " << distributed.time() << "\n";
     }
 }

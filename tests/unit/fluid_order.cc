@@ -40,7 +40,7 @@ order_study(const std::vector<int> &Ns, const std::string name, std::function<st
         worst = std::min(worst, std::log(e[m - 1][q] / e[m][q]) / std::log(double(Ns[m]) / Ns[m - 1]));
       const double bound = q < 2 ? 1.9 : 1.8;
       dealii::deallog << name << " " << label[q] << ": order >= " << bound << " "
-                      << (worst >= bound ? "yes" : "NO") << std::endl;
+                      << ifed_tests::yes(worst >= bound) << std::endl;
       std::cout << name << " " << label[q] << " worst order " << worst << "\n";
     }
 }

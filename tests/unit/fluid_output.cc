@@ -1,9 +1,9 @@
 // The fluid's field output holds the solver's values at the right cells:
 // the HDF5 file written in parallel is read back (every rank reads the whole
-// dataset) and compared with each rank's own cells of p and of the
-// cell-averaged u (exact equality: the same doubles); the XDMF file names
-// the grid and the datasets; the VTU pieces together have one cell per
-// grid cell and the PVTU lists every piece.
+// dataset) and compared with each rank's own cells of p and of all 3
+// components of the cell-averaged u (exact equality: the same doubles); the
+// XDMF file names the grid and the datasets; the VTU pieces together have
+// one cell per grid cell and the PVTU lists every piece.
 #include <deal.II/base/hdf5.h>
 
 #include "../tests.h"
@@ -50,21 +50,22 @@ main(int argc, char **argv)
               for (int i = L.begin[0]; i < L.end[0]; ++i)
                 {
                   const std::size_t c  = (std::size_t(k) * 12 + j) * 12 + i, id = L.index(i, j, k);
-                  const double      ux = 0.5 * (solver.state().u[0][id] + solver.state().u[0][id + 1]);
-                  same = same && p[c] == solver.state().p[id] && u[3 * c] == ux;
+                  same = same && p[c] == solver.state().p[id];
+                  // every component of the cell-averaged u (x, y, z)
+                  for (unsigned int d = 0; d < 3; ++d)
+                    same = same && u[3 * c + d] == 0.5 * (solver.state().u[d][id] +
+                                                          solver.state().u[d][id + L.stride[d]]);
                 }
           int ok = same ? 1 : 0;
           MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
           const std::string xdmf = rank == 0 ? read_file(dir + "/fluid.xdmf") : "";
           if (rank == 0)
             {
-              dealii::deallog << "HDF5 p and u equal the solver's cells on every rank: " << (ok ? "yes" : "NO")
+              dealii::deallog << "HDF5 p and u equal the solver's cells on every rank: " << ifed_tests::yes(ok)
                               << std::endl;
               dealii::deallog << "XDMF: 2 steps, 3D co-rectilinear grid of 13^3 points, 4 fields each: "
-                              << (count_of(xdmf, "<Time ") == 2 && count_of(xdmf, "Dimensions=\"13 13 13\"") == 2 &&
-                                      count_of(xdmf, "<Attribute ") == 8 ?
-                                    "yes" :
-                                    "NO")
+                              << ifed_tests::yes(count_of(xdmf, "<Time ") == 2 && count_of(xdmf, "Dimensions=\"13 13 13\"") == 2 &&
+                                      count_of(xdmf, "<Attribute ") == 8)
                               << std::endl;
             }
         }
@@ -80,10 +81,8 @@ main(int argc, char **argv)
                 cells += std::stoi(piece.substr(at + 15));
             }
           dealii::deallog << "VTU: the pieces hold 12^3 cells, the PVTU lists every piece, the PVD two steps: "
-                          << (cells == 12 * 12 * 12 && count_of(pvtu, "<Piece ") == ranks &&
-                                  count_of(read_file(dir + "/fluid.pvd"), "<DataSet ") == 2 ?
-                                "yes" :
-                                "NO")
+                          << ifed_tests::yes(cells == 12 * 12 * 12 && count_of(pvtu, "<Piece ") == ranks &&
+                                  count_of(read_file(dir + "/fluid.pvd"), "<DataSet ") == 2)
                           << std::endl;
         }
     }

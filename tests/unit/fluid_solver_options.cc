@@ -4,7 +4,8 @@
 // the answer. Every combination is run on a 2D Taylor-Green vortex (periodic,
 // 32^2, 41 steps to t = 1, nu = 0.1) and on a 2D channel with a pulsatile
 // pressure inlet and an open outlet (walls, open sides; 32 x 16, nu = 0.01):
-//  - u and p agree with the reference (double, no extrapolation) to 1e-8
+//  - u and p of every other combination agree with the reference (double,
+//    no extrapolation; it is not compared with itself) to 1e-8
 //    relative to max |u| and max |p|: each step solves to 1e-11 relative to
 //    its right-hand side (FGMRES Tolerance), and over the run the
 //    differences stay far below 1e-8 (measured: up to 1.1e-10 for u and
@@ -87,13 +88,24 @@ check(const std::string &name, const std::string &text, const bool root)
       double its[2] = {0, 0};
       for (const bool extrapolate : {false, true})
         {
-          const Result r  = (precision == "double" && !extrapolate) ? reference : run<2>(text, precision, extrapolate);
+          // double without extrapolation IS the reference: comparing it with
+          // itself could not fail, so it prints no line; it only gives the
+          // iteration count that the extrapolated double run is checked against
+          if (precision == "double" && !extrapolate)
+            {
+              its[0] = reference.iterations;
+              if (root)
+                std::cout << name << " " << precision << " " << extrapolate << " (reference) its "
+                          << reference.iterations << "\n";
+              continue;
+            }
+          const Result r  = run<2>(text, precision, extrapolate);
           const double du = difference(L, 2, r, reference, false), dp = difference(L, 2, r, reference, true);
           its[extrapolate] = r.iterations;
           if (root)
             {
               dealii::deallog << name << ", " << precision << (extrapolate ? ", extrapolated" : ", previous")
-                              << ": u, p = reference to 1e-8 " << (du <= 1e-8 && dp <= 1e-8 ? "yes" : "NO")
+                              << ": u, p = reference to 1e-8 " << ifed_tests::yes(du <= 1e-8 && dp <= 1e-8)
                               << std::endl;
               std::cout << name << " " << precision << " " << extrapolate << " du " << du << " dp " << dp
                         << " its " << r.iterations << "\n";
@@ -101,7 +113,7 @@ check(const std::string &name, const std::string &text, const bool root)
         }
       if (root)
         dealii::deallog << name << ", " << precision << ": extrapolated guess needs <= iterations "
-                        << (its[1] <= its[0] ? "yes" : "NO") << std::endl;
+                        << ifed_tests::yes(its[1] <= its[0]) << std::endl;
     }
 }
 

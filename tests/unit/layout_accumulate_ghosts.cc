@@ -122,7 +122,7 @@ main(int argc, char **argv)
                             << c.periodic[0] << c.periodic[1] << c.periodic[2] << " ghost " << c.ghost
                             << (centring < 0 ? " cells" : std::string(" faces ") + "xyz"[centring])
                             << ": wrong entries " << wrong << ", sum conserved "
-                            << (owned_sum == put_sum ? "yes" : "NO") << std::endl;
+                            << ifed_tests::yes(owned_sum == put_sum) << std::endl;
         }
     }
 }

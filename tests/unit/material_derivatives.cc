@@ -168,11 +168,11 @@ main()
                  mat.get_parameters().shear_modulus();
 
       deallog << preset << " (" << p.law_name << "): dW/dF "
-              << (err_P < tol ? "ok" : "FAILED") << ", dP/dF "
-              << (err_A < tol ? "ok" : "FAILED") << ", P(I) = 0 "
-              << (err_zero < 1e-12 ? "ok" : "FAILED") << ", objectivity "
-              << (err_obj < 1e-12 ? "ok" : "FAILED") << ", in-plane P "
-              << (err_plane < 1e-14 ? "ok" : "FAILED") << std::endl;
+              << ifed_tests::ok(err_P < tol) << ", dP/dF "
+              << ifed_tests::ok(err_A < tol) << ", P(I) = 0 "
+              << ifed_tests::ok(err_zero < 1e-12) << ", objectivity "
+              << ifed_tests::ok(err_obj < 1e-12) << ", in-plane P "
+              << ifed_tests::ok(err_plane < 1e-14) << std::endl;
       if (err_P >= tol || err_A >= tol || err_zero >= 1e-12 || err_obj >= 1e-12 || err_plane >= 1e-14)
         deallog << "  errors: " << err_P << ' ' << err_A << ' ' << err_zero
                 << ' ' << err_obj << ' ' << err_plane << std::endl;
@@ -206,7 +206,7 @@ main()
             }
         }
       deallog << p.law_name << " (" << name << "): closed-form P against the AD of W "
-              << (err < 1e-12 ? "ok" : "FAILED") << std::endl;
+              << ifed_tests::ok(err < 1e-12) << std::endl;
     }
 
   // Tension only: with every fibre family compressed (stretch 0.9 along
@@ -234,8 +234,8 @@ main()
       const double Wt  = Material(p).energy(Ft, fr, 0, 0);
       const double Wti = Material(iso).energy(Ft, fr, 0, 0);
       deallog << preset << ": compressed fibres carry no load "
-              << (std::abs(Wc - Wci) <= 1e-14 * Wci ? "ok" : "FAILED")
-              << ", stretched fibres do " << (Wt > 1.01 * Wti ? "ok" : "FAILED")
+              << ifed_tests::ok(std::abs(Wc - Wci) <= 1e-14 * Wci)
+              << ", stretched fibres do " << ifed_tests::ok(Wt > 1.01 * Wti)
               << std::endl;
     }
   return 0;

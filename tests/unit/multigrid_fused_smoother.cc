@@ -91,8 +91,8 @@ main(int argc, char **argv)
             if (root)
               {
                 dealii::deallog << dim << "D " << bc << " centring " << centring << " alpha=" << alpha
-                                << ": fused = two-pass " << (worst <= 1e-14 ? "yes" : "NO")
-                                << ", single = double to 1e-4 " << (worst_single <= 1e-4 ? "yes" : "NO")
+                                << ": fused = two-pass " << ifed_tests::yes(worst <= 1e-14)
+                                << ", single = double to 1e-4 " << ifed_tests::yes(worst_single <= 1e-4)
                                 << std::endl;
                 std::cout << dim << "D " << bc << " c" << centring << " a" << alpha << " " << worst << " "
                           << worst_single << "\n";

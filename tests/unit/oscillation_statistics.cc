@@ -36,7 +36,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   ifed_tests::initlog();
   const double pi = 3.14159265358979323846, m = 2, a = 3, f = 5.46, dt = 5e-5;
-  const auto   yes = [](const bool ok) { return ok ? "yes" : "NO"; };
+  const auto   yes = [](const bool ok) { return ifed_tests::yes(ok); };
 
   std::vector<double> t, y;
   for (double s = 0.1; s < 0.1 + 7.3 / f; s += dt)
@@ -85,7 +85,7 @@ main(int argc, char **argv)
     try
       {
         ifed::write_series_statistics(path, 0, {"lift"}, printed);
-        dealii::deallog << "a missing column: NOT refused" << std::endl;
+        dealii::deallog << "a missing column: refused " << ifed_tests::yes(false) << std::endl;
       }
     catch (const std::exception &e)
       {
@@ -95,7 +95,7 @@ main(int argc, char **argv)
     try
       {
         ifed::write_series_statistics("bad_series.csv", 0, {}, printed);
-        dealii::deallog << "a field that is not a number: NOT refused" << std::endl;
+        dealii::deallog << "a field that is not a number: refused " << ifed_tests::yes(false) << std::endl;
       }
     catch (const std::exception &e)
       {

@@ -67,7 +67,7 @@ main(int argc, char **argv)
               }
         }
       const double polygon = 3.0 * K * R * R * std::sin(pi / (3.0 * K));
-      const auto   yes     = [](const bool ok) { return ok ? "yes" : "NO"; };
+      const auto   yes     = [](const bool ok) { return ifed_tests::yes(ok); };
       deallog << "K = " << K << ": cells " << tria.n_active_cells() << " (6K^2 " << yes(tria.n_active_cells() == 6 * K * K)
               << "), vertices " << tria.n_vertices() << " (1 + 3K(K+1) " << yes(tria.n_vertices() == 1 + 3 * K * (K + 1))
               << "), boundary faces " << boundary_faces << " (6K " << yes(boundary_faces == 6 * K)

@@ -25,7 +25,7 @@ main(int argc, char **argv)
   ifed_tests::initlog();
   namespace u = ifed::units;
   const double R = 0.15 * u::mmHg / u::mL, L = 1.2e-3 * u::mmHg / u::mL, ps = 10 * u::mmHg, T = 0.02;
-  const auto   yes = [](const bool ok) { return ok ? "yes" : "NO"; };
+  const auto   yes = [](const bool ok) { return ifed_tests::yes(ok); };
   const double exact = ps / R * (1 - std::exp(-R * T / L));
   double       previous = 0;
   bool         orders_ok = true;

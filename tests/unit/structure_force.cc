@@ -215,7 +215,7 @@ namespace
   report(const std::string &what, const double error, const double tolerance)
   {
     if (Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
-      deallog << what << ": " << (error <= tolerance ? "yes" : "NO") << std::endl;
+      deallog << what << ": " << ifed_tests::yes(error <= tolerance) << std::endl;
     if (!(error <= tolerance) && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
       std::cout << what << ": error " << error << " > " << tolerance << "\n";
   }

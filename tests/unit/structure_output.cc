@@ -9,7 +9,10 @@
 // stress, material, rank, fibres), the PVD lists every call with its time;
 // the points of the deformed output (zlib-compressed Float32, decoded here)
 // are F X of the unit box and span it (F^-1 x within 1e-6 of [0, 1]^dim:
-// float32 round-off), those of the reference output the box itself.
+// float32 round-off), those of the reference output the box itself; the
+// displacement read back from every piece of both records is, at each
+// written point x, the u of the part: (F - I) X with X = F^-1 x (deformed)
+// or x (reference), within 1e-6 (float32 round-off).
 #include "../tests.h"
 #include "structure_helpers.h"
 
@@ -58,14 +61,14 @@ namespace
   }
 
   /**
-   * The points of a VTU piece written by deal.II (one zlib block of
-   * Float32: a header of four 32-bit counts, then the compressed data, each
-   * base64-encoded), 3 coordinates each; empty if the layout differs.
+   * The values of the DataArray of a VTU piece written by deal.II that
+   * starts at @p array (one zlib block of Float32: a header of four 32-bit
+   * counts, then the compressed data, each base64-encoded); empty if the
+   * layout differs.
    */
   std::vector<float>
-  vtu_points(const std::string &vtu)
+  vtu_data_array(const std::string &vtu, const std::size_t array)
   {
-    const auto array = vtu.find("<DataArray", vtu.find("<Points>"));
     if (array == std::string::npos)
       return {};
     const auto  begin = vtu.find('>', array) + 1, end = vtu.find("</DataArray>", begin);
@@ -88,6 +91,52 @@ namespace
         size != counts[1])
       return {};
     return points;
+  }
+
+  /** The points of a VTU piece, 3 coordinates each; empty if the layout differs. */
+  std::vector<float>
+  vtu_points(const std::string &vtu)
+  {
+    const auto points = vtu.find("<Points>");
+    return points == std::string::npos ? std::vector<float>() : vtu_data_array(vtu, vtu.find("<DataArray", points));
+  }
+
+  /** The point-data array Name="@p name" of a VTU piece; empty if there is none. */
+  std::vector<float>
+  vtu_point_data(const std::string &vtu, const std::string &name)
+  {
+    const auto point_data = vtu.find("<PointData");
+    const auto at         = point_data == std::string::npos ? point_data : vtu.find("Name=\"" + name + "\"", point_data);
+    return at == std::string::npos ? std::vector<float>() : vtu_data_array(vtu, vtu.rfind("<DataArray", at));
+  }
+
+  /**
+   * The largest |d - (F - I) X| over the points of a piece, d the
+   * displacement read back at the point x (3 components each, like the
+   * points) and X = F_x^-1 x its reference position (F_x = I for the
+   * reference output, F for the deformed one): the u of the part is the
+   * interpolant of the homogeneous (F - I) X, exact at every point; 1 if the
+   * arrays do not match.
+   */
+  template <int dim>
+  double
+  displacement_error(const std::vector<float> &points, const std::vector<float> &d, const Tensor<2, dim> &F,
+                     const Tensor<2, dim> &F_x)
+  {
+    if (points.empty() || d.size() != points.size())
+      return 1;
+    const Tensor<2, dim> F_x_inverse = invert(F_x);
+    double               error       = 0;
+    for (std::size_t p = 0; p + 2 < points.size(); p += 3)
+      {
+        Tensor<1, dim> x;
+        for (unsigned int c = 0; c < dim; ++c)
+          x[c] = points[p + c];
+        const Tensor<1, dim> X = F_x_inverse * x, expected = F * X - X;
+        for (unsigned int c = 0; c < 3; ++c)
+          error = std::max(error, std::abs(d[p + c] - (c < dim ? expected[c] : 0.0)));
+      }
+    return error;
   }
 
   /** Whether F^-1 x of every point lies in [0, 1]^dim within 1e-6 and the points reach 0 and 1 along each axis. */
@@ -189,9 +238,12 @@ namespace
     MPI_Barrier(part.comm);
     const unsigned int ranks = Utilities::MPI::n_mpi_processes(part.comm);
     bool               files = output.records.size() == 2 && output.records[1].first == 0.5;
+    // of both records, all pieces: rank 0 reads them (1 until it has)
+    double displacement_read_back = Utilities::MPI::this_mpi_process(part.comm) == 0 ? 1 : 0;
     if (Utilities::MPI::this_mpi_process(part.comm) == 0 && files)
       {
-        files = count_of(read_file(dir + "/structure.pvd"), "<DataSet ") == 2;
+        files                  = count_of(read_file(dir + "/structure.pvd"), "<DataSet ") == 2;
+        displacement_read_back = 0;
         // record 0 on the reference mesh (X), record 1 on the deformed one (F X)
         for (unsigned int r = 0; r < 2; ++r)
           {
@@ -208,6 +260,11 @@ namespace
                 const std::vector<float> p = vtu_points(piece);
                 files                      = files && !p.empty();
                 points.insert(points.end(), p.begin(), p.end());
+                // the written displacement, read back at the written points
+                displacement_read_back =
+                  std::max(displacement_read_back,
+                           displacement_error<dim>(p, vtu_point_data(piece, "displacement"), F,
+                                                   r == 0 ? unit_symmetric_tensor<dim>() : F));
                 const auto cells_at = piece.find("NumberOfCells=\"");
                 if (cells_at != std::string::npos)
                   n_cells += std::stoi(piece.substr(cells_at + 15));
@@ -217,10 +274,15 @@ namespace
                     spans_image_of_unit_box<dim>(points, r == 0 ? unit_symmetric_tensor<dim>() : F);
           }
       }
-    files = Utilities::MPI::min(int(files), part.comm) > 0;
-    deallog << dim << "D P" << degree << ": |J - det F| < 1e-12: " << (J_error < 1e-12 ? "yes" : "NO")
-            << ", |sigma - P F^T / J| < 1e-10 |sigma|: " << (stress_error < 1e-10 ? "yes" : "NO")
-            << ", PVTU pieces, fields and PVD records: " << (files ? "yes" : "NO") << std::endl;
+    files                  = Utilities::MPI::min(int(files), part.comm) > 0;
+    displacement_read_back = Utilities::MPI::max(displacement_read_back, part.comm);
+    deallog << dim << "D P" << degree << ": |J - det F| < 1e-12: " << ifed_tests::yes(J_error < 1e-12)
+            << ", |sigma - P F^T / J| < 1e-10 |sigma|: " << ifed_tests::yes(stress_error < 1e-10)
+            << ", PVTU pieces, fields and PVD records: " << ifed_tests::yes(files)
+            << ", VTU displacement = (F - I) X within 1e-6: " << ifed_tests::yes(displacement_read_back <= 1e-6)
+            << std::endl;
+    if (Utilities::MPI::this_mpi_process(part.comm) == 0)
+      std::cout << dim << "D P" << degree << " VTU displacement error " << displacement_read_back << "\n";
   }
 } // namespace
 

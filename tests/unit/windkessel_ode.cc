@@ -31,7 +31,7 @@ main(int argc, char **argv)
   const double R_c = 0.033 * u::mmHg / u::mL, R_p = 1.46 * u::mmHg / u::mL, C = 0.7 * u::mL / u::mmHg;
   const double tau = R_p * C, p0 = 80 * u::mmHg, T = 2.0;
   const double pi = 3.14159265358979323846, w = 2 * pi / 0.8, Q0 = 100 * u::mL;
-  const auto   yes = [](const bool ok) { return ok ? "yes" : "NO"; };
+  const auto   yes = [](const bool ok) { return ifed_tests::yes(ok); };
 
   // sinusoidal outflow
   const double A = Q0 * R_p / (1 + w * tau * w * tau), B = -w * tau * A;

@@ -117,6 +117,8 @@ namespace ifed
     std::string key;
     double      reference;
     double      tolerance;
+    /** A regression pin (the code's own earlier value), not a reference. */
+    bool pin = false;
   };
 
   std::vector<Check>

@@ -46,6 +46,13 @@ namespace ifed
       double phi_min = 0, phi_max = 0;
 
       /**
+       * laplace_transmural on the lv_ellipsoid mesh: the mean angle (degrees)
+       * between its fibres and those of Land's analytic rule with the same
+       * helix angles, over all quadrature points; -1 otherwise.
+       */
+      double land_rule_angle_mean = -1;
+
+      /**
        * Write the cell-averaged frames as CSV (cell centre x, y, z in m,
        * f, s, n), rank 0 gathers.
        */

@@ -8,6 +8,7 @@
 #include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
 
+#include <ifed/base/collective_error.h>
 #include <ifed/structure/part.h>
 #include <ifed/structure/volumetric_energy.h>
 
@@ -24,10 +25,9 @@ namespace ifed
   {
     /**
      * Run @p body on this rank; if it throws NonPhysicalDeformation on any
-     * rank, throw it on every rank after the reduction (the message of the
-     * failing rank there, "on another rank" elsewhere), so that the
-     * collective calls after it are reached by all ranks or by none.
-     * Collective.
+     * rank, throw it on every rank with the message of the lowest failing
+     * rank, so that the collective calls after it are reached by all ranks
+     * or by none. Collective.
      */
     template <class Body>
     void
@@ -42,8 +42,7 @@ namespace ifed
         {
           failure = e.what();
         }
-      if (Utilities::MPI::max(int(!failure.empty()), comm) > 0)
-        throw NonPhysicalDeformation(failure.empty() ? "an inverted element on another rank" : failure);
+      throw_on_every_rank<NonPhysicalDeformation>(failure, comm);
     }
 
     /** What a force contribution sees on one locally owned cell. */
