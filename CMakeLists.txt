@@ -29,11 +29,7 @@ FILE(GLOB_RECURSE IFED_LIB_SOURCES
   ${CMAKE_SOURCE_DIR}/source/scene/*.cc)
 
 # The multigrid kernels at -O3 (after deal.II's -O2 in Release): GCC then
-# vectorizes the stride-2 red-black sweeps. 3D 128^3, one V-cycle in float:
-# 25.8 against 31.0 ms (pressure), 26.1 against 33.7 ms (velocity); in
-# double no change beyond the noise (`ifed-bench mg 3 128 periodic -1 0` and
-# `wall 0 0`, double|single, best of six interleaved runs, session 6; see
-# doc/performance.md).
+# vectorizes the stride-2 red-black sweeps (measured in doc/performance.md).
 OPTION(IFED_O3_MULTIGRID "Compile source/fluid/multigrid.cc with -O3 in Release" ON)
 IF(CMAKE_BUILD_TYPE STREQUAL "Release" AND IFED_O3_MULTIGRID)
   SET_SOURCE_FILES_PROPERTIES(${CMAKE_SOURCE_DIR}/source/fluid/multigrid.cc PROPERTIES COMPILE_OPTIONS "-O3")

@@ -99,7 +99,7 @@ def study_order():
     write("order", ["scene", "cells", "dt", "u L2", "order", "u Linf", "order", "p L2", "order", "p Linf",
                     "order", "FGMRES its/step", "max rel. div", "wall (s)", "status"], rows,
           "Observed order at fixed CFL (dt ~ h) against the exact solutions, t = 1 (p at t - dt/2); "
-          "1 rank. Issue 3 requires >= 1.9 (u) and >= 1.8 (p).")
+          "1 rank. The acceptance thresholds are >= 1.9 (u) and >= 1.8 (p).")
 
 
 # ---------------------------------------------------------------- cavity

@@ -1,7 +1,7 @@
 // 1 and N MPI ranks give the same answer: every rank also runs the scene
 // alone (MPI_COMM_SELF) and compares its box of the distributed solution
-// with the same cells of the serial one. Issue 3 requires agreement to
-// 1e-12 (relative to max |u| and max |p|); that is the bound tested. The
+// with the same cells of the serial one. The solver is accepted at
+// agreement to 1e-12 (relative to max |u| and max |p|); that is the bound tested. The
 // scenes cover periodic, wall (moving lid), open traction sides, open discs
 // with backflow stabilisation, and the three convection schemes.
 #include "../tests.h"

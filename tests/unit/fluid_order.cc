@@ -1,8 +1,8 @@
 // Observed order of accuracy of the staggered-grid Navier-Stokes solver on
 // exact solutions at fixed CFL (dt proportional to h): the 2D Taylor-Green
 // vortex (N = 32, 64, 128; nu = 0.1, and nu = 1e-4 where the Helmholtz
-// solves reduce to smoothing) and the 3D Beltrami flow (N = 16, 32). Issue 3
-// requires order >= 1.9 for velocity and >= 1.8 for pressure in L2 and
+// solves reduce to smoothing) and the 3D Beltrami flow (N = 16, 32). The solver is
+// accepted at order >= 1.9 for velocity and >= 1.8 for pressure in L2 and
 // L_inf; those are the bounds tested. Measured orders (about 2.0) are in
 // doc/verification.md (contrib/benchmarks/fluid_study.py order).
 #include "../tests.h"

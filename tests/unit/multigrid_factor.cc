@@ -1,7 +1,7 @@
 // The V(2,2)-cycle of the fluid's multigrid, used as a stationary iteration
 // x <- x + V(b - A x), reduces the residual of the MAC-grid Poisson and
-// Helmholtz problems by a factor bounded independently of N. The issue's
-// acceptance value (issue 3) is 0.15 for every case; the measured factors
+// Helmholtz problems by a factor bounded independently of N. The solver's
+// acceptance value is 0.15 for every case; the measured factors
 // (doc/verification.md, contrib/benchmarks/fluid_study.py mg) are 0.0006 to
 // 0.11, so 0.15 let a factor 2.8 times the measured one pass. Each case
 // therefore has its own bound in the table below (none above 0.15). The
