@@ -22,6 +22,7 @@
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <ifed/base/binary_io.h>
 #include <ifed/base/exceptions.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/activation.h>
@@ -1327,6 +1328,28 @@ namespace ifed
           s.set("klotz_rmse_mmhg", std::sqrt(e_all / std::max(1u, n_all)));
           s.set("klotz_rmse_5_25_mmhg", std::sqrt(e_525 / std::max(1u, n_525)));
         }
+      s.set("structure_state_checksum", state_checksum());
+    }
+
+    template <int dim>
+    std::string
+    QuasiStaticSolver<dim>::state_checksum() const
+    {
+      // the owned displacement (and pressure) entries of each rank in index
+      // order, hashed in rank order
+      std::uint64_t h = binary::fnv1a(nullptr, 0);
+      for (const auto i : part.owned)
+        {
+          const double v = solution[i];
+          h              = binary::fnv1a(&v, sizeof(double), h);
+        }
+      if (mixed)
+        for (const auto i : pressure_owned)
+          {
+            const double v = pressure[i];
+            h              = binary::fnv1a(&v, sizeof(double), h);
+          }
+      return binary::checksum_over_ranks(h, comm);
     }
     template <int dim>
     void

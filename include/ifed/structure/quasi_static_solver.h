@@ -113,6 +113,10 @@ namespace ifed
       double
       cavity_volume(const TrilinosWrappers::MPI::Vector &u) const;
 
+      /** A hash of the final state (displacement, pressure) on every rank. */
+      std::string
+      state_checksum() const;
+
       /** Deformed positions of the probes at the current state (m). */
       std::vector<Point<3>>
       probe_positions() const;

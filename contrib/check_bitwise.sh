@@ -1,0 +1,70 @@
+#!/bin/sh
+# Proves that a change moved no bit: builds a base commit and a candidate,
+# runs every scene test of tests/scenes (and the default shipped scene) on 1,
+# 2 and 3 MPI ranks with each, and compares what the runs wrote byte for
+# byte: every *_series.csv and load_*.csv, and summary.json key by key (the
+# state checksums among them), leaving out timing keys and keys that only
+# the candidate writes.
+#
+#   contrib/check_bitwise.sh <base commit> [candidate commit, default HEAD]
+#
+# Environment: WORK (default /tmp/ifed-bitwise) holds the two builds and the
+# runs; RANKS (default "1 2 3"); SCENES, a grep -E pattern on the scene
+# names (default: all); JOBS (default 2) for the builds.
+# Prints one line per scene and rank count, and exits 1 if any differs.
+set -e
+base=${1:?usage: check_bitwise.sh <base commit> [candidate commit]}
+candidate=${2:-HEAD}
+source_dir=$(cd "$(dirname "$0")/.." && pwd)
+work=${WORK:-/tmp/ifed-bitwise}
+ranks=${RANKS:-1 2 3}
+pattern=${SCENES:-.}
+jobs=${JOBS:-2}
+mkdir -p "$work"
+
+build() { # build <commit> <name>: a Release build of ifed from a clean export
+  tree="$work/$2"
+  rm -rf "$tree"
+  mkdir -p "$tree"
+  git -C "$source_dir" archive "$1" | tar -x -C "$tree"
+  cmake -S "$tree" -B "$tree/build" -DCMAKE_BUILD_TYPE=Release > "$tree/cmake.log" 2>&1
+  cmake --build "$tree/build" -j"$jobs" --target ifed > "$tree/build.log" 2>&1 ||
+    { echo "check_bitwise: the build of $1 failed, see $tree/build.log"; exit 1; }
+}
+
+run() { # run <name> <scene file> <ranks> <run dir>
+  tree="$work/$1"
+  mkdir -p "$4"
+  sed "s#@SOURCE_DIR@#$tree/tests/scenes#g" "$2" > "$4/scene.prm"
+  if [ "$3" -gt 1 ]; then
+    launcher="mpirun --allow-run-as-root --oversubscribe -np $3"
+  else
+    launcher=""
+  fi
+  (cd "$4" && $launcher "$tree/build/ifed" scene.prm > run.log 2>&1) || true
+}
+
+build "$base" base
+build "$candidate" candidate
+
+scenes=$(cd "$source_dir" && git show "$candidate:tests/scenes" | grep '\.prm\.in$' | sed 's/\.prm\.in$//' |
+  grep -E "$pattern" || true)
+status=0
+for scene in $scenes land_beam; do
+  for n in $ranks; do
+    for name in base candidate; do
+      if [ "$scene" = land_beam ]; then
+        file="$work/$name/parameters/land_beam.prm"
+      else
+        file="$work/$name/tests/scenes/$scene.prm.in"
+      fi
+      [ -f "$file" ] || continue
+      rm -rf "$work/runs/$name/$scene.$n"
+      run "$name" "$file" "$n" "$work/runs/$name/$scene.$n"
+    done
+    python3 "$source_dir/contrib/compare_runs.py" "$work/runs/base/$scene.$n" \
+      "$work/runs/candidate/$scene.$n" "$scene on $n rank(s)" || status=1
+  done
+done
+[ $status -eq 0 ] && echo "check_bitwise: every run of $candidate equals $base bit for bit"
+exit $status
