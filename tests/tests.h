@@ -111,7 +111,8 @@ namespace ifed_tests
   count_of(const std::string &text, const std::string &what)
   {
     unsigned int n = 0;
-    for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
+    for (std::size_t p = text.find(what); p != std::string::npos;
+         p             = text.find(what, p + 1))
       ++n;
     return n;
   }

@@ -17,8 +17,8 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const MPI_Comm comm = MPI_COMM_WORLD;
-  const bool     root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
+  const MPI_Comm                           comm = MPI_COMM_WORLD;
+  const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
   if (argc != 2)
     {
       std::cerr << "usage: ifed-test scene.prm\n";
@@ -34,8 +34,9 @@ main(int argc, char **argv)
     }
   catch (const std::exception &e)
     {
-      passed = true; // an error is what an error test expects: the golden decides
-      text   = std::string("error: ") + e.what() + "\n";
+      passed =
+        true; // an error is what an error test expects: the golden decides
+      text                  = std::string("error: ") + e.what() + "\n";
       const std::string src = IFED_SOURCE_DIR;
       for (std::size_t pos; (pos = text.find(src)) != std::string::npos;)
         text.replace(pos, src.size(), "$SRC");

@@ -129,9 +129,10 @@ namespace ifed
 
   CsvSeries::CsvSeries(const std::string              &path,
                        const std::vector<std::string> &columns)
-    : path(path)
-    , columns(columns)
-  {}
+      : path(path)
+      , columns(columns)
+  {
+  }
 
   int
   CsvSeries::column_index(const std::string &name) const
@@ -162,7 +163,8 @@ namespace ifed
   }
 
   OscillationStatistics
-  oscillation_statistics(const std::vector<double> &t, const std::vector<double> &y)
+  oscillation_statistics(const std::vector<double> &t,
+                         const std::vector<double> &y)
   {
     OscillationStatistics r;
     if (y.empty() || t.size() != y.size())
@@ -176,7 +178,8 @@ namespace ifed
       {
         if (armed && y[i - 1] < r.midrange && y[i] >= r.midrange)
           {
-            last = t[i - 1] + (r.midrange - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]);
+            last = t[i - 1] + (r.midrange - y[i - 1]) * (t[i] - t[i - 1]) /
+                                (y[i] - y[i - 1]);
             if (r.crossings++ == 0)
               first = last;
             armed = false;
@@ -190,8 +193,8 @@ namespace ifed
 
   namespace
   {
-    /** A CSV series: its header's column names and its rows of numbers (a message naming the file and the line
-     * on anything else). */
+    /** A CSV series: its header's column names and its rows of numbers (a
+     * message naming the file and the line on anything else). */
     struct CsvTable
     {
       std::vector<std::string>         names;
@@ -201,7 +204,8 @@ namespace ifed
       index(const std::string &path, const std::string &name) const
       {
         const auto it = std::find(names.begin(), names.end(), name);
-        require(it != names.end(), "the series <" + path + "> has no column <" + name + ">");
+        require(it != names.end(),
+                "the series <" + path + "> has no column <" + name + ">");
         return static_cast<std::size_t>(it - names.begin());
       }
     };
@@ -218,17 +222,21 @@ namespace ifed
         table.names.push_back(trim(field));
       for (unsigned int number = 2; std::getline(in, line); ++number)
         {
-          const std::string where = "the series <" + path + ">, line " + std::to_string(number);
+          const std::string where =
+            "the series <" + path + ">, line " + std::to_string(number);
           std::vector<double> values;
-          for (std::istringstream fields(line); std::getline(fields, field, ',');)
+          for (std::istringstream fields(line);
+               std::getline(fields, field, ',');)
             {
               char *end = nullptr;
               values.push_back(std::strtod(field.c_str(), &end));
-              require(end != field.c_str() && trim(end).empty(), where + ": <" + field + "> is not a number");
+              require(end != field.c_str() && trim(end).empty(),
+                      where + ": <" + field + "> is not a number");
             }
-          require(values.size() == table.names.size(), where + " has " + std::to_string(values.size()) +
-                                                         " values for " + std::to_string(table.names.size()) +
-                                                         " columns");
+          require(values.size() == table.names.size(),
+                  where + " has " + std::to_string(values.size()) +
+                    " values for " + std::to_string(table.names.size()) +
+                    " columns");
           table.rows.push_back(values);
         }
       return table;
@@ -259,14 +267,18 @@ namespace ifed
           for (std::size_t k = 0; k < selected.size(); ++k)
             y[k].push_back(row[selected[k]]);
         }
-    require(t.size() >= 2, "the series <" + path + "> has fewer than two rows from t = " + std::to_string(from));
-    out << "# " << path << ", " << t.size() << " rows with " << t.front() << " <= t <= " << t.back()
+    require(t.size() >= 2,
+            "the series <" + path +
+              "> has fewer than two rows from t = " + std::to_string(from));
+    out << "# " << path << ", " << t.size() << " rows with " << t.front()
+        << " <= t <= " << t.back()
         << ": column midrange amplitude frequency crossings\n";
     for (std::size_t k = 0; k < selected.size(); ++k)
       {
         const auto o = oscillation_statistics(t, y[k]);
-        out << table.names[selected[k]] << " " << std::setprecision(10) << o.midrange << " " << o.amplitude << " "
-            << o.frequency << " " << o.crossings << "\n";
+        out << table.names[selected[k]] << " " << std::setprecision(10)
+            << o.midrange << " " << o.amplitude << " " << o.frequency << " "
+            << o.crossings << "\n";
       }
   }
 
@@ -294,8 +306,8 @@ namespace ifed
         try
           {
             std::size_t n1 = 0, n2 = 0;
-            c.reference    = std::stod(parts[1], &n1);
-            c.tolerance    = std::stod(parts[2], &n2);
+            c.reference = std::stod(parts[1], &n1);
+            c.tolerance = std::stod(parts[2], &n2);
             require(n1 == parts[1].size() && n2 == parts[2].size(), "");
           }
         catch (...)
@@ -329,24 +341,26 @@ namespace ifed
       {
         if (!summary.has(c.key))
           {
-            report << (c.pin ? "pin " : "check ") << c.key << ": FAIL (not in summary)\n";
+            report << (c.pin ? "pin " : "check ") << c.key
+                   << ": FAIL (not in summary)\n";
             all_passed = false;
             continue;
           }
-        const double v    = summary.get(c.key);
-        const bool   pass = std::isfinite(v) &&
-                          std::abs(v - c.reference) <= c.tolerance;
+        const double v = summary.get(c.key);
+        const bool   pass =
+          std::isfinite(v) && std::abs(v - c.reference) <= c.tolerance;
         all_passed = all_passed && pass;
         // The value is printed too, so that the golden file of a test pins
         // it (numdiff: 1e-6 absolute or 1e-8 relative), which checks that 1
         // and 2 MPI ranks give the same answer.
-        report << (c.pin ? "pin " : "check ") << c.key << " = " << std::setprecision(10) << v
-               << ": " << (pass ? "PASS" : "FAIL") << " (reference "
-               << c.reference << " +- " << c.tolerance << ")\n";
-        log << std::setprecision(8) << (c.pin ? "pin " : "check ") << c.key << " = " << v
-            << " (reference " << c.reference << " +- " << c.tolerance
-            << ", error " << v - c.reference << "): "
-            << (pass ? "PASS" : "FAIL") << "\n";
+        report << (c.pin ? "pin " : "check ") << c.key << " = "
+               << std::setprecision(10) << v << ": " << (pass ? "PASS" : "FAIL")
+               << " (reference " << c.reference << " +- " << c.tolerance
+               << ")\n";
+        log << std::setprecision(8) << (c.pin ? "pin " : "check ") << c.key
+            << " = " << v << " (reference " << c.reference << " +- "
+            << c.tolerance << ", error " << v - c.reference
+            << "): " << (pass ? "PASS" : "FAIL") << "\n";
       }
     log_text = log.str();
     return report.str();

@@ -25,13 +25,16 @@ namespace ifed
        */
       template <int dim>
       void
-      assemble_excess_mass(const structure::Part<dim> &part, const std::map<unsigned int, double> &excess,
-                           TrilinosWrappers::MPI::Vector &mass)
+      assemble_excess_mass(const structure::Part<dim>           &part,
+                           const std::map<unsigned int, double> &excess,
+                           TrilinosWrappers::MPI::Vector        &mass)
       {
         std::vector<double> diagonal_sum(dim);
         part.assemble_cell_sums(
           part.quadrature(),
-          [&](const auto &cell, const FEValues<dim> &fev, Vector<double> &local) {
+          [&](const auto          &cell,
+              const FEValues<dim> &fev,
+              Vector<double>      &local) {
             const auto it = excess.find(cell->material_id());
             if (it == excess.end())
               return;
@@ -42,7 +45,10 @@ namespace ifed
             for (unsigned int i = 0; i < local.size(); ++i)
               {
                 for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
-                  local(i) += std::pow(fev.shape_value_component(i, q, part.component[i]), 2) * fev.JxW(q);
+                  local(i) +=
+                    std::pow(fev.shape_value_component(i, q, part.component[i]),
+                             2) *
+                    fev.JxW(q);
                 diagonal_sum[part.component[i]] += local(i);
               }
             for (unsigned int i = 0; i < local.size(); ++i)
@@ -53,13 +59,16 @@ namespace ifed
     } // namespace
 
     template <int dim>
-    ExcessMass<dim>::ExcessMass(const structure::Part<dim> &part, const std::map<unsigned int, double> &densities,
-                                const double fluid_density, const double frequency,
-                                const TrilinosWrappers::MPI::Vector &u, const TrilinosWrappers::MPI::Vector &U)
-      : mass(part.owned, part.comm)
-      , displacement(u)
-      , velocity(U)
-      , omega2(std::pow(2 * M_PI * frequency, 2))
+    ExcessMass<dim>::ExcessMass(const structure::Part<dim>           &part,
+                                const std::map<unsigned int, double> &densities,
+                                const double fluid_density,
+                                const double frequency,
+                                const TrilinosWrappers::MPI::Vector &u,
+                                const TrilinosWrappers::MPI::Vector &U)
+        : mass(part.owned, part.comm)
+        , displacement(u)
+        , velocity(U)
+        , omega2(std::pow(2 * M_PI * frequency, 2))
     {
       std::map<unsigned int, double> excess;
       for (const auto &d : densities)
@@ -70,12 +79,15 @@ namespace ifed
 
     template <int dim>
     void
-    ExcessMass<dim>::step(const TrilinosWrappers::MPI::Vector &u_half, const double dt,
-                          TrilinosWrappers::MPI::Vector &load)
+    ExcessMass<dim>::step(const TrilinosWrappers::MPI::Vector &u_half,
+                          const double                         dt,
+                          TrilinosWrappers::MPI::Vector       &load)
     {
       // drift to t^{n+1/2}, the springs' force there, kick, drift to t^{n+1}
-      const double      *M = mass.trilinos_vector()[0], *x = u_half.trilinos_vector()[0];
-      double            *Y = displacement.trilinos_vector()[0], *V = velocity.trilinos_vector()[0];
+      const double *M      = mass.trilinos_vector()[0],
+                   *x      = u_half.trilinos_vector()[0];
+      double *Y            = displacement.trilinos_vector()[0],
+             *V            = velocity.trilinos_vector()[0];
       double            *b = load.trilinos_vector()[0];
       const unsigned int n = mass.locally_owned_size();
       for (unsigned int i = 0; i < n; ++i)
@@ -95,8 +107,9 @@ namespace ifed
     double
     ExcessMass<dim>::kinetic_energy() const
     {
-      const double *M = mass.trilinos_vector()[0], *V = velocity.trilinos_vector()[0];
-      double        e = 0;
+      const double *M = mass.trilinos_vector()[0],
+                   *V = velocity.trilinos_vector()[0];
+      double e        = 0;
       for (unsigned int i = 0; i < mass.locally_owned_size(); ++i)
         e += 0.5 * M[i] * V[i] * V[i];
       return Utilities::MPI::sum(e, mass.get_mpi_communicator());

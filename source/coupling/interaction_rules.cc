@@ -1,4 +1,5 @@
-// ifed-heart: the elemental coupling's rules per element (by degree, by spacing).
+// ifed-heart: the elemental coupling's rules per element (by degree, by
+// spacing).
 #include <deal.II/base/quadrature_lib.h>
 
 #include <ifed/coupling/interaction_rules.h>
@@ -22,8 +23,9 @@ namespace ifed
         for (unsigned int b = 0; b < m; ++b)
           for (unsigned int c = 0; c < (dim == 3 ? m : 1u); ++c)
             {
-              const double s0 = g.point(a)[0], s1 = g.point(b)[0], s2 = dim == 3 ? g.point(c)[0] : 0.0;
-              Point<dim>   x;
+              const double s0 = g.point(a)[0], s1 = g.point(b)[0],
+                           s2 = dim == 3 ? g.point(c)[0] : 0.0;
+              Point<dim> x;
               x[0]     = s0;
               x[1]     = s1 * (1 - s0);
               double w = g.weight(a) * g.weight(b) * (1 - s0);
@@ -51,7 +53,8 @@ namespace ifed
           const unsigned int m_sub = (m + copies - 1) / copies;
           if (m_sub > max_symmetric)
             continue;
-          const QIteratedSimplex<dim> iterated(QWitherdenVincentSimplex<dim>(m_sub), copies);
+          const QIteratedSimplex<dim> iterated(
+            QWitherdenVincentSimplex<dim>(m_sub), copies);
           if (iterated.size() < best.size())
             best = iterated;
         }
@@ -62,18 +65,21 @@ namespace ifed
     Quadrature<dim>
     spacing_rule(const unsigned int m, const unsigned int min_degree)
     {
-      const double       needed = std::pow(double(m), dim) / (dim == 2 ? 2.0 : 6.0);
-      const unsigned int max_n  = dim == 2 ? 7u : 5u;
-      Quadrature<dim>    best   = collapsed_gauss_rule<dim>(m);
+      const double needed = std::pow(double(m), dim) / (dim == 2 ? 2.0 : 6.0);
+      const unsigned int max_n = dim == 2 ? 7u : 5u;
+      Quadrature<dim>    best  = collapsed_gauss_rule<dim>(m);
       for (unsigned int copies = 1; copies <= 8; copies *= 2)
         for (unsigned int n = 1; n <= max_n; ++n)
           for (const bool odd : {true, false})
             if ((odd ? 2 * n - 1 : 2 * n) >= min_degree)
               {
                 const QWitherdenVincentSimplex<dim> base(n, odd);
-                const double                        size = base.size() * std::pow(double(copies), dim);
+                const double size = base.size() * std::pow(double(copies), dim);
                 if (size >= needed && size < best.size())
-                  best = copies == 1 ? Quadrature<dim>(base) : Quadrature<dim>(QIteratedSimplex<dim>(base, copies));
+                  best =
+                    copies == 1
+                      ? Quadrature<dim>(base)
+                      : Quadrature<dim>(QIteratedSimplex<dim>(base, copies));
               }
       return best;
     }

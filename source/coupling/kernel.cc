@@ -13,9 +13,11 @@ namespace ifed
     namespace
     {
       /** The second moment of IB_6 (Bao, Kaye & Peskin 2016). */
-      const double ib6_K = 59.0 / 60.0 * (1.0 - std::sqrt(1.0 - 3220.0 / 3481.0));
+      const double ib6_K =
+        59.0 / 60.0 * (1.0 - std::sqrt(1.0 - 3220.0 / 3481.0));
 
-      /** Solve the 5x5 system M y = b (partial pivoting); M and b are overwritten. */
+      /** Solve the 5x5 system M y = b (partial pivoting); M and b are
+       * overwritten. */
       void
       solve5(double M[5][5], double b[5])
       {
@@ -67,7 +69,8 @@ namespace ifed
         rhs[4] = 0;
       }
 
-      /** The IB_6 weights at r with the last one zero (r = 0: the kernel's support ends there). */
+      /** The IB_6 weights at r with the last one zero (r = 0: the kernel's
+       * support ends there). */
       void
       ib6_particular(const double r, double p[6], double n[6])
       {
@@ -115,13 +118,18 @@ namespace ifed
           }
         };
         static const Table table;
-        const double       r0 = r, r1 = r - 1.0 / 3, r2 = r - 2.0 / 3, r3 = r - 1;
+        const double r0 = r, r1 = r - 1.0 / 3, r2 = r - 2.0 / 3, r3 = r - 1;
         // the Lagrange basis of the nodes 0, 1/3, 2/3, 1
-        const double L[4] = {r1 * r2 * r3 * (-4.5), r0 * r2 * r3 * 13.5, r0 * r1 * r3 * (-13.5), r0 * r1 * r2 * 4.5};
+        const double L[4] = {r1 * r2 * r3 * (-4.5),
+                             r0 * r2 * r3 * 13.5,
+                             r0 * r1 * r3 * (-13.5),
+                             r0 * r1 * r2 * 4.5};
         for (int k = 0; k < 6; ++k)
           {
-            p[k] = L[0] * table.p[0][k] + L[1] * table.p[1][k] + L[2] * table.p[2][k] + L[3] * table.p[3][k];
-            n[k] = L[0] * table.n[0][k] + L[1] * table.n[1][k] + L[2] * table.n[2][k] + L[3] * table.n[3][k];
+            p[k] = L[0] * table.p[0][k] + L[1] * table.p[1][k] +
+                   L[2] * table.p[2][k] + L[3] * table.p[3][k];
+            n[k] = L[0] * table.n[0][k] + L[1] * table.n[1][k] +
+                   L[2] * table.n[2][k] + L[3] * table.n[3][k];
           }
       }
 
@@ -136,7 +144,8 @@ namespace ifed
         return s;
       }
 
-      /** floor(x) as an int without a library call (baseline x86-64 has no rounding instruction). */
+      /** floor(x) as an int without a library call (baseline x86-64 has no
+       * rounding instruction). */
       inline int
       floor_of(const double x)
       {
@@ -159,7 +168,7 @@ namespace ifed
     } // namespace
 
     Kernel::Kernel(const std::string &name, const std::string &parameter)
-      : kernel_name(name)
+        : kernel_name(name)
     {
       if (name == "PIECEWISE_LINEAR")
         type = Type::piecewise_linear, n_points = 2;
@@ -178,14 +187,16 @@ namespace ifed
           std::string all;
           for (const auto &n : names())
             all += (all.empty() ? "" : ", ") + n;
-          throw InputError(parameter + " = " + name + ": unknown kernel; the kernels are " + all);
+          throw InputError(parameter + " = " + name +
+                           ": unknown kernel; the kernels are " + all);
         }
     }
 
     std::vector<std::string>
     Kernel::names()
     {
-      return {"PIECEWISE_LINEAR", "IB_3", "IB_4", "IB_6", "BSPLINE_3", "BSPLINE_4"};
+      return {
+        "PIECEWISE_LINEAR", "IB_3", "IB_4", "IB_6", "BSPLINE_3", "BSPLINE_4"};
     }
 
     double
@@ -200,13 +211,17 @@ namespace ifed
             if (r < 0.5)
               return (1 + std::sqrt(1 - 3 * r * r)) / 3;
             if (r < 1.5)
-              return (5 - 3 * r - std::sqrt(std::max(0.0, 1 - 3 * (1 - r) * (1 - r)))) / 6;
+              return (5 - 3 * r -
+                      std::sqrt(std::max(0.0, 1 - 3 * (1 - r) * (1 - r)))) /
+                     6;
             return 0;
           case Type::ib_4:
             if (r < 1)
               return (3 - 2 * r + std::sqrt(1 + 4 * r - 4 * r * r)) / 8;
             if (r < 2)
-              return (5 - 2 * r - std::sqrt(std::max(0.0, -7 + 12 * r - 4 * r * r))) / 8;
+              return (5 - 2 * r -
+                      std::sqrt(std::max(0.0, -7 + 12 * r - 4 * r * r))) /
+                     8;
             return 0;
           case Type::bspline_3:
             if (r <= 0.5)
@@ -274,7 +289,8 @@ namespace ifed
        * The weights of one point in closed form per shift: even supports from
        * r = x - floor(x) in [0, 1), odd ones from the offset t in [-1/2, 1/2)
        * of x from its nearest point (one square root at most, where value()
-       * needs one per weight). Returns the first index, floor(x - support/2) + 1.
+       * needs one per weight). Returns the first index, floor(x - support/2)
+       * + 1.
        */
       constexpr int
       support_of(const int type)
@@ -311,7 +327,8 @@ namespace ifed
             w[0] = 1 - r;
             w[1] = r;
           }
-        else if constexpr (type == 1) // IB_3, t the offset from the nearest point
+        else if constexpr (type ==
+                           1) // IB_3, t the offset from the nearest point
           {
             const double t = r - 0.5;
             const double q = std::sqrt(std::max(0.0, 1 - 3 * t * t));
@@ -356,7 +373,10 @@ namespace ifed
 
       template <int type>
       IFED_VECTOR_CLONES void
-      closed_form_weights(const std::size_t n, const double *x, int *first, double *w)
+      closed_form_weights(const std::size_t n,
+                          const double     *x,
+                          int              *first,
+                          double           *w)
       {
         // in blocks: the shifts first, then the weights in a loop without
         // branches that the compiler vectorizes
@@ -398,7 +418,10 @@ namespace ifed
     }
 
     void
-    Kernel::weights(const std::size_t n, const double *x, int *first, double *w) const
+    Kernel::weights(const std::size_t n,
+                    const double     *x,
+                    int              *first,
+                    double           *w) const
     {
       switch (type)
         {

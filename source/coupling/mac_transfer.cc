@@ -16,8 +16,10 @@ namespace ifed
     {
       /** MPI_Alltoallv of doubles, the displacements from the counts. */
       std::vector<double>
-      exchange(const std::vector<double> &out, const std::vector<int> &send_counts, const std::vector<int> &recv_counts,
-               const MPI_Comm comm)
+      exchange(const std::vector<double> &out,
+               const std::vector<int>    &send_counts,
+               const std::vector<int>    &recv_counts,
+               const MPI_Comm             comm)
       {
         const std::size_t n = send_counts.size();
         std::vector<int>  sdispl(n + 1, 0), rdispl(n + 1, 0);
@@ -27,8 +29,15 @@ namespace ifed
             rdispl[r + 1] = rdispl[r] + recv_counts[r];
           }
         std::vector<double> in(rdispl[n]);
-        MPI_Alltoallv(out.data(), send_counts.data(), sdispl.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
-                      rdispl.data(), MPI_DOUBLE, comm);
+        MPI_Alltoallv(out.data(),
+                      send_counts.data(),
+                      sdispl.data(),
+                      MPI_DOUBLE,
+                      in.data(),
+                      recv_counts.data(),
+                      rdispl.data(),
+                      MPI_DOUBLE,
+                      comm);
         return in;
       }
 
@@ -43,27 +52,36 @@ namespace ifed
 
     template <int dim>
     MacTransfer<dim>::MacTransfer(const MacGrid &grid_, const Kernel &kernel)
-      : grid(grid_)
-      , delta(kernel)
-      , wide(grid_.layout.with_ghost(kernel.reach()))
-      , local_only(n_ranks_of(grid_.layout.comm) == 1)
+        : grid(grid_)
+        , delta(kernel)
+        , wide(grid_.layout.with_ghost(kernel.reach()))
+        , local_only(n_ranks_of(grid_.layout.comm) == 1)
     {
-      const bool any_contact = std::find(grid.contact.begin(), grid.contact.end(), true) != grid.contact.end();
+      const bool any_contact =
+        std::find(grid.contact.begin(), grid.contact.end(), true) !=
+        grid.contact.end();
       require(!any_contact || grid.layout.ghost >= kernel.reach(),
-              "Coupling/Wall contact with kernel " + kernel.name() + " needs Fluid/Ghost width >= " +
-                std::to_string(kernel.reach()) + " (the fluid's velocity beyond the wall)");
-      const auto                      boxes = grid.layout.boxes();
-      std::array<std::vector<int>, 3> splits; // the boxes' lower ends per direction
+              "Coupling/Wall contact with kernel " + kernel.name() +
+                " needs Fluid/Ghost width >= " +
+                std::to_string(kernel.reach()) +
+                " (the fluid's velocity beyond the wall)");
+      const auto boxes = grid.layout.boxes();
+      std::array<std::vector<int>, 3>
+        splits; // the boxes' lower ends per direction
       for (unsigned int d = 0; d < dim; ++d)
         {
           for (const auto &b : boxes)
             splits[d].push_back(b[0][d]);
           std::sort(splits[d].begin(), splits[d].end());
-          splits[d].erase(std::unique(splits[d].begin(), splits[d].end()), splits[d].end());
+          splits[d].erase(std::unique(splits[d].begin(), splits[d].end()),
+                          splits[d].end());
           n_boxes[d] = int(splits[d].size());
           box_of_cell[d].resize(grid.layout.n[d]);
           for (int i = 0; i < grid.layout.n[d]; ++i)
-            box_of_cell[d][i] = int(std::upper_bound(splits[d].begin(), splits[d].end(), i) - splits[d].begin()) - 1;
+            box_of_cell[d][i] =
+              int(std::upper_bound(splits[d].begin(), splits[d].end(), i) -
+                  splits[d].begin()) -
+              1;
         }
       rank_of.assign(std::size_t(n_boxes[0]) * n_boxes[1] * n_boxes[2], -1);
       for (std::size_t r = 0; r < boxes.size(); ++r)
@@ -73,11 +91,16 @@ namespace ifed
             {
               coords[d] = box_of_cell[d][boxes[r][0][d]];
               require(boxes[r][1][d] - boxes[r][0][d] >= kernel.reach(),
-                      "Coupling/Kernel = " + kernel.name() + ": a fluid box of " +
-                        std::to_string(boxes[r][1][d] - boxes[r][0][d]) + " cells is thinner than the kernel's reach of " +
-                        std::to_string(kernel.reach()) + " cells; use fewer MPI ranks or more fluid cells");
+                      "Coupling/Kernel = " + kernel.name() +
+                        ": a fluid box of " +
+                        std::to_string(boxes[r][1][d] - boxes[r][0][d]) +
+                        " cells is thinner than the kernel's reach of " +
+                        std::to_string(kernel.reach()) +
+                        " cells; use fewer MPI ranks or more fluid cells");
             }
-          rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) * n_boxes[0] + coords[0]] = int(r);
+          rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) *
+                    n_boxes[0] +
+                  coords[0]] = int(r);
         }
       for (unsigned int c = 0; c < dim; ++c)
         work[c].assign(wide.size, 0.0);
@@ -110,12 +133,15 @@ namespace ifed
           const int cell = std::min(std::max(int(s), 0), grid.layout.n[d] - 1);
           coords[d]      = box_of_cell[d][cell];
         }
-      return rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) * n_boxes[0] + coords[0]];
+      return rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) *
+                       n_boxes[0] +
+                     coords[0]];
     }
 
     template <int dim>
     void
-    MacTransfer<dim>::route(const std::vector<Point<dim>> &X, std::vector<Point<dim>> &moved)
+    MacTransfer<dim>::route(const std::vector<Point<dim>> &X,
+                            std::vector<Point<dim>>       &moved)
     {
       moved = X;
       if (local_only)
@@ -137,8 +163,15 @@ namespace ifed
         sent[owner(moved[q])].push_back(q);
       for (int r = 0; r < n_ranks; ++r)
         send_counts[r] = int(sent[r].size()) * dim;
-      MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, grid.layout.comm);
-      const std::vector<double> in = exchange(pack(moved), send_counts, recv_counts, grid.layout.comm);
+      MPI_Alltoall(send_counts.data(),
+                   1,
+                   MPI_INT,
+                   recv_counts.data(),
+                   1,
+                   MPI_INT,
+                   grid.layout.comm);
+      const std::vector<double> in =
+        exchange(pack(moved), send_counts, recv_counts, grid.layout.comm);
       n_sent     = X.size();
       n_received = in.size() / dim;
       moved.resize(n_received);
@@ -167,20 +200,33 @@ namespace ifed
       /** xi_q = (X_q[d] - lower) / h - shift: grid coordinates along d. */
       template <int dim>
       IFED_VECTOR_CLONES void
-      grid_coordinates(const std::size_t n, const Point<dim> *X, const unsigned int d, const double lower,
-                       const double h, const double shift, double *xi)
+      grid_coordinates(const std::size_t  n,
+                       const Point<dim>  *X,
+                       const unsigned int d,
+                       const double       lower,
+                       const double       h,
+                       const double       shift,
+                       double            *xi)
       {
         for (std::size_t q = 0; q < n; ++q)
           xi[q] = (X[q][d] - lower) / h - shift;
       }
 
-      /** The index i - lo_0 + (j - lo_1) s_1 + (k - lo_2) s_2 of each point's first entry. */
+      /** The index i - lo_0 + (j - lo_1) s_1 + (k - lo_2) s_2 of each point's
+       * first entry. */
       IFED_VECTOR_CLONES void
-      first_entries(const std::size_t n, const int *i, const int *j, const int *k, const fluid::Index3 lo,
-                    const std::size_t s1, const std::size_t s2, std::size_t *first)
+      first_entries(const std::size_t   n,
+                    const int          *i,
+                    const int          *j,
+                    const int          *k,
+                    const fluid::Index3 lo,
+                    const std::size_t   s1,
+                    const std::size_t   s2,
+                    std::size_t        *first)
       {
         for (std::size_t q = 0; q < n; ++q)
-          first[q] = std::size_t(i[q] - lo[0]) + (j ? std::size_t(j[q] - lo[1]) * s1 : 0) +
+          first[q] = std::size_t(i[q] - lo[0]) +
+                     (j ? std::size_t(j[q] - lo[1]) * s1 : 0) +
                      (k ? std::size_t(k[q] - lo[2]) * s2 : 0);
       }
     } // namespace
@@ -201,17 +247,34 @@ namespace ifed
           {
             // grid coordinate: faces normal to d sit at integers along d,
             // the others at half-integers
-            grid_coordinates<dim>(n_received, Xr.data(), d, grid.lower[d], grid.h, shifted ? 0.5 : 0.0, xi.data());
+            grid_coordinates<dim>(n_received,
+                                  Xr.data(),
+                                  d,
+                                  grid.lower[d],
+                                  grid.h,
+                                  shifted ? 0.5 : 0.0,
+                                  xi.data());
             first[d][shifted].resize(n_received);
             weights_along[d][shifted].resize(n_received * s);
-            delta.weights(n_received, xi.data(), first[d][shifted].data(), weights_along[d][shifted].data());
+            delta.weights(n_received,
+                          xi.data(),
+                          first[d][shifted].data(),
+                          weights_along[d][shifted].data());
           }
       for (unsigned int c = 0; c < dim; ++c)
         {
-          const int *i = first[0][c != 0].data(), *j = dim > 1 ? first[1][c != 1].data() : nullptr,
+          const int *i = first[0][c != 0].data(),
+                    *j = dim > 1 ? first[1][c != 1].data() : nullptr,
                     *k = dim > 2 ? first[2][c != 2].data() : nullptr;
           first_entry[c].resize(n_received);
-          first_entries(n_received, i, j, k, wide.lo, wide.stride[1], wide.stride[2], first_entry[c].data());
+          first_entries(n_received,
+                        i,
+                        j,
+                        k,
+                        wide.lo,
+                        wide.stride[1],
+                        wide.stride[2],
+                        first_entry[c].data());
         }
     }
 
@@ -225,7 +288,8 @@ namespace ifed
        * entry first[q].
        */
 #if defined(__GNUC__)
-      /** Four doubles in one vector (GCC's vector extension: one AVX2 register, or two SSE2 ones). */
+      /** Four doubles in one vector (GCC's vector extension: one AVX2 register,
+       * or two SSE2 ones). */
       typedef double four_doubles __attribute__((vector_size(32)));
       inline four_doubles
       load_four(const double *p)
@@ -246,11 +310,19 @@ namespace ifed
 
       template <int dim, int S>
       IFED_VECTOR_CLONES void
-      spread_points(const std::size_t n, const std::size_t *first, const double *wx, const double *wy,
-                    const double *wz, const double *v, const double scale, const std::size_t sy,
-                    const std::size_t sz, double *data)
+      spread_points(const std::size_t  n,
+                    const std::size_t *first,
+                    const double      *wx,
+                    const double      *wy,
+                    const double      *wz,
+                    const double      *v,
+                    const double       scale,
+                    const std::size_t  sy,
+                    const std::size_t  sz,
+                    double            *data)
       {
-        for (std::size_t q = 0; q < n; ++q, wx += S, wy += S, wz += (dim == 3 ? S : 0))
+        for (std::size_t q = 0; q < n;
+             ++q, wx += S, wy += S, wz += (dim == 3 ? S : 0))
           {
             double      *base = data + first[q];
             const double vq   = v[q * dim] * scale;
@@ -272,15 +344,22 @@ namespace ifed
 
       template <int dim, int S>
       IFED_VECTOR_CLONES void
-      interpolate_points(const std::size_t n, const std::size_t *first, const double *wx, const double *wy,
-                         const double *wz, const double *data, const std::size_t sy, const std::size_t sz,
-                         double *values)
+      interpolate_points(const std::size_t  n,
+                         const std::size_t *first,
+                         const double      *wx,
+                         const double      *wy,
+                         const double      *wz,
+                         const double      *data,
+                         const std::size_t  sy,
+                         const std::size_t  sz,
+                         double            *values)
       {
-        for (std::size_t q = 0; q < n; ++q, wx += S, wy += S, wz += (dim == 3 ? S : 0))
+        for (std::size_t q = 0; q < n;
+             ++q, wx += S, wy += S, wz += (dim == 3 ? S : 0))
           {
             // the rows weighted across x first (S independent sums, one
             // vector), then their sum weighted along x
-            const double *base = data + first[q];
+            const double *base       = data + first[q];
             double        row_sum[S] = {};
 #if defined(__GNUC__)
             if constexpr (S == 4 && have_four_doubles)
@@ -288,7 +367,8 @@ namespace ifed
                 four_doubles sum = {0, 0, 0, 0};
                 for (int k = 0; k < (dim == 3 ? S : 1); ++k)
                   for (int j = 0; j < S; ++j)
-                    sum += (wy[j] * (dim == 3 ? wz[k] : 1.0)) * load_four(base + j * sy + k * sz);
+                    sum += (wy[j] * (dim == 3 ? wz[k] : 1.0)) *
+                           load_four(base + j * sy + k * sz);
                 store_four(row_sum, sum);
               }
             else
@@ -329,24 +409,36 @@ namespace ifed
 
     template <int dim>
     void
-    MacTransfer<dim>::spread(const std::vector<Tensor<1, dim>> &V, std::array<std::vector<double>, 3> &f)
+    MacTransfer<dim>::spread(const std::vector<Tensor<1, dim>>  &V,
+                             std::array<std::vector<double>, 3> &f)
     {
-      static_assert(sizeof(Tensor<1, dim>) == dim * sizeof(double), "a Tensor<1, dim> is dim doubles");
+      static_assert(sizeof(Tensor<1, dim>) == dim * sizeof(double),
+                    "a Tensor<1, dim> is dim doubles");
       // one rank: the values in the points' own order; else as routed here
       std::vector<double> in;
       if (!local_only)
         in = exchange(pack(V), send_counts, recv_counts, grid.layout.comm);
-      const double      *v     = local_only ? (V.empty() ? nullptr : &V[0][0]) : in.data();
-      const double       scale = 1.0 / std::pow(grid.h, dim);
-      AssertThrow(!local_only || V.size() == n_received, dealii::ExcInternalError());
+      const double *v =
+        local_only ? (V.empty() ? nullptr : &V[0][0]) : in.data();
+      const double scale = 1.0 / std::pow(grid.h, dim);
+      AssertThrow(!local_only || V.size() == n_received,
+                  dealii::ExcInternalError());
       for (unsigned int c = 0; c < dim; ++c)
         {
           std::fill(work[c].begin(), work[c].end(), 0.0);
           if (n_received > 0)
             with_support(delta.support(), [&](auto S) {
-              spread_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), weights_of(c, 0),
-                                                     weights_of(c, 1), dim == 3 ? weights_of(c, 2) : nullptr,
-                                                     v + c, scale, wide.stride[1], wide.stride[2], work[c].data());
+              spread_points<dim, decltype(S)::value>(n_received,
+                                                     first_entry[c].data(),
+                                                     weights_of(c, 0),
+                                                     weights_of(c, 1),
+                                                     dim == 3 ? weights_of(c, 2)
+                                                              : nullptr,
+                                                     v + c,
+                                                     scale,
+                                                     wide.stride[1],
+                                                     wide.stride[2],
+                                                     work[c].data());
             });
           wide.accumulate_ghosts(work[c]);
           fluid::Index3 b, e;
@@ -354,13 +446,16 @@ namespace ifed
           for (int k = b[2]; k < e[2]; ++k)
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
-                f[c][grid.layout.index(i, j, k)] += work[c][wide.index(i, j, k)];
+                f[c][grid.layout.index(i, j, k)] +=
+                  work[c][wide.index(i, j, k)];
         }
     }
 
     template <int dim>
     void
-    MacTransfer<dim>::copy_boundary_ghosts(const std::vector<double> &u, const int c, std::vector<double> &w) const
+    MacTransfer<dim>::copy_boundary_ghosts(const std::vector<double> &u,
+                                           const int                  c,
+                                           std::vector<double>       &w) const
     {
       const fluid::Layout &L = grid.layout;
       for (unsigned int d = 0; d < dim; ++d)
@@ -389,7 +484,8 @@ namespace ifed
 
     template <int dim>
     void
-    MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u, std::vector<Tensor<1, dim>> &U)
+    MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u,
+                                  std::vector<Tensor<1, dim>>              &U)
     {
       for (unsigned int c = 0; c < dim; ++c)
         {
@@ -406,19 +502,29 @@ namespace ifed
       // one rank: straight into U, in the points' own order
       U.resize(n_sent);
       values.resize(local_only ? 0 : n_received * dim);
-      double *out = local_only ? (n_sent > 0 ? &U[0][0] : nullptr) : values.data();
+      double *out =
+        local_only ? (n_sent > 0 ? &U[0][0] : nullptr) : values.data();
       if (n_received > 0)
         for (unsigned int c = 0; c < dim; ++c)
           with_support(delta.support(), [&](auto S) {
-            interpolate_points<dim, decltype(S)::value>(n_received, first_entry[c].data(), weights_of(c, 0),
-                                                        weights_of(c, 1), dim == 3 ? weights_of(c, 2) : nullptr,
-                                                        work[c].data(), wide.stride[1], wide.stride[2], out + c);
+            interpolate_points<dim, decltype(S)::value>(n_received,
+                                                        first_entry[c].data(),
+                                                        weights_of(c, 0),
+                                                        weights_of(c, 1),
+                                                        dim == 3
+                                                          ? weights_of(c, 2)
+                                                          : nullptr,
+                                                        work[c].data(),
+                                                        wide.stride[1],
+                                                        wide.stride[2],
+                                                        out + c);
           });
       if (local_only)
         return;
       // back to the ranks that asked, in the order they sent
-      const std::vector<double> in = exchange(values, recv_counts, send_counts, grid.layout.comm);
-      std::size_t               m  = 0;
+      const std::vector<double> in =
+        exchange(values, recv_counts, send_counts, grid.layout.comm);
+      std::size_t m = 0;
       for (const auto &to_rank : sent)
         for (const std::size_t q : to_rank)
           for (unsigned int d = 0; d < dim; ++d)
@@ -427,7 +533,8 @@ namespace ifed
 
     template <int dim>
     void
-    MacTransfer<dim>::spread(const std::vector<Point<dim>> &X, const std::vector<Tensor<1, dim>> &V,
+    MacTransfer<dim>::spread(const std::vector<Point<dim>>      &X,
+                             const std::vector<Tensor<1, dim>>  &V,
                              std::array<std::vector<double>, 3> &f)
     {
       prepare(X);
@@ -436,8 +543,9 @@ namespace ifed
 
     template <int dim>
     void
-    MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u, const std::vector<Point<dim>> &X,
-                                  std::vector<Tensor<1, dim>> &U)
+    MacTransfer<dim>::interpolate(const std::array<std::vector<double>, 3> &u,
+                                  const std::vector<Point<dim>>            &X,
+                                  std::vector<Tensor<1, dim>>              &U)
     {
       prepare(X);
       interpolate(u, U);
@@ -445,15 +553,16 @@ namespace ifed
 
     template <int dim>
     long long
-    MacTransfer<dim>::first_point_off_limits(const std::vector<Point<dim>> &X, double &distance_in_cells) const
+    MacTransfer<dim>::first_point_off_limits(const std::vector<Point<dim>> &X,
+                                             double &distance_in_cells) const
     {
       // the whole stencil of every component inside the domain: half the
       // support plus the half-cell stagger plus the cell a point may sit in;
       // at a contact side a quarter cell beyond it (the stencil then stays
       // within the kernel's reach of ghosts)
       const double inside = 0.5 * delta.support() + 1.0, beyond = -0.25;
-      long long    bad    = -1;
-      double       dist   = 0;
+      long long    bad  = -1;
+      double       dist = 0;
       for (std::size_t q = 0; q < X.size() && bad < 0; ++q)
         for (unsigned int d = 0; d < dim; ++d)
           {
@@ -461,7 +570,8 @@ namespace ifed
               continue;
             const double lo = (X[q][d] - grid.lower[d]) / grid.h;
             const double hi = grid.layout.n[d] - lo;
-            for (const auto &[m, side] : {std::make_pair(lo, 2 * d), std::make_pair(hi, 2 * d + 1)})
+            for (const auto &[m, side] :
+                 {std::make_pair(lo, 2 * d), std::make_pair(hi, 2 * d + 1)})
               if (!(m >= (grid.contact[side] ? beyond : inside)))
                 {
                   bad  = (long long)q;
@@ -475,7 +585,8 @@ namespace ifed
       int rank = 0;
       MPI_Comm_rank(grid.layout.comm, &rank);
       int reporter = bad >= 0 ? rank : std::numeric_limits<int>::max();
-      MPI_Allreduce(MPI_IN_PLACE, &reporter, 1, MPI_INT, MPI_MIN, grid.layout.comm);
+      MPI_Allreduce(
+        MPI_IN_PLACE, &reporter, 1, MPI_INT, MPI_MIN, grid.layout.comm);
       if (reporter == std::numeric_limits<int>::max())
         return -1;
       double data[2] = {double(bad), dist};

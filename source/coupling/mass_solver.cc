@@ -2,23 +2,22 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
 
-#include <deal.II/dofs/dof_tools.h>
-
-#include <deal.II/fe/fe_values.h>
-
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
-#include <ifed/base/exceptions.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
 
-#include <Epetra_Import.h>
-#include <Epetra_Vector.h>
+#include <ifed/base/exceptions.h>
 #include <ifed/coupling/mass_solver.h>
 
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+
+#include <Epetra_Import.h>
+#include <Epetra_Vector.h>
 
 namespace ifed
 {
@@ -34,21 +33,33 @@ namespace ifed
 
     template <int dim>
     void
-    MassSolver<dim>::initialize(const structure::Part<dim> &part, const unsigned int quadrature_points,
-                                const bool allow_factor)
+    MassSolver<dim>::initialize(const structure::Part<dim> &part,
+                                const unsigned int          quadrature_points,
+                                const bool                  allow_factor)
     {
-      TrilinosWrappers::SparsityPattern sparsity(part.owned, part.owned, part.relevant, part.comm);
+      TrilinosWrappers::SparsityPattern sparsity(part.owned,
+                                                 part.owned,
+                                                 part.relevant,
+                                                 part.comm);
       // the components do not couple: no stored zeros between them
       Table<2, DoFTools::Coupling> coupling(dim, dim);
       for (unsigned int c = 0; c < dim; ++c)
         for (unsigned int d = 0; d < dim; ++d)
           coupling(c, d) = c == d ? DoFTools::always : DoFTools::none;
-      DoFTools::make_sparsity_pattern(part.dof_handler, coupling, sparsity, AffineConstraints<double>(), false,
-                                      Utilities::MPI::this_mpi_process(part.comm));
+      DoFTools::make_sparsity_pattern(part.dof_handler,
+                                      coupling,
+                                      sparsity,
+                                      AffineConstraints<double>(),
+                                      false,
+                                      Utilities::MPI::this_mpi_process(
+                                        part.comm));
       sparsity.compress();
-      TrilinosWrappers::SparseMatrix M(sparsity);
+      TrilinosWrappers::SparseMatrix       M(sparsity);
       const QGaussSimplex<dim>             quad(quadrature_points);
-      FEValues<dim>                        fev(*part.mapping, *part.fe, quad, update_values | update_JxW_values);
+      FEValues<dim>                        fev(*part.mapping,
+                        *part.fe,
+                        quad,
+                        update_values | update_JxW_values);
       const unsigned int                   n = part.fe->n_dofs_per_cell();
       FullMatrix<double>                   cell_matrix(n, n);
       std::vector<types::global_dof_index> ind(n);
@@ -61,8 +72,10 @@ namespace ifed
               for (unsigned int i = 0; i < n; ++i)
                 for (unsigned int j = 0; j < n; ++j)
                   if (part.component[i] == part.component[j])
-                    cell_matrix(i, j) += fev.shape_value_component(i, q, part.component[i]) *
-                                         fev.shape_value_component(j, q, part.component[j]) * fev.JxW(q);
+                    cell_matrix(i, j) +=
+                      fev.shape_value_component(i, q, part.component[i]) *
+                      fev.shape_value_component(j, q, part.component[j]) *
+                      fev.JxW(q);
             cell->get_dof_indices(ind);
             M.add(ind, cell_matrix);
           }
@@ -72,18 +85,22 @@ namespace ifed
 
     template <int dim>
     void
-    MassSolver<dim>::take_scalar_matrix(const structure::Part<dim>           &part,
+    MassSolver<dim>::take_scalar_matrix(const structure::Part<dim> &part,
                                         const TrilinosWrappers::SparseMatrix &M,
-                                        const bool                            allow_factor)
+                                        const bool allow_factor)
     {
       comm = part.comm;
-      // the layouts of the part's owned and ghosted vectors (kept by the import and the vectors below)
-      const TrilinosWrappers::MPI::Vector owned_layout(part.owned, comm), ghosted_layout(part.owned, part.relevant, comm);
-      // the nodes of the owned and ghost cells, owned ones first, by the DoF of component 0
-      std::vector<std::array<types::global_dof_index, dim>> owned_nodes, ghost_nodes;
-      std::unordered_map<types::global_dof_index, bool>     seen;
-      std::vector<types::global_dof_index>                  ind(part.fe->n_dofs_per_cell());
-      const unsigned int                                    n_cell_nodes = ind.size() / dim;
+      // the layouts of the part's owned and ghosted vectors (kept by the import
+      // and the vectors below)
+      const TrilinosWrappers::MPI::Vector owned_layout(part.owned, comm),
+        ghosted_layout(part.owned, part.relevant, comm);
+      // the nodes of the owned and ghost cells, owned ones first, by the DoF of
+      // component 0
+      std::vector<std::array<types::global_dof_index, dim>> owned_nodes,
+        ghost_nodes;
+      std::unordered_map<types::global_dof_index, bool> seen;
+      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
+      const unsigned int                   n_cell_nodes = ind.size() / dim;
       for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (!cell->is_artificial())
           {
@@ -94,22 +111,27 @@ namespace ifed
                 for (unsigned int c = 0; c < dim; ++c)
                   dofs[c] = ind[part.fe->component_to_system_index(c, a)];
                 if (seen.emplace(dofs[0], true).second)
-                  (part.owned.is_element(dofs[0]) ? owned_nodes : ghost_nodes).push_back(dofs);
+                  (part.owned.is_element(dofs[0]) ? owned_nodes : ghost_nodes)
+                    .push_back(dofs);
               }
           }
       n_owned = owned_nodes.size();
       n_nodes = n_owned + ghost_nodes.size();
-      owned_nodes.insert(owned_nodes.end(), ghost_nodes.begin(), ghost_nodes.end());
+      owned_nodes.insert(owned_nodes.end(),
+                         ghost_nodes.begin(),
+                         ghost_nodes.end());
       std::unordered_map<types::global_dof_index, unsigned int> node_of;
       owned_lid.assign(n_owned * dim, -1);
       ghosted_lid.resize(n_nodes * dim);
-      const auto &owned_map = owned_layout.trilinos_partitioner(), &ghosted_map = ghosted_layout.trilinos_partitioner();
+      const auto &owned_map   = owned_layout.trilinos_partitioner(),
+                 &ghosted_map = ghosted_layout.trilinos_partitioner();
       for (std::size_t n = 0; n < n_nodes; ++n)
         {
           node_of[owned_nodes[n][0]] = n;
           for (unsigned int c = 0; c < dim; ++c)
             {
-              const auto gid = static_cast<TrilinosWrappers::types::int_type>(owned_nodes[n][c]);
+              const auto gid = static_cast<TrilinosWrappers::types::int_type>(
+                owned_nodes[n][c]);
               ghosted_lid[n * dim + c] = ghosted_map.LID(gid);
               if (n < n_owned)
                 owned_lid[n * dim + c] = owned_map.LID(gid);
@@ -122,11 +144,14 @@ namespace ifed
       inverse_diagonal.assign(n_owned, 0.0);
       for (std::size_t n = 0; n < n_owned; ++n)
         {
-          for (auto entry = M.begin(owned_nodes[n][0]); entry != M.end(owned_nodes[n][0]); ++entry)
+          for (auto entry = M.begin(owned_nodes[n][0]);
+               entry != M.end(owned_nodes[n][0]);
+               ++entry)
             {
               const auto node = node_of.find(entry->column());
               if (node == node_of.end())
-                continue; // another component's column (a zero: the components do not couple)
+                continue; // another component's column (a zero: the components
+                          // do not couple)
               column.push_back(node->second);
               value.push_back(entry->value());
               if (node->second == n)
@@ -136,7 +161,7 @@ namespace ifed
           AssertThrow(inverse_diagonal[n] > 0, ExcInternalError());
         }
       factorize_own_block(allow_factor);
-      has_ghosts = Utilities::MPI::max(int(n_nodes > n_owned), comm) > 0;
+      has_ghosts     = Utilities::MPI::max(int(n_nodes > n_owned), comm) > 0;
       owned_values   = std::make_unique<Epetra_Vector>(owned_map);
       ghosted_values = std::make_unique<Epetra_Vector>(ghosted_map);
       importer       = std::make_unique<Epetra_Import>(ghosted_map, owned_map);
@@ -156,12 +181,15 @@ namespace ifed
       for (unsigned int i = 0; i < n; ++i)
         for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
           degree[i] += column[k] < n && column[k] != i;
-      std::vector<bool> placed(n, false);
+      std::vector<bool>         placed(n, false);
       std::vector<unsigned int> by_degree(n);
       for (unsigned int i = 0; i < n; ++i)
         by_degree[i] = i;
-      std::stable_sort(by_degree.begin(), by_degree.end(),
-                       [&](const unsigned int a, const unsigned int b) { return degree[a] < degree[b]; });
+      std::stable_sort(by_degree.begin(),
+                       by_degree.end(),
+                       [&](const unsigned int a, const unsigned int b) {
+                         return degree[a] < degree[b];
+                       });
       for (const unsigned int start : by_degree)
         {
           if (placed[start])
@@ -179,8 +207,11 @@ namespace ifed
                     placed[column[k]] = true;
                     neighbours.push_back(column[k]);
                   }
-              std::stable_sort(neighbours.begin(), neighbours.end(),
-                               [&](const unsigned int a, const unsigned int b) { return degree[a] < degree[b]; });
+              std::stable_sort(neighbours.begin(),
+                               neighbours.end(),
+                               [&](const unsigned int a, const unsigned int b) {
+                                 return degree[a] < degree[b];
+                               });
               order.insert(order.end(), neighbours.begin(), neighbours.end());
             }
         }
@@ -208,8 +239,9 @@ namespace ifed
       // couplings (no ghost nodes: one rank, or whole pieces per rank); as a
       // block Jacobi preconditioner across ranks it took more time than the
       // diagonal (11 iterations against 15, each with two triangular solves)
-      use_factor = allow_factor && n_nodes == n_owned &&
-                   double(profile_start[n]) <= max_profile_ratio * double(block_nonzeros);
+      use_factor =
+        allow_factor && n_nodes == n_owned &&
+        double(profile_start[n]) <= max_profile_ratio * double(block_nonzeros);
       // the same choice on every rank, so that all run the same iteration
       use_factor = Utilities::MPI::min(int(use_factor), comm) > 0;
       if (!use_factor)
@@ -228,18 +260,25 @@ namespace ifed
       // row by row: L(i, j) = (A(i, j) - sum_k L(i, k) L(j, k)) / L(j, j)
       for (unsigned int i = 0; i < n; ++i)
         {
-          double *Li = &factor[profile_start[i] - profile_first[i]]; // Li[j]: L(i, j)
+          double *Li =
+            &factor[profile_start[i] - profile_first[i]]; // Li[j]: L(i, j)
           for (unsigned int j = profile_first[i]; j <= i; ++j)
             {
               const double *Lj  = &factor[profile_start[j] - profile_first[j]];
               double        sum = Li[j];
-              for (unsigned int k = std::max(profile_first[i], profile_first[j]); k < j; ++k)
+              for (unsigned int k =
+                     std::max(profile_first[i], profile_first[j]);
+                   k < j;
+                   ++k)
                 sum -= Li[k] * Lj[k];
               if (j < i)
                 Li[j] = sum / Lj[j];
               else
                 {
-                  AssertThrow(sum > 0, ExcMessage("Coupling: the mass matrix is not positive definite"));
+                  AssertThrow(
+                    sum > 0,
+                    ExcMessage(
+                      "Coupling: the mass matrix is not positive definite"));
                   Li[i] = std::sqrt(sum);
                 }
             }
@@ -249,7 +288,8 @@ namespace ifed
 
     template <int dim>
     void
-    MassSolver<dim>::precondition(const std::vector<double> &r, std::vector<double> &z)
+    MassSolver<dim>::precondition(const std::vector<double> &r,
+                                  std::vector<double>       &z)
     {
       if (!use_factor)
         {
@@ -266,7 +306,8 @@ namespace ifed
       // L y' = y by rows, then L^T z' = y' by columns, all components at once
       for (unsigned int i = 0; i < n; ++i)
         {
-          // four partial sums per component, so that the adds do not wait on each other
+          // four partial sums per component, so that the adds do not wait on
+          // each other
           const double *Li = &factor[profile_start[i] - profile_first[i]];
           double        s[4][dim] = {};
           unsigned int  k         = profile_first[i];
@@ -278,7 +319,9 @@ namespace ifed
             for (unsigned int c = 0; c < dim; ++c)
               s[0][c] += Li[k] * y[k * dim + c];
           for (unsigned int c = 0; c < dim; ++c)
-            y[i * dim + c] = (y[i * dim + c] - ((s[0][c] + s[1][c]) + (s[2][c] + s[3][c]))) / Li[i];
+            y[i * dim + c] =
+              (y[i * dim + c] - ((s[0][c] + s[1][c]) + (s[2][c] + s[3][c]))) /
+              Li[i];
         }
       for (unsigned int i = n; i-- > 0;)
         {
@@ -327,7 +370,8 @@ namespace ifed
 
     template <int dim>
     double
-    MassSolver<dim>::dot(const std::vector<double> &a, const std::vector<double> &b) const
+    MassSolver<dim>::dot(const std::vector<double> &a,
+                         const std::vector<double> &b) const
     {
       double s = 0;
       for (std::size_t i = 0; i < n_owned * dim; ++i)
@@ -339,17 +383,18 @@ namespace ifed
     unsigned int
     MassSolver<dim>::solve(const TrilinosWrappers::MPI::Vector &b_vector,
                            TrilinosWrappers::MPI::Vector       &x_vector,
-                           const double                         relative_tolerance)
+                           const double relative_tolerance)
     {
-      const std::size_t   m = n_owned * dim;
-      const double       *bv = b_vector.trilinos_vector()[0];
-      double             *xv = x_vector.trilinos_vector()[0];
+      const std::size_t m  = n_owned * dim;
+      const double     *bv = b_vector.trilinos_vector()[0];
+      double           *xv = x_vector.trilinos_vector()[0];
       for (std::size_t i = 0; i < m; ++i)
         {
           b[i] = bv[owned_lid[i]];
           x[i] = xv[owned_lid[i]];
         }
-      const double tolerance = relative_tolerance * std::sqrt(Utilities::MPI::sum(dot(b, b), comm));
+      const double tolerance =
+        relative_tolerance * std::sqrt(Utilities::MPI::sum(dot(b, b), comm));
       // preconditioned CG. sums = (r.r, r.z) and z = P r; false when r is
       // small enough. With the diagonal both sums in one reduction; with the
       // factor, r.r first, so that a converged r is not preconditioned.
@@ -367,7 +412,9 @@ namespace ifed
         precondition(r, z);
         sums[0] = dot(r, r);
         sums[1] = dot(r, z);
-        Utilities::MPI::sum(ArrayView<const double>(sums, 2), comm, ArrayView<double>(sums, 2));
+        Utilities::MPI::sum(ArrayView<const double>(sums, 2),
+                            comm,
+                            ArrayView<double>(sums, 2));
         return std::sqrt(sums[0]) > tolerance;
       };
       multiply(x, q);
@@ -380,9 +427,12 @@ namespace ifed
             p[i] = z[i];
           while (true)
             {
-              AssertThrow(k < 1000, ExcMessage("Coupling: the mass solve does not converge in 1000 iterations"));
+              AssertThrow(k < 1000,
+                          ExcMessage("Coupling: the mass solve does not "
+                                     "converge in 1000 iterations"));
               multiply(p, q);
-              const double alpha = sums[1] / Utilities::MPI::sum(dot(p, q), comm);
+              const double alpha =
+                sums[1] / Utilities::MPI::sum(dot(p, q), comm);
               for (std::size_t i = 0; i < m; ++i)
                 {
                   x[i] += alpha * p[i];

@@ -23,7 +23,9 @@ namespace ifed
       Vec
       cross(const Vec &a, const Vec &b)
       {
-        return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+        return {{a[1] * b[2] - a[2] * b[1],
+                 a[2] * b[0] - a[0] * b[2],
+                 a[0] * b[1] - a[1] * b[0]}};
       }
       double
       dot(const Vec &a, const Vec &b)
@@ -46,9 +48,11 @@ namespace ifed
       tangents(const Vec &n, Vec &t1, Vec &t2)
       {
         // the axis least aligned with n
-        const Vec axis = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2]) ? Vec{{1, 0, 0}} :
-                         std::abs(n[1]) <= std::abs(n[2])                                      ? Vec{{0, 1, 0}} :
-                                                                                                 Vec{{0, 0, 1}};
+        const Vec axis =
+          std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2])
+            ? Vec{{1, 0, 0}}
+          : std::abs(n[1]) <= std::abs(n[2]) ? Vec{{0, 1, 0}}
+                                             : Vec{{0, 0, 1}};
         t1 = cross(n, axis);
         t1 = scaled(t1, 1.0 / norm(t1));
         t2 = cross(n, t1);
@@ -63,13 +67,18 @@ namespace ifed
           mean = axpy(mean, 1.0 / v.size(), x);
         Vec a{{0, 0, 0}};
         for (std::size_t i = 0; i < v.size(); ++i)
-          a = axpy(a, 0.5, cross(axpy(v[i], -1, mean), axpy(v[(i + 1) % v.size()], -1, mean)));
+          a = axpy(a,
+                   0.5,
+                   cross(axpy(v[i], -1, mean),
+                         axpy(v[(i + 1) % v.size()], -1, mean)));
         return a;
       }
     } // namespace
 
-    FlowMeter::FlowMeter(const FlowMeterSpec &spec_, const double h, const unsigned int dim)
-      : spec(spec_)
+    FlowMeter::FlowMeter(const FlowMeterSpec &spec_,
+                         const double         h,
+                         const unsigned int   dim)
+        : spec(spec_)
     {
       const double spacing = 0.5 * h;
       auto         add     = [&](const Vec &x, const double w, const Vec &n) {
@@ -78,8 +87,9 @@ namespace ifed
       };
       // a segment from a to b with the unit normal n (2D)
       auto segment = [&](const Vec &a, const Vec &b, const Vec &n) {
-        const double                  L = norm(axpy(b, -1, a));
-        const dealii::QGauss<1>       g(std::max(2u, (unsigned int)std::ceil(L / spacing)));
+        const double            L = norm(axpy(b, -1, a));
+        const dealii::QGauss<1> g(
+          std::max(2u, (unsigned int)std::ceil(L / spacing)));
         for (unsigned int q = 0; q < g.size(); ++q)
           add(axpy(a, g.point(q)[0], axpy(b, -1, a)), g.weight(q) * L, n);
       };
@@ -89,21 +99,30 @@ namespace ifed
           if (dim == 2)
             {
               const Vec t{{-n[1], n[0], 0}};
-              segment(axpy(spec.centre, -spec.radius, t), axpy(spec.centre, spec.radius, t), n);
+              segment(axpy(spec.centre, -spec.radius, t),
+                      axpy(spec.centre, spec.radius, t),
+                      n);
             }
           else
             {
-              // r dr dtheta: Gauss-Legendre in s = r/R with weight s, uniform in theta
+              // r dr dtheta: Gauss-Legendre in s = r/R with weight s, uniform
+              // in theta
               Vec t1, t2;
               tangents(n, t1, t2);
               const double            R = spec.radius;
-              const dealii::QGauss<1> g(std::max(2u, (unsigned int)std::ceil(R / spacing)));
-              const unsigned int      n_theta = std::max(8u, (unsigned int)std::ceil(2 * M_PI * R / spacing));
+              const dealii::QGauss<1> g(
+                std::max(2u, (unsigned int)std::ceil(R / spacing)));
+              const unsigned int n_theta =
+                std::max(8u, (unsigned int)std::ceil(2 * M_PI * R / spacing));
               for (unsigned int q = 0; q < g.size(); ++q)
                 for (unsigned int j = 0; j < n_theta; ++j)
                   {
-                    const double s = g.point(q)[0], theta = 2 * M_PI * (j + 0.5) / n_theta;
-                    const Vec    x = axpy(axpy(spec.centre, R * s * std::cos(theta), t1), R * s * std::sin(theta), t2);
+                    const double s     = g.point(q)[0],
+                                 theta = 2 * M_PI * (j + 0.5) / n_theta;
+                    const Vec x =
+                      axpy(axpy(spec.centre, R * s * std::cos(theta), t1),
+                           R * s * std::sin(theta),
+                           t2);
                     add(x, g.weight(q) * s * R * R * 2 * M_PI / n_theta, n);
                   }
             }
@@ -125,23 +144,39 @@ namespace ifed
         {
           const Vec   &a = mean, &b = v[i], &c = v[(i + 1) % v.size()];
           const Vec    ab = axpy(b, -1, a), ac = axpy(c, -1, a);
-          const double longest = std::max({norm(ab), norm(ac), norm(axpy(c, -1, b))});
-          const int    k       = std::max(1, int(std::ceil(longest / spacing)));
-          const double piece   = 0.5 * dot(cross(ab, ac), n) / (k * k);
-          auto at = [&](const double i_, const double j_) { return axpy(axpy(a, i_ / k, ab), j_ / k, ac); };
+          const double longest =
+            std::max({norm(ab), norm(ac), norm(axpy(c, -1, b))});
+          const int    k     = std::max(1, int(std::ceil(longest / spacing)));
+          const double piece = 0.5 * dot(cross(ab, ac), n) / (k * k);
+          auto         at    = [&](const double i_, const double j_) {
+            return axpy(axpy(a, i_ / k, ab), j_ / k, ac);
+          };
           auto midpoints = [&](const std::array<double, 6> &ij) {
             for (int e = 0; e < 3; ++e)
               {
                 const int f = (e + 1) % 3;
-                add(at(0.5 * (ij[2 * e] + ij[2 * f]), 0.5 * (ij[2 * e + 1] + ij[2 * f + 1])), piece / 3, n);
+                add(at(0.5 * (ij[2 * e] + ij[2 * f]),
+                       0.5 * (ij[2 * e + 1] + ij[2 * f + 1])),
+                    piece / 3,
+                    n);
               }
           };
           for (int p = 0; p < k; ++p)
             for (int q = 0; p + q < k; ++q)
               {
-                midpoints({{double(p), double(q), p + 1.0, double(q), double(p), q + 1.0}});
+                midpoints({{double(p),
+                            double(q),
+                            p + 1.0,
+                            double(q),
+                            double(p),
+                            q + 1.0}});
                 if (p + q < k - 1)
-                  midpoints({{p + 1.0, double(q), double(p), q + 1.0, p + 1.0, q + 1.0}});
+                  midpoints({{p + 1.0,
+                              double(q),
+                              double(p),
+                              q + 1.0,
+                              p + 1.0,
+                              q + 1.0}});
               }
         }
     }
@@ -157,7 +192,10 @@ namespace ifed
     }
 
     std::string
-    flow_meter_problem(const FlowMeterSpec &spec, const Vec &lower, const Vec &upper, const unsigned int dim)
+    flow_meter_problem(const FlowMeterSpec &spec,
+                       const Vec           &lower,
+                       const Vec           &upper,
+                       const unsigned int   dim)
     {
       std::vector<Vec> extreme; // points whose box contains S
       if (!spec.polygon)
@@ -170,8 +208,9 @@ namespace ifed
           for (unsigned int d = 0; d < dim; ++d)
             {
               // the extent of the disc (segment) along axis d
-              const double e = spec.radius * std::sqrt(std::max(0.0, 1 - n[d] * n[d]));
-              Vec          lo = spec.centre, hi = spec.centre;
+              const double e =
+                spec.radius * std::sqrt(std::max(0.0, 1 - n[d] * n[d]));
+              Vec lo = spec.centre, hi = spec.centre;
               lo[d] -= e;
               hi[d] += e;
               extreme.push_back(lo);
@@ -210,8 +249,9 @@ namespace ifed
             if (x[d] < lower[d] - slack || x[d] > upper[d] + slack)
               {
                 std::ostringstream s;
-                s << "it reaches " << "xyz"[d] << " = " << x[d] << ", outside the box [" << lower[d] << ", "
-                  << upper[d] << "]";
+                s << "it reaches "
+                  << "xyz"[d] << " = " << x[d] << ", outside the box ["
+                  << lower[d] << ", " << upper[d] << "]";
                 return s.str();
               }
           }

@@ -21,14 +21,14 @@ namespace ifed
                    const Index3                            &end_,
                    int                                      ghost_,
                    const std::array<std::array<int, 2>, 3> &neighbours_)
-      : comm(comm_)
-      , dim(dim_)
-      , n(n_)
-      , periodic(periodic_)
-      , begin(begin_)
-      , end(end_)
-      , ghost(ghost_)
-      , neighbours(neighbours_)
+        : comm(comm_)
+        , dim(dim_)
+        , n(n_)
+        , periodic(periodic_)
+        , begin(begin_)
+        , end(end_)
+        , ghost(ghost_)
+        , neighbours(neighbours_)
     {
       int size_of_comm = 1;
       MPI_Comm_size(comm, &size_of_comm);
@@ -52,8 +52,9 @@ namespace ifed
     {
       std::array<std::array<int, 2>, 3> nb;
       for (unsigned int d = 0; d < 3; ++d)
-        nb[d] = (d < dim && periodic[d]) ? std::array<int, 2>{{0, 0}} :
-                                           std::array<int, 2>{{MPI_PROC_NULL, MPI_PROC_NULL}};
+        nb[d] = (d < dim && periodic[d])
+                  ? std::array<int, 2>{{0, 0}}
+                  : std::array<int, 2>{{MPI_PROC_NULL, MPI_PROC_NULL}};
       return Layout(MPI_COMM_SELF, dim, n, periodic, {{0, 0, 0}}, n, ghost, nb);
     }
 
@@ -91,7 +92,9 @@ namespace ifed
 
     template <typename Number>
     void
-    Layout::exchange_along(Number *data, const unsigned int d, const int width) const
+    Layout::exchange_along(Number            *data,
+                           const unsigned int d,
+                           const int          width) const
     {
       const double t0 = MPI_Wtime();
       exchange_direction(data, d, width);
@@ -100,8 +103,10 @@ namespace ifed
 
     template <typename Number>
     bool
-    Layout::start_exchange(Number *data, const int width, const std::function<void()> &before_sending,
-                           const int last_width) const
+    Layout::start_exchange(Number                      *data,
+                           const int                    width,
+                           const std::function<void()> &before_sending,
+                           const int                    last_width) const
     {
       const double       t0   = MPI_Wtime();
       const unsigned int last = dim - 1;
@@ -129,14 +134,19 @@ namespace ifed
       pending_width           = g;
       n_pending               = 0;
       ++message_rounds;
-      pending_done            = false;
+      pending_done = false;
       for (int dir = 0; dir < 2; ++dir)
         {
           const int from = nb[dir == 0 ? 1 : 0];
           if (from == MPI_PROC_NULL)
             continue;
-          MPI_Irecv(buffer_of<Number>(recv_buffer[dir], count), int(count), mpi_datatype(data), from,
-                    17 + dir, comm, &pending[n_pending++]);
+          MPI_Irecv(buffer_of<Number>(recv_buffer[dir], count),
+                    int(count),
+                    mpi_datatype(data),
+                    from,
+                    17 + dir,
+                    comm,
+                    &pending[n_pending++]);
         }
       for (int dir = 0; dir < 2; ++dir)
         {
@@ -144,8 +154,13 @@ namespace ifed
           if (to == MPI_PROC_NULL)
             continue;
           const int s0 = dir == 0 ? begin[last] : end[last] - g;
-          MPI_Isend(data + std::size_t(s0 - lo[last]) * plane, int(count), mpi_datatype(data), to,
-                    17 + dir, comm, &pending[n_pending++]);
+          MPI_Isend(data + std::size_t(s0 - lo[last]) * plane,
+                    int(count),
+                    mpi_datatype(data),
+                    to,
+                    17 + dir,
+                    comm,
+                    &pending[n_pending++]);
         }
       exchange_seconds += MPI_Wtime() - t1;
       return true;
@@ -168,16 +183,17 @@ namespace ifed
       const double t0 = MPI_Wtime();
       if (!pending_done)
         MPI_Waitall(n_pending, pending, MPI_STATUSES_IGNORE);
-      n_pending               = 0;
-      pending_done            = false;
-      const unsigned int last = dim - 1;
-      const int          g    = pending_width;
+      n_pending                = 0;
+      pending_done             = false;
+      const unsigned int last  = dim - 1;
+      const int          g     = pending_width;
       const std::size_t  plane = stride[last];
       for (int dir = 0; dir < 2; ++dir)
         if (neighbours[last][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
           {
             const int s0 = dir == 0 ? end[last] : begin[last] - g;
-            std::memcpy(data + std::size_t(s0 - lo[last]) * plane, recv_buffer[dir].data(),
+            std::memcpy(data + std::size_t(s0 - lo[last]) * plane,
+                        recv_buffer[dir].data(),
                         std::size_t(g) * plane * sizeof(Number));
           }
       exchange_seconds += MPI_Wtime() - t0;
@@ -185,125 +201,149 @@ namespace ifed
 
     template <typename Number>
     void
-    Layout::exchange_direction(Number *data, const unsigned int d, const int width) const
+    Layout::exchange_direction(Number            *data,
+                               const unsigned int d,
+                               const int          width) const
     {
       {
-          if (neighbours[d][0] == MPI_PROC_NULL && neighbours[d][1] == MPI_PROC_NULL)
-            return;
-          // Slab [s0, s0 + g) in direction d, full stored extent elsewhere.
-          Index3 a = lo, b;
-          for (unsigned int e = 0; e < 3; ++e)
-            b[e] = lo[e] + ext[e];
-          const int g = width < 0 ? gw[d] : std::min(width, gw[d]);
-          auto      slab = [&](const int s0, Index3 &sa, Index3 &sb) {
-            sa    = a;
-            sb    = b;
-            sa[d] = s0;
-            sb[d] = s0 + g;
-          };
-          const std::size_t count =
-            std::size_t(g) * (d == 0 ? 1 : ext[0]) * (d == 1 ? 1 : ext[1]) *
-            (d == 2 ? 1 : ext[2]);
-          auto pack = [&](const Index3 &sa, const Index3 &sb, Number *buffer) {
+        if (neighbours[d][0] == MPI_PROC_NULL &&
+            neighbours[d][1] == MPI_PROC_NULL)
+          return;
+        // Slab [s0, s0 + g) in direction d, full stored extent elsewhere.
+        Index3 a = lo, b;
+        for (unsigned int e = 0; e < 3; ++e)
+          b[e] = lo[e] + ext[e];
+        const int g    = width < 0 ? gw[d] : std::min(width, gw[d]);
+        auto      slab = [&](const int s0, Index3 &sa, Index3 &sb) {
+          sa    = a;
+          sb    = b;
+          sa[d] = s0;
+          sb[d] = s0 + g;
+        };
+        const std::size_t count = std::size_t(g) * (d == 0 ? 1 : ext[0]) *
+                                  (d == 1 ? 1 : ext[1]) * (d == 2 ? 1 : ext[2]);
+        auto pack = [&](const Index3 &sa, const Index3 &sb, Number *buffer) {
+          std::size_t m = 0;
+          for (int k = sa[2]; k < sb[2]; ++k)
+            for (int j = sa[1]; j < sb[1]; ++j)
+              {
+                const std::size_t len = sb[0] - sa[0];
+                std::memcpy(&buffer[m],
+                            data + index(sa[0], j, k),
+                            len * sizeof(Number));
+                m += len;
+              }
+        };
+        auto unpack =
+          [&](const Index3 &sa, const Index3 &sb, const Number *buffer) {
             std::size_t m = 0;
             for (int k = sa[2]; k < sb[2]; ++k)
               for (int j = sa[1]; j < sb[1]; ++j)
                 {
                   const std::size_t len = sb[0] - sa[0];
-                  std::memcpy(&buffer[m], data + index(sa[0], j, k), len * sizeof(Number));
+                  std::memcpy(data + index(sa[0], j, k),
+                              &buffer[m],
+                              len * sizeof(Number));
                   m += len;
                 }
           };
-          auto unpack = [&](const Index3 &sa, const Index3 &sb, const Number *buffer) {
-            std::size_t m = 0;
-            for (int k = sa[2]; k < sb[2]; ++k)
-              for (int j = sa[1]; j < sb[1]; ++j)
-                {
-                  const std::size_t len = sb[0] - sa[0];
-                  std::memcpy(data + index(sa[0], j, k), &buffer[m], len * sizeof(Number));
-                  m += len;
-                }
-          };
-          Index3 sa, sb;
-          if (neighbours[d][0] == rank && neighbours[d][1] == rank)
-            {
-              // periodic onto itself: copy the owned slabs into the ghost bands
-              const std::ptrdiff_t shift = std::ptrdiff_t(end[d] - begin[d]) * std::ptrdiff_t(stride[d]);
-              if (d == 0)
-                {
-                  // the g entries at both ends of every row, in one pass
-                  // over the rows (a memmove call per g entries costs more
-                  // than the copy)
-                  for (int k = lo[2]; k < lo[2] + ext[2]; ++k)
-                    for (int j = lo[1]; j < lo[1] + ext[1]; ++j)
-                      {
-                        Number *upper = data + index(end[0], j, k), *lower = data + index(begin[0] - g, j, k);
-                        for (int m = 0; m < g; ++m)
-                          {
-                            upper[m] = upper[m - shift];
-                            lower[m] = lower[m + shift];
-                          }
-                      }
-                  return;
-                }
-              for (int dir = 0; dir < 2; ++dir)
-                {
-                  slab(dir == 0 ? end[d] : begin[d] - g, sa, sb); // destination
-                  const std::ptrdiff_t from = dir == 0 ? -shift : shift;
-                  for (int k = sa[2]; k < sb[2]; ++k)
-                    for (int j = sa[1]; j < sb[1]; ++j)
-                      {
-                        Number *dst = data + index(sa[0], j, k);
-                        std::memmove(dst, dst + from, std::size_t(sb[0] - sa[0]) * sizeof(Number));
-                      }
-                }
-              return;
-            }
-          // Both directions at once: the lower owned slab goes down and the
-          // upper ghost band comes from above (dir 0), and the reverse (dir
-          // 1). A slab across the slowest direction is one contiguous block
-          // of the array and is sent from and received into place; the
-          // others go through buffers.
-          ++message_rounds;
-          const bool  contiguous = (d == dim - 1);
-          MPI_Request requests[4];
-          int         n_requests = 0;
-          for (int dir = 0; dir < 2; ++dir)
-            {
-              const int from = neighbours[d][dir == 0 ? 1 : 0];
-              if (from == MPI_PROC_NULL)
-                continue;
-              slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
-              Number *target = data + index(sa[0], sa[1], sa[2]);
-              if (!contiguous)
-                target = buffer_of<Number>(recv_buffer[dir], count);
-              MPI_Irecv(target, int(count), mpi_datatype(data), from, 17 + dir, comm,
-                        &requests[n_requests++]);
-            }
-          for (int dir = 0; dir < 2; ++dir)
-            {
-              const int to = neighbours[d][dir == 0 ? 0 : 1];
-              if (to == MPI_PROC_NULL)
-                continue;
-              slab(dir == 0 ? begin[d] : end[d] - g, sa, sb);
-              const Number *source = data + index(sa[0], sa[1], sa[2]);
-              if (!contiguous)
-                {
-                  Number *buffer = buffer_of<Number>(send_buffer[dir], count);
-                  pack(sa, sb, buffer);
-                  source = buffer;
-                }
-              MPI_Isend(source, int(count), mpi_datatype(data), to, 17 + dir, comm,
-                        &requests[n_requests++]);
-            }
-          MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
-          if (!contiguous)
+        Index3 sa, sb;
+        if (neighbours[d][0] == rank && neighbours[d][1] == rank)
+          {
+            // periodic onto itself: copy the owned slabs into the ghost bands
+            const std::ptrdiff_t shift =
+              std::ptrdiff_t(end[d] - begin[d]) * std::ptrdiff_t(stride[d]);
+            if (d == 0)
+              {
+                // the g entries at both ends of every row, in one pass
+                // over the rows (a memmove call per g entries costs more
+                // than the copy)
+                for (int k = lo[2]; k < lo[2] + ext[2]; ++k)
+                  for (int j = lo[1]; j < lo[1] + ext[1]; ++j)
+                    {
+                      Number *upper = data + index(end[0], j, k),
+                             *lower = data + index(begin[0] - g, j, k);
+                      for (int m = 0; m < g; ++m)
+                        {
+                          upper[m] = upper[m - shift];
+                          lower[m] = lower[m + shift];
+                        }
+                    }
+                return;
+              }
             for (int dir = 0; dir < 2; ++dir)
-              if (neighbours[d][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
-                {
-                  slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
-                  unpack(sa, sb, reinterpret_cast<const Number *>(recv_buffer[dir].data()));
-                }
+              {
+                slab(dir == 0 ? end[d] : begin[d] - g, sa, sb); // destination
+                const std::ptrdiff_t from = dir == 0 ? -shift : shift;
+                for (int k = sa[2]; k < sb[2]; ++k)
+                  for (int j = sa[1]; j < sb[1]; ++j)
+                    {
+                      Number *dst = data + index(sa[0], j, k);
+                      std::memmove(dst,
+                                   dst + from,
+                                   std::size_t(sb[0] - sa[0]) * sizeof(Number));
+                    }
+              }
+            return;
+          }
+        // Both directions at once: the lower owned slab goes down and the
+        // upper ghost band comes from above (dir 0), and the reverse (dir
+        // 1). A slab across the slowest direction is one contiguous block
+        // of the array and is sent from and received into place; the
+        // others go through buffers.
+        ++message_rounds;
+        const bool  contiguous = (d == dim - 1);
+        MPI_Request requests[4];
+        int         n_requests = 0;
+        for (int dir = 0; dir < 2; ++dir)
+          {
+            const int from = neighbours[d][dir == 0 ? 1 : 0];
+            if (from == MPI_PROC_NULL)
+              continue;
+            slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
+            Number *target = data + index(sa[0], sa[1], sa[2]);
+            if (!contiguous)
+              target = buffer_of<Number>(recv_buffer[dir], count);
+            MPI_Irecv(target,
+                      int(count),
+                      mpi_datatype(data),
+                      from,
+                      17 + dir,
+                      comm,
+                      &requests[n_requests++]);
+          }
+        for (int dir = 0; dir < 2; ++dir)
+          {
+            const int to = neighbours[d][dir == 0 ? 0 : 1];
+            if (to == MPI_PROC_NULL)
+              continue;
+            slab(dir == 0 ? begin[d] : end[d] - g, sa, sb);
+            const Number *source = data + index(sa[0], sa[1], sa[2]);
+            if (!contiguous)
+              {
+                Number *buffer = buffer_of<Number>(send_buffer[dir], count);
+                pack(sa, sb, buffer);
+                source = buffer;
+              }
+            MPI_Isend(source,
+                      int(count),
+                      mpi_datatype(data),
+                      to,
+                      17 + dir,
+                      comm,
+                      &requests[n_requests++]);
+          }
+        MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
+        if (!contiguous)
+          for (int dir = 0; dir < 2; ++dir)
+            if (neighbours[d][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
+              {
+                slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
+                unpack(sa,
+                       sb,
+                       reinterpret_cast<const Number *>(
+                         recv_buffer[dir].data()));
+              }
       }
     }
 
@@ -317,7 +357,7 @@ namespace ifed
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
           {
-            const std::size_t i0 = index(b[0], j, k);
+            const std::size_t i0  = index(b[0], j, k);
             const int         len = e[0] - b[0];
             for (int i = 0; i < len; ++i)
               s += double(x[i0 + i]) * double(y[i0 + i]);
@@ -351,18 +391,20 @@ namespace ifed
           Index3    a = lo, b;
           for (unsigned int e = 0; e < 3; ++e)
             b[e] = lo[e] + ext[e];
-          // slab [s0, s0 + g) in direction d, the whole stored extent in the others
+          // slab [s0, s0 + g) in direction d, the whole stored extent in the
+          // others
           const auto for_slab = [&](const int s0, const auto &action) {
             Index3 sa = a, sb = b;
-            sa[d]     = s0;
-            sb[d]     = s0 + g;
+            sa[d]         = s0;
+            sb[d]         = s0 + g;
             std::size_t m = 0;
             for (int k = sa[2]; k < sb[2]; ++k)
               for (int j = sa[1]; j < sb[1]; ++j)
                 for (int i = sa[0]; i < sb[0]; ++i, ++m)
                   action(data[index(i, j, k)], m);
           };
-          const std::size_t count = std::size_t(g) * (size / std::size_t(ext[d]));
+          const std::size_t count =
+            std::size_t(g) * (size / std::size_t(ext[d]));
           // dir 0: the lower ghost band belongs to the rank below, whose
           // upper owned band receives it; dir 1: the reverse.
           std::array<std::vector<double>, 2> out, in;
@@ -371,10 +413,11 @@ namespace ifed
               out[dir].resize(nb[dir] == MPI_PROC_NULL ? 0 : count);
               in[dir].resize(nb[dir == 0 ? 1 : 0] == MPI_PROC_NULL ? 0 : count);
               if (!out[dir].empty())
-                for_slab(dir == 0 ? begin[d] - g : end[d], [&](double &v, std::size_t m) {
-                  out[dir][m] = v;
-                  v           = 0;
-                });
+                for_slab(dir == 0 ? begin[d] - g : end[d],
+                         [&](double &v, std::size_t m) {
+                           out[dir][m] = v;
+                           v           = 0;
+                         });
             }
           if (nb[0] == rank && nb[1] == rank)
             std::swap(in, out); // periodic onto itself
@@ -386,17 +429,28 @@ namespace ifed
               for (int dir = 0; dir < 2; ++dir)
                 {
                   if (!in[dir].empty())
-                    MPI_Irecv(in[dir].data(), int(count), MPI_DOUBLE, nb[dir == 0 ? 1 : 0], 29 + dir, comm,
+                    MPI_Irecv(in[dir].data(),
+                              int(count),
+                              MPI_DOUBLE,
+                              nb[dir == 0 ? 1 : 0],
+                              29 + dir,
+                              comm,
                               &requests[n_requests++]);
                   if (!out[dir].empty())
-                    MPI_Isend(out[dir].data(), int(count), MPI_DOUBLE, nb[dir], 29 + dir, comm,
+                    MPI_Isend(out[dir].data(),
+                              int(count),
+                              MPI_DOUBLE,
+                              nb[dir],
+                              29 + dir,
+                              comm,
                               &requests[n_requests++]);
                 }
               MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
             }
           for (int dir = 0; dir < 2; ++dir)
             if (!in[dir].empty())
-              for_slab(dir == 0 ? end[d] - g : begin[d], [&](double &v, std::size_t m) { v += in[dir][m]; });
+              for_slab(dir == 0 ? end[d] - g : begin[d],
+                       [&](double &v, std::size_t m) { v += in[dir][m]; });
         }
       exchange_seconds += MPI_Wtime() - t0;
     }
@@ -430,14 +484,20 @@ namespace ifed
     }
 
     // The two precisions of the fluid's arrays.
-#define IFED_LAYOUT_INSTANTIATE(Number)                                                            \
-  template void Layout::exchange<Number>(Number *, int) const;                                     \
-  template void Layout::exchange_along<Number>(Number *, unsigned int, int) const;                 \
-  template bool Layout::start_exchange<Number>(Number *, int, const std::function<void()> &, int)  \
-    const;                                                                                         \
-  template void   Layout::finish_exchange<Number>(Number *) const;                                 \
-  template double Layout::local_dot<Number>(int, const Number *, const Number *) const;            \
-  template double Layout::dot<Number>(int, const Number *, const Number *) const;
+#define IFED_LAYOUT_INSTANTIATE(Number)                                         \
+  template void Layout::exchange<Number>(Number *, int) const;                  \
+  template void Layout::exchange_along<Number>(Number *, unsigned int, int)     \
+    const;                                                                      \
+  template bool   Layout::start_exchange<Number>(Number *,                      \
+                                               int,                           \
+                                               const std::function<void()> &, \
+                                               int) const;                    \
+  template void   Layout::finish_exchange<Number>(Number *) const;              \
+  template double Layout::local_dot<Number>(int,                                \
+                                            const Number *,                     \
+                                            const Number *) const;              \
+  template double Layout::dot<Number>(int, const Number *, const Number *)      \
+    const;
     IFED_LAYOUT_INSTANTIATE(double)
     IFED_LAYOUT_INSTANTIATE(float)
 #undef IFED_LAYOUT_INSTANTIATE
@@ -469,7 +529,7 @@ namespace ifed
       int p[3] = {1, 1, 1};
       for (unsigned int q = 0; q < dim; ++q)
         p[order[q]] = dims[q];
-      int periods[3] = {periodic[0], periodic[1], periodic[2]};
+      int      periods[3] = {periodic[0], periodic[1], periodic[2]};
       MPI_Comm cart;
       MPI_Cart_create(comm, int(dim), p, periods, 0, &cart);
       int rank = 0, coords[3] = {0, 0, 0};
@@ -490,20 +550,21 @@ namespace ifed
             unit *= 2;
           const int units = n[d] / unit;
           require(units >= p[d],
-                  "Fluid/Cells: " + std::to_string(n[d]) + " cells in direction " +
-                    std::to_string(d) + " cannot be split over " + std::to_string(p[d]) +
-                    " ranks");
+                  "Fluid/Cells: " + std::to_string(n[d]) +
+                    " cells in direction " + std::to_string(d) +
+                    " cannot be split over " + std::to_string(p[d]) + " ranks");
           const int q = units / p[d], r = units % p[d];
           b[d] = unit * (coords[d] * q + std::min(coords[d], r));
           e[d] = b[d] + unit * (q + (coords[d] < r ? 1 : 0));
           int lower, upper;
           MPI_Cart_shift(cart, int(d), 1, &lower, &upper);
-          nb[d] = {{lower, upper}};
+          nb[d]    = {{lower, upper}};
           int thin = (e[d] - b[d] < ghost) ? 1 : 0;
           MPI_Allreduce(MPI_IN_PLACE, &thin, 1, MPI_INT, MPI_MAX, comm);
           require(thin == 0,
-                  "Fluid/Cells: with " + std::to_string(n_ranks) + " MPI ranks a box is thinner than " +
-                    "the ghost width (" + std::to_string(ghost) + " cells) in direction " +
+                  "Fluid/Cells: with " + std::to_string(n_ranks) +
+                    " MPI ranks a box is thinner than " + "the ghost width (" +
+                    std::to_string(ghost) + " cells) in direction " +
                     std::to_string(d) + "; use more cells or fewer ranks");
         }
       (void)world_rank;

@@ -26,7 +26,7 @@ namespace ifed
                                  const std::array<double, 3> &lower,
                                  const double                 h,
                                  const OpenTest              &is_open)
-      : centring(centring_)
+        : centring(centring_)
     {
       for (unsigned int d = 0; d < layout.dim; ++d)
         for (unsigned int hi = 0; hi < 2; ++hi)
@@ -48,7 +48,9 @@ namespace ifed
                       {
                         const int    i   = layout.lo[e] + (e == a ? ia : ib);
                         const double off = (int(e) == centring) ? 0.0 : 0.5;
-                        x[e] = lower[e] + std::min(std::max(i + off, 0.0), double(layout.n[e])) * h;
+                        x[e] = lower[e] + std::min(std::max(i + off, 0.0),
+                                                   double(layout.n[e])) *
+                                            h;
                       }
                   const bool  open = is_open(side, x);
                   signed char s;
@@ -58,7 +60,8 @@ namespace ifed
                     s = open ? 1 : -1;
                   else
                     s = -1;
-                  signs[side][std::size_t(ia) + std::size_t(ib) * plane_ext[side]] = s;
+                  signs[side][std::size_t(ia) +
+                              std::size_t(ib) * plane_ext[side]] = s;
                   if (s < 0)
                     all_neumann = false;
                   if (open)
@@ -69,9 +72,12 @@ namespace ifed
 
     template <typename Number>
     void
-    BoundarySigns::fill_ghosts(const Layout &L, Number *x, const int width,
-                               const std::array<std::vector<double>, 6> *values, const bool quadratic,
-                               const int only_direction) const
+    BoundarySigns::fill_ghosts(const Layout                             &L,
+                               Number                                   *x,
+                               const int                                 width,
+                               const std::array<std::vector<double>, 6> *values,
+                               const bool quadratic,
+                               const int  only_direction) const
     {
       // Ghosts by reflection with boundary values v (0 without values):
       // fixed node: q0 = v, ghost = 2 v - mirror; open node: mirror;
@@ -87,20 +93,25 @@ namespace ifed
             other_directions(d, a, b);
             const std::ptrdiff_t sd   = L.stride[d];
             const bool           node = (centring == int(d));
-            const int            g    = width < 0 ? L.gw[d] : std::min(width, L.gw[d]);
-            // the upper node lies in the ghost band: at most gw - 1 layers beyond it
+            const int g = width < 0 ? L.gw[d] : std::min(width, L.gw[d]);
+            // the upper node lies in the ghost band: at most gw - 1 layers
+            // beyond it
             const int gn = hi ? std::min(g, L.gw[d] - 1) : g;
             for (int ib = 0; ib < L.ext[b]; ++ib)
               for (int ia = 0; ia < L.ext[a]; ++ia)
                 {
-                  const double s     = sign(side, ia, ib);
-                  const double v     = values ? (*values)[side][std::size_t(ia) + std::size_t(ib) * L.ext[a]] : 0.0;
+                  const double s = sign(side, ia, ib);
+                  const double v =
+                    values
+                      ? (*values)[side]
+                                 [std::size_t(ia) + std::size_t(ib) * L.ext[a]]
+                      : 0.0;
                   const double two_v = s < 0 ? 2 * v : 0.0;
                   Index3       p;
                   p[a] = L.lo[a] + ia;
                   p[b] = L.lo[b] + ib;
                   // base: the boundary node (node) or the first interior cell
-                  p[d]                     = hi ? (node ? L.n[d] : L.n[d] - 1) : 0;
+                  p[d] = hi ? (node ? L.n[d] : L.n[d] - 1) : 0;
                   Number *const        q   = x + L.index(p[0], p[1], p[2]);
                   const std::ptrdiff_t dir = hi ? sd : -sd;
                   if (node)
@@ -131,9 +142,9 @@ namespace ifed
                          const double                 h,
                          const OpenTest              &is_open,
                          const MultigridParameters   &parameters)
-      : centring(centring_)
-      , lower(lower_)
-      , prm(parameters)
+        : centring(centring_)
+        , lower(lower_)
+        , prm(parameters)
     {
       require(fine.ghost >= 2, "multigrid needs a ghost width of at least 2");
       levels.emplace_back();
@@ -163,8 +174,8 @@ namespace ifed
               for (unsigned int d = 0; d < L.dim; ++d)
                 {
                   cells *= coarse.n[d];
-                  ok = ok && coarse.end[d] - coarse.begin[d] >= 2 && coarse.begin[d] % 2 == 0 &&
-                       coarse.end[d] % 2 == 0;
+                  ok = ok && coarse.end[d] - coarse.begin[d] >= 2 &&
+                       coarse.begin[d] % 2 == 0 && coarse.end[d] % 2 == 0;
                 }
               MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, L.comm);
               if (ok && cells > prm.gather_cells)
@@ -174,7 +185,7 @@ namespace ifed
                   Index3 cn = L.n;
                   for (unsigned int d = 0; d < L.dim; ++d)
                     cn[d] /= 2;
-                  next.layout              = Layout::replicated(L.dim, cn, L.periodic, 2);
+                  next.layout = Layout::replicated(L.dim, cn, L.periodic, 2);
                   next.gathered_from_finer = true;
                 }
             }
@@ -184,7 +195,8 @@ namespace ifed
         }
       for (auto &level : levels)
         {
-          level.signs = BoundarySigns(level.layout, centring, lower, level.h, is_open);
+          level.signs =
+            BoundarySigns(level.layout, centring, lower, level.h, is_open);
           // the finest level's x and b are the caller's, unless the
           // cycles run in single precision
           auto allocate = [&](auto &a) {
@@ -206,7 +218,12 @@ namespace ifed
         {
           int all_neumann = level.signs.all_neumann ? 1 : 0;
           if (level.layout.distributed)
-            MPI_Allreduce(MPI_IN_PLACE, &all_neumann, 1, MPI_INT, MPI_MIN, level.layout.comm);
+            MPI_Allreduce(MPI_IN_PLACE,
+                          &all_neumann,
+                          1,
+                          MPI_INT,
+                          MPI_MIN,
+                          level.layout.comm);
           level.signs.all_neumann = all_neumann;
         }
       set_coefficients(0.0, 1.0);
@@ -222,8 +239,9 @@ namespace ifed
       // diagonal and one Gauss-Seidel sweep reduces the error by about
       // 1/(1 + d)^2; the coarse levels would be wasted work
       const double h = levels[0].h;
-      dominance      = beta > 0 ? alpha * h * h / (2.0 * levels[0].layout.dim * beta) : 1e300;
-      smoother_only  = dominance >= prm.smoother_only_dominance;
+      dominance =
+        beta > 0 ? alpha * h * h / (2.0 * levels[0].layout.dim * beta) : 1e300;
+      smoother_only = dominance >= prm.smoother_only_dominance;
       for (auto &level : levels)
         build_fixes(level);
     }
@@ -241,37 +259,42 @@ namespace ifed
       // points of the box [b, e) next to a boundary side (not normal to
       // direction `skip`): index -> (diagonal, fixed)
       using Special = std::map<std::size_t, std::pair<double, bool>>;
-      auto collect  = [&](const Index3 &b, const Index3 &e, const int skip, Special &special) {
-      for (unsigned int d = 0; d < L.dim; ++d)
-        for (unsigned int hi = 0; hi < 2; ++hi)
-          {
-            if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)) || int(d) == skip)
-              continue;
-            const unsigned int side = 2 * d + hi;
-            unsigned int       a, bb;
-            other_directions(d, a, bb);
-            const bool node = (centring == int(d));
-            for (int ib = b[bb]; ib < e[bb]; ++ib)
-              for (int ia = b[a]; ia < e[a]; ++ia)
-                {
-                  const double s = level.signs.sign(side, ia - L.lo[a], ib - L.lo[bb]);
-                  Index3       p;
-                  p[a]                 = ia;
-                  p[bb]                = ib;
-                  p[d]                 = hi ? (node ? L.n[d] : L.n[d] - 1) : 0;
-                  const std::size_t id = L.index(p[0], p[1], p[2]);
-                  auto              it = special.find(id);
-                  if (it == special.end())
-                    it = special.emplace(id, std::make_pair(D0, false)).first;
-                  if (node)
-                    {
-                      if (s < 0)
-                        it->second.second = true;
-                    }
-                  else
-                    it->second.first -= s * c;
-                }
-          }
+      auto collect  = [&](const Index3 &b,
+                         const Index3 &e,
+                         const int     skip,
+                         Special      &special) {
+        for (unsigned int d = 0; d < L.dim; ++d)
+          for (unsigned int hi = 0; hi < 2; ++hi)
+            {
+              if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)) ||
+                  int(d) == skip)
+                continue;
+              const unsigned int side = 2 * d + hi;
+              unsigned int       a, bb;
+              other_directions(d, a, bb);
+              const bool node = (centring == int(d));
+              for (int ib = b[bb]; ib < e[bb]; ++ib)
+                for (int ia = b[a]; ia < e[a]; ++ia)
+                  {
+                    const double s =
+                      level.signs.sign(side, ia - L.lo[a], ib - L.lo[bb]);
+                    Index3 p;
+                    p[a]  = ia;
+                    p[bb] = ib;
+                    p[d]  = hi ? (node ? L.n[d] : L.n[d] - 1) : 0;
+                    const std::size_t id = L.index(p[0], p[1], p[2]);
+                    auto              it = special.find(id);
+                    if (it == special.end())
+                      it = special.emplace(id, std::make_pair(D0, false)).first;
+                    if (node)
+                      {
+                        if (s < 0)
+                          it->second.second = true;
+                      }
+                    else
+                      it->second.first -= s * c;
+                  }
+            }
       };
       // recover the global index to know the colour
       auto colour_of = [&](const std::size_t id) {
@@ -286,19 +309,24 @@ namespace ifed
       level.fixes[1].clear();
       for (const auto &entry : special)
         {
-          const double factor = entry.second.second ? 0.0 : D0 / entry.second.first;
+          const double factor =
+            entry.second.second ? 0.0 : D0 / entry.second.first;
           level.fixes[colour_of(entry.first)].emplace_back(entry.first, factor);
         }
 
       // The ghost planes across the slowest direction with another rank
       // (see Level::shell_lower): their red points and boundary factors.
-      const unsigned int s = L.dim - 1;
-      auto other_rank      = [&](const int nb) { return nb != MPI_PROC_NULL && nb != L.rank; };
-      const bool shell_ok  = prm.fused_smoothing && prm.overlap_exchange && L.distributed && L.gw[s] >= 2;
-      level.shell_lower    = shell_ok && other_rank(L.neighbours[s][0]);
-      level.shell_upper    = shell_ok && other_rank(L.neighbours[s][1]);
+      const unsigned int s          = L.dim - 1;
+      auto               other_rank = [&](const int nb) {
+        return nb != MPI_PROC_NULL && nb != L.rank;
+      };
+      const bool shell_ok = prm.fused_smoothing && prm.overlap_exchange &&
+                            L.distributed && L.gw[s] >= 2;
+      level.shell_lower = shell_ok && other_rank(L.neighbours[s][0]);
+      level.shell_upper = shell_ok && other_rank(L.neighbours[s][1]);
       level.shell_fixes.clear();
-      for (const int q : {level.shell_lower ? b[s] - 1 : -1000000, level.shell_upper ? e[s] : -1000000})
+      for (const int q : {level.shell_lower ? b[s] - 1 : -1000000,
+                          level.shell_upper ? e[s] : -1000000})
         {
           if (q == -1000000)
             continue;
@@ -309,12 +337,18 @@ namespace ifed
           collect(sb, se, int(s), shell);
           for (const auto &entry : shell)
             if (colour_of(entry.first) == 0)
-              level.shell_fixes.emplace_back(entry.first, entry.second.second ? 0.0 : D0 / entry.second.first);
+              level.shell_fixes.emplace_back(entry.first,
+                                             entry.second.second
+                                               ? 0.0
+                                               : D0 / entry.second.first);
         }
       std::sort(level.shell_fixes.begin(), level.shell_fixes.end());
-      const std::size_t n_saved = std::max({level.fixes[0].size(), level.fixes[1].size(), level.shell_fixes.size()});
+      const std::size_t n_saved = std::max({level.fixes[0].size(),
+                                            level.fixes[1].size(),
+                                            level.shell_fixes.size()});
       level.data<float>().saved.resize(prm.single_precision ? n_saved : 0);
-      level.data<double>().saved.resize(n_saved); // (smoother-only cycles are double)
+      level.data<double>().saved.resize(
+        n_saved); // (smoother-only cycles are double)
 
       // Black points next to a side whose ghosts hold red values (see
       // smooth()), with their boundary factor if they have one: sides filled
@@ -324,29 +358,37 @@ namespace ifed
       level.deferred.clear();
       for (unsigned int d = 0; d < 3; ++d)
         {
-          level.exchanged_lower[d] = d < L.dim && (!L.lower_boundary(d) || int(d) == centring);
-          level.exchanged_upper[d] = d < L.dim && (!L.upper_boundary(d) || int(d) == centring);
+          level.exchanged_lower[d] =
+            d < L.dim && (!L.lower_boundary(d) || int(d) == centring);
+          level.exchanged_upper[d] =
+            d < L.dim && (!L.upper_boundary(d) || int(d) == centring);
           // a side with a ghost plane of updated red points waits for nothing
-          level.defer_lower[d] = level.exchanged_lower[d] && !(d == s && level.shell_lower);
-          level.defer_upper[d] = level.exchanged_upper[d] && !(d == s && level.shell_upper);
+          level.defer_lower[d] =
+            level.exchanged_lower[d] && !(d == s && level.shell_lower);
+          level.defer_upper[d] =
+            level.exchanged_upper[d] && !(d == s && level.shell_upper);
         }
       const auto &ex_lo = level.defer_lower, &ex_hi = level.defer_upper;
       const auto &black = level.fixes[1];
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
           {
-            const bool whole = (ex_lo[1] && j == b[1]) || (ex_hi[1] && j == e[1] - 1) ||
-                               (ex_lo[2] && k == b[2]) || (ex_hi[2] && k == e[2] - 1);
-            for (int i = b[0] + (((b[0] + j + k + 1) & 1) ? 1 : 0); i < e[0]; i += 2)
-              if (whole || (ex_lo[0] && i == b[0]) || (ex_hi[0] && i == e[0] - 1))
+            const bool whole =
+              (ex_lo[1] && j == b[1]) || (ex_hi[1] && j == e[1] - 1) ||
+              (ex_lo[2] && k == b[2]) || (ex_hi[2] && k == e[2] - 1);
+            for (int i = b[0] + (((b[0] + j + k + 1) & 1) ? 1 : 0); i < e[0];
+                 i += 2)
+              if (whole || (ex_lo[0] && i == b[0]) ||
+                  (ex_hi[0] && i == e[0] - 1))
                 {
                   Level::Deferred p;
-                  p.index       = L.index(i, j, k);
-                  const auto it = std::lower_bound(black.begin(),
-                                                   black.end(),
-                                                   std::make_pair(p.index, -1e300));
-                  p.fixed       = it != black.end() && it->first == p.index;
-                  p.factor      = p.fixed ? it->second : 1.0;
+                  p.index = L.index(i, j, k);
+                  const auto it =
+                    std::lower_bound(black.begin(),
+                                     black.end(),
+                                     std::make_pair(p.index, -1e300));
+                  p.fixed  = it != black.end() && it->first == p.index;
+                  p.factor = p.fixed ? it->second : 1.0;
                   level.deferred.push_back(p);
                 }
           }
@@ -365,9 +407,10 @@ namespace ifed
     void
     Multigrid::residual(Level &level, const Number *b, Number *x, Number *r)
     {
-      const Layout        &L = level.layout;
-      const double         c_double = beta / (level.h * level.h);
-      const Number         c = Number(c_double), D0 = Number(alpha + 2.0 * L.dim * c_double);
+      const Layout &L         = level.layout;
+      const double  c_double  = beta / (level.h * level.h);
+      const Number  c         = Number(c_double),
+                   D0         = Number(alpha + 2.0 * L.dim * c_double);
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);
@@ -375,9 +418,9 @@ namespace ifed
       // planes from the neighbouring rank are in flight, then the two others
       const unsigned int s      = L.dim - 1;
       const int          planes = le[s] - lb[s];
-      auto               fill_signs = [&]() { level.signs.fill_ghosts(L, x, 1); };
-      const bool         pending = prm.overlap_exchange && L.distributed && planes >= 3 &&
-                           L.start_exchange(x, 1, fill_signs);
+      auto       fill_signs     = [&]() { level.signs.fill_ghosts(L, x, 1); };
+      const bool pending        = prm.overlap_exchange && L.distributed &&
+                           planes >= 3 && L.start_exchange(x, 1, fill_signs);
       if (!pending && !(prm.overlap_exchange && L.distributed && planes >= 3))
         fill_ghosts(level, x);
       auto plane_rows = [&](const int q0, const int q1) {
@@ -404,23 +447,33 @@ namespace ifed
 
     template <typename Number>
     void
-    Multigrid::residual_rows(const Layout &L, const Number *b, const Number *x, Number *r,
-                             const Index3 &lb, const Index3 &le, const Number c, const Number D0,
-                             const std::ptrdiff_t sy, const std::ptrdiff_t sz)
+    Multigrid::residual_rows(const Layout        &L,
+                             const Number        *b,
+                             const Number        *x,
+                             Number              *r,
+                             const Index3        &lb,
+                             const Index3        &le,
+                             const Number         c,
+                             const Number         D0,
+                             const std::ptrdiff_t sy,
+                             const std::ptrdiff_t sz)
     {
       for (int k = lb[2]; k < le[2]; ++k)
         for (int j = lb[1]; j < le[1]; ++j)
           {
-            const std::size_t i0 = L.index(lb[0], j, k);
+            const std::size_t i0  = L.index(lb[0], j, k);
             const int         len = le[0] - lb[0];
-            const Number     *xp = x + i0;
+            const Number     *xp  = x + i0;
             if (sz == 0)
               for (int i = 0; i < len; ++i)
-                r[i0 + i] = b[i0 + i] - D0 * xp[i] + c * (xp[i - 1] + xp[i + 1] + xp[i - sy] + xp[i + sy]);
+                r[i0 + i] =
+                  b[i0 + i] - D0 * xp[i] +
+                  c * (xp[i - 1] + xp[i + 1] + xp[i - sy] + xp[i + sy]);
             else
               for (int i = 0; i < len; ++i)
                 r[i0 + i] = b[i0 + i] - D0 * xp[i] +
-                            c * (xp[i - 1] + xp[i + 1] + xp[i - sy] + xp[i + sy] + xp[i - sz] + xp[i + sz]);
+                            c * (xp[i - 1] + xp[i + 1] + xp[i - sy] +
+                                 xp[i + sy] + xp[i - sz] + xp[i + sz]);
           }
     }
 
@@ -436,13 +489,16 @@ namespace ifed
 
     template <typename Number>
     void
-    Multigrid::smooth_two_pass(Level &level, const Number *b, Number *x, const unsigned int sweeps)
+    Multigrid::smooth_two_pass(Level             &level,
+                               const Number      *b,
+                               Number            *x,
+                               const unsigned int sweeps)
     {
       // The reference: a red pass, then a black pass (MultigridParameters::
       // fused_smoothing = false; tests/unit/multigrid_fused_smoother).
-      const Layout        &L    = level.layout;
-      const Number         c    = Number(beta / (level.h * level.h));
-      const Number         Dinv = Number(level.inv_diag);
+      const Layout        &L     = level.layout;
+      const Number         c     = Number(beta / (level.h * level.h));
+      const Number         Dinv  = Number(level.inv_diag);
       auto                &saved = level.data<Number>().saved;
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
@@ -457,7 +513,8 @@ namespace ifed
             for (int k = lb[2]; k < le[2]; ++k)
               for (int j = lb[1]; j < le[1]; ++j)
                 {
-                  const int first = lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
+                  const int first =
+                    lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
                   // xr[m], br[m]: the point (first + m, j, k)
                   const std::size_t row = L.index(first, j, k);
                   Number           *xr  = x + row;
@@ -465,12 +522,15 @@ namespace ifed
                   const int         len = le[0] - first;
                   if (sz == 0)
                     for (int m = 0; m < len; m += 2)
-                      xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy])) * Dinv;
+                      xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] +
+                                            xr[m + sy])) *
+                              Dinv;
                   else
                     for (int m = 0; m < len; m += 2)
-                      xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy] +
-                                            xr[m - sz] + xr[m + sz])) *
-                              Dinv;
+                      xr[m] =
+                        (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] +
+                                      xr[m + sy] + xr[m - sz] + xr[m + sz])) *
+                        Dinv;
                 }
             for (std::size_t m = 0; m < fixes.size(); ++m)
               {
@@ -482,7 +542,11 @@ namespace ifed
 
     template <typename Number>
     void
-    Multigrid::smooth(Level &level, const Number *b, Number *x, const unsigned int sweeps, const bool zero_start)
+    Multigrid::smooth(Level             &level,
+                      const Number      *b,
+                      Number            *x,
+                      const unsigned int sweeps,
+                      const bool         zero_start)
     {
       // Red-black Gauss-Seidel, both colours in one pass over the arrays:
       // row r of red, then row r - lag of black, where lag is one row (2D)
@@ -498,57 +562,64 @@ namespace ifed
           smooth_two_pass(level, b, x, sweeps);
           return;
         }
-      const Layout        &L    = level.layout;
-      const Number         c    = Number(beta / (level.h * level.h));
-      const Number         Dinv = Number(level.inv_diag);
+      const Layout        &L     = level.layout;
+      const Number         c     = Number(beta / (level.h * level.h));
+      const Number         Dinv  = Number(level.inv_diag);
       auto                &saved = level.data<Number>().saved;
       const std::ptrdiff_t sy = L.stride[1], sz = L.dim == 3 ? L.stride[2] : 0;
       Index3               lb, le;
       L.owned_range(centring, lb, le);
-      const int ny = le[1] - lb[1], rows = ny * (le[2] - lb[2]);
-      const int lag = L.dim == 3 ? ny : 1;
+      const int   ny = le[1] - lb[1], rows = ny * (le[2] - lb[2]);
+      const int   lag   = L.dim == 3 ? ny : 1;
       const auto &ex_lo = level.defer_lower, &ex_hi = level.defer_upper;
 
       // One row (j, k) of one colour; the boundary factors of the row's
       // points come from `fixes` (sorted by index), starting at `cursor`.
-      auto update_row = [&](const int colour, const int j, const int k,
-                            const std::vector<std::pair<std::size_t, double>> &fixes, std::size_t &cursor) {
-        const std::size_t row_end = L.index(le[0], j, k);
-        std::size_t       q       = cursor;
-        for (; q < fixes.size() && fixes[q].first < row_end; ++q)
-          saved[q] = x[fixes[q].first];
-        const bool defer = colour == 1;
-        if (!(defer && ((ex_lo[1] && j == lb[1]) || (ex_hi[1] && j == le[1] - 1) ||
-                        (ex_lo[2] && k == lb[2]) || (ex_hi[2] && k == le[2] - 1))))
-          {
-            int first = lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
-            int last  = le[0]; // exclusive
-            if (defer && ex_lo[0] && first == lb[0])
-              first += 2;
-            if (defer && ex_hi[0] && (le[0] - 1 - first) % 2 == 0)
-              last = le[0] - 1;
-            // xr[m], br[m]: the point (first + m, j, k)
-            const std::size_t row = L.index(first, j, k);
-            Number           *xr  = x + row;
-            const Number     *br  = b + row;
-            const int         len = last - first;
-            if (sz == 0)
-              for (int m = 0; m < len; m += 2)
-                xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy])) * Dinv;
-            else
-              for (int m = 0; m < len; m += 2)
-                xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] + xr[m + sy] +
-                                      xr[m - sz] + xr[m + sz])) *
-                        Dinv;
-          }
-        // points not updated here (deferred) keep saved + 0 * factor = saved
-        for (std::size_t m = cursor; m < q; ++m)
-          {
-            Number &v = x[fixes[m].first];
-            v         = Number(saved[m] + (v - saved[m]) * fixes[m].second);
-          }
-        cursor = q;
-      };
+      auto update_row =
+        [&](const int                                          colour,
+            const int                                          j,
+            const int                                          k,
+            const std::vector<std::pair<std::size_t, double>> &fixes,
+            std::size_t                                       &cursor) {
+          const std::size_t row_end = L.index(le[0], j, k);
+          std::size_t       q       = cursor;
+          for (; q < fixes.size() && fixes[q].first < row_end; ++q)
+            saved[q] = x[fixes[q].first];
+          const bool defer = colour == 1;
+          if (!(defer &&
+                ((ex_lo[1] && j == lb[1]) || (ex_hi[1] && j == le[1] - 1) ||
+                 (ex_lo[2] && k == lb[2]) || (ex_hi[2] && k == le[2] - 1))))
+            {
+              int first = lb[0] + (((lb[0] + j + k + colour) & 1) ? 1 : 0);
+              int last  = le[0]; // exclusive
+              if (defer && ex_lo[0] && first == lb[0])
+                first += 2;
+              if (defer && ex_hi[0] && (le[0] - 1 - first) % 2 == 0)
+                last = le[0] - 1;
+              // xr[m], br[m]: the point (first + m, j, k)
+              const std::size_t row = L.index(first, j, k);
+              Number           *xr  = x + row;
+              const Number     *br  = b + row;
+              const int         len = last - first;
+              if (sz == 0)
+                for (int m = 0; m < len; m += 2)
+                  xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] +
+                                        xr[m + sy])) *
+                          Dinv;
+              else
+                for (int m = 0; m < len; m += 2)
+                  xr[m] = (br[m] + c * (xr[m - 1] + xr[m + 1] + xr[m - sy] +
+                                        xr[m + sy] + xr[m - sz] + xr[m + sz])) *
+                          Dinv;
+            }
+          // points not updated here (deferred) keep saved + 0 * factor = saved
+          for (std::size_t m = cursor; m < q; ++m)
+            {
+              Number &v = x[fixes[m].first];
+              v         = Number(saved[m] + (v - saved[m]) * fixes[m].second);
+            }
+          cursor = q;
+        };
       auto row_of = [&](const int r, int &j, int &k) {
         j = lb[1] + r % ny;
         k = lb[2] + r / ny;
@@ -559,7 +630,8 @@ namespace ifed
       else
         for (unsigned int s = 0; s < sweeps; ++s)
           {
-            if (!(s == 0 && zero_start)) // zeros everywhere: the ghosts are zero too
+            if (!(s == 0 &&
+                  zero_start)) // zeros everywhere: the ghosts are zero too
               fill_ghosts(level, x);
             std::size_t cursor[2] = {0, 0};
             for (int r = 0; r < rows + lag; ++r)
@@ -582,7 +654,10 @@ namespace ifed
 
     template <typename Number>
     void
-    Multigrid::update_deferred(Level &level, const Number *b, Number *x, const bool local_fill) const
+    Multigrid::update_deferred(Level        &level,
+                               const Number *b,
+                               Number       *x,
+                               const bool    local_fill) const
     {
       if (level.deferred.empty())
         return;
@@ -603,8 +678,11 @@ namespace ifed
         {
           const Number *xr = x + d.index;
           const Number  v =
-            sz == 0 ? (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy])) * Dinv :
-                      (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy] + xr[-sz] + xr[sz])) * Dinv;
+            sz == 0
+               ? (b[d.index] + c * (xr[-1] + xr[1] + xr[-sy] + xr[sy])) * Dinv
+               : (b[d.index] +
+                 c * (xr[-1] + xr[1] + xr[-sy] + xr[sy] + xr[-sz] + xr[sz])) *
+                  Dinv;
           const Number old = x[d.index];
           x[d.index]       = d.fixed ? Number(old + (v - old) * d.factor) : v;
         }
@@ -612,8 +690,12 @@ namespace ifed
 
     template <typename Number, typename UpdateRow>
     void
-    Multigrid::smooth_with_shell(Level &level, const Number *b, Number *x, const unsigned int sweeps,
-                                 const bool zero_start, const UpdateRow &update_row)
+    Multigrid::smooth_with_shell(Level             &level,
+                                 const Number      *b,
+                                 Number            *x,
+                                 const unsigned int sweeps,
+                                 const bool         zero_start,
+                                 const UpdateRow   &update_row)
     {
       // The slowest direction s has another rank on one side or both. A
       // sweep exchanges two ghost planes there and updates the red points of
@@ -632,10 +714,12 @@ namespace ifed
       auto      plane = [&](const int colour, const int q) {
         const bool  ghost = q < q0 || q >= q1;
         const auto &fixes = ghost ? level.shell_fixes : level.fixes[colour];
-        const int   j0 = L.dim == 3 ? lb[1] : q, j1 = L.dim == 3 ? le[1] : q + 1;
-        const int   k  = L.dim == 3 ? q : lb[2];
+        const int j0 = L.dim == 3 ? lb[1] : q, j1 = L.dim == 3 ? le[1] : q + 1;
+        const int k        = L.dim == 3 ? q : lb[2];
         std::size_t cursor = std::size_t(
-          std::lower_bound(fixes.begin(), fixes.end(), std::make_pair(L.index(lb[0], j0, k), -1e300)) -
+          std::lower_bound(fixes.begin(),
+                           fixes.end(),
+                           std::make_pair(L.index(lb[0], j0, k), -1e300)) -
           fixes.begin());
         for (int j = j0; j < j1; ++j)
           update_row(colour, j, k, fixes, cursor);
@@ -646,7 +730,8 @@ namespace ifed
         {
           // x = 0 everywhere (the first sweep of a V-cycle): no exchange
           const bool first_of_zero = sweep == 0 && zero_start;
-          const bool pending       = !first_of_zero && L.start_exchange(x, 1, fill_signs, 2);
+          const bool pending =
+            !first_of_zero && L.start_exchange(x, 1, fill_signs, 2);
           if (overlap && !first_of_zero)
             {
               for (int q = q0 + 1; q <= q1 - 2; ++q)
@@ -674,7 +759,8 @@ namespace ifed
                 L.finish_exchange(x);
               if (!first_of_zero)
                 level.signs.fill_ghosts(L, x, 1);
-              const int qa = level.shell_lower ? q0 - 1 : q0, qb = level.shell_upper ? q1 : q1 - 1;
+              const int qa = level.shell_lower ? q0 - 1 : q0,
+                        qb = level.shell_upper ? q1 : q1 - 1;
               for (int q = qa; q <= qb; ++q)
                 {
                   plane(0, q);
@@ -695,7 +781,9 @@ namespace ifed
       // b's ghost entries hold no data: the smoother's ghost-plane updates
       // read b there, so they are filled from the owner
       if (level.shell_lower || level.shell_upper)
-        level.layout.exchange_along(const_cast<Number *>(b), level.layout.dim - 1, 1);
+        level.layout.exchange_along(const_cast<Number *>(b),
+                                    level.layout.dim - 1,
+                                    1);
     }
 
     template <typename Number>
@@ -707,11 +795,13 @@ namespace ifed
                              Number                          *target,
                              const bool                       add)
     {
-      // target(p) (+)= sum over a, b, c of w0[a] w1[b] w2[c] source(i0[a], i1[b], i2[c])
-      // for the target points p = (P0, P1, P2) of the tables: per target row,
-      // first the source line combined over the rows b, c, then the row.
+      // target(p) (+)= sum over a, b, c of w0[a] w1[b] w2[c] source(i0[a],
+      // i1[b], i2[c]) for the target points p = (P0, P1, P2) of the tables: per
+      // target row, first the source line combined over the rows b, c, then the
+      // row.
       const auto &t0 = t[0];
-      int         lo = std::numeric_limits<int>::max(), hi = std::numeric_limits<int>::min();
+      int         lo = std::numeric_limits<int>::max(),
+          hi         = std::numeric_limits<int>::min();
       for (const int i : t0.indices)
         {
           lo = std::min(lo, i);
@@ -738,29 +828,36 @@ namespace ifed
               {
                 const unsigned int ia = t0.offset[a] + q;
                 const bool         in = ia < t0.offset[a + 1];
-                term_index[q][a]      = (in ? t0.indices[ia] : t0.indices[t0.offset[a]]) - lo;
-                term_weight[q][a]     = in ? t0.weights[ia] : 0.0;
+                term_index[q][a] =
+                  (in ? t0.indices[ia] : t0.indices[t0.offset[a]]) - lo;
+                term_weight[q][a] = in ? t0.weights[ia] : 0.0;
               }
         }
       for (int c = 0; c < n2; ++c)
         for (int b = 0; b < n1; ++b)
           {
             std::fill(line.begin(), line.end(), 0.0);
-            for (unsigned int kc = t[2].offset[c]; kc < t[2].offset[c + 1]; ++kc)
-              for (unsigned int jb = t[1].offset[b]; jb < t[1].offset[b + 1]; ++jb)
+            for (unsigned int kc = t[2].offset[c]; kc < t[2].offset[c + 1];
+                 ++kc)
+              for (unsigned int jb = t[1].offset[b]; jb < t[1].offset[b + 1];
+                   ++jb)
                 {
-                  const double  w   = t[1].weights[jb] * t[2].weights[kc];
-                  const Number *src = source + S.index(lo, t[1].indices[jb], t[2].indices[kc]);
+                  const double  w = t[1].weights[jb] * t[2].weights[kc];
+                  const Number *src =
+                    source + S.index(lo, t[1].indices[jb], t[2].indices[kc]);
                   for (int m = 0; m <= hi - lo; ++m)
                     line[m] += w * src[m];
                 }
-            Number *dst = target + T.index(t0.begin, t[1].begin + b, t[2].begin + c);
+            Number *dst =
+              target + T.index(t0.begin, t[1].begin + b, t[2].begin + c);
             if (fixed_terms)
               {
                 const double *l  = line.data();
-                const int    *i0 = term_index[0].data(), *i1 = term_index[K > 1 ? 1 : 0].data(),
-                          *i2 = term_index[K > 2 ? 2 : 0].data();
-                const double *w0 = term_weight[0].data(), *w1 = term_weight[K > 1 ? 1 : 0].data(),
+                const int    *i0 = term_index[0].data(),
+                          *i1    = term_index[K > 1 ? 1 : 0].data(),
+                          *i2    = term_index[K > 2 ? 2 : 0].data();
+                const double *w0 = term_weight[0].data(),
+                             *w1 = term_weight[K > 1 ? 1 : 0].data(),
                              *w2 = term_weight[K > 2 ? 2 : 0].data();
                 if (K == 1)
                   for (int a = 0; a < n0; ++a)
@@ -777,15 +874,17 @@ namespace ifed
                 else
                   for (int a = 0; a < n0; ++a)
                     {
-                      const double s = w0[a] * l[i0[a]] + w1[a] * l[i1[a]] + w2[a] * l[i2[a]];
-                      dst[a]         = Number(add ? dst[a] + s : s);
+                      const double s =
+                        w0[a] * l[i0[a]] + w1[a] * l[i1[a]] + w2[a] * l[i2[a]];
+                      dst[a] = Number(add ? dst[a] + s : s);
                     }
                 continue;
               }
             for (int a = 0; a < n0; ++a)
               {
                 double s = 0;
-                for (unsigned int ia = t0.offset[a]; ia < t0.offset[a + 1]; ++ia)
+                for (unsigned int ia = t0.offset[a]; ia < t0.offset[a + 1];
+                     ++ia)
                   s += t0.weights[ia] * line[t0.indices[ia] - lo];
                 dst[a] = Number(add ? dst[a] + s : s);
               }
@@ -794,7 +893,10 @@ namespace ifed
 
     template <typename Number>
     void
-    Multigrid::restrict_to(const Level &fine, const Number *r, Level &coarse, Number *bc)
+    Multigrid::restrict_to(const Level  &fine,
+                           const Number *r,
+                           Level        &coarse,
+                           Number       *bc)
     {
       const Layout &F = fine.layout, &C = coarse.layout;
       Index3        cb, ce;
@@ -836,7 +938,8 @@ namespace ifed
         }
       transfer_rows(t, F, r, C, bc, false);
       if (coarse.gathered_from_finer)
-        MPI_Allreduce(MPI_IN_PLACE, bc, int(C.size), mpi_datatype(bc), MPI_SUM, F.comm);
+        MPI_Allreduce(
+          MPI_IN_PLACE, bc, int(C.size), mpi_datatype(bc), MPI_SUM, F.comm);
       // fixed (Dirichlet) coarse nodes carry no equation
       for (unsigned int colour = 0; colour < 2; ++colour)
         for (const auto &f : coarse.fixes[colour])
@@ -846,7 +949,10 @@ namespace ifed
 
     template <typename Number>
     void
-    Multigrid::prolongate_add(const Level &coarse, Number *xc, const Level &fine, Number *x)
+    Multigrid::prolongate_add(const Level &coarse,
+                              Number      *xc,
+                              const Level &fine,
+                              Number      *x)
     {
       const Layout &F = fine.layout, &C = coarse.layout;
       Index3        lb, le;
@@ -870,7 +976,8 @@ namespace ifed
                     td.push({(v - 1) / 2, (v + 1) / 2}, {0.5, 0.5});
                 }
               else
-                td.push({v / 2, (v % 2 == 0) ? v / 2 - 1 : v / 2 + 1}, {0.75, 0.25});
+                td.push({v / 2, (v % 2 == 0) ? v / 2 - 1 : v / 2 + 1},
+                        {0.75, 0.25});
             }
         }
       transfer_rows(t, C, xc, F, x, true);
@@ -938,15 +1045,17 @@ namespace ifed
           // round-off 6e-8 times the condition of this small operator)
           const double stop = std::is_same<Number, float>::value ? 1e-5 : 1e-10;
           residual(L, b, x, r.data());
-          const double r0       = std::sqrt(L.layout.dot(centring, r.data(), r.data()));
-          const bool   singular = alpha == 0.0 && L.signs.all_neumann;
+          const double r0 =
+            std::sqrt(L.layout.dot(centring, r.data(), r.data()));
+          const bool singular = alpha == 0.0 && L.signs.all_neumann;
           for (unsigned int s = 0; s < prm.coarse_sweeps; s += 10)
             {
               smooth(L, b, x, 10);
               if (singular)
                 remove_mean_in(L.layout, x);
               residual(L, b, x, r.data());
-              if (std::sqrt(L.layout.dot(centring, r.data(), r.data())) <= stop * r0)
+              if (std::sqrt(L.layout.dot(centring, r.data(), r.data())) <=
+                  stop * r0)
                 break;
             }
           return;
@@ -1020,7 +1129,7 @@ namespace ifed
         for (int j = lb[1]; j < le[1]; ++j)
           for (int i = lb[0]; i < le[0]; ++i)
             {
-              const double v       = std::sin(12.9898 * i + 78.233 * j + 37.719 * k);
+              const double v = std::sin(12.9898 * i + 78.233 * j + 37.719 * k);
               b[L.index(i, j, k)] = v - std::floor(v);
             }
       if (mg.singular())
@@ -1030,11 +1139,14 @@ namespace ifed
     }
 
     double
-    measure_vcycle_factor(Multigrid &mg, const Layout &L, const int centring, const unsigned int max_cycles)
+    measure_vcycle_factor(Multigrid         &mg,
+                          const Layout      &L,
+                          const int          centring,
+                          const unsigned int max_cycles)
     {
       const std::vector<double> b = deterministic_rhs(mg, L, centring);
-      std::vector<double>       x(L.size, 0.0), r(L.size), e(L.size), Ax(L.size);
-      double                    r0 = 0, factor = 0;
+      std::vector<double> x(L.size, 0.0), r(L.size), e(L.size), Ax(L.size);
+      double              r0 = 0, factor = 0;
       for (unsigned int it = 0; it <= max_cycles; ++it)
         {
           mg.apply(x.data(), Ax.data());
@@ -1043,7 +1155,8 @@ namespace ifed
           const double rn = std::sqrt(L.dot(centring, r.data(), r.data()));
           if (it == 0)
             r0 = rn;
-          else if (rn > 1e-8 * r0) // above the round-off floor, which grows like N^2
+          else if (rn >
+                   1e-8 * r0) // above the round-off floor, which grows like N^2
             factor = std::pow(rn / r0, 1.0 / it);
           else
             break;
@@ -1057,10 +1170,20 @@ namespace ifed
     }
 
     template void
-    BoundarySigns::fill_ghosts<double>(const Layout &, double *, int, const std::array<std::vector<double>, 6> *,
-                                       bool, int) const;
+    BoundarySigns::fill_ghosts<double>(
+      const Layout &,
+      double *,
+      int,
+      const std::array<std::vector<double>, 6> *,
+      bool,
+      int) const;
     template void
-    BoundarySigns::fill_ghosts<float>(const Layout &, float *, int, const std::array<std::vector<double>, 6> *,
-                                      bool, int) const;
+    BoundarySigns::fill_ghosts<float>(
+      const Layout &,
+      float *,
+      int,
+      const std::array<std::vector<double>, 6> *,
+      bool,
+      int) const;
   } // namespace fluid
 } // namespace ifed

@@ -2,13 +2,11 @@
 #include <deal.II/base/hdf5.h>
 #include <deal.II/base/point.h>
 
-#include <ifed/base/exceptions.h>
-#include <ifed/base/units.h>
-#include <ifed/base/strings.h>
 #include <ifed/base/binary_io.h>
+#include <ifed/base/exceptions.h>
+#include <ifed/base/strings.h>
+#include <ifed/base/units.h>
 #include <ifed/fluid/navier_stokes.h>
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,6 +15,8 @@
 #include <functional>
 #include <iomanip>
 #include <sstream>
+
+#include <unistd.h>
 
 namespace ifed
 {
@@ -27,12 +27,14 @@ namespace ifed
 
 
       // Cubic-upwind interpolation in normalised variables (Waterson &
-      // Deconinck 1995, as in IBAMR's CUI): U upwind-upwind, C upwind, D downwind.
+      // Deconinck 1995, as in IBAMR's CUI): U upwind-upwind, C upwind, D
+      // downwind.
       inline double
       cui_face(const double qU, const double qC, const double qD)
       {
         const double den = qD - qU;
-        if (std::abs(den) <= 1e-14 * (std::abs(qU) + std::abs(qD)) || den == 0.0)
+        if (std::abs(den) <= 1e-14 * (std::abs(qU) + std::abs(qD)) ||
+            den == 0.0)
           return qC;
         const double c = (qC - qU) / den;
         double       f;
@@ -49,20 +51,28 @@ namespace ifed
 
       template <Convection scheme>
       inline double
-      face_value(const double *q, const std::ptrdiff_t a, const std::ptrdiff_t b, const std::ptrdiff_t s,
-                 const double V)
+      face_value(const double        *q,
+                 const std::ptrdiff_t a,
+                 const std::ptrdiff_t b,
+                 const std::ptrdiff_t s,
+                 const double         V)
       {
         if (scheme == Convection::centred)
           return 0.5 * (q[a] + q[b]);
         else if (scheme == Convection::upwind)
           return V > 0 ? q[a] : q[b];
         else
-          return V > 0 ? cui_face(q[a - s], q[a], q[b]) : cui_face(q[b + s], q[b], q[a]);
+          return V > 0 ? cui_face(q[a - s], q[a], q[b])
+                       : cui_face(q[b + s], q[b], q[a]);
       }
 
       template <Convection scheme>
       void
-      convect(const Layout &L, const int c, const double h, const std::array<const double *, 3> &u, double *n)
+      convect(const Layout                        &L,
+              const int                            c,
+              const double                         h,
+              const std::array<const double *, 3> &u,
+              double                              *n)
       {
         Index3 b, e;
         L.owned_range(c, b, e);
@@ -89,11 +99,13 @@ namespace ifed
                       else
                         {
                           const double *ud = u[d];
-                          Vp               = 0.5 * (ud[id + sd] + ud[id + sd - sc]);
-                          Vm               = 0.5 * (ud[id] + ud[id - sc]);
+                          Vp = 0.5 * (ud[id + sd] + ud[id + sd - sc]);
+                          Vm = 0.5 * (ud[id] + ud[id - sc]);
                         }
-                      const double qp = face_value<scheme>(uc, id, id + sd, sd, Vp);
-                      const double qm = face_value<scheme>(uc, id - sd, id, sd, Vm);
+                      const double qp =
+                        face_value<scheme>(uc, id, id + sd, sd, Vp);
+                      const double qm =
+                        face_value<scheme>(uc, id - sd, id, sd, Vm);
                       s += 0.5 * (Vp + Vm) * (qp - qm);
                     }
                   n[id] = s * inv;
@@ -112,7 +124,9 @@ namespace ifed
       // ghosts of u filled), row by row
       template <int dim, typename F>
       void
-      for_each_divergence(const Layout &grid, const std::array<std::vector<double>, 3> &u, const F &f)
+      for_each_divergence(const Layout                             &grid,
+                          const std::array<std::vector<double>, 3> &u,
+                          const F                                  &f)
       {
         Index3 b, e;
         grid.owned_range(-1, b, e);
@@ -134,7 +148,9 @@ namespace ifed
       // Output that some ranks write: a failure on one rank stops all of
       // them (every rank calls this, so the collectives stay matched).
       void
-      collective_output(MPI_Comm comm, const bool active, const std::string &directory,
+      collective_output(MPI_Comm                     comm,
+                        const bool                   active,
+                        const std::string           &directory,
                         const std::function<void()> &write)
       {
         std::string message;
@@ -154,35 +170,42 @@ namespace ifed
         int failed = message.empty() ? 0 : 1;
         MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);
         if (failed)
-          throw InputError("Fluid: cannot write the output in <" + directory + ">: " +
-                           (message.empty() ? std::string("another rank failed") : message));
+          throw InputError(
+            "Fluid: cannot write the output in <" + directory + ">: " +
+            (message.empty() ? std::string("another rank failed") : message));
       }
     } // namespace
 
     template <int dim>
-    NavierStokes<dim>::NavierStokes(const FluidParameters &parameters, MPI_Comm comm_, std::ostream &log_)
-      : prm(parameters)
-      , comm(comm_)
-      , log(log_)
-      , h(parameters.h)
+    NavierStokes<dim>::NavierStokes(const FluidParameters &parameters,
+                                    MPI_Comm               comm_,
+                                    std::ostream          &log_)
+        : prm(parameters)
+        , comm(comm_)
+        , log(log_)
+        , h(parameters.h)
     {
       require(prm.dim == dim, "Fluid/Dimension does not match the solver");
     }
 
     template <int dim>
     std::unique_ptr<dealii::FunctionParser<dim>>
-    NavierStokes<dim>::make_function(const std::string &expressions, const unsigned int components,
+    NavierStokes<dim>::make_function(const std::string &expressions,
+                                     const unsigned int components,
                                      const std::string &name) const
     {
       std::vector<std::string> parts;
-      for (const auto &piece : dealii::Utilities::split_string_list(expressions, ';'))
+      for (const auto &piece :
+           dealii::Utilities::split_string_list(expressions, ';'))
         parts.push_back(trim(piece));
       if (components == 1 && parts.size() != 1)
-        throw InputError(name + ": <" + expressions + "> must be one expression");
+        throw InputError(name + ": <" + expressions +
+                         "> must be one expression");
       if (parts.size() == 3 && dim == 2 && components == 2)
         parts.resize(2); // allow the 3-component defaults in 2D
-      require(parts.size() == components, name + ": <" + expressions + "> needs " + std::to_string(components) +
-                                            " expressions separated by ';'");
+      require(parts.size() == components,
+              name + ": <" + expressions + "> needs " +
+                std::to_string(components) + " expressions separated by ';'");
       auto f = std::make_unique<dealii::FunctionParser<dim>>(components);
       try
         {
@@ -200,23 +223,29 @@ namespace ifed
           if (pos != std::string::npos)
             {
               // one line: the parser's words up to the stack trace
-              std::string words = what.substr(pos + 16, what.find("Stacktrace", pos) - pos - 16);
+              std::string words =
+                what.substr(pos + 16, what.find("Stacktrace", pos) - pos - 16);
               std::replace(words.begin(), words.end(), '\n', ' ');
               std::string squeezed;
               for (const char ch : words)
                 if (!(ch == ' ' && !squeezed.empty() && squeezed.back() == ' '))
                   squeezed += ch;
-              detail = " (" + trim(squeezed) + "; known names: x, y" + (dim == 3 ? ", z" : "") +
+              detail = " (" + trim(squeezed) + "; known names: x, y" +
+                       (dim == 3 ? ", z" : "") +
                        ", t, rho, mu, nu, pi and Fluid/Constants)";
             }
-          throw InputError(name + ": cannot parse <" + expressions + ">" + detail);
+          throw InputError(name + ": cannot parse <" + expressions + ">" +
+                           detail);
         }
       return f;
     }
 
     template <int dim>
     std::array<double, 3>
-    NavierStokes<dim>::position(const int centring, const int i, const int j, const int k) const
+    NavierStokes<dim>::position(const int centring,
+                                const int i,
+                                const int j,
+                                const int k) const
     {
       const int             idx[3] = {i, j, k};
       std::array<double, 3> p{{0, 0, 0}};
@@ -227,7 +256,10 @@ namespace ifed
 
     template <int dim>
     dealii::Point<dim>
-    NavierStokes<dim>::point(const int centring, const int i, const int j, const int k) const
+    NavierStokes<dim>::point(const int centring,
+                             const int i,
+                             const int j,
+                             const int k) const
     {
       const auto         q = position(centring, i, j, k);
       dealii::Point<dim> pt;
@@ -238,20 +270,24 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::sample(const dealii::Function<dim> &f, const int centring, const unsigned int component,
-                              std::vector<double> &a) const
+    NavierStokes<dim>::sample(const dealii::Function<dim> &f,
+                              const int                    centring,
+                              const unsigned int           component,
+                              std::vector<double>         &a) const
     {
       Index3 b, e;
       grid.owned_range(centring, b, e);
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
           for (int i = b[0]; i < e[0]; ++i)
-            a[grid.index(i, j, k)] = f.value(point(centring, i, j, k), component);
+            a[grid.index(i, j, k)] =
+              f.value(point(centring, i, j, k), component);
     }
 
     template <int dim>
     int
-    NavierStokes<dim>::region_of(const unsigned int side, const std::array<double, 3> &x) const
+    NavierStokes<dim>::region_of(const unsigned int           side,
+                                 const std::array<double, 3> &x) const
     {
       for (unsigned int r = 0; r < prm.regions.size(); ++r)
         if (prm.regions[r].side == side && prm.regions[r].contains(x, dim))
@@ -261,7 +297,8 @@ namespace ifed
 
     template <int dim>
     bool
-    NavierStokes<dim>::is_open(const unsigned int side, const std::array<double, 3> &x) const
+    NavierStokes<dim>::is_open(const unsigned int           side,
+                               const std::array<double, 3> &x) const
     {
       return region_of(side, x) >= 0;
     }
@@ -276,19 +313,25 @@ namespace ifed
       constants["nu"]  = prm.viscosity / prm.density;
       constants["pi"]  = M_PI;
       constants["Pi"]  = M_PI;
-      for (const auto &entry : dealii::Utilities::split_string_list(prm.constants, ','))
+      for (const auto &entry :
+           dealii::Utilities::split_string_list(prm.constants, ','))
         {
           if (trim(entry).empty())
             continue;
           const auto eq = entry.find('=');
-          require(eq != std::string::npos, "Fluid/Constants: <" + entry + "> is not 'name=value'");
-          constants[trim(entry.substr(0, eq))] = to_double(trim(entry.substr(eq + 1)), "Fluid/Constants");
+          require(eq != std::string::npos,
+                  "Fluid/Constants: <" + entry + "> is not 'name=value'");
+          constants[trim(entry.substr(0, eq))] =
+            to_double(trim(entry.substr(eq + 1)), "Fluid/Constants");
         }
 
       Index3 n{{prm.cells[0], prm.cells[1], dim == 3 ? prm.cells[2] : 1}};
       grid = decompose(comm, dim, n, prm.periodic, prm.ghost);
 
-      const OpenTest open = [this](unsigned int side, const std::array<double, 3> &p) { return is_open(side, p); };
+      const OpenTest open = [this](unsigned int                 side,
+                                   const std::array<double, 3> &p) {
+        return is_open(side, p);
+      };
       MultigridParameters mp;
       mp.pre_smoothing = mp.post_smoothing = prm.smoothing;
       mp.gather_cells                      = prm.gather_cells;
@@ -296,11 +339,12 @@ namespace ifed
       mp.single_precision                  = prm.single_precision_helmholtz;
       for (unsigned int c = 0; c < dim; ++c)
         {
-          helmholtz[c]      = std::make_unique<Multigrid>(grid, int(c), prm.lower, h, open, mp);
+          helmholtz[c] =
+            std::make_unique<Multigrid>(grid, int(c), prm.lower, h, open, mp);
           velocity_signs[c] = helmholtz[c]->fine_signs();
         }
       mp.single_precision = prm.single_precision_poisson;
-      poisson        = std::make_unique<Multigrid>(grid, -1, prm.lower, h, open, mp);
+      poisson = std::make_unique<Multigrid>(grid, -1, prm.lower, h, open, mp);
       pressure_signs = poisson->fine_signs();
       poisson->set_coefficients(0.0, 1.0);
       pressure_singular = poisson->singular();
@@ -308,16 +352,27 @@ namespace ifed
       // boundary functions
       for (unsigned int s = 0; s < 2 * dim; ++s)
         if (prm.side_type[s] == "wall")
-          wall_functions[s] = make_function(prm.side_velocity[s], dim,
-                                            std::string("Fluid/Boundary/") + side_name(s) + " velocity");
+          wall_functions[s] = make_function(prm.side_velocity[s],
+                                            dim,
+                                            std::string("Fluid/Boundary/") +
+                                              side_name(s) + " velocity");
       region_pressure.assign(prm.regions.size(), 0.0);
       region_overridden.assign(prm.regions.size(), false);
       for (const auto &r : prm.regions)
         region_functions.push_back(
-          make_function(r.pressure_expression, 1, "Fluid/Boundary: pressure of open region <" + r.name + ">"));
+          make_function(r.pressure_expression,
+                        1,
+                        "Fluid/Boundary: pressure of open region <" + r.name +
+                          ">"));
       for (const auto &src : prm.pressure_sources)
         {
-          source_models.emplace_back(src.name, src.centre, src.radius, src.R, src.L, src.p_source, src.Q0);
+          source_models.emplace_back(src.name,
+                                     src.centre,
+                                     src.radius,
+                                     src.R,
+                                     src.L,
+                                     src.p_source,
+                                     src.Q0);
           std::vector<std::pair<std::size_t, double>> cells;
           double                                      sum = 0;
           Index3                                      b, e;
@@ -326,7 +381,8 @@ namespace ifed
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
                 {
-                  const double w = source_models.back().weight(position(-1, i, j, k), dim);
+                  const double w =
+                    source_models.back().weight(position(-1, i, j, k), dim);
                   if (w > 0)
                     {
                       cells.emplace_back(grid.index(i, j, k), w);
@@ -340,7 +396,8 @@ namespace ifed
           source_pressure.push_back(0.0);
         }
       require(prm.pressure_sources.empty() || !pressure_singular,
-              "Fluid/Pressure sources: the flow of a source must leave the box, but it has no open side or region");
+              "Fluid/Pressure sources: the flow of a source must leave the "
+              "box, but it has no open side or region");
       for (const auto &w : prm.windkessels)
         {
           windkessels.emplace_back(w.region, w.R_c, w.R_p, w.C, w.p0);
@@ -355,16 +412,24 @@ namespace ifed
         source_function = make_function(prm.source, 1, "Fluid/Source");
       std::unique_ptr<dealii::FunctionParser<dim>> exact_u, exact_p;
       if (!trim(prm.exact_velocity).empty())
-        exact_u = make_function(prm.exact_velocity, dim, "Fluid/Exact solution/Velocity");
+        exact_u = make_function(prm.exact_velocity,
+                                dim,
+                                "Fluid/Exact solution/Velocity");
       if (!trim(prm.exact_pressure).empty())
-        exact_p = make_function(prm.exact_pressure, 1, "Fluid/Exact solution/Pressure");
+        exact_p =
+          make_function(prm.exact_pressure, 1, "Fluid/Exact solution/Pressure");
 
       allocate(x);
       allocate(F);
       allocate(work);
       allocate(scratch);
       for (unsigned int c = 0; c < dim; ++c)
-        for (auto *a : {&u_n[c], &n_now[c], &n_old[c], &explicit_part[c], &force[c], &scene_force[c]})
+        for (auto *a : {&u_n[c],
+                        &n_now[c],
+                        &n_old[c],
+                        &explicit_part[c],
+                        &force[c],
+                        &scene_force[c]})
           a->assign(grid.size, 0.0);
       source.assign(grid.size, 0.0);
       scene_source.assign(grid.size, 0.0);
@@ -372,7 +437,8 @@ namespace ifed
       phi.assign(grid.size, 0.0);
 
       // initial velocity at the faces
-      const auto u0 = make_function(prm.initial_velocity, dim, "Fluid/Initial velocity");
+      const auto u0 =
+        make_function(prm.initial_velocity, dim, "Fluid/Initial velocity");
       for (unsigned int c = 0; c < dim; ++c)
         sample(*u0, int(c), c, x.u[c]);
       boundary_values(0.0, bv_new);
@@ -388,17 +454,23 @@ namespace ifed
         for (unsigned int d = 0; d < dim; ++d)
           coarse *= coarsest.n[d];
         if (coarse > prm.gather_cells || poisson->n_levels() < 3)
-          log << "Fluid: warning: the multigrid stops at " << coarse << " cells after " << poisson->n_levels()
-              << " level(s) (Fluid/Cells = " << prm.cells[0] << ", ...): the coarsest level is smoothed, not "
-              << "solved, and FGMRES may need many iterations; cell counts of the form m 2^k with small m "
+          log << "Fluid: warning: the multigrid stops at " << coarse
+              << " cells after " << poisson->n_levels()
+              << " level(s) (Fluid/Cells = " << prm.cells[0]
+              << ", ...): the coarsest level is smoothed, not "
+              << "solved, and FGMRES may need many iterations; cell counts of "
+                 "the form m 2^k with small m "
               << "give the multigrid its levels\n";
       }
       log << "Fluid: " << dim << "D staggered grid ";
       for (unsigned int d = 0; d < dim; ++d)
         log << (d ? " x " : "") << prm.cells[d];
-      log << " (" << cells << " cells, h = " << h << "), convection " << prm.convection_name << ", "
-          << poisson->n_levels() << " multigrid levels, "
-          << (pressure_singular ? "pressure up to a constant" : "open boundaries") << "\n";
+      log << " (" << cells << " cells, h = " << h << "), convection "
+          << prm.convection_name << ", " << poisson->n_levels()
+          << " multigrid levels, "
+          << (pressure_singular ? "pressure up to a constant"
+                                : "open boundaries")
+          << "\n";
     }
 
     template <int dim>
@@ -412,13 +484,14 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::boundary_values(const double time, std::array<Planes, 3> &velocity) const
+    NavierStokes<dim>::boundary_values(const double           time,
+                                       std::array<Planes, 3> &velocity) const
     {
       for (unsigned int c = 0; c < dim; ++c)
         for (unsigned int d = 0; d < dim; ++d)
           for (unsigned int hi = 0; hi < 2; ++hi)
             {
-              const unsigned int side = 2 * d + hi;
+              const unsigned int side  = 2 * d + hi;
               auto              &plane = velocity[c][side];
               if (!(hi ? grid.upper_boundary(d) : grid.lower_boundary(d)))
                 {
@@ -442,7 +515,8 @@ namespace ifed
                     if (velocity_signs[c].sign(side, ia, ib) > 0)
                       continue; // open: no wall velocity
                     const dealii::Point<dim> pt = plane_point(c, side, ia, ib);
-                    // tangential components on an open part are zero: sign tells
+                    // tangential components on an open part are zero: sign
+                    // tells
                     if (c != d)
                       {
                         std::array<double, 3> q{{0, 0, 0}};
@@ -451,15 +525,19 @@ namespace ifed
                         if (is_open(side, q))
                           continue;
                       }
-                    plane[std::size_t(ia) + std::size_t(ib) * grid.ext[a]] = wall_functions[side]->value(pt, c);
+                    plane[std::size_t(ia) + std::size_t(ib) * grid.ext[a]] =
+                      wall_functions[side]->value(pt, c);
                   }
             }
     }
 
     template <int dim>
     dealii::Point<dim>
-    NavierStokes<dim>::plane_point(const unsigned int c, const unsigned int side, const int ia, const int ib,
-                                   const bool periodic_images) const
+    NavierStokes<dim>::plane_point(const unsigned int c,
+                                   const unsigned int side,
+                                   const int          ia,
+                                   const int          ib,
+                                   const bool         periodic_images) const
     {
       // on the side; along the others at the component's own positions,
       // ghost positions clamped to the box (or, along a periodic direction,
@@ -472,27 +550,38 @@ namespace ifed
       for (const unsigned int e : {a, b})
         if (e < dim)
           {
-            const double x = grid.lo[e] + (e == a ? ia : ib) + ((e == c) ? 0.0 : 0.5);
-            pt[e] = prm.lower[e] + (periodic_images && grid.periodic[e] ? x : std::min(std::max(x, 0.0), double(grid.n[e]))) * h;
+            const double x =
+              grid.lo[e] + (e == a ? ia : ib) + ((e == c) ? 0.0 : 0.5);
+            pt[e] = prm.lower[e] +
+                    (periodic_images && grid.periodic[e]
+                       ? x
+                       : std::min(std::max(x, 0.0), double(grid.n[e]))) *
+                      h;
           }
       return pt;
     }
 
     template <int dim>
     void
-    NavierStokes<dim>::set_boundary_provider(const std::array<std::array<bool, 6>, 3> &sides, PlaneProvider provider)
+    NavierStokes<dim>::set_boundary_provider(
+      const std::array<std::array<bool, 6>, 3> &sides,
+      PlaneProvider                             provider)
     {
       for (unsigned int c = 0; c < dim; ++c)
         for (unsigned int s = 0; s < 2 * dim; ++s)
-          require(!sides[c][s] || prm.side_type[s] == "wall",
-                  std::string("NavierStokes: provided boundary values need a wall at side ") + side_name(s));
+          require(
+            !sides[c][s] || prm.side_type[s] == "wall",
+            std::string(
+              "NavierStokes: provided boundary values need a wall at side ") +
+              side_name(s));
       provided_sides = sides;
       plane_provider = std::move(provider);
     }
 
     template <int dim>
     std::vector<std::array<double, 3>>
-    NavierStokes<dim>::boundary_points(const unsigned int c, const unsigned int side) const
+    NavierStokes<dim>::boundary_points(const unsigned int c,
+                                       const unsigned int side) const
     {
       std::vector<std::array<double, 3>> points;
       const unsigned int                 d = side / 2;
@@ -514,8 +603,10 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::add_owned_values(const int centring, const std::vector<std::array<double, 3>> &points,
-                                        double *values) const
+    NavierStokes<dim>::add_owned_values(
+      const int                                 centring,
+      const std::vector<std::array<double, 3>> &points,
+      double                                   *values) const
     {
       const std::vector<double> &a = centring < 0 ? x.p : x.u[centring];
       for (std::size_t q = 0; q < points.size(); ++q)
@@ -572,7 +663,9 @@ namespace ifed
                     if (e < dim)
                       {
                         const int i = grid.lo[e] + (e == a ? ia : ib);
-                        q[e] = prm.lower[e] + std::min(std::max(i + 0.5, 0.0), double(grid.n[e])) * h;
+                        q[e] = prm.lower[e] + std::min(std::max(i + 0.5, 0.0),
+                                                       double(grid.n[e])) *
+                                                h;
                       }
                   const int r = region_of(side, q);
                   if (r < 0)
@@ -586,7 +679,8 @@ namespace ifed
                         pt[e] = q[e];
                       value = region_functions[r]->value(pt);
                     }
-                  planes[side][std::size_t(ia) + std::size_t(ib) * grid.ext[a]] = value;
+                  planes[side][std::size_t(ia) +
+                               std::size_t(ib) * grid.ext[a]] = value;
                 }
           }
     }
@@ -594,21 +688,25 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::fill_velocity_ghosts(std::array<std::vector<double>, 3> &u,
-                                            const std::array<Planes, 3>        *values,
-                                            const int                           width)
+    NavierStokes<dim>::fill_velocity_ghosts(
+      std::array<std::vector<double>, 3> &u,
+      const std::array<Planes, 3>        *values,
+      const int                           width)
     {
       const double t0 = seconds();
       for (unsigned int c = 0; c < dim; ++c)
         grid.exchange(u[c], width);
       times.exchange += seconds() - t0;
       for (unsigned int c = 0; c < dim; ++c)
-        velocity_signs[c].fill_ghosts(grid, u[c].data(), width, values ? &(*values)[c] : nullptr, true);
+        velocity_signs[c].fill_ghosts(
+          grid, u[c].data(), width, values ? &(*values)[c] : nullptr, true);
     }
 
     template <int dim>
     void
-    NavierStokes<dim>::fill_pressure_ghosts(std::vector<double> &p, const Planes *values, const int width)
+    NavierStokes<dim>::fill_pressure_ghosts(std::vector<double> &p,
+                                            const Planes        *values,
+                                            const int            width)
     {
       const double t0 = seconds();
       grid.exchange(p, width);
@@ -618,14 +716,17 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::laplacian_add(const std::vector<double> &uv, const int c, const double factor,
-                                     std::vector<double> &y) const
+    NavierStokes<dim>::laplacian_add(const std::vector<double> &uv,
+                                     const int                  c,
+                                     const double               factor,
+                                     std::vector<double>       &y) const
     {
       Index3 b, e;
       grid.owned_range(c, b, e);
-      const std::ptrdiff_t sy = grid.stride[1], sz = dim == 3 ? grid.stride[2] : 0;
-      const double         f  = factor / (h * h);
-      const double        *u  = uv.data();
+      const std::ptrdiff_t sy = grid.stride[1],
+                           sz = dim == 3 ? grid.stride[2] : 0;
+      const double  f         = factor / (h * h);
+      const double *u         = uv.data();
       for (int k = b[2]; k < e[2]; ++k)
         for (int j = b[1]; j < e[1]; ++j)
           {
@@ -635,19 +736,23 @@ namespace ifed
             const int         len = e[0] - b[0];
             if (dim == 2)
               for (int i = 0; i < len; ++i)
-                r[i] += f * (q[i - 1] + q[i + 1] + q[i - sy] + q[i + sy] - 4.0 * q[i]);
+                r[i] += f * (q[i - 1] + q[i + 1] + q[i - sy] + q[i + sy] -
+                             4.0 * q[i]);
             else
               for (int i = 0; i < len; ++i)
-                r[i] += f * (q[i - 1] + q[i + 1] + q[i - sy] + q[i + sy] + q[i - sz] + q[i + sz] - 6.0 * q[i]);
+                r[i] += f * (q[i - 1] + q[i + 1] + q[i - sy] + q[i + sy] +
+                             q[i - sz] + q[i + sz] - 6.0 * q[i]);
           }
     }
 
     template <int dim>
     void
-    NavierStokes<dim>::convection(const std::array<std::vector<double>, 3> &u, std::array<std::vector<double>, 3> &n)
+    NavierStokes<dim>::convection(const std::array<std::vector<double>, 3> &u,
+                                  std::array<std::vector<double>, 3>       &n)
     {
-      const double t0 = seconds();
-      const std::array<const double *, 3> up{{u[0].data(), u[1].data(), dim == 3 ? u[2].data() : u[0].data()}};
+      const double                        t0 = seconds();
+      const std::array<const double *, 3> up{
+        {u[0].data(), u[1].data(), dim == 3 ? u[2].data() : u[0].data()}};
       for (unsigned int c = 0; c < dim; ++c)
         {
           switch (prm.convection)
@@ -680,7 +785,9 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::apply_stokes(StokesVector &v, StokesVector &y, const bool homogeneous)
+    NavierStokes<dim>::apply_stokes(StokesVector &v,
+                                    StokesVector &y,
+                                    const bool    homogeneous)
     {
       if (homogeneous)
         {
@@ -694,7 +801,8 @@ namespace ifed
           fill_pressure_ghosts(v.p, &p_planes, 1);
         }
       const double t0    = seconds();
-      const double alpha = prm.density / dt, half_mu = 0.5 * prm.viscosity, inv_h = 1.0 / h;
+      const double alpha = prm.density / dt, half_mu = 0.5 * prm.viscosity,
+                   inv_h = 1.0 / h;
       for (unsigned int c = 0; c < dim; ++c)
         {
           Index3 b, e;
@@ -708,14 +816,17 @@ namespace ifed
               {
                 const std::size_t row = grid.index(b[0], j, k);
                 for (int i = 0; i < e[0] - b[0]; ++i)
-                  r[row + i] = alpha * u[row + i] + (p[row + i] - p[row + i - sc]) * inv_h;
+                  r[row + i] =
+                    alpha * u[row + i] + (p[row + i] - p[row + i - sc]) * inv_h;
               }
           laplacian_add(v.u[c], int(c), -half_mu, y.u[c]);
           helmholtz[c]->zero_fixed(y.u[c].data());
         }
-      for_each_divergence<dim>(grid, v.u, [&](const std::size_t id, const double div) {
-        y.p[id] = -div * inv_h * continuity_scale;
-      });
+      for_each_divergence<dim>(grid,
+                               v.u,
+                               [&](const std::size_t id, const double div) {
+                                 y.p[id] = -div * inv_h * continuity_scale;
+                               });
       times.operator_apply += seconds() - t0;
     }
 
@@ -741,12 +852,15 @@ namespace ifed
       times.helmholtz += seconds() - t0;
       // 2. D G phi = D U* + r_p
       fill_velocity_ghosts(z.u, nullptr, 1);
-      t0 = seconds();
+      t0                 = seconds();
       const double inv_h = 1.0 / h;
-      for_each_divergence<dim>(grid, z.u, [&](const std::size_t id, const double div) {
-        tmp_p[id]     = div * inv_h + r.p[id] / continuity_scale;
-        scratch.p[id] = -tmp_p[id];
-      });
+      for_each_divergence<dim>(grid,
+                               z.u,
+                               [&](const std::size_t id, const double div) {
+                                 tmp_p[id] =
+                                   div * inv_h + r.p[id] / continuity_scale;
+                                 scratch.p[id] = -tmp_p[id];
+                               });
       if (pressure_singular)
         poisson->remove_mean(grid, scratch.p.data());
       poisson->vcycle(scratch.p.data(), phi.data());
@@ -796,7 +910,9 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::add(StokesVector &y, const double a, const StokesVector &v) const
+    NavierStokes<dim>::add(StokesVector       &y,
+                           const double        a,
+                           const StokesVector &v) const
     {
       for (unsigned int c = 0; c < dim; ++c)
         {
@@ -813,28 +929,31 @@ namespace ifed
 
     template <int dim>
     double
-    NavierStokes<dim>::add_and_local_dot(StokesVector &y, const double a, const StokesVector &x,
+    NavierStokes<dim>::add_and_local_dot(StokesVector       &y,
+                                         const double        a,
+                                         const StokesVector &x,
                                          const StokesVector &z) const
     {
       // per component in the order of dot(): the pressure, then u_0, u_1, ...
-      auto component = [&](const int c, double *yp, const double *xp, const double *zp) {
-        Index3 b, e;
-        grid.owned_range(c, b, e);
-        double s = 0;
-        for (int k = b[2]; k < e[2]; ++k)
-          for (int j = b[1]; j < e[1]; ++j)
-            {
-              const std::size_t i0  = grid.index(b[0], j, k);
-              const int         len = e[0] - b[0];
-              for (int i = 0; i < len; ++i)
-                {
-                  const double v = yp[i0 + i] + a * xp[i0 + i];
-                  yp[i0 + i]     = v;
-                  s += v * zp[i0 + i];
-                }
-            }
-        return s;
-      };
+      auto component =
+        [&](const int c, double *yp, const double *xp, const double *zp) {
+          Index3 b, e;
+          grid.owned_range(c, b, e);
+          double s = 0;
+          for (int k = b[2]; k < e[2]; ++k)
+            for (int j = b[1]; j < e[1]; ++j)
+              {
+                const std::size_t i0  = grid.index(b[0], j, k);
+                const int         len = e[0] - b[0];
+                for (int i = 0; i < len; ++i)
+                  {
+                    const double v = yp[i0 + i] + a * xp[i0 + i];
+                    yp[i0 + i]     = v;
+                    s += v * zp[i0 + i];
+                  }
+              }
+          return s;
+        };
       double s = component(-1, y.p.data(), x.p.data(), z.p.data());
       for (unsigned int c = 0; c < dim; ++c)
         s += component(int(c), y.u[c].data(), x.u[c].data(), z.u[c].data());
@@ -843,7 +962,9 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::scale_owned(StokesVector &y, const double a, const StokesVector &x) const
+    NavierStokes<dim>::scale_owned(StokesVector       &y,
+                                   const double        a,
+                                   const StokesVector &x) const
     {
       auto component = [&](const int c, double *yp, const double *xp) {
         Index3 b, e;
@@ -864,7 +985,9 @@ namespace ifed
 
     template <int dim>
     unsigned int
-    NavierStokes<dim>::solve(const StokesVector &rhs, StokesVector &sol, double &residual)
+    NavierStokes<dim>::solve(const StokesVector &rhs,
+                             StokesVector       &sol,
+                             double             &residual)
     {
       const double t0 = seconds();
       // r = F - A x (inhomogeneous)
@@ -886,7 +1009,8 @@ namespace ifed
       const unsigned int m      = prm.restart;
       // Krylov vectors are allocated when first needed (memory: a few per
       // step instead of 2 x Restart)
-      auto ensure = [&](std::vector<StokesVector> &list, const unsigned int count) {
+      auto ensure = [&](std::vector<StokesVector> &list,
+                        const unsigned int         count) {
         while (list.size() < count)
           {
             list.emplace_back();
@@ -896,8 +1020,8 @@ namespace ifed
       ensure(V, 1);
       std::vector<std::vector<double>> H(m + 1, std::vector<double>(m, 0.0));
       std::vector<double>              cs(m), sn(m), g(m + 1);
-      unsigned int                     its  = 0;
-      residual                              = beta;
+      unsigned int                     its = 0;
+      residual                             = beta;
       // V[0] = r / beta
       while (beta > target && its < prm.max_iterations)
         {
@@ -921,9 +1045,13 @@ namespace ifed
               H[0][j] = dot(V[j + 1], V[0]);
               for (unsigned int i = 0; i <= j; ++i)
                 {
-                  double next = add_and_local_dot(V[j + 1], -H[i][j], V[i], i < j ? V[i + 1] : V[j + 1]);
+                  double next = add_and_local_dot(V[j + 1],
+                                                  -H[i][j],
+                                                  V[i],
+                                                  i < j ? V[i + 1] : V[j + 1]);
                   if (grid.distributed)
-                    MPI_Allreduce(MPI_IN_PLACE, &next, 1, MPI_DOUBLE, MPI_SUM, grid.comm);
+                    MPI_Allreduce(
+                      MPI_IN_PLACE, &next, 1, MPI_DOUBLE, MPI_SUM, grid.comm);
                   if (i < j)
                     H[i + 1][j] = next;
                   else
@@ -964,7 +1092,8 @@ namespace ifed
             }
           for (unsigned int i = 0; i < j; ++i)
             add(sol, y[i], Z[i]);
-          if (!std::isfinite(residual) || residual <= target || its >= prm.max_iterations)
+          if (!std::isfinite(residual) || residual <= target ||
+              its >= prm.max_iterations)
             break;
           // restart: true residual
           apply_stokes(sol, r, false);
@@ -985,15 +1114,19 @@ namespace ifed
       if (!std::isfinite(residual))
         {
           std::ostringstream msg;
-          msg << "Fluid: the Stokes solve diverged (residual is not finite) at t = " << t
-              << ": a body force, source or boundary value is not finite, or Fluid/Time/Time step is too large";
+          msg << "Fluid: the Stokes solve diverged (residual is not finite) at "
+                 "t = "
+              << t
+              << ": a body force, source or boundary value is not finite, or "
+                 "Fluid/Time/Time step is too large";
           throw InputError(msg.str());
         }
       if (residual > target)
         {
           std::ostringstream s;
-          s << "Fluid/Solver: FGMRES did not reach Tolerance = " << prm.tolerance << " in "
-            << prm.max_iterations << " iterations at t = " << t << " (relative residual "
+          s << "Fluid/Solver: FGMRES did not reach Tolerance = "
+            << prm.tolerance << " in " << prm.max_iterations
+            << " iterations at t = " << t << " (relative residual "
             << residual / std::max(norm_F, 1e-300)
             << "); raise Maximum iterations or reduce Fluid/Time/Time step";
           throw InputError(s.str());
@@ -1025,9 +1158,11 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::set_region_pressure(const unsigned int r, const double value)
+    NavierStokes<dim>::set_region_pressure(const unsigned int r,
+                                           const double       value)
     {
-      require(r < region_pressure.size(), "set_region_pressure: no such open region");
+      require(r < region_pressure.size(),
+              "set_region_pressure: no such open region");
       region_pressure[r]   = value;
       region_overridden[r] = true;
     }
@@ -1039,13 +1174,14 @@ namespace ifed
       const double t_step = seconds();
       if (dt_ != dt)
         for (unsigned int c = 0; c < dim; ++c)
-          helmholtz[c]->set_coefficients(prm.density / dt_, 0.5 * prm.viscosity);
-      dt                  = dt_;
+          helmholtz[c]->set_coefficients(prm.density / dt_,
+                                         0.5 * prm.viscosity);
+      dt = dt_;
       // The continuity rows are scaled by rho h / dt, so that they carry the
       // units of the momentum rows and the FGMRES tolerance relative to the
       // right-hand side bounds h |div u| / |u| by about the same tolerance.
-      continuity_scale    = prm.density * h / dt;
-      const double t_new  = t + dt;
+      continuity_scale   = prm.density * h / dt;
+      const double t_new = t + dt;
       // boundary data at t^n (from the previous step) and t^{n+1}
       if (bv_new_time == t)
         {
@@ -1069,7 +1205,8 @@ namespace ifed
       // iterations when the flow changes smoothly over a step.
       // (u_n still holds u^{n-1} here, p_old p^{n-3/2}; from the third step
       // on, when p_old is a solution and not the initial pressure.)
-      const bool extrapolate = prm.extrapolate_guess && have_history && n_steps >= 2;
+      const bool extrapolate =
+        prm.extrapolate_guess && have_history && n_steps >= 2;
       if (extrapolate)
         {
           const double w = dt / dt_old;
@@ -1120,7 +1257,7 @@ namespace ifed
           if (!r.backflow_stabilization)
             continue;
           const unsigned int d = r.side / 2, hi = r.side % 2;
-          const double       w = prm.backflow_width * h;
+          const double       w       = prm.backflow_width * h;
           const double       outward = hi ? 1.0 : -1.0;
           Index3             b, e;
           grid.owned_range(int(d), b, e);
@@ -1128,8 +1265,9 @@ namespace ifed
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
                 {
-                  const auto   q    = position(int(d), i, j, k);
-                  const double dist = hi ? prm.upper[d] - q[d] : q[d] - prm.lower[d];
+                  const auto   q = position(int(d), i, j, k);
+                  const double dist =
+                    hi ? prm.upper[d] - q[d] : q[d] - prm.lower[d];
                   if (dist >= w)
                     continue;
                   std::array<double, 3> on = q;
@@ -1139,7 +1277,9 @@ namespace ifed
                   const std::size_t id = grid.index(i, j, k);
                   const double      un = u_n[d][id] * outward;
                   if (un < 0)
-                    scene_force[d][id] += 0.5 * (1 + std::cos(M_PI * dist / w)) * alpha * 0.5 * (-u_n[d][id]);
+                    scene_force[d][id] += 0.5 *
+                                          (1 + std::cos(M_PI * dist / w)) *
+                                          alpha * 0.5 * (-u_n[d][id]);
                 }
         }
       std::fill(scene_source.begin(), scene_source.end(), 0.0);
@@ -1154,13 +1294,15 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         {
           for (std::size_t m = 0; m < grid.size; ++m)
-            explicit_part[c][m] = alpha * u_n[c][m] + force[c][m] + scene_force[c][m];
+            explicit_part[c][m] =
+              alpha * u_n[c][m] + force[c][m] + scene_force[c][m];
           laplacian_add(u_n[c], int(c), 0.5 * prm.viscosity, explicit_part[c]);
         }
       for (std::size_t m = 0; m < grid.size; ++m)
         F.p[m] = -(source[m] + scene_source[m]) * continuity_scale;
 
-      // initial guess: see above (boundary values: the new ones, filled by the solve)
+      // initial guess: see above (boundary values: the new ones, filled by the
+      // solve)
       const unsigned int cycles = have_history ? 1 : 2;
       const double       omega  = have_history ? dt / dt_old : 0.0;
       unsigned int       its    = 0;
@@ -1181,9 +1323,11 @@ namespace ifed
           for (unsigned int c = 0; c < dim; ++c)
             for (std::size_t m = 0; m < grid.size; ++m)
               {
-                const double N = !have_history ? (cycle == 0 ? n_now[c][m] : n_old[c][m]) :
-                                                 (1 + 0.5 * omega) * n_now[c][m] - 0.5 * omega * n_old[c][m];
-                F.u[c][m] = explicit_part[c][m] - prm.density * N;
+                const double N = !have_history
+                                   ? (cycle == 0 ? n_now[c][m] : n_old[c][m])
+                                   : (1 + 0.5 * omega) * n_now[c][m] -
+                                       0.5 * omega * n_old[c][m];
+                F.u[c][m]      = explicit_part[c][m] - prm.density * N;
               }
           zero_fixed(F);
           its += solve(F, x, residual);
@@ -1218,10 +1362,11 @@ namespace ifed
     {
       // x has its ghosts filled at the end of each step
       double m = 0;
-      for_each_divergence<dim>(grid, x.u, [&](const std::size_t id, const double div) {
-        const double v = std::abs(div / h - source[id] - scene_source[id]);
-        m              = std::isfinite(v) ? std::max(m, v) : HUGE_VAL;
-      });
+      for_each_divergence<dim>(
+        grid, x.u, [&](const std::size_t id, const double div) {
+          const double v = std::abs(div / h - source[id] - scene_source[id]);
+          m              = std::isfinite(v) ? std::max(m, v) : HUGE_VAL;
+        });
       MPI_Allreduce(MPI_IN_PLACE, &m, 1, MPI_DOUBLE, MPI_MAX, comm);
       return umax > 0 ? m * h / umax : m;
     }
@@ -1233,10 +1378,22 @@ namespace ifed
       using binary::write;
       write(out, std::uint32_t(dim));
       write(out, grid.size);
-      for (const double v : {t, dt, dt_old, continuity_scale, max_rel_divergence, max_cfl_seen, max_net_flux,
-                             max_gross_flux, umax})
+      for (const double v : {t,
+                             dt,
+                             dt_old,
+                             continuity_scale,
+                             max_rel_divergence,
+                             max_cfl_seen,
+                             max_net_flux,
+                             max_gross_flux,
+                             umax})
         write(out, v);
-      for (const unsigned int v : {n_steps, (unsigned int)have_history, vtu_count, krylov_total, krylov_max, solves})
+      for (const unsigned int v : {n_steps,
+                                   (unsigned int)have_history,
+                                   vtu_count,
+                                   krylov_total,
+                                   krylov_max,
+                                   solves})
         write(out, v);
       for (unsigned int c = 0; c < dim; ++c)
         for (const auto *a : {&x.u[c], &u_n[c], &n_now[c], &n_old[c]})
@@ -1244,7 +1401,9 @@ namespace ifed
       write(out, x.p);
       write(out, p_old);
       write(out, region_pressure);
-      write(out, std::vector<char>(region_overridden.begin(), region_overridden.end()));
+      write(out,
+            std::vector<char>(region_overridden.begin(),
+                              region_overridden.end()));
       write(out, windkessel_flow);
       for (const auto &w : windkessels)
         write(out, w.pressure());
@@ -1266,22 +1425,37 @@ namespace ifed
       read(in, d);
       std::size_t size = 0;
       read(in, size);
-      require(d == dim && size == grid.size, "the checkpoint's fluid grid is not this scene's (another scene or "
-                                             "rank count)");
-      for (double *v : {&t, &dt, &dt_old, &continuity_scale, &max_rel_divergence, &max_cfl_seen, &max_net_flux,
-                        &max_gross_flux, &umax})
+      require(
+        d == dim && size == grid.size,
+        "the checkpoint's fluid grid is not this scene's (another scene or "
+        "rank count)");
+      for (double *v : {&t,
+                        &dt,
+                        &dt_old,
+                        &continuity_scale,
+                        &max_rel_divergence,
+                        &max_cfl_seen,
+                        &max_net_flux,
+                        &max_gross_flux,
+                        &umax})
         read(in, *v);
       unsigned int history = 0;
-      for (unsigned int *v : {&n_steps, &history, &vtu_count, &krylov_total, &krylov_max, &solves})
+      for (unsigned int *v : {&n_steps,
+                              &history,
+                              &vtu_count,
+                              &krylov_total,
+                              &krylov_max,
+                              &solves})
         read(in, *v);
-      have_history = history != 0;
+      have_history      = history != 0;
       const long long n = (long long)grid.size;
       for (unsigned int c = 0; c < dim; ++c)
         for (auto *a : {&x.u[c], &u_n[c], &n_now[c], &n_old[c]})
           read(in, *a, n);
       read(in, x.p, n);
       read(in, p_old); // allocated at the first step with an extrapolated guess
-      require(p_old.empty() || p_old.size() == grid.size, "the checkpoint's pressure history does not fit the grid");
+      require(p_old.empty() || p_old.size() == grid.size,
+              "the checkpoint's pressure history does not fit the grid");
       read(in, region_pressure, (long long)region_pressure.size());
       std::vector<char> overridden;
       read(in, overridden, (long long)region_overridden.size());
@@ -1312,7 +1486,8 @@ namespace ifed
       // the operators of the restored step size, the boundary data from t
       for (unsigned int c = 0; c < dim; ++c)
         helmholtz[c]->set_coefficients(prm.density / dt, 0.5 * prm.viscosity);
-      // (no communication here: a rank whose file is bad must not leave the others waiting)
+      // (no communication here: a rank whose file is bad must not leave the
+      // others waiting)
       bv_old_time = bv_new_time = -1;
     }
 
@@ -1351,15 +1526,19 @@ namespace ifed
 
     template <int dim>
     double
-    NavierStokes<dim>::interpolate_at(const std::vector<double> &a, const int c, const std::array<double, 3> &q) const
+    NavierStokes<dim>::interpolate_at(const std::vector<double>   &a,
+                                      const int                    c,
+                                      const std::array<double, 3> &q) const
     {
       int    i0[3] = {0, 0, 0};
       double w[3]  = {0, 0, 0};
       for (unsigned int d = 0; d < dim; ++d)
         {
-          const double s = (q[d] - prm.lower[d]) / h - (int(d) == c ? 0.0 : 0.5);
+          const double s =
+            (q[d] - prm.lower[d]) / h - (int(d) == c ? 0.0 : 0.5);
           // stay inside the stored band (points outside the box are clamped)
-          i0[d] = std::min(std::max(int(std::floor(s)), grid.lo[d]), grid.lo[d] + grid.ext[d] - 2);
+          i0[d] = std::min(std::max(int(std::floor(s)), grid.lo[d]),
+                           grid.lo[d] + grid.ext[d] - 2);
           w[d]  = std::min(std::max(s - i0[d], 0.0), 1.0);
         }
       double s = 0;
@@ -1367,8 +1546,9 @@ namespace ifed
         for (int jj = 0; jj < 2; ++jj)
           for (int ii = 0; ii < 2; ++ii)
             {
-              const double wt =
-                (ii ? w[0] : 1 - w[0]) * (jj ? w[1] : 1 - w[1]) * (dim == 3 ? (kk ? w[2] : 1 - w[2]) : 1.0);
+              const double wt = (ii ? w[0] : 1 - w[0]) *
+                                (jj ? w[1] : 1 - w[1]) *
+                                (dim == 3 ? (kk ? w[2] : 1 - w[2]) : 1.0);
               s += wt * a[grid.index(i0[0] + ii, i0[1] + jj, i0[2] + kk)];
             }
       return s;
@@ -1400,7 +1580,8 @@ namespace ifed
               for (unsigned int c = 0; c < dim; ++c)
                 Q[m] += w[q][c] * interpolate_at(x.u[c], int(c), X[q]);
         }
-      MPI_Allreduce(MPI_IN_PLACE, Q.data(), int(Q.size()), MPI_DOUBLE, MPI_SUM, comm);
+      MPI_Allreduce(
+        MPI_IN_PLACE, Q.data(), int(Q.size()), MPI_DOUBLE, MPI_SUM, comm);
       return Q;
     }
 
@@ -1413,7 +1594,8 @@ namespace ifed
 
     template <int dim>
     double
-    NavierStokes<dim>::flux_of(const std::array<std::vector<double>, 3> &u, const std::string &name) const
+    NavierStokes<dim>::flux_of(const std::array<std::vector<double>, 3> &u,
+                               const std::string &name) const
     {
       int side = side_index(name, dim), region = -1;
       for (unsigned int r = 0; r < prm.regions.size(); ++r)
@@ -1447,17 +1629,23 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::errors(double &u_l2, double &u_linf, double &p_l2, double &p_linf, double *u_l1,
+    NavierStokes<dim>::errors(double &u_l2,
+                              double &u_linf,
+                              double &p_l2,
+                              double &p_linf,
+                              double *u_l1,
                               double *p_l1) const
     {
       u_l2 = u_linf = p_l2 = p_linf = 0;
-      const double cell_volume = std::pow(h, dim);
-      double       s[4]        = {0, 0, 0, 0}; // u l2^2, u linf, p l2^2, p linf
-      double       l1[2]       = {0, 0};       // u, p
+      const double cell_volume      = std::pow(h, dim);
+      double       s[4]  = {0, 0, 0, 0}; // u l2^2, u linf, p l2^2, p linf
+      double       l1[2] = {0, 0};       // u, p
       std::unique_ptr<dealii::FunctionParser<dim>> eu;
       if (!trim(prm.exact_velocity).empty())
         {
-          eu = make_function(prm.exact_velocity, dim, "Fluid/Exact solution/Velocity");
+          eu = make_function(prm.exact_velocity,
+                             dim,
+                             "Fluid/Exact solution/Velocity");
           eu->set_time(t);
         }
       for (unsigned int c = 0; c < dim && eu; ++c)
@@ -1468,7 +1656,8 @@ namespace ifed
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
                 {
-                  const double err = x.u[c][grid.index(i, j, k)] - eu->value(point(int(c), i, j, k), c);
+                  const double err = x.u[c][grid.index(i, j, k)] -
+                                     eu->value(point(int(c), i, j, k), c);
                   s[0] += err * err * cell_volume;
                   s[1] = std::max(s[1], std::abs(err));
                   l1[0] += std::abs(err) * cell_volume;
@@ -1476,7 +1665,9 @@ namespace ifed
         }
       if (!trim(prm.exact_pressure).empty())
         {
-          auto ep = make_function(prm.exact_pressure, 1, "Fluid/Exact solution/Pressure");
+          auto ep = make_function(prm.exact_pressure,
+                                  1,
+                                  "Fluid/Exact solution/Pressure");
           ep->set_time(t - 0.5 * dt); // p is at t^{n+1/2}
           Index3 b, e;
           grid.owned_range(-1, b, e);
@@ -1486,7 +1677,8 @@ namespace ifed
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
                 {
-                  diff.push_back(x.p[grid.index(i, j, k)] - ep->value(point(-1, i, j, k)));
+                  diff.push_back(x.p[grid.index(i, j, k)] -
+                                 ep->value(point(-1, i, j, k)));
                   mean[0] += diff.back();
                   mean[1] += 1;
                 }
@@ -1515,7 +1707,9 @@ namespace ifed
 
     template <int dim>
     void
-    NavierStokes<dim>::cell_fields(std::vector<double> &u, std::vector<double> &p, std::vector<double> &w,
+    NavierStokes<dim>::cell_fields(std::vector<double> &u,
+                                   std::vector<double> &p,
+                                   std::vector<double> &w,
                                    std::vector<double> &divergence) const
     {
       // owned cells in C order (z slowest, x fastest); x has its ghosts filled
@@ -1542,7 +1736,9 @@ namespace ifed
                 int ip[3] = {i, j, k}, im[3] = {i, j, k};
                 ip[d] += 1;
                 im[d] -= 1;
-                return (uc(c, ip[0], ip[1], ip[2]) - uc(c, im[0], im[1], im[2])) * inv2h;
+                return (uc(c, ip[0], ip[1], ip[2]) -
+                        uc(c, im[0], im[1], im[2])) *
+                       inv2h;
               };
               if (dim == 2)
                 {
@@ -1571,7 +1767,8 @@ namespace ifed
       base << "fluid-" << std::setw(5) << std::setfill('0') << number << ".h5";
       std::vector<double> uc, pc, wc, dc;
       cell_fields(uc, pc, wc, dc);
-      dealii::HDF5::File   file(prm.output_directory + "/" + base.str(), dealii::HDF5::File::FileAccessMode::create,
+      dealii::HDF5::File   file(prm.output_directory + "/" + base.str(),
+                              dealii::HDF5::File::FileAccessMode::create,
                               comm);
       std::vector<hsize_t> dims, offset, count;
       for (int d = dim - 1; d >= 0; --d)
@@ -1580,7 +1777,9 @@ namespace ifed
           offset.push_back(grid.begin[d]);
           count.push_back(grid.end[d] - grid.begin[d]);
         }
-      auto write = [&](const char *name, const std::vector<double> &v, const unsigned int components) {
+      auto write = [&](const char                *name,
+                       const std::vector<double> &v,
+                       const unsigned int         components) {
         std::vector<hsize_t> d = dims, o = offset, c = count;
         if (components > 1)
           {
@@ -1601,8 +1800,8 @@ namespace ifed
     void
     NavierStokes<dim>::write_vtu(const unsigned int number) const
     {
-      const int          rank = grid.rank;
-      int                n_ranks;
+      const int rank = grid.rank;
+      int       n_ranks;
       MPI_Comm_size(comm, &n_ranks);
       std::ostringstream base;
       base << "fluid-" << std::setw(5) << std::setfill('0') << number;
@@ -1616,38 +1815,53 @@ namespace ifed
         n_cells *= e[d] - b[d];
       std::ostringstream out;
       out << std::setprecision(9);
-      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n<UnstructuredGrid>\n"
-          << "<Piece NumberOfPoints=\"" << n_points << "\" NumberOfCells=\"" << n_cells << "\">\n"
-          << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" "
+             "version=\"0.1\">\n<UnstructuredGrid>\n"
+          << "<Piece NumberOfPoints=\"" << n_points << "\" NumberOfCells=\""
+          << n_cells << "\">\n"
+          << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+             "format=\"ascii\">\n";
       for (int k = 0; k < np[2]; ++k)
         for (int j = 0; j < np[1]; ++j)
           for (int i = 0; i < np[0]; ++i)
-            out << prm.lower[0] + (b[0] + i) * h << ' ' << prm.lower[1] + (b[1] + j) * h << ' '
+            out << prm.lower[0] + (b[0] + i) * h << ' '
+                << prm.lower[1] + (b[1] + j) * h << ' '
                 << (dim == 3 ? prm.lower[2] + (b[2] + k) * h : 0.0) << '\n';
-      out << "</DataArray></Points>\n<Cells><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-      auto pid = [&](int i, int j, int k) { return std::size_t(i) + std::size_t(j) * np[0] + std::size_t(k) * np[0] * np[1]; };
+      out << "</DataArray></Points>\n<Cells><DataArray type=\"Int64\" "
+             "Name=\"connectivity\" format=\"ascii\">\n";
+      auto pid = [&](int i, int j, int k) {
+        return std::size_t(i) + std::size_t(j) * np[0] +
+               std::size_t(k) * np[0] * np[1];
+      };
       for (int k = 0; k < (dim == 3 ? e[2] - b[2] : 1); ++k)
         for (int j = 0; j < e[1] - b[1]; ++j)
           for (int i = 0; i < e[0] - b[0]; ++i)
             {
-              out << pid(i, j, k) << ' ' << pid(i + 1, j, k) << ' ' << pid(i + 1, j + 1, k) << ' ' << pid(i, j + 1, k);
+              out << pid(i, j, k) << ' ' << pid(i + 1, j, k) << ' '
+                  << pid(i + 1, j + 1, k) << ' ' << pid(i, j + 1, k);
               if (dim == 3)
-                out << ' ' << pid(i, j, k + 1) << ' ' << pid(i + 1, j, k + 1) << ' ' << pid(i + 1, j + 1, k + 1) << ' '
+                out << ' ' << pid(i, j, k + 1) << ' ' << pid(i + 1, j, k + 1)
+                    << ' ' << pid(i + 1, j + 1, k + 1) << ' '
                     << pid(i, j + 1, k + 1);
               out << '\n';
             }
-      out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+      out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" "
+             "format=\"ascii\">\n";
       for (std::size_t c = 1; c <= n_cells; ++c)
         out << c * (dim == 3 ? 8 : 4) << '\n';
-      out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+      out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" "
+             "format=\"ascii\">\n";
       for (std::size_t c = 0; c < n_cells; ++c)
         out << (dim == 3 ? 12 : 9) << '\n';
       out << "</DataArray></Cells>\n<CellData Scalars=\"p\" Vectors=\"u\">\n";
       std::vector<double> uc, pc, wc, dc;
       cell_fields(uc, pc, wc, dc);
-      auto array = [&](const char *name, const std::vector<double> &v, const unsigned int components) {
+      auto array = [&](const char                *name,
+                       const std::vector<double> &v,
+                       const unsigned int         components) {
         out << "<DataArray type=\"Float64\" Name=\"" << name << "\""
-            << (components > 1 ? " NumberOfComponents=\"3\"" : "") << " format=\"ascii\">\n";
+            << (components > 1 ? " NumberOfComponents=\"3\"" : "")
+            << " format=\"ascii\">\n";
         for (std::size_t m = 0; m < v.size(); ++m)
           out << v[m] << ((m + 1) % components == 0 ? '\n' : ' ');
         out << "</DataArray>\n";
@@ -1657,19 +1871,29 @@ namespace ifed
       array("vorticity", wc, 3);
       array("divergence", dc, 1);
       out << "</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-      write_file_atomically(prm.output_directory + "/" + base.str() + "." + std::to_string(rank) + ".vtu", out.str());
+      write_file_atomically(prm.output_directory + "/" + base.str() + "." +
+                              std::to_string(rank) + ".vtu",
+                            out.str());
       if (rank == 0)
         {
           std::ostringstream p;
-          p << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"0.1\">\n"
-            << "<PUnstructuredGrid GhostLevel=\"0\">\n<PPoints><PDataArray type=\"Float64\" NumberOfComponents=\"3\"/></PPoints>\n"
-            << "<PCellData Scalars=\"p\" Vectors=\"u\">\n<PDataArray type=\"Float64\" Name=\"u\" NumberOfComponents=\"3\"/>\n"
-            << "<PDataArray type=\"Float64\" Name=\"p\"/>\n<PDataArray type=\"Float64\" Name=\"vorticity\" NumberOfComponents=\"3\"/>\n"
-            << "<PDataArray type=\"Float64\" Name=\"divergence\"/>\n</PCellData>\n";
+          p << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" "
+               "version=\"0.1\">\n"
+            << "<PUnstructuredGrid GhostLevel=\"0\">\n<PPoints><PDataArray "
+               "type=\"Float64\" NumberOfComponents=\"3\"/></PPoints>\n"
+            << "<PCellData Scalars=\"p\" Vectors=\"u\">\n<PDataArray "
+               "type=\"Float64\" Name=\"u\" NumberOfComponents=\"3\"/>\n"
+            << "<PDataArray type=\"Float64\" Name=\"p\"/>\n<PDataArray "
+               "type=\"Float64\" Name=\"vorticity\" "
+               "NumberOfComponents=\"3\"/>\n"
+            << "<PDataArray type=\"Float64\" "
+               "Name=\"divergence\"/>\n</PCellData>\n";
           for (int r = 0; r < n_ranks; ++r)
             p << "<Piece Source=\"" << base.str() << "." << r << ".vtu\"/>\n";
           p << "</PUnstructuredGrid>\n</VTKFile>\n";
-          write_file_atomically(prm.output_directory + "/" + base.str() + ".pvtu", p.str());
+          write_file_atomically(prm.output_directory + "/" + base.str() +
+                                  ".pvtu",
+                                p.str());
         }
     }
 
@@ -1679,10 +1903,11 @@ namespace ifed
     {
       // u along the vertical centre line, v along the horizontal one (cavity)
       const int nx = grid.n[0], ny = grid.n[1];
-      require(nx % 2 == 0 && ny % 2 == 0, "Fluid/Output/Centreline profiles needs even cell counts");
+      require(nx % 2 == 0 && ny % 2 == 0,
+              "Fluid/Output/Centreline profiles needs even cell counts");
       std::vector<double> u_line(ny, 0.0), v_line(nx, 0.0);
       const int           kz = dim == 3 ? grid.n[2] / 2 : 0;
-      const bool          k_mine = dim == 2 || (kz >= grid.begin[2] && kz < grid.end[2]);
+      const bool k_mine = dim == 2 || (kz >= grid.begin[2] && kz < grid.end[2]);
       if (k_mine && nx / 2 >= grid.begin[0] && nx / 2 < grid.end[0])
         for (int j = grid.begin[1]; j < grid.end[1]; ++j)
           u_line[j] = x.u[0][grid.index(nx / 2, j, kz)];
@@ -1692,19 +1917,24 @@ namespace ifed
       MPI_Allreduce(MPI_IN_PLACE, u_line.data(), ny, MPI_DOUBLE, MPI_SUM, comm);
       MPI_Allreduce(MPI_IN_PLACE, v_line.data(), nx, MPI_DOUBLE, MPI_SUM, comm);
       collective_output(comm, grid.rank == 0, prm.output_directory, [&]() {
-          std::ostringstream out;
-          out << std::setprecision(12) << "line,coordinate,value\n";
-          for (int j = 0; j < ny; ++j)
-            out << "u_vertical," << prm.lower[1] + (j + 0.5) * h << "," << u_line[j] << "\n";
-          for (int i = 0; i < nx; ++i)
-            out << "v_horizontal," << prm.lower[0] + (i + 0.5) * h << "," << v_line[i] << "\n";
-          write_file_atomically(prm.output_directory + "/centrelines.csv", out.str());
-        });
+        std::ostringstream out;
+        out << std::setprecision(12) << "line,coordinate,value\n";
+        for (int j = 0; j < ny; ++j)
+          out << "u_vertical," << prm.lower[1] + (j + 0.5) * h << ","
+              << u_line[j] << "\n";
+        for (int i = 0; i < nx; ++i)
+          out << "v_horizontal," << prm.lower[0] + (i + 0.5) * h << ","
+              << v_line[i] << "\n";
+        write_file_atomically(prm.output_directory + "/centrelines.csv",
+                              out.str());
+      });
       if (prm.reference_profiles.empty())
         return;
       // compare with the reference at its points: linear interpolation
       // between cell centres and the wall values at the ends
-      auto wall_value = [&](const unsigned int side, const unsigned int c, const double coordinate) {
+      auto wall_value = [&](const unsigned int side,
+                            const unsigned int c,
+                            const double       coordinate) {
         if (!wall_functions[side])
           return 0.0;
         dealii::Point<dim> pt;
@@ -1715,9 +1945,12 @@ namespace ifed
         wall_functions[side]->set_time(t);
         return wall_functions[side]->value(pt, c);
       };
-      auto interpolate = [&](const std::vector<double> &line, const unsigned int d, const unsigned int c,
-                             const double coordinate) {
-        std::vector<double> xs{prm.lower[d]}, vs{wall_value(2 * d, c, coordinate)};
+      auto interpolate = [&](const std::vector<double> &line,
+                             const unsigned int         d,
+                             const unsigned int         c,
+                             const double               coordinate) {
+        std::vector<double> xs{prm.lower[d]},
+          vs{wall_value(2 * d, c, coordinate)};
         for (unsigned int m = 0; m < line.size(); ++m)
           {
             xs.push_back(prm.lower[d] + (m + 0.5) * h);
@@ -1726,7 +1959,9 @@ namespace ifed
         xs.push_back(prm.upper[d]);
         vs.push_back(wall_value(2 * d + 1, c, coordinate));
         const auto it = std::upper_bound(xs.begin(), xs.end(), coordinate);
-        const std::size_t m = std::min<std::size_t>(std::max<std::ptrdiff_t>(it - xs.begin(), 1), xs.size() - 1);
+        const std::size_t m =
+          std::min<std::size_t>(std::max<std::ptrdiff_t>(it - xs.begin(), 1),
+                                xs.size() - 1);
         const double w = (coordinate - xs[m - 1]) / (xs[m] - xs[m - 1]);
         return (1 - w) * vs[m - 1] + w * vs[m];
       };
@@ -1745,22 +1980,33 @@ namespace ifed
               for (unsigned int f = 0; f < fields.size(); ++f)
                 if (trim(fields[f]) == prm.reference_column)
                   column = int(f);
-              require(column >= 2, "Fluid/Output/Reference column: no column <" + prm.reference_column + "> in <" +
-                                     prm.reference_profiles + ">");
+              require(column >= 2,
+                      "Fluid/Output/Reference column: no column <" +
+                        prm.reference_column + "> in <" +
+                        prm.reference_profiles + ">");
               continue;
             }
-          require(int(fields.size()) > column, "Fluid/Output/Reference profiles: short line <" + text + ">");
-          const double coordinate = std::stod(fields[1]), value = std::stod(fields[column]);
+          require(int(fields.size()) > column,
+                  "Fluid/Output/Reference profiles: short line <" + text + ">");
+          const double coordinate = std::stod(fields[1]),
+                       value      = std::stod(fields[column]);
           if (trim(fields[0]) == "u_vertical")
-            err_u = std::max(err_u, std::abs(interpolate(u_line, 1, 0, coordinate) - value));
+            err_u =
+              std::max(err_u,
+                       std::abs(interpolate(u_line, 1, 0, coordinate) - value));
           else if (trim(fields[0]) == "v_horizontal")
-            err_v = std::max(err_v, std::abs(interpolate(v_line, 0, 1, coordinate) - value));
+            err_v =
+              std::max(err_v,
+                       std::abs(interpolate(v_line, 0, 1, coordinate) - value));
           ++n_points;
         }
-      require(n_points > 0, "Fluid/Output/Reference profiles: no data in <" + prm.reference_profiles + ">");
+      require(n_points > 0,
+              "Fluid/Output/Reference profiles: no data in <" +
+                prm.reference_profiles + ">");
       profile_errors = {{err_u, err_v}};
-      log << "Fluid: centreline profiles against " << prm.reference_profiles << " (" << prm.reference_column
-          << "): max |u - ref| = " << err_u << ", max |v - ref| = " << err_v << "\n";
+      log << "Fluid: centreline profiles against " << prm.reference_profiles
+          << " (" << prm.reference_column << "): max |u - ref| = " << err_u
+          << ", max |v - ref| = " << err_v << "\n";
     }
 
     template <int dim>
@@ -1779,60 +2025,83 @@ namespace ifed
     NavierStokes<dim>::output(const bool force_vtu)
     {
       const bool root = writer;
-        if (write_files && prm.write_vtu && (force_vtu || (prm.vtu_interval > 0 && n_steps % prm.vtu_interval == 0)))
+      if (write_files && prm.write_vtu &&
+          (force_vtu ||
+           (prm.vtu_interval > 0 && n_steps % prm.vtu_interval == 0)))
         {
           if (prm.hdf5_output)
             write_hdf5(vtu_count);
           else
-            collective_output(comm, true, prm.output_directory, [&]() { write_vtu(vtu_count); });
-          collective_output(comm, root, prm.output_directory, [&]() {
-              std::ostringstream name;
-              name << "fluid-" << std::setw(5) << std::setfill('0') << vtu_count
-                   << (prm.hdf5_output ? ".h5" : ".pvtu");
-              pvd_entries.emplace_back(t, name.str());
-              if (prm.hdf5_output)
-                {
-                  // XDMF time series of the HDF5 files (C order: z y x)
-                  std::ostringstream cells, points, origin, spacing, xdmf;
-                  for (int d = dim - 1; d >= 0; --d)
-                    {
-                      cells << (d == dim - 1 ? "" : " ") << grid.n[d];
-                      points << (d == dim - 1 ? "" : " ") << grid.n[d] + 1;
-                      origin << (d == dim - 1 ? "" : " ") << std::setprecision(17) << prm.lower[d];
-                      spacing << (d == dim - 1 ? "" : " ") << std::setprecision(17) << h;
-                    }
-                  xdmf << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n<Domain>\n"
-                       << "<Grid Name=\"fluid\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-                  for (const auto &entry : pvd_entries)
-                    {
-                      xdmf << "<Grid Name=\"step\" GridType=\"Uniform\">\n<Time Value=\"" << std::setprecision(12)
-                           << entry.first << "\"/>\n<Topology TopologyType=\"" << dim << "DCoRectMesh\" Dimensions=\""
-                           << points.str() << "\"/>\n<Geometry GeometryType=\"" << (dim == 3 ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY")
-                           << "\">\n<DataItem Dimensions=\"" << dim << "\" Format=\"XML\">" << origin.str()
-                           << "</DataItem>\n<DataItem Dimensions=\"" << dim << "\" Format=\"XML\">" << spacing.str()
-                           << "</DataItem>\n</Geometry>\n";
-                      for (const char *field : {"u", "p", "vorticity", "divergence"})
-                        {
-                          const bool vector = field[0] == 'u' || field[0] == 'v';
-                          xdmf << "<Attribute Name=\"" << field << "\" AttributeType=\"" << (vector ? "Vector" : "Scalar")
-                               << "\" Center=\"Cell\">\n<DataItem Dimensions=\"" << cells.str() << (vector ? " 3" : "")
-                               << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << entry.second << ":/"
-                               << field << "</DataItem>\n</Attribute>\n";
-                        }
-                      xdmf << "</Grid>\n";
-                    }
-                  xdmf << "</Grid>\n</Domain>\n</Xdmf>\n";
-                  write_file_atomically(prm.output_directory + "/fluid.xdmf", xdmf.str());
-                }
-              std::ostringstream pvd;
-              pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-              for (const auto &entry : pvd_entries)
-                pvd << "<DataSet timestep=\"" << std::setprecision(12) << entry.first << "\" file=\"" << entry.second
-                    << "\"/>\n";
-              pvd << "</Collection>\n</VTKFile>\n";
-              if (!prm.hdf5_output)
-                write_file_atomically(prm.output_directory + "/fluid.pvd", pvd.str());
+            collective_output(comm, true, prm.output_directory, [&]() {
+              write_vtu(vtu_count);
             });
+          collective_output(comm, root, prm.output_directory, [&]() {
+            std::ostringstream name;
+            name << "fluid-" << std::setw(5) << std::setfill('0') << vtu_count
+                 << (prm.hdf5_output ? ".h5" : ".pvtu");
+            pvd_entries.emplace_back(t, name.str());
+            if (prm.hdf5_output)
+              {
+                // XDMF time series of the HDF5 files (C order: z y x)
+                std::ostringstream cells, points, origin, spacing, xdmf;
+                for (int d = dim - 1; d >= 0; --d)
+                  {
+                    cells << (d == dim - 1 ? "" : " ") << grid.n[d];
+                    points << (d == dim - 1 ? "" : " ") << grid.n[d] + 1;
+                    origin << (d == dim - 1 ? "" : " ") << std::setprecision(17)
+                           << prm.lower[d];
+                    spacing << (d == dim - 1 ? "" : " ")
+                            << std::setprecision(17) << h;
+                  }
+                xdmf << "<?xml version=\"1.0\" ?>\n<Xdmf "
+                        "Version=\"2.0\">\n<Domain>\n"
+                     << "<Grid Name=\"fluid\" GridType=\"Collection\" "
+                        "CollectionType=\"Temporal\">\n";
+                for (const auto &entry : pvd_entries)
+                  {
+                    xdmf << "<Grid Name=\"step\" GridType=\"Uniform\">\n<Time "
+                            "Value=\""
+                         << std::setprecision(12) << entry.first
+                         << "\"/>\n<Topology TopologyType=\"" << dim
+                         << "DCoRectMesh\" Dimensions=\"" << points.str()
+                         << "\"/>\n<Geometry GeometryType=\""
+                         << (dim == 3 ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY")
+                         << "\">\n<DataItem Dimensions=\"" << dim
+                         << "\" Format=\"XML\">" << origin.str()
+                         << "</DataItem>\n<DataItem Dimensions=\"" << dim
+                         << "\" Format=\"XML\">" << spacing.str()
+                         << "</DataItem>\n</Geometry>\n";
+                    for (const char *field :
+                         {"u", "p", "vorticity", "divergence"})
+                      {
+                        const bool vector = field[0] == 'u' || field[0] == 'v';
+                        xdmf << "<Attribute Name=\"" << field
+                             << "\" AttributeType=\""
+                             << (vector ? "Vector" : "Scalar")
+                             << "\" Center=\"Cell\">\n<DataItem Dimensions=\""
+                             << cells.str() << (vector ? " 3" : "")
+                             << "\" NumberType=\"Float\" Precision=\"8\" "
+                                "Format=\"HDF\">"
+                             << entry.second << ":/" << field
+                             << "</DataItem>\n</Attribute>\n";
+                      }
+                    xdmf << "</Grid>\n";
+                  }
+                xdmf << "</Grid>\n</Domain>\n</Xdmf>\n";
+                write_file_atomically(prm.output_directory + "/fluid.xdmf",
+                                      xdmf.str());
+              }
+            std::ostringstream pvd;
+            pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" "
+                   "version=\"0.1\">\n<Collection>\n";
+            for (const auto &entry : pvd_entries)
+              pvd << "<DataSet timestep=\"" << std::setprecision(12)
+                  << entry.first << "\" file=\"" << entry.second << "\"/>\n";
+            pvd << "</Collection>\n</VTKFile>\n";
+            if (!prm.hdf5_output)
+              write_file_atomically(prm.output_directory + "/fluid.pvd",
+                                    pvd.str());
+          });
           ++vtu_count;
         }
     }
@@ -1844,11 +2113,18 @@ namespace ifed
       write_files      = write_files_;
       int rank_in_comm = 0;
       MPI_Comm_rank(comm, &rank_in_comm);
-      writer          = rank_in_comm == 0 && write_files;
-      progress        = prm.progress_line && rank_in_comm == 0 && isatty(STDOUT_FILENO);
-      progress_t0     = t;
-      const bool root = writer;
-      std::vector<std::string> columns{"step", "t", "dt", "krylov_its", "cfl", "kinetic_energy", "relative_divergence"};
+      writer = rank_in_comm == 0 && write_files;
+      progress =
+        prm.progress_line && rank_in_comm == 0 && isatty(STDOUT_FILENO);
+      progress_t0                   = t;
+      const bool               root = writer;
+      std::vector<std::string> columns{"step",
+                                       "t",
+                                       "dt",
+                                       "krylov_its",
+                                       "cfl",
+                                       "kinetic_energy",
+                                       "relative_divergence"};
       for (unsigned int q = 0; q < prm.probes.size(); ++q)
         for (const char *v : {"p", "u", "v", "w"})
           if (std::string(v) != "w" || dim == 3)
@@ -1874,9 +2150,12 @@ namespace ifed
         {
           for (const char *v : {"_Q_mL_per_s", "_p_wk_mmHg", "_p_mmHg"})
             columns.push_back(windkessels[w].region() + v);
-          // the region's pressure at the start: p0 + R_c Q with the initial outflow
+          // the region's pressure at the start: p0 + R_c Q with the initial
+          // outflow
           windkessel_flow[w] = flux(windkessels[w].region());
-          set_region_pressure(windkessel_region[w], windkessels[w].boundary_pressure(windkessel_flow[w]));
+          set_region_pressure(windkessel_region[w],
+                              windkessels[w].boundary_pressure(
+                                windkessel_flow[w]));
         }
       if (root)
         series = CsvSeries(prm.output_directory + "/fluid_series.csv", columns);
@@ -1895,10 +2174,12 @@ namespace ifed
           if (cfl0 > prm.max_cfl)
             {
               std::ostringstream s;
-              s << "Fluid/Time/Time step = " << prm.time_step << " gives CFL " << cfl0
-                << " with the initial and boundary velocity (max |u| = " << u0max
+              s << "Fluid/Time/Time step = " << prm.time_step << " gives CFL "
+                << cfl0 << " with the initial and boundary velocity (max |u| = "
+                << u0max
                 << "), above the stability limit Maximum CFL = " << prm.max_cfl
-                << " of the explicit convection: the time step must be <= " << prm.max_cfl * h / u0max;
+                << " of the explicit convection: the time step must be <= "
+                << prm.max_cfl * h / u0max;
               throw InputError(s.str());
             }
         }
@@ -1914,7 +2195,8 @@ namespace ifed
     bool
     NavierStokes<dim>::finished() const
     {
-      return !(t < prm.end_time - eps && (prm.max_steps == 0 || n_steps < prm.max_steps));
+      return !(t < prm.end_time - eps &&
+               (prm.max_steps == 0 || n_steps < prm.max_steps));
     }
 
     template <int dim>
@@ -1928,11 +2210,12 @@ namespace ifed
       if (prm.cfl_control && dt_n < prm.min_time_step)
         {
           std::ostringstream msg;
-          msg << "Fluid: at t = " << t << " (step " << n_steps << ") max |u| = " << umax
-              << " needs dt = " << dt_n << " for CFL " << prm.cfl
+          msg << "Fluid: at t = " << t << " (step " << n_steps
+              << ") max |u| = " << umax << " needs dt = " << dt_n << " for CFL "
+              << prm.cfl
               << ", below Fluid/Time/Minimum time step = " << prm.min_time_step
-              << ": the flow is diverging (the series so far is in " << prm.output_directory
-              << "/fluid_series.csv)";
+              << ": the flow is diverging (the series so far is in "
+              << prm.output_directory << "/fluid_series.csv)";
           if (root)
             series.flush();
           throw InputError(msg.str());
@@ -1954,20 +2237,25 @@ namespace ifed
     void
     NavierStokes<dim>::advance_state(const double dt_n)
     {
-      const bool root = writer;
-      const double cfl = umax * dt_n / h;
-      max_cfl_seen     = std::max(max_cfl_seen, cfl);
+      const bool   root = writer;
+      const double cfl  = umax * dt_n / h;
+      max_cfl_seen      = std::max(max_cfl_seen, cfl);
       if (cfl > prm.max_cfl)
         {
           std::ostringstream s;
-          s << "Fluid: at t = " << t << " (step " << n_steps << ") max |u| = " << umax << " gives CFL " << cfl
+          s << "Fluid: at t = " << t << " (step " << n_steps
+            << ") max |u| = " << umax << " gives CFL " << cfl
             << " above the stability limit Maximum CFL = " << prm.max_cfl
-            << " of the explicit convection; the run stops (the series so far is in "
-            << prm.output_directory << "/fluid_series.csv). Use Time step <= " << prm.max_cfl * h / umax
+            << " of the explicit convection; the run stops (the series so far "
+               "is in "
+            << prm.output_directory
+            << "/fluid_series.csv). Use Time step <= " << prm.max_cfl * h / umax
             << " or Time step control = cfl";
           if (prm.windkessel_coupling == "explicit" && !windkessels.empty())
-            s << " (with Windkessel coupling = explicit, flows that oscillate from step to step between the "
-                 "Windkessel outlets point to the coupling's lag: set Fluid/Boundary/Windkessel coupling = "
+            s << " (with Windkessel coupling = explicit, flows that oscillate "
+                 "from step to step between the "
+                 "Windkessel outlets point to the coupling's lag: set "
+                 "Fluid/Boundary/Windkessel coupling = "
                  "implicit)";
           if (root)
             series.flush();
@@ -2031,7 +2319,13 @@ namespace ifed
       const bool root = writer;
       if (n_steps % prm.series_interval == 0 || t >= prm.end_time - eps)
         {
-          std::vector<double> row{double(n_steps), t, last_dt, double(last_its), last_cfl, kinetic_energy(), last_div};
+          std::vector<double> row{double(n_steps),
+                                  t,
+                                  last_dt,
+                                  double(last_its),
+                                  last_cfl,
+                                  kinetic_energy(),
+                                  last_div};
           for (const auto &q : prm.probes)
             {
               const auto v = probe(q);
@@ -2058,12 +2352,16 @@ namespace ifed
             {
               row.push_back(windkessel_flow[w] / units::mL);
               row.push_back(windkessels[w].pressure() / units::mmHg);
-              row.push_back(windkessels[w].boundary_pressure(windkessel_flow[w]) / units::mmHg);
+              row.push_back(
+                windkessels[w].boundary_pressure(windkessel_flow[w]) /
+                units::mmHg);
             }
           if (root)
             series.add_row(row);
           if (write_files && n_steps % (50 * prm.series_interval) == 0)
-            collective_output(comm, root, prm.output_directory, [&]() { series.flush(); });
+            collective_output(comm, root, prm.output_directory, [&]() {
+              series.flush();
+            });
         }
       if (prm.vtu_interval > 0)
         output(false);
@@ -2075,8 +2373,9 @@ namespace ifed
     void
     NavierStokes<dim>::show_progress(const bool done)
     {
-      const double now =
-        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+      const double now = std::chrono::duration<double>(
+                           std::chrono::steady_clock::now().time_since_epoch())
+                           .count();
       if (progress_start == 0)
         progress_start = progress_last = now;
       if (!done && now - progress_last < 0.5)
@@ -2086,14 +2385,18 @@ namespace ifed
       if (!done)
         {
           const double elapsed = std::max(now - progress_start, 1e-9);
-          const double rate    = (t - progress_t0) / elapsed; // simulated seconds per wall second
-          line << "step " << n_steps << "  t = " << std::setprecision(6) << t << " s  " << std::setprecision(3)
-               << n_steps / elapsed << " steps/s";
+          const double rate =
+            (t - progress_t0) / elapsed; // simulated seconds per wall second
+          line << "step " << n_steps << "  t = " << std::setprecision(6) << t
+               << " s  " << std::setprecision(3) << n_steps / elapsed
+               << " steps/s";
           if (rate > 0)
-            line << "  ETA " << std::setprecision(3) << (prm.end_time - t) / rate << " s";
+            line << "  ETA " << std::setprecision(3)
+                 << (prm.end_time - t) / rate << " s";
         }
-      // the line in place: carriage return, the text, blanks over a longer old one
-      std::string text = line.str();
+      // the line in place: carriage return, the text, blanks over a longer old
+      // one
+      std::string       text  = line.str();
       const std::size_t width = text.size();
       if (text.size() < progress_width)
         text.append(progress_width - text.size(), ' ');
@@ -2131,9 +2434,10 @@ namespace ifed
     NavierStokes<dim>::compute_windkessel_responses()
     {
       const double t0 = seconds();
-      // the boundary data of a response: no velocity, a unit pressure on one region
-      const std::array<Planes, 3> saved_velocity = bv_new;
-      const Planes                saved_pressure = p_planes;
+      // the boundary data of a response: no velocity, a unit pressure on one
+      // region
+      const std::array<Planes, 3> saved_velocity        = bv_new;
+      const Planes                saved_pressure        = p_planes;
       const std::vector<double>   saved_region_pressure = region_pressure;
       const std::vector<bool>     saved_overridden      = region_overridden;
       for (auto &component : bv_new)
@@ -2175,7 +2479,7 @@ namespace ifed
         compute_windkessel_responses();
       // region pressure p_v = c_v + s_v Q_v with Q = Q* + K (p - p*):
       // (I - S K) (p - p*) = c + S Q* - p*
-      const unsigned int                n = windkessels.size();
+      const unsigned int               n = windkessels.size();
       std::vector<std::vector<double>> A(n, std::vector<double>(n + 1, 0.0));
       for (unsigned int v = 0; v < n; ++v)
         {
@@ -2184,7 +2488,8 @@ namespace ifed
           const double slope = windkessels[v].boundary_pressure_slope(dt);
           for (unsigned int w = 0; w < n; ++w)
             A[v][w] = (v == w ? 1.0 : 0.0) - slope * windkessel_outflow[v][w];
-          A[v][n] = at_zero.boundary_pressure(0.0) + slope * flux(windkessels[v].region()) -
+          A[v][n] = at_zero.boundary_pressure(0.0) +
+                    slope * flux(windkessels[v].region()) -
                     region_pressure[windkessel_region[v]];
         }
       // Gaussian elimination with partial pivoting (a handful of unknowns)
@@ -2230,7 +2535,8 @@ namespace ifed
           const double Q = flux(windkessels[w].region());
           windkessels[w].advance(dt, windkessel_flow[w], Q);
           windkessel_flow[w] = Q;
-          set_region_pressure(windkessel_region[w], windkessels[w].boundary_pressure(Q));
+          set_region_pressure(windkessel_region[w],
+                              windkessels[w].boundary_pressure(Q));
         }
     }
 
@@ -2242,13 +2548,17 @@ namespace ifed
       if (progress)
         show_progress(true);
       if (write_files)
-        collective_output(comm, root, prm.output_directory, [&]() { series.flush(); });
+        collective_output(comm, root, prm.output_directory, [&]() {
+          series.flush();
+        });
       if (prm.vtu_interval == 0 || n_steps % prm.vtu_interval != 0)
         output(true);
       if (prm.centreline_profiles && write_files)
         write_profiles();
-      log << "Fluid: " << n_steps << " steps to t = " << t << ", FGMRES iterations " << krylov_total << " (max "
-          << krylov_max << " per step), max relative divergence " << max_rel_divergence << "\n";
+      log << "Fluid: " << n_steps << " steps to t = " << t
+          << ", FGMRES iterations " << krylov_total << " (max " << krylov_max
+          << " per step), max relative divergence " << max_rel_divergence
+          << "\n";
     }
 
     template <int dim>
@@ -2273,13 +2583,15 @@ namespace ifed
       summary.set("fluid_cells", double(cells));
       summary.set("fluid_steps", double(n_steps));
       summary.set("fluid_time_s", t);
-      summary.set("krylov_iterations_mean", solves ? double(krylov_total) / solves : 0.0);
+      summary.set("krylov_iterations_mean",
+                  solves ? double(krylov_total) / solves : 0.0);
       summary.set("krylov_iterations_max", double(krylov_max));
       summary.set("max_relative_divergence", max_rel_divergence);
       summary.set("max_cfl", max_cfl_seen);
       // largest net outflow (minus sources) over the run, relative to the
       // largest gross boundary flux
-      summary.set("max_mass_imbalance", max_gross_flux > 0 ? max_net_flux / max_gross_flux : 0.0);
+      summary.set("max_mass_imbalance",
+                  max_gross_flux > 0 ? max_net_flux / max_gross_flux : 0.0);
       summary.set("multigrid_levels", double(poisson->n_levels()));
       if (profile_errors[0] >= 0)
         {
@@ -2304,13 +2616,15 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         ke += grid.local_dot(int(c), x.u[c].data(), x.u[c].data());
       MPI_Allreduce(MPI_IN_PLACE, &ke, 1, MPI_DOUBLE, MPI_SUM, comm);
-      summary.set("kinetic_energy_J", 0.5 * prm.density * ke * std::pow(h, dim));
+      summary.set("kinetic_energy_J",
+                  0.5 * prm.density * ke * std::pow(h, dim));
       for (unsigned int q = 0; q < prm.probes.size(); ++q)
         {
           const auto v = probe(prm.probes[q]);
           summary.set(prm.probe_names[q] + "_p", v[0]);
           for (unsigned int c = 0; c < dim; ++c)
-            summary.set(prm.probe_names[q] + "_" + std::string(1, "uvw"[c]), v[c + 1]);
+            summary.set(prm.probe_names[q] + "_" + std::string(1, "uvw"[c]),
+                        v[c + 1]);
         }
       for (const auto &r : prm.flux_regions)
         summary.set("flux_" + r, flux(r));
@@ -2323,15 +2637,22 @@ namespace ifed
           summary.set("meter_" + m.name() + "_volume", m.volume());
         }
       // time split (max over ranks)
-      double tm[7] = {times.step, times.convection, times.helmholtz, times.poisson, times.exchange,
-                      times.operator_apply, times.krylov};
-      tm[4] = Layout::exchange_seconds;
+      double tm[7] = {times.step,
+                      times.convection,
+                      times.helmholtz,
+                      times.poisson,
+                      times.exchange,
+                      times.operator_apply,
+                      times.krylov};
+      tm[4]        = Layout::exchange_seconds;
       MPI_Allreduce(MPI_IN_PLACE, tm, 7, MPI_DOUBLE, MPI_MAX, comm);
       summary.set("fluid_step_seconds", n_steps ? tm[0] / n_steps : 0.0);
       double steady = steady_seconds;
       MPI_Allreduce(MPI_IN_PLACE, &steady, 1, MPI_DOUBLE, MPI_MAX, comm);
-      // without the first two steps (two cycles in step 1, first touch of memory)
-      summary.set("fluid_steady_step_seconds", n_steps > 2 ? steady / (n_steps - 2) : 0.0);
+      // without the first two steps (two cycles in step 1, first touch of
+      // memory)
+      summary.set("fluid_steady_step_seconds",
+                  n_steps > 2 ? steady / (n_steps - 2) : 0.0);
       summary.set("helmholtz_vcycles", double(helmholtz[0]->vcycles()));
       summary.set("poisson_vcycles", double(poisson->vcycles()));
       summary.set("fluid_convection_seconds", tm[1]);
@@ -2341,29 +2662,37 @@ namespace ifed
       summary.set("fluid_operator_seconds", tm[5]);
       summary.set("fluid_steps_seconds", tm[0]);
       summary.set("fluid_krylov_seconds", tm[6]);
-      // Windkessels, pressure sources and flow meters (outside fluid_steps_seconds)
-      // (the implicit Windkessels' response solves, once per time step size, apart)
-      double circulation[2] = {times.circulation - times.windkessel_responses, times.windkessel_responses};
+      // Windkessels, pressure sources and flow meters (outside
+      // fluid_steps_seconds) (the implicit Windkessels' response solves, once
+      // per time step size, apart)
+      double circulation[2] = {times.circulation - times.windkessel_responses,
+                               times.windkessel_responses};
       MPI_Allreduce(MPI_IN_PLACE, circulation, 2, MPI_DOUBLE, MPI_MAX, comm);
-      summary.set("fluid_circulation_seconds_per_step", n_steps ? circulation[0] / n_steps : 0.0);
+      summary.set("fluid_circulation_seconds_per_step",
+                  n_steps ? circulation[0] / n_steps : 0.0);
       if (prm.windkessel_coupling == "implicit" && !windkessels.empty())
         summary.set("fluid_windkessel_response_seconds", circulation[1]);
       // exchanges with messages to another rank per step (the synchronisation
       // points of the ghost exchange; 0 on one rank)
       unsigned long rounds = Layout::message_rounds;
       MPI_Allreduce(MPI_IN_PLACE, &rounds, 1, MPI_UNSIGNED_LONG, MPI_MAX, comm);
-      summary.set("fluid_message_rounds_per_step", n_steps ? double(rounds) / n_steps : 0.0);
+      summary.set("fluid_message_rounds_per_step",
+                  n_steps ? double(rounds) / n_steps : 0.0);
       for (unsigned int src = 0; src < source_models.size(); ++src)
         {
           const std::string key = "source_" + source_models[src].name();
-          summary.set(key + "_Q_mL_per_s_final", source_models[src].flow() / units::mL);
-          summary.set(key + "_p_sampled_mmHg_final", source_pressure[src] / units::mmHg);
+          summary.set(key + "_Q_mL_per_s_final",
+                      source_models[src].flow() / units::mL);
+          summary.set(key + "_p_sampled_mmHg_final",
+                      source_pressure[src] / units::mmHg);
         }
       for (unsigned int w = 0; w < windkessels.size(); ++w)
         {
           const std::string key = "windkessel_" + windkessels[w].region();
-          summary.set(key + "_Q_mL_per_s_final", windkessel_flow[w] / units::mL);
-          summary.set(key + "_p_wk_mmHg_final", windkessels[w].pressure() / units::mmHg);
+          summary.set(key + "_Q_mL_per_s_final",
+                      windkessel_flow[w] / units::mL);
+          summary.set(key + "_p_wk_mmHg_final",
+                      windkessels[w].pressure() / units::mmHg);
         }
     }
 

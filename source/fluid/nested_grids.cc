@@ -18,23 +18,30 @@ namespace ifed
   {
     namespace
     {
-      /** The coarse face index of @p x along a direction (InputError unless @p x is on a face). */
+      /** The coarse face index of @p x along a direction (InputError unless @p
+       * x is on a face). */
       int
-      face_index(const double x, const double lower, const double h, const std::string &name)
+      face_index(const double       x,
+                 const double       lower,
+                 const double       h,
+                 const std::string &name)
       {
         const double s = (x - lower) / h;
         const int    i = int(std::lround(s));
         if (std::abs(s - i) > 1e-6)
           {
             std::ostringstream m;
-            m << name << ": " << x << " is not on a face of the coarse grid (h = " << h << "; the nearest are "
-              << lower + std::floor(s) * h << " and " << lower + std::ceil(s) * h << ")";
+            m << name << ": " << x
+              << " is not on a face of the coarse grid (h = " << h
+              << "; the nearest are " << lower + std::floor(s) * h << " and "
+              << lower + std::ceil(s) * h << ")";
             throw InputError(m.str());
           }
         return i;
       }
 
-      /** Each rank's list for each other rank, delivered: result[r] is what rank r sent this one (collective). */
+      /** Each rank's list for each other rank, delivered: result[r] is what
+       * rank r sent this one (collective). */
       std::vector<std::vector<int>>
       exchange_lists(const std::vector<std::vector<int>> &to, MPI_Comm comm)
       {
@@ -47,15 +54,24 @@ namespace ifed
             flat.insert(flat.end(), to[r].begin(), to[r].end());
           }
         std::vector<int> in_counts(n), in_displ(n + 1, 0);
-        MPI_Alltoall(counts.data(), 1, MPI_INT, in_counts.data(), 1, MPI_INT, comm);
+        MPI_Alltoall(
+          counts.data(), 1, MPI_INT, in_counts.data(), 1, MPI_INT, comm);
         for (int r = 0; r < n; ++r)
           in_displ[r + 1] = in_displ[r] + in_counts[r];
         std::vector<int> in(in_displ[n]);
-        MPI_Alltoallv(flat.data(), counts.data(), displ.data(), MPI_INT, in.data(), in_counts.data(), in_displ.data(),
-                      MPI_INT, comm);
+        MPI_Alltoallv(flat.data(),
+                      counts.data(),
+                      displ.data(),
+                      MPI_INT,
+                      in.data(),
+                      in_counts.data(),
+                      in_displ.data(),
+                      MPI_INT,
+                      comm);
         std::vector<std::vector<int>> from(n);
         for (int r = 0; r < n; ++r)
-          from[r].assign(in.begin() + in_displ[r], in.begin() + in_displ[r + 1]);
+          from[r].assign(in.begin() + in_displ[r],
+                         in.begin() + in_displ[r + 1]);
         return from;
       }
 
@@ -77,10 +93,20 @@ namespace ifed
             if (ranks[q] == me)
               continue;
             if (!incoming[q].empty())
-              MPI_Irecv(incoming[q].data(), int(incoming[q].size()), MPI_DOUBLE, ranks[q], tag, comm,
+              MPI_Irecv(incoming[q].data(),
+                        int(incoming[q].size()),
+                        MPI_DOUBLE,
+                        ranks[q],
+                        tag,
+                        comm,
                         &requests.emplace_back());
             if (!outgoing[q].empty())
-              MPI_Isend(outgoing[q].data(), int(outgoing[q].size()), MPI_DOUBLE, ranks[q], tag, comm,
+              MPI_Isend(outgoing[q].data(),
+                        int(outgoing[q].size()),
+                        MPI_DOUBLE,
+                        ranks[q],
+                        tag,
+                        comm,
                         &requests.emplace_back());
           }
         MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
@@ -88,15 +114,19 @@ namespace ifed
     } // namespace
 
     template <int dim>
-    NestedGrids<dim>::NestedGrids(const FluidParameters &parameters, MPI_Comm comm_, std::ostream &log_)
-      : prm(parameters)
-      , comm(comm_)
-      , log(log_)
-      , coarse(parameters, comm_, log_)
-      , ratio(parameters.refinement.ratio)
+    NestedGrids<dim>::NestedGrids(const FluidParameters &parameters,
+                                  MPI_Comm               comm_,
+                                  std::ostream          &log_)
+        : prm(parameters)
+        , comm(comm_)
+        , log(log_)
+        , coarse(parameters, comm_, log_)
+        , ratio(parameters.refinement.ratio)
     {
       if (ratio > 1)
-        fine = std::make_unique<NavierStokes<dim>>(box_parameters(parameters), comm_, log_);
+        fine = std::make_unique<NavierStokes<dim>>(box_parameters(parameters),
+                                                   comm_,
+                                                   log_);
     }
 
     template <int dim>
@@ -108,22 +138,34 @@ namespace ifed
       for (unsigned int d = 0; d < dim; ++d)
         {
           const std::string axis(1, char('x' + d));
-          require(c.refinement.lower[d] >= c.lower[d] - 1e-12 * c.h && c.refinement.upper[d] <= c.upper[d] + 1e-12 * c.h &&
+          require(c.refinement.lower[d] >= c.lower[d] - 1e-12 * c.h &&
+                    c.refinement.upper[d] <= c.upper[d] + 1e-12 * c.h &&
                     c.refinement.upper[d] > c.refinement.lower[d],
-                  where + "/Box lower and Box upper: the box must lie in the domain with upper > lower (in " + axis +
-                    ")");
-          box_begin[d] = face_index(c.refinement.lower[d], c.lower[d], c.h, where + "/Box lower (" + axis + ")");
-          box_end[d]   = face_index(c.refinement.upper[d], c.lower[d], c.h, where + "/Box upper (" + axis + ")");
-          f.cells[d]   = int(ratio) * (box_end[d] - box_begin[d]);
-          f.lower[d]   = c.lower[d] + box_begin[d] * c.h;
-          f.upper[d]   = c.lower[d] + box_end[d] * c.h;
-          const bool at_lower = box_begin[d] == 0, at_upper = box_end[d] == c.cells[d];
+                  where +
+                    "/Box lower and Box upper: the box must lie in the domain "
+                    "with upper > lower (in " +
+                    axis + ")");
+          box_begin[d]        = face_index(c.refinement.lower[d],
+                                    c.lower[d],
+                                    c.h,
+                                    where + "/Box lower (" + axis + ")");
+          box_end[d]          = face_index(c.refinement.upper[d],
+                                  c.lower[d],
+                                  c.h,
+                                  where + "/Box upper (" + axis + ")");
+          f.cells[d]          = int(ratio) * (box_end[d] - box_begin[d]);
+          f.lower[d]          = c.lower[d] + box_begin[d] * c.h;
+          f.upper[d]          = c.lower[d] + box_end[d] * c.h;
+          const bool at_lower = box_begin[d] == 0,
+                     at_upper = box_end[d] == c.cells[d];
           if (c.periodic[d])
             {
               spans[d] = at_lower && at_upper;
-              require(spans[d] || (box_begin[d] >= 2 && box_end[d] <= c.cells[d] - 2),
+              require(spans[d] ||
+                        (box_begin[d] >= 2 && box_end[d] <= c.cells[d] - 2),
                       where + ": in the periodic direction " + axis +
-                        " the box spans the domain or keeps 2 coarse cells from its ends");
+                        " the box spans the domain or keeps 2 coarse cells "
+                        "from its ends");
               if (spans[d])
                 continue;
             }
@@ -133,11 +175,14 @@ namespace ifed
               if (hi ? at_upper : at_lower)
                 {
                   require(c.side_type[side] == "wall",
-                          where + ": the box reaches the " + c.side_type[side] + " side " + side_name(side) +
+                          where + ": the box reaches the " + c.side_type[side] +
+                            " side " + side_name(side) +
                             "; keep it inside the domain or at walls");
                   for (const auto &r : c.regions)
-                    require(r.side != side, where + ": the box reaches side " + std::string(side_name(side)) +
-                                              ", which has the open region <" + r.name + ">");
+                    require(r.side != side,
+                            where + ": the box reaches side " +
+                              std::string(side_name(side)) +
+                              ", which has the open region <" + r.name + ">");
                   on_wall[side] = true;
                 }
               else
@@ -148,19 +193,27 @@ namespace ifed
                 }
             }
         }
-      require(std::find(nested.begin(), nested.end(), true) != nested.end(),
-              where + ": the box is the whole domain; refine with Fluid/Cells instead");
+      require(
+        std::find(nested.begin(), nested.end(), true) != nested.end(),
+        where +
+          ": the box is the whole domain; refine with Fluid/Cells instead");
       f.h = c.h / ratio;
       for (unsigned int d = 0; d < dim; ++d)
         f.periodic[d] = spans[d];
-      require(trim(c.source).empty(), where + ": a Fluid/Source (divergence) with a refined box is not supported "
-                                              "(the box's inflow must balance)");
+      require(
+        trim(c.source).empty(),
+        where +
+          ": a Fluid/Source (divergence) with a refined box is not supported "
+          "(the box's inflow must balance)");
       for (const auto &s : c.pressure_sources)
         {
           bool apart = false;
           for (unsigned int d = 0; d < dim; ++d)
-            apart = apart || s.centre[d] + s.radius <= f.lower[d] || s.centre[d] - s.radius >= f.upper[d];
-          require(apart, where + ": the pressure source <" + s.name + "> reaches into the refined box");
+            apart = apart || s.centre[d] + s.radius <= f.lower[d] ||
+                    s.centre[d] - s.radius >= f.upper[d];
+          require(apart,
+                  where + ": the pressure source <" + s.name +
+                    "> reaches into the refined box");
         }
       f.regions.clear();
       f.windkessels.clear();
@@ -175,7 +228,8 @@ namespace ifed
         {
           bool inside = true;
           for (unsigned int d = 0; d < dim; ++d)
-            inside = inside && c.probes[q][d] > f.lower[d] && c.probes[q][d] < f.upper[d];
+            inside = inside && c.probes[q][d] > f.lower[d] &&
+                     c.probes[q][d] < f.upper[d];
           if (inside)
             {
               f.probes.push_back(c.probes[q]);
@@ -203,20 +257,27 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         for (unsigned int side = 0; side < 2 * dim; ++side)
           provided[c][side] = nested[side] || (on_wall[side] && side / 2 == c);
-      fine->set_boundary_provider(provided, [this](double time, unsigned int c, unsigned int side,
-                                                 std::vector<double> &plane) {
-        if (planes_new.empty())
-          return;
-        for (std::size_t s = 0; s < plane_slots.size(); ++s)
-          if (plane_slots[s][0] == c && plane_slots[s][1] == side)
-            {
-              AssertThrow(plane.size() == planes_new[s].size(), dealii::ExcInternalError());
-              const double theta = t_new > t_old ? (time - t_old) / (t_new - t_old) : 1.0;
-              for (std::size_t m = 0; m < plane.size(); ++m)
-                plane[m] = (1 - theta) * planes_old[s][m] + theta * planes_new[s][m];
-              return;
-            }
-      });
+      fine->set_boundary_provider(
+        provided,
+        [this](double               time,
+               unsigned int         c,
+               unsigned int         side,
+               std::vector<double> &plane) {
+          if (planes_new.empty())
+            return;
+          for (std::size_t s = 0; s < plane_slots.size(); ++s)
+            if (plane_slots[s][0] == c && plane_slots[s][1] == side)
+              {
+                AssertThrow(plane.size() == planes_new[s].size(),
+                            dealii::ExcInternalError());
+                const double theta =
+                  t_new > t_old ? (time - t_old) / (t_new - t_old) : 1.0;
+                for (std::size_t m = 0; m < plane.size(); ++m)
+                  plane[m] =
+                    (1 - theta) * planes_old[s][m] + theta * planes_new[s][m];
+                return;
+              }
+        });
       fine->setup();
       setup_restrictions();
       setup_planes();
@@ -229,14 +290,19 @@ namespace ifed
       match_pressure();
       log << "Fluid: refined box " << ratio << "x over coarse cells";
       for (unsigned int d = 0; d < dim; ++d)
-        log << (d ? " x " : " ") << "[" << box_begin[d] << ", " << box_end[d] << ")";
+        log << (d ? " x " : " ") << "[" << box_begin[d] << ", " << box_end[d]
+            << ")";
       log << ", output in " << prm.output_directory << "/level1/\n";
     }
 
     template <int dim>
     typename NestedGrids<dim>::Stencil
-    NestedGrids<dim>::plane_stencil(const unsigned int c, const unsigned int side, const std::array<double, 3> &q,
-                                    SampleIndex &sample_of, std::vector<std::array<double, 3>> &mine) const
+    NestedGrids<dim>::plane_stencil(
+      const unsigned int                  c,
+      const unsigned int                  side,
+      const std::array<double, 3>        &q,
+      SampleIndex                        &sample_of,
+      std::vector<std::array<double, 3>> &mine) const
     {
       // a combination of coarse values of component c at their own positions
       // (one sample per coarse entry of a rank): tangential components
@@ -244,25 +310,27 @@ namespace ifed
       const double       H = prm.h;
       const unsigned int d = side / 2;
       Stencil            st;
-      auto               add = [&](const std::array<std::vector<std::pair<int, double>>, 3> &terms) {
-        for (const auto &[k, wk] : terms[2])
-          for (const auto &[j, wj] : terms[1])
-            for (const auto &[i, wi] : terms[0])
-              {
-                const std::array<int, 3> key{{i, j, k}};
-                auto                     found = sample_of.find(key);
-                if (found == sample_of.end())
-                  {
-                    std::array<double, 3> x{{0, 0, 0}};
-                    for (unsigned int e = 0; e < dim; ++e)
-                      x[e] = prm.lower[e] + (key[e] + (e == c ? 0.0 : 0.5)) * H;
-                    found = sample_of.emplace(key, mine.size()).first;
-                    mine.push_back(x);
-                  }
-                st.sample.push_back(found->second);
-                st.weight.push_back(wi * wj * wk);
-              }
-      };
+      auto               add =
+        [&](const std::array<std::vector<std::pair<int, double>>, 3> &terms) {
+          for (const auto &[k, wk] : terms[2])
+            for (const auto &[j, wj] : terms[1])
+              for (const auto &[i, wi] : terms[0])
+                {
+                  const std::array<int, 3> key{{i, j, k}};
+                  auto                     found = sample_of.find(key);
+                  if (found == sample_of.end())
+                    {
+                      std::array<double, 3> x{{0, 0, 0}};
+                      for (unsigned int e = 0; e < dim; ++e)
+                        x[e] =
+                          prm.lower[e] + (key[e] + (e == c ? 0.0 : 0.5)) * H;
+                      found = sample_of.emplace(key, mine.size()).first;
+                      mine.push_back(x);
+                    }
+                  st.sample.push_back(found->second);
+                  st.weight.push_back(wi * wj * wk);
+                }
+        };
       // per direction: coarse indices of component c and weights
       std::array<std::vector<std::pair<int, double>>, 3> along;
       for (unsigned int e = 0; e < 3; ++e)
@@ -274,13 +342,17 @@ namespace ifed
           // the box, on either side alike
           for (unsigned int e = 0; e < dim; ++e)
             {
-              const double x  = (q[e] - prm.lower[e]) / H - (e == c ? 0.0 : 0.5);
-              const int    i0 = e != d ? int(std::lround(x)) : int(std::lround(x + 0.5)) - (side % 2 ? 1 : 0);
+              const double x = (q[e] - prm.lower[e]) / H - (e == c ? 0.0 : 0.5);
+              const int    i0 = e != d
+                                  ? int(std::lround(x))
+                                  : int(std::lround(x + 0.5)) - (side % 2 ? 1 : 0);
               const double t  = x - i0;
               if (std::abs(t) < 1e-9)
                 along[e] = {{i0, 1.0}};
               else
-                along[e] = {{i0 - 1, 0.5 * t * (t - 1)}, {i0, 1 - t * t}, {i0 + 1, 0.5 * t * (t + 1)}};
+                along[e] = {{i0 - 1, 0.5 * t * (t - 1)},
+                            {i0, 1 - t * t},
+                            {i0 + 1, 0.5 * t * (t + 1)}};
             }
           add(along);
           return st;
@@ -294,7 +366,9 @@ namespace ifed
       for (unsigned int e = 0; e < dim; ++e)
         if (e != d)
           {
-            J[e]      = std::min(std::max(int(std::floor((q[e] - prm.lower[e]) / H)), box_begin[e]), box_end[e] - 1);
+            J[e] = std::min(std::max(int(std::floor((q[e] - prm.lower[e]) / H)),
+                                     box_begin[e]),
+                            box_end[e] - 1);
             offset[e] = q[e] - (prm.lower[e] + (J[e] + 0.5) * H);
           }
       for (unsigned int e = 0; e < dim; ++e)
@@ -305,12 +379,14 @@ namespace ifed
           if (e == d)
             continue;
           const bool below = coarse.layout().periodic[e] || J[e] > 0;
-          const bool above = coarse.layout().periodic[e] || J[e] + 1 < coarse.layout().n[e];
+          const bool above =
+            coarse.layout().periodic[e] || J[e] + 1 < coarse.layout().n[e];
           if (!below && !above)
             continue;
           const double slope = offset[e] / ((below && above) ? 2 * H : H);
           auto         terms = along;
-          terms[e]           = {{above ? J[e] + 1 : J[e], slope}, {below ? J[e] - 1 : J[e], -slope}};
+          terms[e]           = {{above ? J[e] + 1 : J[e], slope},
+                                {below ? J[e] - 1 : J[e], -slope}};
           add(terms);
         }
       return st;
@@ -337,7 +413,8 @@ namespace ifed
               plane_slots.push_back({{c, side}});
               std::vector<Stencil> stencils;
               for (const auto &q : fine->boundary_points(c, side))
-                stencils.push_back(plane_stencil(c, side, q, sample_of[c], mine[c]));
+                stencils.push_back(
+                  plane_stencil(c, side, q, sample_of[c], mine[c]));
               // which entries are this rank's faces (for the net flux)
               std::vector<bool> owned;
               if (c == d && !stencils.empty())
@@ -345,8 +422,9 @@ namespace ifed
                   for (int ia = 0; ia < Fl.ext[a]; ++ia)
                     {
                       const int i = Fl.lo[a] + ia, j = Fl.lo[b] + ib;
-                      owned.push_back(i >= Fl.begin[a] && i < Fl.end[a] &&
-                                      (b >= dim || (j >= Fl.begin[b] && j < Fl.end[b])));
+                      owned.push_back(
+                        i >= Fl.begin[a] && i < Fl.end[a] &&
+                        (b >= dim || (j >= Fl.begin[b] && j < Fl.end[b])));
                     }
               plane_owned.push_back(std::move(owned));
               plane_stencils.push_back(std::move(stencils));
@@ -356,13 +434,16 @@ namespace ifed
       nested_area = 0;
       for (std::size_t s = 0; s < plane_slots.size(); ++s)
         if (nested[plane_slots[s][1]])
-          nested_area += std::count(plane_owned[s].begin(), plane_owned[s].end(), true);
-      nested_area = dealii::Utilities::MPI::sum(nested_area, comm) * std::pow(fine->cell_size(), dim - 1);
+          nested_area +=
+            std::count(plane_owned[s].begin(), plane_owned[s].end(), true);
+      nested_area = dealii::Utilities::MPI::sum(nested_area, comm) *
+                    std::pow(fine->cell_size(), dim - 1);
     }
 
     template <int dim>
     void
-    NestedGrids<dim>::route_samples(const std::array<std::vector<std::array<double, 3>>, 3> &mine)
+    NestedGrids<dim>::route_samples(
+      const std::array<std::vector<std::array<double, 3>>, 3> &mine)
     {
       // every rank's samples once (setup only), each rank picks those it
       // owns and tells their ranks which of their samples it computes
@@ -373,14 +454,20 @@ namespace ifed
       std::vector<bool> talks(n_ranks, false);
       for (unsigned int c = 0; c < dim; ++c)
         {
-          n_samples[c]     = mine[c].size();
-          const int count  = int(mine[c].size() * 3);
+          n_samples[c]           = mine[c].size();
+          const int        count = int(mine[c].size() * 3);
           std::vector<int> counts(n_ranks), displ(n_ranks + 1, 0);
           MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
           for (int r = 0; r < n_ranks; ++r)
             displ[r + 1] = displ[r] + counts[r];
           std::vector<std::array<double, 3>> all(displ[n_ranks] / 3);
-          MPI_Allgatherv(mine[c].data(), count, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE,
+          MPI_Allgatherv(mine[c].data(),
+                         count,
+                         MPI_DOUBLE,
+                         all.data(),
+                         counts.data(),
+                         displ.data(),
+                         MPI_DOUBLE,
                          comm);
           std::vector<std::vector<int>> owned(n_ranks);
           for (int r = 0; r < n_ranks; ++r)
@@ -404,15 +491,18 @@ namespace ifed
 
     template <int dim>
     void
-    NestedGrids<dim>::sample_planes(std::vector<std::vector<double>> &planes) const
+    NestedGrids<dim>::sample_planes(
+      std::vector<std::vector<double>> &planes) const
     {
-      // the owners compute the samples and send them to the ranks that need them
-      const int                          me = dealii::Utilities::MPI::this_mpi_process(comm);
-      const auto                        &route = sample_route;
+      // the owners compute the samples and send them to the ranks that need
+      // them
+      const int   me    = dealii::Utilities::MPI::this_mpi_process(comm);
+      const auto &route = sample_route;
       std::array<std::vector<double>, 3> samples;
       for (unsigned int c = 0; c < dim; ++c)
         samples[c].assign(n_samples[c], 0.0);
-      std::vector<std::vector<double>> incoming(route.ranks.size()), outgoing(route.ranks.size());
+      std::vector<std::vector<double>> incoming(route.ranks.size()),
+        outgoing(route.ranks.size());
       for (std::size_t q = 0; q < route.ranks.size(); ++q)
         {
           const int   rank = route.ranks[q];
@@ -426,7 +516,9 @@ namespace ifed
           std::size_t first = 0;
           for (unsigned int c = 0; c < dim; ++c)
             {
-              coarse.add_owned_values(int(c), route.evaluate[rank][c], outgoing[q].data() + first);
+              coarse.add_owned_values(int(c),
+                                      route.evaluate[rank][c],
+                                      outgoing[q].data() + first);
               first += route.evaluate[rank][c].size();
             }
           if (rank != me)
@@ -435,9 +527,10 @@ namespace ifed
       exchange_values(route.ranks, me, 71, outgoing, incoming, comm);
       for (std::size_t q = 0; q < route.ranks.size(); ++q)
         {
-          const int                  rank   = route.ranks[q];
-          const std::vector<double> &values = rank == me ? outgoing[q] : incoming[q];
-          std::size_t                m      = 0;
+          const int                  rank = route.ranks[q];
+          const std::vector<double> &values =
+            rank == me ? outgoing[q] : incoming[q];
+          std::size_t m = 0;
           for (unsigned int c = 0; c < dim; ++c)
             for (const auto target : route.receive[rank][c])
               samples[c][target] = values[m++];
@@ -467,7 +560,8 @@ namespace ifed
       // nested sides
       flux = dealii::Utilities::MPI::sum(flux, comm);
       for (std::size_t s = 0; s < plane_slots.size(); ++s)
-        if (nested[plane_slots[s][1]] && plane_slots[s][0] == plane_slots[s][1] / 2)
+        if (nested[plane_slots[s][1]] &&
+            plane_slots[s][0] == plane_slots[s][1] / 2)
           {
             const double outward = plane_slots[s][1] % 2 ? 1.0 : -1.0;
             for (auto &v : planes[s])
@@ -477,16 +571,18 @@ namespace ifed
 
     template <int dim>
     void
-    NestedGrids<dim>::restrict_velocity(const std::array<std::vector<double>, 3> &from,
-                                        std::array<std::vector<double>, 3>       &to) const
+    NestedGrids<dim>::restrict_velocity(
+      const std::array<std::vector<double>, 3> &from,
+      std::array<std::vector<double>, 3>       &to) const
     {
       restrict_to_coarse(from, to, false);
     }
 
     template <int dim>
     void
-    NestedGrids<dim>::restrict_force(const std::array<std::vector<double>, 3> &from,
-                                     std::array<std::vector<double>, 3>       &to) const
+    NestedGrids<dim>::restrict_force(
+      const std::array<std::vector<double>, 3> &from,
+      std::array<std::vector<double>, 3>       &to) const
     {
       for (unsigned int c = 0; c < dim; ++c)
         std::fill(to[c].begin(), to[c].end(), 0.0);
@@ -495,7 +591,8 @@ namespace ifed
 
     template <int dim>
     typename NestedGrids<dim>::RestrictionRoute
-    NestedGrids<dim>::restriction_route(const unsigned int c, const bool force) const
+    NestedGrids<dim>::restriction_route(const unsigned int c,
+                                        const bool         force) const
     {
       // velocity (a flux): the coarse faces inside the box, each the mean of
       // the fine faces on it; force (a density): every coarse face of the
@@ -503,7 +600,7 @@ namespace ifed
       // the component
       RestrictionRoute route;
       Index3          &first = route.first, &extent = route.extent;
-      first                  = box_begin;
+      first = box_begin;
       for (unsigned int d = 0; d < dim; ++d)
         extent[d] = box_end[d] - box_begin[d];
       if (!spans[c])
@@ -515,21 +612,29 @@ namespace ifed
       const Layout &Cl = coarse.layout();
       Index3        b, e;
       Cl.owned_range(int(c), b, e);
-      for (int k = std::max(b[2], first[2]); k < std::min(e[2], first[2] + extent[2]); ++k)
-        for (int j = std::max(b[1], first[1]); j < std::min(e[1], first[1] + extent[1]); ++j)
-          for (int i = std::max(b[0], first[0]); i < std::min(e[0], first[0] + extent[0]); ++i)
+      for (int k = std::max(b[2], first[2]);
+           k < std::min(e[2], first[2] + extent[2]);
+           ++k)
+        for (int j = std::max(b[1], first[1]);
+             j < std::min(e[1], first[1] + extent[1]);
+             ++j)
+          for (int i = std::max(b[0], first[0]);
+               i < std::min(e[0], first[0] + extent[0]);
+               ++i)
             route.region.push_back(Cl.index(i, j, k));
       return route;
     }
 
     template <int dim>
     std::array<std::vector<int>, 3>
-    NestedGrids<dim>::route_partial_sums(const unsigned int c, const bool force, RestrictionRoute &route) const
+    NestedGrids<dim>::route_partial_sums(const unsigned int c,
+                                         const bool         force,
+                                         RestrictionRoute  &route) const
     {
-      const Layout &Fl = fine->layout();
-      const int     r  = int(ratio);
+      const Layout &Fl    = fine->layout();
+      const int     r     = int(ratio);
       const Index3 &first = route.first, &extent = route.extent;
-      Index3 b, e;
+      Index3        b, e;
       Fl.owned_range(int(c), b, e);
       // per direction: each owned fine index's coarse face (and along c the
       // next one, the hat's other end; -1 outside), the faces touched
@@ -554,7 +659,8 @@ namespace ifed
                 touched[d].push_back(up[d].back());
             }
           std::sort(touched[d].begin(), touched[d].end());
-          touched[d].erase(std::unique(touched[d].begin(), touched[d].end()), touched[d].end());
+          touched[d].erase(std::unique(touched[d].begin(), touched[d].end()),
+                           touched[d].end());
         }
       // the partial sums: the tensor product of the touched faces
       std::array<std::size_t, 3> stride{{1, 1, 1}};
@@ -577,17 +683,19 @@ namespace ifed
 
     template <int dim>
     void
-    NestedGrids<dim>::route_to_owners(const unsigned int                     c,
-                                      const std::array<std::vector<int>, 3> &touched,
-                                      RestrictionRoute                      &route) const
+    NestedGrids<dim>::route_to_owners(
+      const unsigned int                     c,
+      const std::array<std::vector<int>, 3> &touched,
+      RestrictionRoute                      &route) const
     {
       const Layout                    &Cl     = coarse.layout();
       const Index3                    &first  = route.first;
-      const std::array<std::size_t, 3> stride = {{1, touched[0].size(), touched[0].size() * touched[1].size()}};
+      const std::array<std::size_t, 3> stride = {
+        {1, touched[0].size(), touched[0].size() * touched[1].size()}};
       // each rank's share of them: the faces it owns (boxes() is indexed by
       // the rank in comm: the layouts' Cartesian communicators keep the ranks)
-      const auto         boxes   = Cl.boxes();
-      const int          n_ranks = int(boxes.size());
+      const auto                    boxes   = Cl.boxes();
+      const int                     n_ranks = int(boxes.size());
       std::vector<std::vector<int>> triples(n_ranks);
       route.send_from.resize(n_ranks);
       for (int q = 0; q < n_ranks; ++q)
@@ -598,15 +706,19 @@ namespace ifed
           std::array<std::vector<std::size_t>, 3> mine;
           for (unsigned int d = 0; d < 3; ++d)
             for (std::size_t p = 0; p < touched[d].size(); ++p)
-              if (first[d] + touched[d][p] >= qb[d] && first[d] + touched[d][p] < qe[d])
+              if (first[d] + touched[d][p] >= qb[d] &&
+                  first[d] + touched[d][p] < qe[d])
                 mine[d].push_back(p);
           for (const auto k : mine[2])
             for (const auto j : mine[1])
               for (const auto i : mine[0])
                 {
-                  route.send_from[q].push_back(i + j * stride[1] + k * stride[2]);
-                  triples[q].insert(triples[q].end(), {first[0] + touched[0][i], first[1] + touched[1][j],
-                                                       first[2] + touched[2][k]});
+                  route.send_from[q].push_back(i + j * stride[1] +
+                                               k * stride[2]);
+                  triples[q].insert(triples[q].end(),
+                                    {first[0] + touched[0][i],
+                                     first[1] + touched[1][j],
+                                     first[2] + touched[2][k]});
                 }
         }
       const auto in = exchange_lists(triples, comm);
@@ -614,7 +726,8 @@ namespace ifed
       for (int q = 0; q < n_ranks; ++q)
         {
           for (std::size_t m = 0; m < in[q].size(); m += 3)
-            route.add_to[q].push_back(Cl.index(in[q][m], in[q][m + 1], in[q][m + 2]));
+            route.add_to[q].push_back(
+              Cl.index(in[q][m], in[q][m + 1], in[q][m + 2]));
           if (!route.send_from[q].empty() || !route.add_to[q].empty())
             route.ranks.push_back(q);
         }
@@ -631,17 +744,19 @@ namespace ifed
 
     template <int dim>
     void
-    NestedGrids<dim>::restrict_to_coarse(const std::array<std::vector<double>, 3> &from,
-                                         std::array<std::vector<double>, 3>       &to,
-                                         const bool                                force) const
+    NestedGrids<dim>::restrict_to_coarse(
+      const std::array<std::vector<double>, 3> &from,
+      std::array<std::vector<double>, 3>       &to,
+      const bool                                force) const
     {
       // the partial sums of this rank's fine faces (velocity: the mean of the
       // fine faces on a coarse face; force: the hat weights, total kept),
       // added into the owners' coarse faces in rank order
-      const Layout &Fl     = fine->layout();
-      const int     r      = int(ratio);
-      const int     me     = dealii::Utilities::MPI::this_mpi_process(comm);
-      const double  across = std::pow(double(r), -(double(dim) - 1)) / (force ? r * r : 1);
+      const Layout &Fl = fine->layout();
+      const int     r  = int(ratio);
+      const int     me = dealii::Utilities::MPI::this_mpi_process(comm);
+      const double  across =
+        std::pow(double(r), -(double(dim) - 1)) / (force ? r * r : 1);
       for (unsigned int c = 0; c < dim; ++c)
         {
           const RestrictionRoute &route = routes[force][c];
@@ -649,7 +764,10 @@ namespace ifed
           Index3                  b, e;
           Fl.owned_range(int(c), b, e);
           const auto &slot = route.slot, &slot_up = route.slot_up;
-          auto        add  = [&](const long sx, const long sy, const long sz, const double value) {
+          auto        add = [&](const long   sx,
+                         const long   sy,
+                         const long   sz,
+                         const double value) {
             if (sx >= 0 && sy >= 0 && sz >= 0)
               sums[std::size_t(sx + sy + sz)] += value;
           };
@@ -662,10 +780,17 @@ namespace ifed
                   if (!force && m != 0)
                     continue;
                   const double v = from[c][Fl.index(i, j, k)] * across;
-                  // force: the hat (r - m) / r of the fine face's offset m from coarse face ci
-                  add(slot[0][l[0]], slot[1][l[1]], slot[2][l[2]], force ? v * (r - m) : v);
+                  // force: the hat (r - m) / r of the fine face's offset m from
+                  // coarse face ci
+                  add(slot[0][l[0]],
+                      slot[1][l[1]],
+                      slot[2][l[2]],
+                      force ? v * (r - m) : v);
                   if (force && m > 0)
-                    add(slot_up[0][l[0]], slot_up[1][l[1]], slot_up[2][l[2]], v * m);
+                    add(slot_up[0][l[0]],
+                        slot_up[1][l[1]],
+                        slot_up[2][l[2]],
+                        v * m);
                 }
           const std::size_t                n = route.ranks.size();
           std::vector<std::vector<double>> incoming(n), outgoing(n);
@@ -678,7 +803,12 @@ namespace ifed
               for (const auto p : route.send_from[rank])
                 outgoing[q].push_back(sums[p]);
             }
-          exchange_values(route.ranks, me, 61 + int(c) + (force ? 3 : 0), outgoing, incoming, comm);
+          exchange_values(route.ranks,
+                          me,
+                          61 + int(c) + (force ? 3 : 0),
+                          outgoing,
+                          incoming,
+                          comm);
           for (const auto entry : route.region)
             to[c][entry] = 0;
           for (std::size_t q = 0; q < n; ++q)
@@ -686,7 +816,8 @@ namespace ifed
               const int   rank    = route.ranks[q];
               const auto &targets = route.add_to[rank];
               for (std::size_t m = 0; m < targets.size(); ++m)
-                to[c][targets[m]] += rank == me ? sums[route.send_from[me][m]] : incoming[q][m];
+                to[c][targets[m]] +=
+                  rank == me ? sums[route.send_from[me][m]] : incoming[q][m];
             }
         }
     }
@@ -695,15 +826,18 @@ namespace ifed
     void
     NestedGrids<dim>::record_force_error()
     {
-      // the total force on each grid (it must be the same) and the box's sum of |f|
+      // the total force on each grid (it must be the same) and the box's sum of
+      // |f|
       std::vector<double> sums(3 * dim, 0.0);
       for (unsigned int c = 0; c < dim; ++c)
         for (int grid = 0; grid < 2; ++grid)
           {
-            const Layout              &L = grid ? fine->layout() : coarse.layout();
-            const std::vector<double> &f = grid ? fine->body_force()[c] : coarse.body_force()[c];
-            const double               volume = std::pow(grid ? fine->cell_size() : coarse.cell_size(), dim);
-            Index3                     b, e;
+            const Layout &L = grid ? fine->layout() : coarse.layout();
+            const std::vector<double> &f =
+              grid ? fine->body_force()[c] : coarse.body_force()[c];
+            const double volume =
+              std::pow(grid ? fine->cell_size() : coarse.cell_size(), dim);
+            Index3 b, e;
             L.owned_range(int(c), b, e);
             double total = 0, magnitude = 0;
             for (int k = b[2]; k < e[2]; ++k)
@@ -720,10 +854,13 @@ namespace ifed
             if (grid)
               sums[3 * c + 2] = magnitude * volume;
           }
-      MPI_Allreduce(MPI_IN_PLACE, sums.data(), int(sums.size()), MPI_DOUBLE, MPI_SUM, comm);
+      MPI_Allreduce(
+        MPI_IN_PLACE, sums.data(), int(sums.size()), MPI_DOUBLE, MPI_SUM, comm);
       for (unsigned int c = 0; c < dim; ++c)
         if (sums[3 * c + 2] > 0)
-          max_force_error = std::max(max_force_error, std::abs(sums[3 * c] - sums[3 * c + 1]) / sums[3 * c + 2]);
+          max_force_error =
+            std::max(max_force_error,
+                     std::abs(sums[3 * c] - sums[3 * c + 1]) / sums[3 * c + 2]);
     }
 
     template <int dim>
@@ -732,19 +869,25 @@ namespace ifed
     {
       // sums and counts of the coarse and the fine pressure in the coarse
       // cells of the box next to its nested sides
-      const int r = int(ratio);
+      const int r                 = int(ratio);
       auto      along_nested_side = [&](const Index3 &ci) {
         for (unsigned int d = 0; d < dim; ++d)
-          if ((nested[2 * d] && ci[d] == box_begin[d]) || (nested[2 * d + 1] && ci[d] == box_end[d] - 1))
+          if ((nested[2 * d] && ci[d] == box_begin[d]) ||
+              (nested[2 * d + 1] && ci[d] == box_end[d] - 1))
             return true;
         return false;
       };
       double sums[4] = {0, 0, 0, 0};
       Index3 b, e;
       coarse.layout().owned_range(-1, b, e);
-      for (int k = std::max(b[2], box_begin[2]); k < std::min(e[2], box_end[2]); ++k)
-        for (int j = std::max(b[1], box_begin[1]); j < std::min(e[1], box_end[1]); ++j)
-          for (int i = std::max(b[0], box_begin[0]); i < std::min(e[0], box_end[0]); ++i)
+      for (int k = std::max(b[2], box_begin[2]); k < std::min(e[2], box_end[2]);
+           ++k)
+        for (int j = std::max(b[1], box_begin[1]);
+             j < std::min(e[1], box_end[1]);
+             ++j)
+          for (int i = std::max(b[0], box_begin[0]);
+               i < std::min(e[0], box_end[0]);
+               ++i)
             if (along_nested_side({{i, j, k}}))
               {
                 sums[0] += coarse.state().p[coarse.layout().index(i, j, k)];
@@ -755,7 +898,8 @@ namespace ifed
         for (int j = b[1]; j < e[1]; ++j)
           for (int i = b[0]; i < e[0]; ++i)
             {
-              const Index3 ci{{box_begin[0] + i / r, dim > 1 ? box_begin[1] + j / r : 0,
+              const Index3 ci{{box_begin[0] + i / r,
+                               dim > 1 ? box_begin[1] + j / r : 0,
                                dim > 2 ? box_begin[2] + k / r : 0}};
               if (along_nested_side(ci))
                 {
@@ -777,11 +921,14 @@ namespace ifed
           if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
             {
               std::error_code error;
-              std::filesystem::create_directories(prm.output_directory + "/level1", error);
+              std::filesystem::create_directories(prm.output_directory +
+                                                    "/level1",
+                                                  error);
               ok = error ? 0 : 1;
             }
           require(dealii::Utilities::MPI::min(ok, comm) == 1,
-                  "Output directory: cannot create <" + prm.output_directory + "/level1> for the refined box");
+                  "Output directory: cannot create <" + prm.output_directory +
+                    "/level1> for the refined box");
         }
       coarse.start_run(write_files);
       if (fine)
@@ -853,12 +1000,16 @@ namespace ifed
       fine->fill_summary(box);
       summary.add_prefixed(box, "level1_");
       summary.set("refinement_ratio", double(ratio));
-      // |total force on the coarse grid - the box's| / the box's sum of |f|, largest over the steps
+      // |total force on the coarse grid - the box's| / the box's sum of |f|,
+      // largest over the steps
       summary.set("refinement_force_error_max", max_force_error);
       // the transfers between the grids (restrictions, side samples, the
       // pressure match; the coarse velocity's update included), max over ranks
       summary.set("refinement_transfer_seconds_per_step",
-                  n_advances ? dealii::Utilities::MPI::max(transfer_seconds, comm) / n_advances : 0.0);
+                  n_advances
+                    ? dealii::Utilities::MPI::max(transfer_seconds, comm) /
+                        n_advances
+                    : 0.0);
     }
 
     template <int dim>

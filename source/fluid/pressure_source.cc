@@ -7,16 +7,22 @@ namespace ifed
 {
   namespace fluid
   {
-    PressureSource::PressureSource(const std::string &name, const std::array<double, 3> &centre, const double radius,
-                                   const double R, const double L, const double p_source, const double Q0)
-      : source_name(name)
-      , X(centre)
-      , eps(radius)
-      , R(R)
-      , L(L)
-      , p_source(p_source)
-      , Q(Q0)
-    {}
+    PressureSource::PressureSource(const std::string           &name,
+                                   const std::array<double, 3> &centre,
+                                   const double                 radius,
+                                   const double                 R,
+                                   const double                 L,
+                                   const double                 p_source,
+                                   const double                 Q0)
+        : source_name(name)
+        , X(centre)
+        , eps(radius)
+        , R(R)
+        , L(L)
+        , p_source(p_source)
+        , Q(Q0)
+    {
+    }
 
     void
     PressureSource::advance(const double dt, const double p_sampled)
@@ -25,7 +31,8 @@ namespace ifed
     }
 
     double
-    PressureSource::weight(const std::array<double, 3> &x, const unsigned int dim) const
+    PressureSource::weight(const std::array<double, 3> &x,
+                           const unsigned int           dim) const
     {
       const double pi = 3.14159265358979323846;
       double       w  = 1;

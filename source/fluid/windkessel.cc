@@ -8,18 +8,23 @@ namespace ifed
 {
   namespace fluid
   {
-    Windkessel::Windkessel(const std::string &region, const double R_c, const double R_p, const double C,
-                           const double p0)
-      : region_name(region)
-      , R_c(R_c)
-      , R_p(R_p)
-      , C(C)
-      , p(p0)
-    {}
+    Windkessel::Windkessel(const std::string &region,
+                           const double       R_c,
+                           const double       R_p,
+                           const double       C,
+                           const double       p0)
+        : region_name(region)
+        , R_c(R_c)
+        , R_p(R_p)
+        , C(C)
+        , p(p0)
+    {
+    }
 
     namespace
     {
-      /** (a - 1) tau / dt with a = exp(-dt / tau), by expm1 without cancellation when dt << tau. */
+      /** (a - 1) tau / dt with a = exp(-dt / tau), by expm1 without
+       * cancellation when dt << tau. */
       double
       relaxation_factor(const double x)
       {
@@ -34,7 +39,8 @@ namespace ifed
       // + (p0 - g0 + k tau) exp(-s/tau)
       const double x   = dt / (R_p * C);
       const double phi = relaxation_factor(x);
-      p                = R_p * Q_new + (p - R_p * Q_old) * std::exp(-x) + R_p * (Q_new - Q_old) * phi;
+      p                = R_p * Q_new + (p - R_p * Q_old) * std::exp(-x) +
+          R_p * (Q_new - Q_old) * phi;
     }
 
     double

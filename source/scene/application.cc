@@ -1,6 +1,7 @@
 // ifed-heart: command line, scene set-up and dispatch to the components.
-#include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/exceptions.h>
+
+#include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
@@ -10,27 +11,28 @@
 #include <ifed/base/exceptions.h>
 #include <ifed/base/strings.h>
 #include <ifed/base/summary.h>
-#include <ifed/scene/checkpoint.h>
 #include <ifed/scene/application.h>
+#include <ifed/scene/checkpoint.h>
 #include <ifed/scene/component.h>
 #include <ifed/structure/structure_parameters.h>
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cctype>
-#include <cstdlib>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+
+#include <sys/stat.h>
 
 namespace ifed
 {
   namespace
   {
-    const char *version = "ifed-heart 0.1 (deal.II " DEAL_II_PACKAGE_VERSION ")";
+    const char *version =
+      "ifed-heart 0.1 (deal.II " DEAL_II_PACKAGE_VERSION ")";
 
     /** The message of the exception being handled (inside a catch block). */
     std::string
@@ -60,11 +62,12 @@ namespace ifed
           names += (names.empty() ? "" : "|") + kind.name;
           doc += " " + kind.name + ": " + kind.description + ";";
         }
-      prm.declare_entry("Components",
-                        "structure",
-                        dealii::Patterns::MultipleSelection(names),
-                        "The components this scene builds; nothing else is constructed." + doc +
-                          " The circulation components come in a later release.");
+      prm.declare_entry(
+        "Components",
+        "structure",
+        dealii::Patterns::MultipleSelection(names),
+        "The components this scene builds; nothing else is constructed." + doc +
+          " The circulation components come in a later release.");
       prm.declare_entry("Output directory",
                         "output",
                         dealii::Patterns::Anything(),
@@ -87,39 +90,51 @@ namespace ifed
       prm.declare_entry("Regression pins",
                         "",
                         dealii::Patterns::Anything(),
-                        "Values of the scene's own earlier runs it must keep, in the form of Checks "
-                        "(reported as 'pin' lines after the checks, and failing the run the same way): "
-                        "for quantities without an independent reference, and for small ones that the "
+                        "Values of the scene's own earlier runs it must keep, "
+                        "in the form of Checks "
+                        "(reported as 'pin' lines after the checks, and "
+                        "failing the run the same way): "
+                        "for quantities without an independent reference, and "
+                        "for small ones that the "
                         "golden files' absolute floor of 1e-6 would not see.");
       prm.leave_subsection();
       prm.enter_subsection("Checkpoint");
-      prm.declare_entry("Interval steps",
-                        "0",
-                        dealii::Patterns::Integer(0),
-                        "Write a checkpoint (<Output directory>/checkpoint/) every this many steps; 0: "
-                        "never. 'ifed --resume <Output directory>' continues the run from it, bit for bit "
-                        "as if it had not stopped, on the same number of ranks. Fluid scenes.");
+      prm.declare_entry(
+        "Interval steps",
+        "0",
+        dealii::Patterns::Integer(0),
+        "Write a checkpoint (<Output directory>/checkpoint/) every this many "
+        "steps; 0: "
+        "never. 'ifed --resume <Output directory>' continues the run from it, "
+        "bit for bit "
+        "as if it had not stopped, on the same number of ranks. Fluid scenes.");
       prm.declare_entry("Interval wall seconds",
                         "0",
                         dealii::Patterns::Double(0),
-                        "Also write one whenever this much wall time has passed since the last; 0: never.");
+                        "Also write one whenever this much wall time has "
+                        "passed since the last; 0: never.");
       prm.declare_entry("Stop on signal",
                         "true",
                         dealii::Patterns::Bool(),
-                        "SIGTERM or SIGINT (a batch system's notice, Ctrl-C) finishes the step, writes a "
-                        "checkpoint and stops cleanly (exit status 0, summary.json status 'stopped'), in "
-                        "scenes whose components can checkpoint; false: the signal ends the run at once.");
+                        "SIGTERM or SIGINT (a batch system's notice, Ctrl-C) "
+                        "finishes the step, writes a "
+                        "checkpoint and stops cleanly (exit status 0, "
+                        "summary.json status 'stopped'), in "
+                        "scenes whose components can checkpoint; false: the "
+                        "signal ends the run at once.");
       prm.declare_entry("Kill after step",
                         "0",
                         dealii::Patterns::Integer(0),
-                        "For the restart tests: every rank kills itself (SIGKILL, as kill -9) after this "
+                        "For the restart tests: every rank kills itself "
+                        "(SIGKILL, as kill -9) after this "
                         "step; 0: never. A resumed run ignores it.");
       prm.leave_subsection();
       for (const auto &kind : component_kinds())
         kind.declare(prm, material_ids);
     }
 
-    /** Set by SIGTERM and SIGINT: the scene stops after the step with a checkpoint. */
+    /** Set by SIGTERM and SIGINT: the scene stops after the step with a
+     * checkpoint. */
     volatile std::sig_atomic_t stop_requested = 0;
 
     extern "C" void
@@ -135,7 +150,8 @@ namespace ifed
     std::uint64_t
     scene_fingerprint(dealii::ParameterHandler &prm)
     {
-      const std::string out = prm.get("Output directory"), overwrite = prm.get("Overwrite output");
+      const std::string out       = prm.get("Output directory"),
+                        overwrite = prm.get("Overwrite output");
       prm.enter_subsection("Checkpoint");
       const std::string kill = prm.get("Kill after step");
       prm.set("Kill after step", "0");
@@ -157,14 +173,14 @@ namespace ifed
     directory_of(const std::string &file)
     {
       const auto slash = file.find_last_of('/');
-      return slash == std::string::npos ? std::string(".") :
-                                          file.substr(0, slash);
+      return slash == std::string::npos ? std::string(".")
+                                        : file.substr(0, slash);
     }
 
     void
     make_directory(const std::string &dir)
     {
-      std::string partial;
+      std::string        partial;
       std::istringstream in(dir);
       std::string        piece;
       if (!dir.empty() && dir[0] == '/')
@@ -189,30 +205,37 @@ namespace ifed
      */
     struct SceneText
     {
-      std::string                                      text;
+      std::string                                       text;
       std::vector<std::pair<std::string, unsigned int>> origin;
     };
 
     void
-    flatten(const std::string &file, SceneText &out, const unsigned int depth = 0)
+    flatten(const std::string &file,
+            SceneText         &out,
+            const unsigned int depth = 0)
     {
-      require(depth < 16, "parameter file <" + file + ">: includes nested 16 deep (does a file include itself?)");
+      require(depth < 16,
+              "parameter file <" + file +
+                ">: includes nested 16 deep (does a file include itself?)");
       std::ifstream in(file);
       require(in.good(), "cannot open parameter file <" + file + ">");
-      const std::string::size_type slash  = file.rfind('/');
-      const std::string            folder = slash == std::string::npos ? "" : file.substr(0, slash + 1);
-      std::string                  line;
+      const std::string::size_type slash = file.rfind('/');
+      const std::string            folder =
+        slash == std::string::npos ? "" : file.substr(0, slash + 1);
+      std::string line;
       for (unsigned int n = 1; std::getline(in, line); ++n)
         {
           const std::string t = trim(line.substr(0, line.find('#')));
-          if ((t.rfind("include", 0) == 0 || t.rfind("INCLUDE", 0) == 0) && t.size() > 7 &&
-              std::isspace(static_cast<unsigned char>(t[7])))
+          if ((t.rfind("include", 0) == 0 || t.rfind("INCLUDE", 0) == 0) &&
+              t.size() > 7 && std::isspace(static_cast<unsigned char>(t[7])))
             {
               std::string name = trim(t.substr(7));
               if (!name.empty() && name[0] != '/')
                 name = folder + name;
-              require(std::ifstream(name).good(), "parameter file <" + file + ">, line " + std::to_string(n) +
-                                                    ": cannot open the included file <" + name + ">");
+              require(std::ifstream(name).good(),
+                      "parameter file <" + file + ">, line " +
+                        std::to_string(n) +
+                        ": cannot open the included file <" + name + ">");
               flatten(name, out, depth + 1);
               continue;
             }
@@ -221,7 +244,8 @@ namespace ifed
         }
     }
 
-    /** deal.II's "Line <k> of file <f>" in @p message with the file and line that line came from. */
+    /** deal.II's "Line <k> of file <f>" in @p message with the file and line
+     * that line came from. */
     std::string
     with_origin(std::string message, const SceneText &scene)
     {
@@ -229,7 +253,8 @@ namespace ifed
       const auto        a   = message.find(key);
       if (a == std::string::npos)
         return message;
-      // "Line <k> of file <f>: ..." (deal.II 9.4 leaves the file's bracket open)
+      // "Line <k> of file <f>: ..." (deal.II 9.4 leaves the file's bracket
+      // open)
       const auto b = message.find('>', a);
       const auto f = message.find("of file <", b);
       if (b == std::string::npos || f == std::string::npos)
@@ -237,11 +262,15 @@ namespace ifed
       const auto c = std::min(message.find('>', f), message.find(": ", f));
       if (c == std::string::npos)
         return message;
-      const unsigned long k = std::strtoul(message.substr(a + key.size(), b - a - key.size()).c_str(), nullptr, 10);
+      const unsigned long k =
+        std::strtoul(message.substr(a + key.size(), b - a - key.size()).c_str(),
+                     nullptr,
+                     10);
       if (k == 0 || k > scene.origin.size())
         return message;
       const auto &o = scene.origin[k - 1];
-      return message.substr(0, a) + "Line <" + std::to_string(o.second) + "> of file <" + o.first + ">" +
+      return message.substr(0, a) + "Line <" + std::to_string(o.second) +
+             "> of file <" + o.first + ">" +
              message.substr(message[c] == '>' ? c + 1 : c);
     }
 
@@ -286,8 +315,9 @@ namespace ifed
           while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' '))
             msg.pop_back();
           const auto b = msg.find_first_not_of(" \n");
-          throw InputError("in parameter file <" + file + ">: " +
-                           with_origin(b == std::string::npos ? msg : msg.substr(b), scene));
+          throw InputError(
+            "in parameter file <" + file + ">: " +
+            with_origin(b == std::string::npos ? msg : msg.substr(b), scene));
         }
     }
   } // namespace
@@ -298,8 +328,8 @@ namespace ifed
     dealii::ParameterHandler prm;
     declare_scene_parameters(prm, {0});
     prm.print_parameters(out,
-                         format == "json" ? dealii::ParameterHandler::JSON :
-                                            dealii::ParameterHandler::PRM);
+                         format == "json" ? dealii::ParameterHandler::JSON
+                                          : dealii::ParameterHandler::PRM);
   }
 
   void
@@ -309,22 +339,28 @@ namespace ifed
             bool              &checks_passed,
             const std::string &resume_directory)
   {
-    dealii::Timer              wall;
-    const unsigned int         rank = dealii::Utilities::MPI::this_mpi_process(comm);
-    const unsigned int         n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
+    dealii::Timer      wall;
+    const unsigned int rank    = dealii::Utilities::MPI::this_mpi_process(comm);
+    const unsigned int n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
     dealii::ConditionalOStream log(std::cout, rank == 0);
     dealii::ParameterHandler   prm;
     const bool                 resuming = !resume_directory.empty();
-    // a resumed run reads the parameters its first run wrote, and writes where it did
-    const std::string file = resuming ? resume_directory + "/used_parameters.prm" : scene_file;
-    CheckpointInfo    resumed;
+    // a resumed run reads the parameters its first run wrote, and writes where
+    // it did
+    const std::string file =
+      resuming ? resume_directory + "/used_parameters.prm" : scene_file;
+    CheckpointInfo resumed;
     if (resuming)
       {
         resumed = read_checkpoint_info(resume_directory);
-        require(resumed.ranks == n_ranks, "--resume " + resume_directory + ": the checkpoint was written by " +
-                                            std::to_string(resumed.ranks) + " ranks; resume with mpirun -np " +
-                                            std::to_string(resumed.ranks));
-        require(std::ifstream(file).good(), "--resume " + resume_directory + ": " + file + " is missing");
+        require(resumed.ranks == n_ranks,
+                "--resume " + resume_directory +
+                  ": the checkpoint was written by " +
+                  std::to_string(resumed.ranks) +
+                  " ranks; resume with mpirun -np " +
+                  std::to_string(resumed.ranks));
+        require(std::ifstream(file).good(),
+                "--resume " + resume_directory + ": " + file + " is missing");
       }
     parse_scene(file, prm);
     if (resuming)
@@ -360,8 +396,10 @@ namespace ifed
       }
 
     prm.enter_subsection("Verification");
-    std::vector<Check> checks = parse_checks(prm.get("Checks"), "Verification/Checks");
-    for (Check &c : parse_checks(prm.get("Regression pins"), "Verification/Regression pins"))
+    std::vector<Check> checks =
+      parse_checks(prm.get("Checks"), "Verification/Checks");
+    for (Check &c : parse_checks(prm.get("Regression pins"),
+                                 "Verification/Regression pins"))
       {
         c.pin = true;
         checks.push_back(c);
@@ -371,7 +409,7 @@ namespace ifed
     const std::string              components = prm.get("Components");
     const std::vector<std::string> selected =
       dealii::Utilities::split_string_list(components);
-    Summary           summary;
+    Summary summary;
     summary.set("scene", file.substr(file.find_last_of('/') + 1));
     summary.set("mpi_ranks",
                 double(dealii::Utilities::MPI::n_mpi_processes(comm)));
@@ -390,11 +428,13 @@ namespace ifed
     // a scene after a long structure solve.
     std::vector<std::string> names;
     for (const auto &kind : component_kinds())
-      if (std::find(selected.begin(), selected.end(), kind.name) != selected.end())
+      if (std::find(selected.begin(), selected.end(), kind.name) !=
+          selected.end())
         names.push_back(kind.name);
     check_component_combination(names);
     names = components_to_build(names);
-    const std::string  scene_directory = resuming ? resumed.scene_directory : directory_of(file);
+    const std::string scene_directory =
+      resuming ? resumed.scene_directory : directory_of(file);
     const SceneContext context{comm, &log, out_dir, scene_directory};
     std::vector<std::unique_ptr<Component>> parts;
     for (const auto &kind : component_kinds())
@@ -403,22 +443,30 @@ namespace ifed
 
     // Checkpoints: every component must be able to write one
     prm.enter_subsection("Checkpoint");
-    const unsigned long long interval_steps   = prm.get_integer("Interval steps");
-    const double             interval_seconds = prm.get_double("Interval wall seconds");
-    const unsigned long long kill_after       = resuming ? 0 : prm.get_integer("Kill after step");
-    const bool               stop_on_signal   = prm.get_bool("Stop on signal");
+    const unsigned long long interval_steps = prm.get_integer("Interval steps");
+    const double interval_seconds = prm.get_double("Interval wall seconds");
+    const unsigned long long kill_after =
+      resuming ? 0 : prm.get_integer("Kill after step");
+    const bool stop_on_signal = prm.get_bool("Stop on signal");
     prm.leave_subsection();
     bool checkpointable = true;
     for (const auto &c : parts)
       checkpointable = checkpointable && c->can_checkpoint();
-    require(checkpointable || (interval_steps == 0 && interval_seconds == 0 && !resuming),
+    require(checkpointable ||
+              (interval_steps == 0 && interval_seconds == 0 && !resuming),
             (resuming ? "--resume" : "Checkpoint/Interval steps") +
               std::string(": the components of this scene (") + components +
               ") cannot write checkpoints yet (fluid and coupled scenes can)");
-    const CheckpointInfo info{0, n_ranks, scene_fingerprint(prm), scene_directory};
-    require(!resuming || info.fingerprint == resumed.fingerprint,
-            "--resume " + resume_directory + ": the checkpoint belongs to another scene (its parameters differ "
-            "from " + file + ")");
+    const CheckpointInfo info{0,
+                              n_ranks,
+                              scene_fingerprint(prm),
+                              scene_directory};
+    require(
+      !resuming || info.fingerprint == resumed.fingerprint,
+      "--resume " + resume_directory +
+        ": the checkpoint belongs to another scene (its parameters differ "
+        "from " +
+        file + ")");
     if (checkpointable && stop_on_signal)
       {
         std::signal(SIGTERM, request_stop);
@@ -435,10 +483,14 @@ namespace ifed
       if (checkpoints_written == 0)
         return;
       summary.set("checkpoints_written", double(checkpoints_written));
-      summary.set("checkpoint_write_seconds_mean", checkpoint_seconds / checkpoints_written);
-      summary.set("checkpoint_megabytes_per_rank_max", dealii::Utilities::MPI::max(double(checkpoint_bytes), comm) / 1e6);
+      summary.set("checkpoint_write_seconds_mean",
+                  checkpoint_seconds / checkpoints_written);
+      summary.set("checkpoint_megabytes_per_rank_max",
+                  dealii::Utilities::MPI::max(double(checkpoint_bytes), comm) /
+                    1e6);
     };
-    // the stage a failure happened in, for summary.json: setup, or the last completed step
+    // the stage a failure happened in, for summary.json: setup, or the last
+    // completed step
     std::string        stage = "setup";
     unsigned long long step  = 0;
     try
@@ -452,7 +504,8 @@ namespace ifed
             read_checkpoint(out_dir, parts, resumed, comm);
             summary.set("checkpoint_read_seconds", reading.wall_time());
             step = resumed.step;
-            log << "Resumed from the checkpoint of step " << step << " in " << out_dir << "/checkpoint\n";
+            log << "Resumed from the checkpoint of step " << step << " in "
+                << out_dir << "/checkpoint\n";
           }
         double last_checkpoint = wall.wall_time();
         bool   running         = true;
@@ -471,24 +524,28 @@ namespace ifed
             if (checkpointable)
               {
                 // rank 0's clock and any rank's signal decide for all
-                int due[2] = {interval_steps > 0 && step % interval_steps == 0, int(stop_requested)};
-                if (rank == 0 && interval_seconds > 0 && wall.wall_time() - last_checkpoint >= interval_seconds)
+                int due[2] = {interval_steps > 0 && step % interval_steps == 0,
+                              int(stop_requested)};
+                if (rank == 0 && interval_seconds > 0 &&
+                    wall.wall_time() - last_checkpoint >= interval_seconds)
                   due[0] = 1;
                 MPI_Allreduce(MPI_IN_PLACE, due, 2, MPI_INT, MPI_MAX, comm);
                 if (due[0] || due[1])
                   {
-                    CheckpointInfo now = info;
-                    now.step           = step;
+                    CheckpointInfo now   = info;
+                    now.step             = step;
                     const double started = wall.wall_time();
-                    checkpoint_bytes     = write_checkpoint(out_dir, parts, now, comm);
-                    last_checkpoint      = wall.wall_time();
+                    checkpoint_bytes =
+                      write_checkpoint(out_dir, parts, now, comm);
+                    last_checkpoint = wall.wall_time();
                     checkpoint_seconds += last_checkpoint - started;
                     ++checkpoints_written;
                   }
                 if (due[1])
                   {
                     stopped = true;
-                    log << "Stopped by a signal after step " << step << " with a checkpoint; continue with: "
+                    log << "Stopped by a signal after step " << step
+                        << " with a checkpoint; continue with: "
                         << "ifed --resume " << out_dir << "\n";
                     break;
                   }
@@ -555,25 +612,27 @@ namespace ifed
   ifed_main(int argc, char **argv)
   {
     dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-    const MPI_Comm     comm = MPI_COMM_WORLD;
-    const bool         root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
+    const MPI_Comm                           comm = MPI_COMM_WORLD;
+    const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
     std::vector<std::string> args(argv + 1, argv + argc);
-    const std::string usage =
-      std::string("Usage: ifed [options] scene.prm\n"
-                  "       mpirun -np N ifed scene.prm\n\n"
-                  "Runs the scene described by the parameter file. Options:\n"
-                  "  -h, --help                 this text\n"
-                  "  -v, --version              the version\n"
-                  "  --print-parameters [json]  every parameter with its default,\n"
-                  "                             allowed values, unit and documentation\n"
-                  "  --resume <output dir>      continue the run whose checkpoint is there\n"
-                  "                             (Checkpoint/Interval steps), same ranks\n"
-                  "  --statistics <series.csv> <from time> [column ...]\n"
-                  "                             midrange, amplitude and frequency of the\n"
-                  "                             columns over t >= from (as Coupling/Averages\n"
-                  "                             from), for a series already written\n\n"
-                  "Scenes are in parameters/; output goes to the scene's\n"
-                  "'Output directory' (summary.json, CSV series, VTU/PVD).\n");
+    const std::string        usage = std::string(
+      "Usage: ifed [options] scene.prm\n"
+             "       mpirun -np N ifed scene.prm\n\n"
+             "Runs the scene described by the parameter file. Options:\n"
+             "  -h, --help                 this text\n"
+             "  -v, --version              the version\n"
+             "  --print-parameters [json]  every parameter with its default,\n"
+             "                             allowed values, unit and documentation\n"
+             "  --resume <output dir>      continue the run whose checkpoint is "
+             "there\n"
+             "                             (Checkpoint/Interval steps), same ranks\n"
+             "  --statistics <series.csv> <from time> [column ...]\n"
+             "                             midrange, amplitude and frequency of the\n"
+             "                             columns over t >= from (as "
+             "Coupling/Averages\n"
+             "                             from), for a series already written\n\n"
+             "Scenes are in parameters/; output goes to the scene's\n"
+             "'Output directory' (summary.json, CSV series, VTU/PVD).\n");
     if (args.empty())
       {
         if (root)
@@ -602,12 +661,17 @@ namespace ifed
       {
         try
           {
-            require(args.size() >= 3, "--statistics needs a series and a start time");
+            require(args.size() >= 3,
+                    "--statistics needs a series and a start time");
             char        *end  = nullptr;
             const double from = std::strtod(args[2].c_str(), &end);
-            require(end != args[2].c_str() && *end == '\0', "--statistics: <" + args[2] + "> is not a time");
+            require(end != args[2].c_str() && *end == '\0',
+                    "--statistics: <" + args[2] + "> is not a time");
             if (root)
-              write_series_statistics(args[1], from, std::vector<std::string>(args.begin() + 3, args.end()),
+              write_series_statistics(args[1],
+                                      from,
+                                      std::vector<std::string>(args.begin() + 3,
+                                                               args.end()),
                                       std::cout);
             return 0;
           }
@@ -624,7 +688,9 @@ namespace ifed
         if (args.size() != 2)
           {
             if (root)
-              std::cerr << "ifed: --resume needs the output directory of the run\n" << usage;
+              std::cerr
+                << "ifed: --resume needs the output directory of the run\n"
+                << usage;
             return 1;
           }
         resume = args[1];

@@ -13,7 +13,8 @@ namespace ifed
 {
   namespace
   {
-    // the format's version is the last character: a checkpoint of another version is refused
+    // the format's version is the last character: a checkpoint of another
+    // version is refused
     const char magic[8] = {'I', 'F', 'E', 'D', 'C', 'K', 'P', '2'};
 
     std::string
@@ -24,23 +25,24 @@ namespace ifed
   } // namespace
 
   std::size_t
-  write_checkpoint(const std::string                             &output_directory,
+  write_checkpoint(const std::string &output_directory,
                    const std::vector<std::unique_ptr<Component>> &components,
                    const CheckpointInfo                          &info,
                    const MPI_Comm                                 comm)
   {
-    namespace fs              = std::filesystem;
-    const unsigned int rank   = dealii::Utilities::MPI::this_mpi_process(comm);
-    const std::string  fresh  = output_directory + "/checkpoint.new";
-    const std::string  final  = output_directory + "/checkpoint";
-    int                ok     = 1;
+    namespace fs             = std::filesystem;
+    const unsigned int rank  = dealii::Utilities::MPI::this_mpi_process(comm);
+    const std::string  fresh = output_directory + "/checkpoint.new";
+    const std::string  final = output_directory + "/checkpoint";
+    int                ok    = 1;
     if (rank == 0)
       {
         std::error_code error;
         fs::remove_all(fresh, error);
         ok = fs::create_directories(fresh, error) ? 1 : 0;
       }
-    require(dealii::Utilities::MPI::min(ok, comm) == 1, "Checkpoint: cannot create <" + fresh + ">");
+    require(dealii::Utilities::MPI::min(ok, comm) == 1,
+            "Checkpoint: cannot create <" + fresh + ">");
     // this rank's components, then the file: header, length, bytes, checksum
     std::ostringstream state;
     for (const auto &c : components)
@@ -59,13 +61,15 @@ namespace ifed
       ok = out ? 1 : 0;
     }
     require(dealii::Utilities::MPI::min(ok, comm) == 1,
-            "Checkpoint: cannot write <" + rank_file(fresh, rank) + "> (disk full?); the last checkpoint is kept");
+            "Checkpoint: cannot write <" + rank_file(fresh, rank) +
+              "> (disk full?); the last checkpoint is kept");
     if (rank == 0)
       {
         {
           std::ofstream out(fresh + "/checkpoint.info");
-          out << "step " << info.step << "\nranks " << info.ranks << "\nfingerprint " << info.fingerprint
-              << "\nscene_directory " << info.scene_directory << "\n";
+          out << "step " << info.step << "\nranks " << info.ranks
+              << "\nfingerprint " << info.fingerprint << "\nscene_directory "
+              << info.scene_directory << "\n";
         }
         // replace the last checkpoint only now that the new one is whole
         std::error_code error;
@@ -76,8 +80,9 @@ namespace ifed
         fs::remove_all(final + ".old", error);
       }
     MPI_Barrier(comm);
-    return sizeof(magic) + sizeof(info.fingerprint) + sizeof(info.ranks) + sizeof(rank) + sizeof(info.step) +
-           sizeof(std::uint64_t) + bytes.size() + sizeof(std::uint64_t);
+    return sizeof(magic) + sizeof(info.fingerprint) + sizeof(info.ranks) +
+           sizeof(rank) + sizeof(info.step) + sizeof(std::uint64_t) +
+           bytes.size() + sizeof(std::uint64_t);
   }
 
   CheckpointInfo
@@ -85,7 +90,9 @@ namespace ifed
   {
     const std::string path = output_directory + "/checkpoint/checkpoint.info";
     std::ifstream     in(path);
-    require(bool(in), "--resume " + output_directory + ": no checkpoint there (" + path + " is missing)");
+    require(bool(in),
+            "--resume " + output_directory + ": no checkpoint there (" + path +
+              " is missing)");
     CheckpointInfo info;
     std::string    key;
     bool           step = false, ranks = false, fingerprint = false;
@@ -102,12 +109,13 @@ namespace ifed
             std::getline(in >> std::ws, info.scene_directory);
           }
       }
-    require(step && ranks && fingerprint, "--resume " + output_directory + ": " + path + " is corrupt");
+    require(step && ranks && fingerprint,
+            "--resume " + output_directory + ": " + path + " is corrupt");
     return info;
   }
 
   void
-  read_checkpoint(const std::string                             &output_directory,
+  read_checkpoint(const std::string &output_directory,
                   const std::vector<std::unique_ptr<Component>> &components,
                   const CheckpointInfo                          &expected,
                   const MPI_Comm                                 comm)
@@ -121,8 +129,9 @@ namespace ifed
         require(bool(in), "cannot open it");
         char m[sizeof(magic)];
         in.read(m, sizeof(m));
-        require(bool(in) && std::equal(m, m + sizeof(m), magic), "it is not an ifed checkpoint of this version (format " + std::string(magic, sizeof(magic)) +
-                  ")");
+        require(bool(in) && std::equal(m, m + sizeof(m), magic),
+                "it is not an ifed checkpoint of this version (format " +
+                  std::string(magic, sizeof(magic)) + ")");
         std::uint64_t      fingerprint = 0;
         unsigned int       ranks = 0, file_rank = 0;
         unsigned long long step = 0;
@@ -131,28 +140,33 @@ namespace ifed
         binary::read(in, file_rank);
         binary::read(in, step);
         require(fingerprint == expected.fingerprint,
-                "it belongs to another scene (its parameters differ from the scene's used_parameters.prm)");
-        require(ranks == expected.ranks && file_rank == rank && step == expected.step,
-                "it was written by a run on " + std::to_string(ranks) + " ranks: resume with mpirun -np " +
-                  std::to_string(ranks));
+                "it belongs to another scene (its parameters differ from the "
+                "scene's used_parameters.prm)");
+        require(ranks == expected.ranks && file_rank == rank &&
+                  step == expected.step,
+                "it was written by a run on " + std::to_string(ranks) +
+                  " ranks: resume with mpirun -np " + std::to_string(ranks));
         std::string bytes;
         binary::read(in, bytes);
         std::uint64_t checksum = 0;
         binary::read(in, checksum);
-        require(checksum == binary::fnv1a(bytes.data(), bytes.size()), "its checksum does not match (corrupt)");
+        require(checksum == binary::fnv1a(bytes.data(), bytes.size()),
+                "its checksum does not match (corrupt)");
         std::istringstream state(bytes);
         for (const auto &c : components)
           c->load(state);
-        require(state.peek() == std::char_traits<char>::eof(), "it holds more than this scene's state");
+        require(state.peek() == std::char_traits<char>::eof(),
+                "it holds more than this scene's state");
       }
     catch (const std::exception &e)
       {
         problem = e.what();
       }
     // every rank learns of the first rank's problem
-    const int bad = dealii::Utilities::MPI::min(problem.empty() ? int(dealii::Utilities::MPI::n_mpi_processes(comm)) :
-                                                                   int(rank),
-                                                 comm);
+    const int bad = dealii::Utilities::MPI::min(
+      problem.empty() ? int(dealii::Utilities::MPI::n_mpi_processes(comm))
+                      : int(rank),
+      comm);
     if (bad < int(dealii::Utilities::MPI::n_mpi_processes(comm)))
       {
         std::vector<char> text(problem.begin(), problem.end());
@@ -160,9 +174,11 @@ namespace ifed
         MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG, bad, comm);
         text.resize(n);
         MPI_Bcast(text.data(), int(n), MPI_CHAR, bad, comm);
-        throw InputError("--resume " + output_directory + ": the checkpoint file of rank " + std::to_string(bad) +
-                         " (" + rank_file(output_directory + "/checkpoint", bad) + ") cannot be used: " +
-                         std::string(text.begin(), text.end()));
+        throw InputError(
+          "--resume " + output_directory + ": the checkpoint file of rank " +
+          std::to_string(bad) + " (" +
+          rank_file(output_directory + "/checkpoint", bad) +
+          ") cannot be used: " + std::string(text.begin(), text.end()));
       }
   }
 } // namespace ifed

@@ -22,9 +22,11 @@ namespace ifed
     class QuasiStaticStructure : public Component
     {
     public:
-      QuasiStaticStructure(const structure::StructureParameters &parameters, const SceneContext &context)
-        : solver(parameters, context.comm, *context.log)
-      {}
+      QuasiStaticStructure(const structure::StructureParameters &parameters,
+                           const SceneContext                   &context)
+          : solver(parameters, context.comm, *context.log)
+      {
+      }
       void
       setup() override
       {
@@ -68,11 +70,15 @@ namespace ifed
     class Fluid : public Component
     {
     public:
-      Fluid(const fluid::FluidParameters &parameters, const SceneContext &context)
-        : solver(parameters, context.comm, dealii::Utilities::MPI::this_mpi_process(context.comm) == 0 ?
-                                             context.log->get_stream() :
-                                             quiet)
-      {}
+      Fluid(const fluid::FluidParameters &parameters,
+            const SceneContext           &context)
+          : solver(parameters,
+                   context.comm,
+                   dealii::Utilities::MPI::this_mpi_process(context.comm) == 0
+                     ? context.log->get_stream()
+                     : quiet)
+      {
+      }
       void
       setup() override
       {
@@ -118,9 +124,9 @@ namespace ifed
       }
 
     private:
-      std::ostringstream        quiet; // ranks > 0 do not log
-      fluid::NestedGrids<dim>   solver;
-      bool                      started = false;
+      std::ostringstream      quiet; // ranks > 0 do not log
+      fluid::NestedGrids<dim> solver;
+      bool                    started = false;
     };
 
     /** The structure immersed in the fluid: one advance() is one FSI step. */
@@ -132,8 +138,9 @@ namespace ifed
                         const fluid::FluidParameters         &fp,
                         const coupling::CouplingParameters   &cp,
                         const SceneContext                   &context)
-        : integrator(sp, fp, cp, context.comm, *context.log)
-      {}
+          : integrator(sp, fp, cp, context.comm, *context.log)
+      {
+      }
       void
       setup() override
       {
@@ -194,9 +201,11 @@ namespace ifed
       coupling::CouplingParameters cp;
       cp.parse_parameters(prm);
       require(sp.dimension() == fp.dim,
-              "Components = structure, fluid, coupling: a " + std::to_string(sp.dimension()) +
-                "D structure (Structure/Mesh/Source = " + sp.mesh_source + ") cannot be immersed in a " +
-                std::to_string(fp.dim) + "D fluid (Fluid/Dimension = " + std::to_string(fp.dim) + ")");
+              "Components = structure, fluid, coupling: a " +
+                std::to_string(sp.dimension()) +
+                "D structure (Structure/Mesh/Source = " + sp.mesh_source +
+                ") cannot be immersed in a " + std::to_string(fp.dim) +
+                "D fluid (Fluid/Dimension = " + std::to_string(fp.dim) + ")");
       if (fp.dim == 2)
         return std::make_unique<ImmersedStructure<2>>(sp, fp, cp, context);
       return std::make_unique<ImmersedStructure<3>>(sp, fp, cp, context);
@@ -230,22 +239,27 @@ namespace ifed
   {
     static const std::vector<ComponentKind> kinds{
       {"structure",
-       "the heart-wall mechanics (subsection Structure): alone, quasi-static Newton-Krylov through the "
-       "load levels; with coupling, the immersed part; 2D plane strain for the mesh sources rectangle, "
+       "the heart-wall mechanics (subsection Structure): alone, quasi-static "
+       "Newton-Krylov through the "
+       "load levels; with coupling, the immersed part; 2D plane strain for the "
+       "mesh sources rectangle, "
        "annulus, ring and disk",
        [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &ids) {
          structure::StructureParameters::declare_parameters(prm, ids);
        },
        create_structure},
       {"fluid",
-       "incompressible Navier-Stokes on a staggered Cartesian grid (subsection Fluid)",
+       "incompressible Navier-Stokes on a staggered Cartesian grid (subsection "
+       "Fluid)",
        [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &) {
          fluid::FluidParameters::declare_parameters(prm);
        },
        create_fluid},
       {"coupling",
-       "the IFED coupling of the structure and the fluid (subsection Coupling; needs structure and fluid "
-       "too): the structure moves with the fluid, its forces spread onto the grid, one explicit-midpoint "
+       "the IFED coupling of the structure and the fluid (subsection Coupling; "
+       "needs structure and fluid "
+       "too): the structure moves with the fluid, its forces spread onto the "
+       "grid, one explicit-midpoint "
        "step per fluid time step",
        [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &) {
          coupling::CouplingParameters::declare_parameters(prm);
@@ -257,15 +271,19 @@ namespace ifed
   void
   check_component_combination(const std::vector<std::string> &names)
   {
-    const auto has = [&](const std::string &n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+    const auto has = [&](const std::string &n) {
+      return std::find(names.begin(), names.end(), n) != names.end();
+    };
     require(!names.empty(), "Components: the scene names no component");
     require(!has("coupling") || (has("structure") && has("fluid")),
-            "Components: coupling immerses the structure in the fluid and needs both: set Components = "
+            "Components: coupling immerses the structure in the fluid and "
+            "needs both: set Components = "
             "structure, fluid, coupling");
     // The quasi-static structure and the fluid have nothing to exchange
     // without the coupling: running both would be two unrelated solves.
     require(has("coupling") || !(has("structure") && has("fluid")),
-            "Components = structure, fluid: the structure and the fluid run together only through the "
+            "Components = structure, fluid: the structure and the fluid run "
+            "together only through the "
             "immersed coupling: set Components = structure, fluid, coupling");
   }
 

@@ -37,8 +37,8 @@ namespace ifed
     double
     ActivationWaveform::g(const double t) const
     {
-      const double pi  = 3.14159265358979323846;
-      double       tm  = std::fmod(t, period);
+      const double pi = 3.14159265358979323846;
+      double       tm = std::fmod(t, period);
       if (tm < 0)
         tm += period;
       const double tau = tm - t_delay;

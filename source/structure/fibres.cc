@@ -1,11 +1,6 @@
 // ifed-heart: fibre rules.
 #include <deal.II/base/quadrature_lib.h>
 
-#include <deal.II/dofs/dof_tools.h>
-
-#include <deal.II/fe/fe_simplex_p.h>
-#include <deal.II/fe/fe_values.h>
-
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/trilinos_precondition.h>
@@ -13,6 +8,9 @@
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/numerics/vector_tools.h>
 
 #include <ifed/base/collective_error.h>
@@ -70,12 +68,18 @@ namespace ifed
         DoFTools::extract_locally_relevant_dofs(dof, relevant);
 
         AffineConstraints<double> constraints(relevant);
-        VectorTools::interpolate_boundary_values(
-          mapping, dof, p.endo_id, Functions::ConstantFunction<3>(0.0),
-          constraints);
-        VectorTools::interpolate_boundary_values(
-          mapping, dof, p.epi_id, Functions::ConstantFunction<3>(1.0),
-          constraints);
+        VectorTools::interpolate_boundary_values(mapping,
+                                                 dof,
+                                                 p.endo_id,
+                                                 Functions::ConstantFunction<3>(
+                                                   0.0),
+                                                 constraints);
+        VectorTools::interpolate_boundary_values(mapping,
+                                                 dof,
+                                                 p.epi_id,
+                                                 Functions::ConstantFunction<3>(
+                                                   1.0),
+                                                 constraints);
         constraints.close();
 
         TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
@@ -87,9 +91,12 @@ namespace ifed
         TrilinosWrappers::MPI::Vector rhs(owned, comm), x(owned, comm);
 
         const QGaussSimplex<3> quad(2);
-        FEValues<3> fev(mapping, fe, quad, update_gradients | update_JxW_values);
-        FullMatrix<double> cm(fe.n_dofs_per_cell(), fe.n_dofs_per_cell());
-        Vector<double>     cr(fe.n_dofs_per_cell());
+        FEValues<3>            fev(mapping,
+                        fe,
+                        quad,
+                        update_gradients | update_JxW_values);
+        FullMatrix<double>     cm(fe.n_dofs_per_cell(), fe.n_dofs_per_cell());
+        Vector<double>         cr(fe.n_dofs_per_cell());
         std::vector<types::global_dof_index> ind(fe.n_dofs_per_cell());
         for (const auto &cell : dof.active_cell_iterators())
           if (cell->is_locally_owned())
@@ -100,8 +107,8 @@ namespace ifed
               for (unsigned int q = 0; q < quad.size(); ++q)
                 for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
                   for (unsigned int j = 0; j < fe.n_dofs_per_cell(); ++j)
-                    cm(i, j) += fev.shape_grad(i, q) * fev.shape_grad(j, q) *
-                                fev.JxW(q);
+                    cm(i, j) +=
+                      fev.shape_grad(i, q) * fev.shape_grad(j, q) * fev.JxW(q);
               cell->get_dof_indices(ind);
               constraints.distribute_local_to_global(cm, cr, ind, A, rhs);
             }
@@ -127,8 +134,9 @@ namespace ifed
       const Point<3> x(x_m / units::mm);
       const double   rho = std::sqrt(x[0] * x[0] + x[1] * x[1]);
       const double   z   = x[2];
-      auto g = [&](const double t) {
-        const double rs = land_ellipsoid::short_axis_mm(t), rl = land_ellipsoid::long_axis_mm(t);
+      auto           g   = [&](const double t) {
+        const double rs = land_ellipsoid::short_axis_mm(t),
+                     rl = land_ellipsoid::long_axis_mm(t);
         return rho * rho / (rs * rs) + z * z / (rl * rl) - 1.0;
       };
       // g decreases in t; bisection on an interval a little wider than [0,1]
@@ -137,11 +145,12 @@ namespace ifed
       double lo = -0.5, hi = 1.5;
       for (unsigned int it = 0; it < 100; ++it)
         {
-          const double mid = 0.5 * (lo + hi);
+          const double mid       = 0.5 * (lo + hi);
           (g(mid) > 0 ? lo : hi) = mid;
         }
       const double t  = std::min(1.0, std::max(0.0, 0.5 * (lo + hi)));
-      const double rs = land_ellipsoid::short_axis_mm(t), rl = land_ellipsoid::long_axis_mm(t);
+      const double rs = land_ellipsoid::short_axis_mm(t),
+                   rl = land_ellipsoid::long_axis_mm(t);
       const double cu = std::max(-1.0, std::min(1.0, z / rl));
       const double u  = -std::acos(cu); // u in [-pi, 0]
       const double su = std::sin(u);
@@ -153,8 +162,9 @@ namespace ifed
       ev[0] = -std::sin(v) * (su < 0 ? -1.0 : 1.0);
       ev[1] = std::cos(v) * (su < 0 ? -1.0 : 1.0);
       ev[2] = 0;
-      eu     = unit(eu);
-      normal = unit(Tensor<1, 3>({x[0] / (rs * rs), x[1] / (rs * rs), z / (rl * rl)}));
+      eu    = unit(eu);
+      normal =
+        unit(Tensor<1, 3>({x[0] / (rs * rs), x[1] / (rs * rs), z / (rl * rl)}));
       const double alpha =
         (helix_endo + (helix_epi - helix_endo) * t) * pi / 180.0;
       return complete_frame(std::sin(alpha) * eu + std::cos(alpha) * ev,
@@ -179,13 +189,15 @@ namespace ifed
       // Rule = file: per-cell frames keyed by the cell centre, quantised on a
       // grid of 1e-6 of the mesh size (neighbouring keys are tried too)
       std::map<std::array<long long, 3>, FibreFrame> from_file;
-      std::string                                     missing;
-      double                                          key_h = 1;
-      auto key = [&](const Point<3> &x, const int dx, const int dy, const int dz) {
-        return std::array<long long, 3>{{(long long)std::floor(x[0] / key_h) + dx,
-                                         (long long)std::floor(x[1] / key_h) + dy,
-                                         (long long)std::floor(x[2] / key_h) + dz}};
-      };
+      std::string                                    missing;
+      double                                         key_h = 1;
+      auto                                           key =
+        [&](const Point<3> &x, const int dx, const int dy, const int dz) {
+          return std::array<long long, 3>{
+            {(long long)std::floor(x[0] / key_h) + dx,
+             (long long)std::floor(x[1] / key_h) + dy,
+             (long long)std::floor(x[2] / key_h) + dz}};
+        };
       if (p.fibre_rule == "file")
         {
           double size = 0;
@@ -194,10 +206,11 @@ namespace ifed
               size = std::max(size, cell->diameter());
           size  = Utilities::MPI::max(size, comm);
           key_h = 1e-6 * size;
-          std::ifstream in(p.fibre_input_file);
-          std::string   line;
-          unsigned int  line_number = 0, rows = 0;
-          const std::string where = "Structure/Fibres/Input file <" + p.fibre_input_file + ">";
+          std::ifstream     in(p.fibre_input_file);
+          std::string       line;
+          unsigned int      line_number = 0, rows = 0;
+          const std::string where =
+            "Structure/Fibres/Input file <" + p.fibre_input_file + ">";
           while (std::getline(in, line))
             {
               ++line_number;
@@ -223,28 +236,38 @@ namespace ifed
               if (line_number == 1 && !numbers)
                 continue; // the header line
               require(numbers && v.size() == 12,
-                      where + ": line " + std::to_string(line_number) + " is not 12 numbers (x,y,z,f,s,n)");
+                      where + ": line " + std::to_string(line_number) +
+                        " is not 12 numbers (x,y,z,f,s,n)");
               bool finite = true;
               for (const double x : v)
                 finite = finite && std::isfinite(x);
-              require(finite, where + ": line " + std::to_string(line_number) + " holds a value that is not finite");
-              const Tensor<1, 3> f({v[3], v[4], v[5]}), sh({v[6], v[7], v[8]});
-              require(f.norm() > 0 && (sh - (sh * f) / (f * f) * f).norm() > 1e-12 * sh.norm() && sh.norm() > 0,
+              require(finite,
                       where + ": line " + std::to_string(line_number) +
-                        ": the fibre direction is zero or the sheet direction is parallel to it");
+                        " holds a value that is not finite");
+              const Tensor<1, 3> f({v[3], v[4], v[5]}), sh({v[6], v[7], v[8]});
+              require(f.norm() > 0 &&
+                        (sh - (sh * f) / (f * f) * f).norm() >
+                          1e-12 * sh.norm() &&
+                        sh.norm() > 0,
+                      where + ": line " + std::to_string(line_number) +
+                        ": the fibre direction is zero or the sheet direction "
+                        "is parallel to it");
               const Point<3> x(v[0], v[1], v[2]);
-              require(from_file.emplace(key(x, 0, 0, 0), complete_frame(f, sh)).second,
-                      where + ": line " + std::to_string(line_number) + " repeats the cell centre of an earlier line");
+              require(from_file.emplace(key(x, 0, 0, 0), complete_frame(f, sh))
+                        .second,
+                      where + ": line " + std::to_string(line_number) +
+                        " repeats the cell centre of an earlier line");
               ++rows;
             }
           require(rows == tria.n_global_active_cells(),
-                  where + " has " + std::to_string(rows) + " frames but the mesh has " +
+                  where + " has " + std::to_string(rows) +
+                    " frames but the mesh has " +
                     std::to_string(tria.n_global_active_cells()) +
                     " cells: was it written for this mesh and refinement?");
         }
 
-      const FE_SimplexP<3> fe1(1);
-      FEValues<3>          fev(mapping,
+      const FE_SimplexP<3>      fe1(1);
+      FEValues<3>               fev(mapping,
                       fe1,
                       quadrature,
                       update_quadrature_points | update_values |
@@ -254,8 +277,9 @@ namespace ifed
       double                    lo = 1e300, hi = -1e300;
       // On Land's ellipsoid, the angle of each Laplace fibre to the analytic
       // rule's (an independent construction of the same helix)
-      const bool compare_land = p.fibre_rule == "laplace_transmural" && p.mesh_source == "lv_ellipsoid";
-      double     land_angle_sum = 0, land_points = 0;
+      const bool compare_land =
+        p.fibre_rule == "laplace_transmural" && p.mesh_source == "lv_ellipsoid";
+      double land_angle_sum = 0, land_points = 0;
 
       for (const auto &cell : dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
@@ -275,7 +299,7 @@ namespace ifed
 
             if (p.fibre_rule == "file")
               {
-                const Point<3> c = cell->center();
+                const Point<3>    c     = cell->center();
                 const FibreFrame *found = nullptr;
                 for (int dz = -1; dz <= 1 && !found; ++dz)
                   for (int dy = -1; dy <= 1 && !found; ++dy)
@@ -290,9 +314,12 @@ namespace ifed
                     if (missing.empty())
                       {
                         std::ostringstream msg;
-                        msg << "Structure/Fibres/Input file: <" << p.fibre_input_file
-                            << "> has no frame for the cell centred at (" << c[0] << ", " << c[1] << ", " << c[2]
-                            << ") m; was it written for this mesh and refinement?";
+                        msg << "Structure/Fibres/Input file: <"
+                            << p.fibre_input_file
+                            << "> has no frame for the cell centred at ("
+                            << c[0] << ", " << c[1] << ", " << c[2]
+                            << ") m; was it written for this mesh and "
+                               "refinement?";
                         missing = msg.str();
                       }
                     continue;
@@ -325,13 +352,17 @@ namespace ifed
                     fr[q] = complete_frame(std::cos(alpha) * ec +
                                              std::sin(alpha) * el,
                                            et);
-                    lo = std::min(lo, phi_q[q]);
-                    hi = std::max(hi, phi_q[q]);
+                    lo    = std::min(lo, phi_q[q]);
+                    hi    = std::max(hi, phi_q[q]);
                     if (compare_land)
                       {
                         const FibreFrame land =
-                          land_ellipsoid_frame(fev.quadrature_point(q), p.helix_endo, p.helix_epi);
-                        land_angle_sum += std::acos(std::min(1.0, std::abs(fr[q].f * land.f))) * 180.0 / pi;
+                          land_ellipsoid_frame(fev.quadrature_point(q),
+                                               p.helix_endo,
+                                               p.helix_epi);
+                        land_angle_sum +=
+                          std::acos(std::min(1.0, std::abs(fr[q].f * land.f))) *
+                          180.0 / pi;
                         land_points += 1;
                       }
                   }
@@ -345,8 +376,8 @@ namespace ifed
           phi_min = Utilities::MPI::min(lo, comm);
           phi_max = Utilities::MPI::max(hi, comm);
           if (compare_land)
-            land_rule_angle_mean =
-              Utilities::MPI::sum(land_angle_sum, comm) / Utilities::MPI::sum(land_points, comm);
+            land_rule_angle_mean = Utilities::MPI::sum(land_angle_sum, comm) /
+                                   Utilities::MPI::sum(land_points, comm);
         }
     }
 

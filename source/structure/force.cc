@@ -1,10 +1,11 @@
 // ifed-heart: force contributions of a structure part.
 #include <deal.II/base/mpi.h>
 
-#include <Epetra_Vector.h>
 #include <ifed/structure/force.h>
 
 #include <algorithm>
+
+#include <Epetra_Vector.h>
 
 namespace ifed
 {
@@ -12,7 +13,8 @@ namespace ifed
   {
     namespace
     {
-      /** A dim x dim deformation gradient as the 3x3 one of the laws (plane strain: F_33 = 1). */
+      /** A dim x dim deformation gradient as the 3x3 one of the laws (plane
+       * strain: F_33 = 1). */
       template <int dim>
       Tensor<2, 3>
       embed(const Tensor<2, dim> &F)
@@ -27,7 +29,10 @@ namespace ifed
       /** u at quadrature point @p q from the cell's DoF values. */
       template <int dim, class Values>
       Tensor<1, dim>
-      value(const Values &fev, const std::vector<unsigned int> &comp, const Vector<double> &u, const unsigned int q)
+      value(const Values                    &fev,
+            const std::vector<unsigned int> &comp,
+            const Vector<double>            &u,
+            const unsigned int               q)
       {
         Tensor<1, dim> v;
         for (unsigned int i = 0; i < u.size(); ++i)
@@ -39,9 +44,13 @@ namespace ifed
 
     template <int dim>
     void
-    add_cofactor_derivative(FullMatrix<double> &T, const double s, const double J, const Tensor<2, dim> &FinvT,
-                            const std::vector<Tensor<1, dim>> &dN, const std::vector<unsigned int> &comp,
-                            const double JxW)
+    add_cofactor_derivative(FullMatrix<double>                &T,
+                            const double                       s,
+                            const double                       J,
+                            const Tensor<2, dim>              &FinvT,
+                            const std::vector<Tensor<1, dim>> &dN,
+                            const std::vector<unsigned int>   &comp,
+                            const double                       JxW)
     {
       const unsigned int n = dN.size();
       for (unsigned int i = 0; i < n; ++i)
@@ -50,7 +59,8 @@ namespace ifed
           for (unsigned int j = 0; j < n; ++j)
             {
               const double b = FinvT[comp[j]] * dN[j];
-              const double e = FinvT[comp[i]] * dN[j], f = FinvT[comp[j]] * dN[i];
+              const double e = FinvT[comp[i]] * dN[j],
+                           f = FinvT[comp[j]] * dN[i];
               T(i, j) += s * (J * (a * b - e * f) * JxW);
             }
         }
@@ -58,8 +68,15 @@ namespace ifed
 
     template <int dim>
     void
-    mesh_stress(const Material &mat, const Tensor<2, dim> &F, const Tensor<2, dim> *G_dim, const FibreFrame &frame,
-                const double gamma_f, const double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A, const bool in_plane_only)
+    mesh_stress(const Material       &mat,
+                const Tensor<2, dim> &F,
+                const Tensor<2, dim> *G_dim,
+                const FibreFrame     &frame,
+                const double          gamma_f,
+                const double          Ta,
+                Tensor<2, 3>         &P,
+                Tensor<4, 3>         *A,
+                const bool            in_plane_only)
     {
       Assert(!in_plane_only || (dim == 2 && !A), ExcInternalError());
       if (!G_dim)
@@ -90,36 +107,46 @@ namespace ifed
             for (unsigned int L = 0; L < 3; ++L)
               for (unsigned int M = 0; M < 3; ++M)
                 for (unsigned int N = 0; N < 3; ++N)
-                  (*A)[i][J][k][L] += scale * A_ref[i][M][k][N] * G[J][M] * G[L][N];
+                  (*A)[i][J][k][L] +=
+                    scale * A_ref[i][M][k][N] * G[J][M] * G[L][N];
     }
 
     template <int dim>
-    ElasticForce<dim>::ElasticForce(const Part<dim> &part, const double active_tension, const bool mean_dilatation,
-                                    const bool isochoric_only)
-      : part(part)
-      , active_tension(active_tension)
-      , mean_dilatation(mean_dilatation)
-      , isochoric_only(isochoric_only)
-      , fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values)
-      , dN(part.fe->n_dofs_per_cell())
-      , g(part.fe->n_dofs_per_cell())
-      , G(part.fe->n_dofs_per_cell(), part.fe->n_dofs_per_cell())
-      , tangents(part.quadrature().size())
-    {}
+    ElasticForce<dim>::ElasticForce(const Part<dim> &part,
+                                    const double     active_tension,
+                                    const bool       mean_dilatation,
+                                    const bool       isochoric_only)
+        : part(part)
+        , active_tension(active_tension)
+        , mean_dilatation(mean_dilatation)
+        , isochoric_only(isochoric_only)
+        , fev(*part.mapping,
+              *part.fe,
+              part.quadrature(),
+              update_gradients | update_JxW_values)
+        , dN(part.fe->n_dofs_per_cell())
+        , g(part.fe->n_dofs_per_cell())
+        , G(part.fe->n_dofs_per_cell(), part.fe->n_dofs_per_cell())
+        , tangents(part.quadrature().size())
+    {
+    }
 
     template <int dim>
     void
-    ElasticForce<dim>::add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K)
+    ElasticForce<dim>::add_cell(const CellState<dim> &state,
+                                Vector<double>       &b,
+                                FullMatrix<double>   *K)
     {
       fev.reinit(state.cell);
       const unsigned int               n    = dN.size();
       const std::vector<unsigned int> &comp = part.component;
       const unsigned int               id   = state.cell->material_id();
-      const Material                  &mat  = part.material(id, mean_dilatation || isochoric_only);
-      const double                     beta = part.material(id).get_parameters().beta;
-      const double                     gamma_f = state.load * part.active_fibre_strain(id);
-      const double                     Ta      = state.load * active_tension;
-      const auto                      &frames  = part.fibre_frames(state.cell);
+      const Material                  &mat =
+        part.material(id, mean_dilatation || isochoric_only);
+      const double beta    = part.material(id).get_parameters().beta;
+      const double gamma_f = state.load * part.active_fibre_strain(id);
+      const double Ta      = state.load * active_tension;
+      const auto  &frames  = part.fibre_frames(state.cell);
       // mean dilatation: V_e, v_e = int J, g_i = int cof F : grad N_i,
       // G_ij = int d(cof F)/dF [grad N_j] : grad N_i
       double V_e = 0, v_e = 0;
@@ -131,12 +158,22 @@ namespace ifed
         }
       Tensor<2, 3> P;
       Tensor<4, 3> A;
-      const auto &Gs = part.reference_gradients(state.cell);
+      const auto  &Gs = part.reference_gradients(state.cell);
       for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
         {
-          const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + cell_gradient(fev, comp, state.displacement, q);
-          // plane strain without the tangent: the in-plane P only (4 AD directions, not 9)
-          mesh_stress(mat, F, Gs.empty() ? nullptr : &Gs[q], frames[q], gamma_f, Ta, P, K ? &A : nullptr,
+          const Tensor<2, dim> F =
+            unit_symmetric_tensor<dim>() +
+            cell_gradient(fev, comp, state.displacement, q);
+          // plane strain without the tangent: the in-plane P only (4 AD
+          // directions, not 9)
+          mesh_stress(mat,
+                      F,
+                      Gs.empty() ? nullptr : &Gs[q],
+                      frames[q],
+                      gamma_f,
+                      Ta,
+                      P,
+                      K ? &A : nullptr,
                       dim == 2 && !K);
           if (K)
             tangents[q] = A;
@@ -191,16 +228,24 @@ namespace ifed
     }
 
     template <int dim>
-    FollowerPressure<dim>::FollowerPressure(const Part<dim> &part, const std::map<unsigned int, double> &pressure)
-      : part(part)
-      , pressure(pressure)
-      , ffv(*part.mapping, *part.fe, part.face_quadrature(),
-            update_values | update_gradients | update_normal_vectors | update_JxW_values)
-    {}
+    FollowerPressure<dim>::FollowerPressure(
+      const Part<dim>                      &part,
+      const std::map<unsigned int, double> &pressure)
+        : part(part)
+        , pressure(pressure)
+        , ffv(*part.mapping,
+              *part.fe,
+              part.face_quadrature(),
+              update_values | update_gradients | update_normal_vectors |
+                update_JxW_values)
+    {
+    }
 
     template <int dim>
     void
-    FollowerPressure<dim>::add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K)
+    FollowerPressure<dim>::add_cell(const CellState<dim> &state,
+                                    Vector<double>       &b,
+                                    FullMatrix<double>   *K)
     {
       const std::vector<unsigned int> &comp = part.component;
       const unsigned int               n    = comp.size();
@@ -216,11 +261,12 @@ namespace ifed
           const double p = state.load * it->second;
           for (unsigned int q = 0; q < ffv.n_quadrature_points; ++q)
             {
-              const Tensor<1, dim> N     = ffv.normal_vector(q);
-              const double         JxW   = ffv.JxW(q);
-              Tensor<2, dim>       F     = unit_symmetric_tensor<dim>();
+              const Tensor<1, dim> N   = ffv.normal_vector(q);
+              const double         JxW = ffv.JxW(q);
+              Tensor<2, dim>       F   = unit_symmetric_tensor<dim>();
               for (unsigned int i = 0; i < n; ++i)
-                F[comp[i]] += state.displacement(i) * ffv.shape_grad_component(i, q, comp[i]);
+                F[comp[i]] += state.displacement(i) *
+                              ffv.shape_grad_component(i, q, comp[i]);
               const double         J     = determinant(F);
               const Tensor<2, dim> FinvT = transpose(invert(F));
               const Tensor<1, dim> FN    = FinvT * N;
@@ -230,7 +276,8 @@ namespace ifed
                   {
                     Tensor<2, dim> Gj;
                     Gj[comp[j]] = ffv.shape_grad_component(j, q, comp[j]);
-                    dcof[j]     = J * (scalar_product(FinvT, Gj) * FN - FinvT * (transpose(Gj) * FN));
+                    dcof[j]     = J * (scalar_product(FinvT, Gj) * FN -
+                                   FinvT * (transpose(Gj) * FN));
                   }
               for (unsigned int i = 0; i < n; ++i)
                 {
@@ -247,15 +294,23 @@ namespace ifed
     }
 
     template <int dim>
-    NormalSprings<dim>::NormalSprings(const Part<dim> &part, const std::map<unsigned int, double> &stiffness)
-      : part(part)
-      , stiffness(stiffness)
-      , ffv(*part.mapping, *part.fe, part.face_quadrature(), update_values | update_normal_vectors | update_JxW_values)
-    {}
+    NormalSprings<dim>::NormalSprings(
+      const Part<dim>                      &part,
+      const std::map<unsigned int, double> &stiffness)
+        : part(part)
+        , stiffness(stiffness)
+        , ffv(*part.mapping,
+              *part.fe,
+              part.face_quadrature(),
+              update_values | update_normal_vectors | update_JxW_values)
+    {
+    }
 
     template <int dim>
     void
-    NormalSprings<dim>::add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K)
+    NormalSprings<dim>::add_cell(const CellState<dim> &state,
+                                 Vector<double>       &b,
+                                 FullMatrix<double>   *K)
     {
       const std::vector<unsigned int> &comp = part.component;
       const unsigned int               n    = comp.size();
@@ -272,31 +327,42 @@ namespace ifed
             {
               const Tensor<1, dim> N   = ffv.normal_vector(q);
               const double         JxW = ffv.JxW(q);
-              const double         un  = value<dim>(ffv, comp, state.displacement, q) * N;
+              const double         un =
+                value<dim>(ffv, comp, state.displacement, q) * N;
               for (unsigned int i = 0; i < n; ++i)
                 {
-                  const double Ni = ffv.shape_value_component(i, q, comp[i]) * N[comp[i]];
+                  const double Ni =
+                    ffv.shape_value_component(i, q, comp[i]) * N[comp[i]];
                   b(i) -= k * un * Ni * JxW;
                   if (K)
                     for (unsigned int j = 0; j < n; ++j)
-                      (*K)(i, j) += k * Ni * ffv.shape_value_component(j, q, comp[j]) * N[comp[j]] * JxW;
+                      (*K)(i, j) += k * Ni *
+                                    ffv.shape_value_component(j, q, comp[j]) *
+                                    N[comp[j]] * JxW;
                 }
             }
         }
     }
 
     template <int dim>
-    Tether<dim>::Tether(const Part<dim> &part, const std::map<unsigned int, double> &kappa,
-                        const Tensor<1, dim> &offset)
-      : part(part)
-      , kappa(kappa)
-      , offset(offset)
-      , fev(*part.mapping, *part.fe, part.quadrature(), update_values | update_JxW_values)
-    {}
+    Tether<dim>::Tether(const Part<dim>                      &part,
+                        const std::map<unsigned int, double> &kappa,
+                        const Tensor<1, dim>                 &offset)
+        : part(part)
+        , kappa(kappa)
+        , offset(offset)
+        , fev(*part.mapping,
+              *part.fe,
+              part.quadrature(),
+              update_values | update_JxW_values)
+    {
+    }
 
     template <int dim>
     void
-    Tether<dim>::add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K)
+    Tether<dim>::add_cell(const CellState<dim> &state,
+                          Vector<double>       &b,
+                          FullMatrix<double>   *K)
     {
       const auto it = kappa.find(state.cell->material_id());
       if (it == kappa.end())
@@ -307,8 +373,9 @@ namespace ifed
       for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
         {
           // X_target - x = offset - u
-          const Tensor<1, dim> gap = offset - value<dim>(fev, comp, state.displacement, q);
-          const double         w   = it->second * fev.JxW(q);
+          const Tensor<1, dim> gap =
+            offset - value<dim>(fev, comp, state.displacement, q);
+          const double w = it->second * fev.JxW(q);
           for (unsigned int i = 0; i < n; ++i)
             {
               const double Ni = fev.shape_value_component(i, q, comp[i]);
@@ -316,21 +383,29 @@ namespace ifed
               if (K)
                 for (unsigned int j = 0; j < n; ++j)
                   if (comp[j] == comp[i])
-                    (*K)(i, j) += w * Ni * fev.shape_value_component(j, q, comp[j]);
+                    (*K)(i, j) +=
+                      w * Ni * fev.shape_value_component(j, q, comp[j]);
             }
         }
     }
 
     template <int dim>
-    BodyDamping<dim>::BodyDamping(const Part<dim> &part, const std::map<unsigned int, double> &eta)
-      : part(part)
-      , eta(eta)
-      , fev(*part.mapping, *part.fe, part.quadrature(), update_values | update_JxW_values)
-    {}
+    BodyDamping<dim>::BodyDamping(const Part<dim>                      &part,
+                                  const std::map<unsigned int, double> &eta)
+        : part(part)
+        , eta(eta)
+        , fev(*part.mapping,
+              *part.fe,
+              part.quadrature(),
+              update_values | update_JxW_values)
+    {
+    }
 
     template <int dim>
     void
-    BodyDamping<dim>::add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *)
+    BodyDamping<dim>::add_cell(const CellState<dim> &state,
+                               Vector<double>       &b,
+                               FullMatrix<double> *)
     {
       const auto it = eta.find(state.cell->material_id());
       if (it == eta.end())
@@ -354,7 +429,8 @@ namespace ifed
 
     namespace
     {
-      /** Whether two maps hold the same elements on this rank, in the same order (no communication). */
+      /** Whether two maps hold the same elements on this rank, in the same
+       * order (no communication). */
       bool
       same_local_elements(const Epetra_BlockMap &a, const Epetra_BlockMap &b)
       {
@@ -371,16 +447,22 @@ namespace ifed
 
     template <int dim>
     bool
-    ForceSet<dim>::has_part_layout(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &v)
+    ForceSet<dim>::has_part_layout(const Part<dim>                     &part,
+                                   const TrilinosWrappers::MPI::Vector &v)
     {
-      return same_local_elements(v.trilinos_partitioner(), part.reference_position.trilinos_partitioner());
+      return same_local_elements(
+        v.trilinos_partitioner(),
+        part.reference_position.trilinos_partitioner());
     }
 
     template <int dim>
     void
-    ForceSet<dim>::compute_force(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &u,
-                                 const TrilinosWrappers::MPI::Vector &v, const double t, const double load,
-                                 TrilinosWrappers::MPI::Vector &b)
+    ForceSet<dim>::compute_force(const Part<dim>                     &part,
+                                 const TrilinosWrappers::MPI::Vector &u,
+                                 const TrilinosWrappers::MPI::Vector &v,
+                                 const double                         t,
+                                 const double                         load,
+                                 TrilinosWrappers::MPI::Vector       &b)
     {
       const unsigned int                   n = part.fe->n_dofs_per_cell();
       CellState<dim>                       state;
@@ -393,7 +475,9 @@ namespace ifed
       // the same choice on every rank, so that all take the same path
       // through the collective calls below: the fast path (vectors of the
       // part's layout)
-      const bool fast = Utilities::MPI::min(int(has_part_layout(part, u) && has_part_layout(part, v)), part.comm) > 0;
+      const bool fast = Utilities::MPI::min(int(has_part_layout(part, u) &&
+                                                has_part_layout(part, v)),
+                                            part.comm) > 0;
       if (!fast)
         {
           b = 0;
@@ -412,7 +496,8 @@ namespace ifed
           b.compress(VectorOperation::add);
           return;
         }
-      const Epetra_BlockMap &map = part.reference_position.trilinos_partitioner();
+      const Epetra_BlockMap &map =
+        part.reference_position.trilinos_partitioner();
       if (!sums || !same_local_elements(sums->Map(), map))
         sums = std::make_unique<Epetra_Vector>(map);
       const double *uv = u.trilinos_vector()[0], *vv = v.trilinos_vector()[0];
@@ -439,8 +524,10 @@ namespace ifed
 
     template <int dim>
     Tensor<2, dim>
-    cell_gradient(const FEValues<dim> &fev, const std::vector<unsigned int> &comp, const Vector<double> &u,
-                  const unsigned int q)
+    cell_gradient(const FEValues<dim>             &fev,
+                  const std::vector<unsigned int> &comp,
+                  const Vector<double>            &u,
+                  const unsigned int               q)
     {
       Tensor<2, dim> G;
       for (unsigned int i = 0; i < u.size(); ++i)
@@ -449,21 +536,51 @@ namespace ifed
     }
 
     template Tensor<2, 2>
-    cell_gradient<2>(const FEValues<2> &, const std::vector<unsigned int> &, const Vector<double> &, unsigned int);
+    cell_gradient<2>(const FEValues<2> &,
+                     const std::vector<unsigned int> &,
+                     const Vector<double> &,
+                     unsigned int);
     template Tensor<2, 3>
-    cell_gradient<3>(const FEValues<3> &, const std::vector<unsigned int> &, const Vector<double> &, unsigned int);
+    cell_gradient<3>(const FEValues<3> &,
+                     const std::vector<unsigned int> &,
+                     const Vector<double> &,
+                     unsigned int);
     template void
-    add_cofactor_derivative<2>(FullMatrix<double> &, double, double, const Tensor<2, 2> &,
-                               const std::vector<Tensor<1, 2>> &, const std::vector<unsigned int> &, double);
+    add_cofactor_derivative<2>(FullMatrix<double> &,
+                               double,
+                               double,
+                               const Tensor<2, 2> &,
+                               const std::vector<Tensor<1, 2>> &,
+                               const std::vector<unsigned int> &,
+                               double);
     template void
-    add_cofactor_derivative<3>(FullMatrix<double> &, double, double, const Tensor<2, 3> &,
-                               const std::vector<Tensor<1, 3>> &, const std::vector<unsigned int> &, double);
+    add_cofactor_derivative<3>(FullMatrix<double> &,
+                               double,
+                               double,
+                               const Tensor<2, 3> &,
+                               const std::vector<Tensor<1, 3>> &,
+                               const std::vector<unsigned int> &,
+                               double);
     template void
-    mesh_stress<2>(const Material &, const Tensor<2, 2> &, const Tensor<2, 2> *, const FibreFrame &, double, double,
-                   Tensor<2, 3> &, Tensor<4, 3> *, bool);
+    mesh_stress<2>(const Material &,
+                   const Tensor<2, 2> &,
+                   const Tensor<2, 2> *,
+                   const FibreFrame &,
+                   double,
+                   double,
+                   Tensor<2, 3> &,
+                   Tensor<4, 3> *,
+                   bool);
     template void
-    mesh_stress<3>(const Material &, const Tensor<2, 3> &, const Tensor<2, 3> *, const FibreFrame &, double, double,
-                   Tensor<2, 3> &, Tensor<4, 3> *, bool);
+    mesh_stress<3>(const Material &,
+                   const Tensor<2, 3> &,
+                   const Tensor<2, 3> *,
+                   const FibreFrame &,
+                   double,
+                   double,
+                   Tensor<2, 3> &,
+                   Tensor<4, 3> *,
+                   bool);
     template class ElasticForce<2>;
     template class ElasticForce<3>;
     template class FollowerPressure<2>;

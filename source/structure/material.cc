@@ -1,19 +1,20 @@
 // ifed-heart: tissue laws, evaluated once as a templated energy and
 // differentiated twice by Sacado forward-mode AD (the St Venant-Kirchhoff and
 // neo-Hookean stresses also in closed form, checked against the AD).
+#include <deal.II/base/symmetric_tensor.h>
+
 #include <ifed/base/exceptions.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/material.h>
 #include <ifed/structure/volumetric_energy.h>
-#include <deal.II/base/symmetric_tensor.h>
-
-#include <Sacado.hpp>
 
 #include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
 #include <type_traits>
+
+#include <Sacado.hpp>
 
 namespace ifed
 {
@@ -23,7 +24,8 @@ namespace ifed
     {
       using AD1 = Sacado::Fad::SFad<double, 9>;
       using AD2 = Sacado::Fad::SFad<AD1, 9>;
-      using AD_plane = Sacado::Fad::SFad<double, 4>; ///< dW/dF_ab, a, b < 2 only
+      using AD_plane =
+        Sacado::Fad::SFad<double, 4>; ///< dW/dF_ab, a, b < 2 only
 
       inline double
       value_of(const double x)
@@ -61,10 +63,10 @@ namespace ifed
           return std::pow(x, c);
         else
           {
-            using V      = std::decay_t<decltype(x.val())>;
-            const V v    = x.val();
-            const V p    = power<V>(v, c);
-            const V d    = c * p / v;
+            using V   = std::decay_t<decltype(x.val())>;
+            const V v = x.val();
+            const V p = power<V>(v, c);
+            const V d = c * p / v;
             return N(p + d * (x - v));
           }
       }
@@ -120,8 +122,8 @@ namespace ifed
                     F[0][2] * (F[1][0] * F[2][1] - F[1][1] * F[2][0]);
         const double Jv = value_of(J);
         if (!(Jv > 0.0) || !std::isfinite(Jv))
-          throw NonPhysicalDeformation(
-            "non-physical deformation: det F = " + std::to_string(Jv));
+          throw NonPhysicalDeformation("non-physical deformation: det F = " +
+                                       std::to_string(Jv));
 
         // Total right Cauchy-Green tensor, for the active-stress term.
         Mat3<N> C;
@@ -157,9 +159,10 @@ namespace ifed
 
         // the modified invariant, for the laws built on it (the power of J is
         // most of the cost of a plane-strain St Venant-Kirchhoff stress)
-        const bool isochoric = m.law != Law::st_venant_kirchhoff && m.law != Law::linear_fibres;
-        const N    J23       = isochoric ? N(power<N>(J, -2.0 / 3.0)) : N(1.0);
-        const N    I1bar     = J23 * (CE[0][0] + CE[1][1] + CE[2][2]);
+        const bool isochoric =
+          m.law != Law::st_venant_kirchhoff && m.law != Law::linear_fibres;
+        const N J23   = isochoric ? N(power<N>(J, -2.0 / 3.0)) : N(1.0);
+        const N I1bar = J23 * (CE[0][0] + CE[1][1] + CE[2][2]);
 
         N W = 0.0;
         switch (m.law)
@@ -191,7 +194,8 @@ namespace ifed
             case Law::holzapfel_ogden:
             case Law::augustin:
               {
-                W = m.a / (2.0 * m.b) * (exponential<N>(m.b * (I1bar - 3.0)) - 1.0);
+                W = m.a / (2.0 * m.b) *
+                    (exponential<N>(m.b * (I1bar - 3.0)) - 1.0);
                 auto family = [&](const Tensor<1, 3> &e,
                                   const double        ai,
                                   const double        bi,
@@ -223,8 +227,9 @@ namespace ifed
                     N I4 = quad(CE, e, e);
                     if (m.tension_only && value_of(I4) < 1.0)
                       I4 = 1.0;
-                    W += m.a_f / (2.0 * m.b_f) *
-                         (exponential<N>(m.b_f * (I4 - 1.0) * (I4 - 1.0)) - 1.0);
+                    W +=
+                      m.a_f / (2.0 * m.b_f) *
+                      (exponential<N>(m.b_f * (I4 - 1.0) * (I4 - 1.0)) - 1.0);
                   }
                 break;
               }
@@ -243,7 +248,8 @@ namespace ifed
               // Peskin's linear fibres of zero rest length (the classic IB
               // elasticity, IBAMR's ring examples): the unmodified invariants,
               // in tension and in compression
-              W = 0.5 * m.a * (CE[0][0] + CE[1][1] + CE[2][2] - 3.0) + 0.5 * m.a_f * (quad(CE, fr.f, fr.f) - 1.0);
+              W = 0.5 * m.a * (CE[0][0] + CE[1][1] + CE[2][2] - 3.0) +
+                  0.5 * m.a_f * (quad(CE, fr.f, fr.f) - 1.0);
               break;
 
             case Law::st_venant_kirchhoff:
@@ -280,9 +286,9 @@ namespace ifed
 
       struct Preset
       {
-        Law         law;
-        double      a, b, a_f, b_f, kappa_f, theta_f, a_s, b_s, kappa_s, a_fs,
-          b_fs, b_t;
+        Law    law;
+        double a, b, a_f, b_f, kappa_f, theta_f, a_s, b_s, kappa_s, a_fs, b_fs,
+          b_t;
         bool        tension_only;
         double      gamma_prestrain;
         const char *activation;
@@ -296,64 +302,348 @@ namespace ifed
       {
         static const std::map<std::string, Preset> table = {
           {"ventricles",
-           {Law::holzapfel_ogden, 0.4, 6.55, 3.05, 29.05, 0.08, 0, 1.25, 36.65,
-            0.09, 0.15, 6.28, 0, false, 0, "ventricles",
+           {Law::holzapfel_ogden,
+            0.4,
+            6.55,
+            3.05,
+            29.05,
+            0.08,
+            0,
+            1.25,
+            36.65,
+            0.09,
+            0.15,
+            6.28,
+            0,
+            false,
+            0,
+            "ventricles",
             "Holzapfel-Ogden, Gueltekin 2016 (ventricles, papillary muscles)"}},
           {"atria",
-           {Law::augustin, 2.92, 5.6, 11.84, 17.95, 0.17, 0, 0, 0, 0, 0, 0, 0,
-            false, 0, "atria", "Augustin 2019 (atria)"}},
+           {Law::augustin,
+            2.92,
+            5.6,
+            11.84,
+            17.95,
+            0.17,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            false,
+            0,
+            "atria",
+            "Augustin 2019 (atria)"}},
           {"aortic_valve",
-           {Law::hgo_murdock, 0.172, 25.24, 10.2, 384.6, 0, 0.1055, 0, 0, 0, 0,
-            0, 0, true, 0, "none", "HGO, Pham 2017 fit (aortic valve)"}},
-          {"mitral_anterior",
-           {Law::hgo_murdock, 0.398, 14.91, 11.1, 104.9, 0, 0.7746, 0, 0, 0, 0,
-            0, 0, true, 0, "none", "HGO (anterior mitral leaflet)"}},
-          {"mitral_posterior",
-           {Law::hgo_murdock, 0.24, 15.63, 2.462, 84.1, 0, 0.0, 0, 0, 0, 0, 0,
-            0, true, 0, "none", "HGO (posterior mitral leaflet)"}},
-          {"pulmonary_valve",
-           {Law::hgo_murdock, 0.2135, 11.14, 0.9634, 49.66, 0, 0.0001, 0, 0, 0,
-            0, 0, 0, true, 0, "none", "HGO (pulmonary valve)"}},
-          {"tricuspid_valve",
-           {Law::hgo_murdock, 0.1502, 15.23, 0.3157, 40.73, 0, 0.0058, 0, 0, 0,
-            0, 0, 0, true, 0, "none", "HGO (tricuspid valve)"}},
-          {"chordae_mitral_anterior_basal",
-           {Law::chordae, 5.718e3, 0, 2.26e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
-            0.15, "none", "cubic chordae law (mitral anterior basal)"}},
-          {"chordae_mitral_anterior_marginal",
-           {Law::chordae, 1.619e4, 0, 1.679e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
-            0.15, "none", "cubic chordae law (mitral anterior marginal)"}},
-          {"chordae_mitral_anterior_strut",
-           {Law::chordae, 1.0e3, 0, 2.652e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
-            0.15, "none", "cubic chordae law (mitral anterior strut)"}},
-          {"chordae_mitral_posterior_basal",
-           {Law::chordae, 4.796e3, 0, 1.904e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
-            0.15, "none", "cubic chordae law (mitral posterior basal)"}},
-          {"chordae_mitral_posterior_marginal",
-           {Law::chordae, 1.105e4, 0, 3.177e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
-            0.15, "none", "cubic chordae law (mitral posterior marginal)"}},
-          {"chordae_tricuspid",
-           {Law::chordae, 4.091e4, 0, 1.66e5, 0, 0, 0, 0, 0, 0, 0, 0, 0, true,
-            0.0, "none", "cubic chordae law (tricuspid, Lim 1980)"}},
-          {"aorta",
-           {Law::neo_hookean, 120, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
-            "none", "neo-Hookean (aorta)"}},
-          {"vena_cava",
-           {Law::neo_hookean, 143, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
-            "none", "neo-Hookean (vena cavae)"}},
-          {"pulmonary_artery",
-           {Law::neo_hookean, 100, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
-            "none", "neo-Hookean (pulmonary artery)"}},
-          {"pulmonary_veins",
-           {Law::neo_hookean, 143, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, false, 0,
-            "none", "neo-Hookean (pulmonary veins)"}},
-          {"land_transversely_isotropic",
-           {Law::guccione, 2.0, 0, 0, 8.0, 0, 0, 0, 0, 0, 0, 4.0, 2.0, false, 0,
+           {Law::hgo_murdock,
+            0.172,
+            25.24,
+            10.2,
+            384.6,
+            0,
+            0.1055,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0,
             "none",
-            "Guccione C=2 kPa, b_f=8, b_t=2, b_fs=4 (Land 2015 problems 1, 3)"}},
+            "HGO, Pham 2017 fit (aortic valve)"}},
+          {"mitral_anterior",
+           {Law::hgo_murdock,
+            0.398,
+            14.91,
+            11.1,
+            104.9,
+            0,
+            0.7746,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0,
+            "none",
+            "HGO (anterior mitral leaflet)"}},
+          {"mitral_posterior",
+           {Law::hgo_murdock,
+            0.24,
+            15.63,
+            2.462,
+            84.1,
+            0,
+            0.0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0,
+            "none",
+            "HGO (posterior mitral leaflet)"}},
+          {"pulmonary_valve",
+           {Law::hgo_murdock,
+            0.2135,
+            11.14,
+            0.9634,
+            49.66,
+            0,
+            0.0001,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0,
+            "none",
+            "HGO (pulmonary valve)"}},
+          {"tricuspid_valve",
+           {Law::hgo_murdock,
+            0.1502,
+            15.23,
+            0.3157,
+            40.73,
+            0,
+            0.0058,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0,
+            "none",
+            "HGO (tricuspid valve)"}},
+          {"chordae_mitral_anterior_basal",
+           {Law::chordae,
+            5.718e3,
+            0,
+            2.26e5,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0.15,
+            "none",
+            "cubic chordae law (mitral anterior basal)"}},
+          {"chordae_mitral_anterior_marginal",
+           {Law::chordae,
+            1.619e4,
+            0,
+            1.679e5,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0.15,
+            "none",
+            "cubic chordae law (mitral anterior marginal)"}},
+          {"chordae_mitral_anterior_strut",
+           {Law::chordae,
+            1.0e3,
+            0,
+            2.652e5,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0.15,
+            "none",
+            "cubic chordae law (mitral anterior strut)"}},
+          {"chordae_mitral_posterior_basal",
+           {Law::chordae,
+            4.796e3,
+            0,
+            1.904e5,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0.15,
+            "none",
+            "cubic chordae law (mitral posterior basal)"}},
+          {"chordae_mitral_posterior_marginal",
+           {Law::chordae,
+            1.105e4,
+            0,
+            3.177e5,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0.15,
+            "none",
+            "cubic chordae law (mitral posterior marginal)"}},
+          {"chordae_tricuspid",
+           {Law::chordae,
+            4.091e4,
+            0,
+            1.66e5,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            true,
+            0.0,
+            "none",
+            "cubic chordae law (tricuspid, Lim 1980)"}},
+          {"aorta",
+           {Law::neo_hookean,
+            120,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            false,
+            0,
+            "none",
+            "neo-Hookean (aorta)"}},
+          {"vena_cava",
+           {Law::neo_hookean,
+            143,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            false,
+            0,
+            "none",
+            "neo-Hookean (vena cavae)"}},
+          {"pulmonary_artery",
+           {Law::neo_hookean,
+            100,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            false,
+            0,
+            "none",
+            "neo-Hookean (pulmonary artery)"}},
+          {"pulmonary_veins",
+           {Law::neo_hookean,
+            143,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            false,
+            0,
+            "none",
+            "neo-Hookean (pulmonary veins)"}},
+          {"land_transversely_isotropic",
+           {Law::guccione,
+            2.0,
+            0,
+            0,
+            8.0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            4.0,
+            2.0,
+            false,
+            0,
+            "none",
+            "Guccione C=2 kPa, b_f=8, b_t=2, b_fs=4 (Land 2015 problems 1, "
+            "3)"}},
           {"land_isotropic",
-           {Law::guccione, 10.0, 0, 0, 1.0, 0, 0, 0, 0, 0, 0, 1.0, 1.0, false,
-            0, "none", "Guccione C=10 kPa, b_f=b_t=b_fs=1 (Land 2015 problem 2)"}},
+           {Law::guccione,
+            10.0,
+            0,
+            0,
+            1.0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            1.0,
+            1.0,
+            false,
+            0,
+            "none",
+            "Guccione C=10 kPa, b_f=b_t=b_fs=1 (Land 2015 problem 2)"}},
         };
         return table;
       }
@@ -406,8 +696,9 @@ namespace ifed
     }
 
     Material::Material(const MaterialParameters &parameters)
-      : parameters(parameters)
-    {}
+        : parameters(parameters)
+    {
+    }
 
     std::vector<std::string>
     Material::preset_names()
@@ -462,15 +753,19 @@ namespace ifed
       std::vector<std::string> laws;
       for (const auto &l : law_names())
         laws.push_back(l.first);
-      prm.declare_entry("Law",
-                        "",
-                        Patterns::Anything(),
-                        "Strain-energy law, one of " + joined_keys(laws) +
-                          ". Empty: the preset's law. linear_fibres: W = a/2 (I1 - 3) + "
-                          "a_f/2 (I4f - 1) + U(J) in the unmodified invariants, P = a F + a_f F f f^T "
-                          "(Peskin's linear fibres of zero rest length). st_venant_kirchhoff: W = a tr(E^2) + "
-                          "lambda/2 (tr E)^2 with E = (C - I)/2 (a = mu; Beta must be 0: lambda is its bulk "
-                          "response).");
+      prm.declare_entry(
+        "Law",
+        "",
+        Patterns::Anything(),
+        "Strain-energy law, one of " + joined_keys(laws) +
+          ". Empty: the preset's law. linear_fibres: W = a/2 (I1 - 3) + "
+          "a_f/2 (I4f - 1) + U(J) in the unmodified invariants, P = a F + a_f "
+          "F f f^T "
+          "(Peskin's linear fibres of zero rest length). st_venant_kirchhoff: "
+          "W = a tr(E^2) + "
+          "lambda/2 (tr E)^2 with E = (C - I)/2 (a = mu; Beta must be 0: "
+          "lambda is its bulk "
+          "response).");
       const char *constants[][2] = {
         {"a", "isotropic stiffness a (Guccione: C), kPa"},
         {"b", "isotropic exponent b, dimensionless"},
@@ -484,7 +779,9 @@ namespace ifed
         {"a_fs", "fibre-sheet stiffness a_fs, kPa"},
         {"b_fs", "fibre-sheet exponent b_fs (Guccione: b_fs)"},
         {"b_t", "Guccione transverse exponent b_t"},
-        {"lambda", "Lame constant lambda of st_venant_kirchhoff (2 mu nu / (1 - 2 nu)), kPa"}};
+        {"lambda",
+         "Lame constant lambda of st_venant_kirchhoff (2 mu nu / (1 - 2 nu)), "
+         "kPa"}};
       for (const auto &c : constants)
         prm.declare_entry(c[0],
                           "",
@@ -527,7 +824,7 @@ namespace ifed
       const std::string law = prm.get("Law");
       if (!law.empty())
         {
-          const auto it = law_names().find(law);
+          const auto               it = law_names().find(law);
           std::vector<std::string> laws;
           for (const auto &l : law_names())
             laws.push_back(l.first);
@@ -540,19 +837,18 @@ namespace ifed
       require(preset != "none" || !law.empty(),
               where + ": neither <Preset> nor <Law> is set; set one of them");
 
-      auto read_double = [&](const std::string &key,
-                             double            &target,
-                             const double       scale) {
-        const std::string v = prm.get(key);
-        if (v.empty())
-          return;
-        std::istringstream in(v);
-        double             x;
-        in >> x;
-        require(!in.fail() && in.eof() && std::isfinite(x),
-                where + "/" + key + ": <" + v + "> is not a number");
-        target = x * scale;
-      };
+      auto read_double =
+        [&](const std::string &key, double &target, const double scale) {
+          const std::string v = prm.get(key);
+          if (v.empty())
+            return;
+          std::istringstream in(v);
+          double             x;
+          in >> x;
+          require(!in.fail() && in.eof() && std::isfinite(x),
+                  where + "/" + key + ": <" + v + "> is not a number");
+          target = x * scale;
+        };
       read_double("a", p.a, units::kPa);
       read_double("b", p.b, 1);
       read_double("a_f", p.a_f, units::kPa);
@@ -595,16 +891,23 @@ namespace ifed
       if (p.law == Law::st_venant_kirchhoff)
         {
           positive(p.a, "a (kPa)");
-          require(p.lambda >= 0, where + "/lambda (kPa): must be >= 0 for law st_venant_kirchhoff");
-          require(p.beta == 0, where + "/Beta (kPa): must be 0 for law st_venant_kirchhoff (lambda is its bulk "
-                                       "response; U(J) would add to it)");
+          require(p.lambda >= 0,
+                  where +
+                    "/lambda (kPa): must be >= 0 for law st_venant_kirchhoff");
+          require(p.beta == 0,
+                  where + "/Beta (kPa): must be 0 for law st_venant_kirchhoff "
+                          "(lambda is its bulk "
+                          "response; U(J) would add to it)");
         }
       else if (p.law == Law::linear_fibres)
         {
           // no volumetric energy needed (Beta = 0), and either part may be off
-          require(p.a >= 0 && p.a_f >= 0 && p.a + p.a_f > 0,
-                  where + ": law linear_fibres needs a >= 0 and a_f >= 0, not both 0");
-          require(p.beta >= 0, where + "/Beta (kPa): must be >= 0 for law linear_fibres");
+          require(
+            p.a >= 0 && p.a_f >= 0 && p.a + p.a_f > 0,
+            where +
+              ": law linear_fibres needs a >= 0 and a_f >= 0, not both 0");
+          require(p.beta >= 0,
+                  where + "/Beta (kPa): must be >= 0 for law linear_fibres");
         }
       else
         {
@@ -666,7 +969,8 @@ namespace ifed
     }
 
     Tensor<2, 3>
-    Material::closed_form_stress(const Tensor<2, 3> &F, const bool in_plane_only) const
+    Material::closed_form_stress(const Tensor<2, 3> &F,
+                                 const bool          in_plane_only) const
     {
       // the derivative of the energy above in closed form for the two laws
       // whose stress is one line (the hot path of the FSI benchmarks; the
@@ -675,20 +979,25 @@ namespace ifed
       // P = a J^{-2/3} (F - I1/3 F^{-T}), both + U'(J) J F^{-T}
       const double J = determinant(F);
       if (!(J > 0.0) || !std::isfinite(J))
-        throw NonPhysicalDeformation("non-physical deformation: det F = " + std::to_string(J));
+        throw NonPhysicalDeformation("non-physical deformation: det F = " +
+                                     std::to_string(J));
       const Tensor<2, 3> I = unit_symmetric_tensor<3>();
       Tensor<2, 3>       P;
       if (parameters.law == Law::st_venant_kirchhoff)
         {
           const Tensor<2, 3> E = 0.5 * (transpose(F) * F - I);
-          P                    = F * (parameters.lambda * trace(E) * I + 2.0 * parameters.a * E);
+          P = F * (parameters.lambda * trace(E) * I + 2.0 * parameters.a * E);
         }
       const bool         neo_hookean = parameters.law == Law::neo_hookean;
-      const Tensor<2, 3> F_inv_T     = neo_hookean || parameters.beta != 0.0 ? transpose(invert(F)) : Tensor<2, 3>();
+      const Tensor<2, 3> F_inv_T     = neo_hookean || parameters.beta != 0.0
+                                         ? transpose(invert(F))
+                                         : Tensor<2, 3>();
       if (neo_hookean)
-        P = parameters.a * std::pow(J, -2.0 / 3.0) * (F - scalar_product(F, F) / 3.0 * F_inv_T);
+        P = parameters.a * std::pow(J, -2.0 / 3.0) *
+            (F - scalar_product(F, F) / 3.0 * F_inv_T);
       if (parameters.beta != 0.0)
-        P += VolumetricEnergy::first_derivative(parameters.beta, J) * J * F_inv_T;
+        P +=
+          VolumetricEnergy::first_derivative(parameters.beta, J) * J * F_inv_T;
       if (!std::isfinite(P.norm()))
         throw NonPhysicalDeformation("non-finite stress");
       if (in_plane_only)
@@ -706,17 +1015,20 @@ namespace ifed
                      const double        active_tension,
                      const bool          in_plane_only) const
     {
-      if ((parameters.law == Law::st_venant_kirchhoff || parameters.law == Law::neo_hookean) && gamma_f == 0.0 &&
-          active_tension == 0.0)
+      if ((parameters.law == Law::st_venant_kirchhoff ||
+           parameters.law == Law::neo_hookean) &&
+          gamma_f == 0.0 && active_tension == 0.0)
         return closed_form_stress(F, in_plane_only);
       if (in_plane_only)
         {
           Mat3<AD_plane> Fp;
           for (unsigned int i = 0; i < 3; ++i)
             for (unsigned int j = 0; j < 3; ++j)
-              Fp[i][j] = i < 2 && j < 2 ? AD_plane(4, 2 * i + j, F[i][j]) : AD_plane(F[i][j]);
-          const AD_plane W = energy_density(parameters, Fp, frame, gamma_f, active_tension);
-          Tensor<2, 3>   P;
+              Fp[i][j] = i < 2 && j < 2 ? AD_plane(4, 2 * i + j, F[i][j])
+                                        : AD_plane(F[i][j]);
+          const AD_plane W =
+            energy_density(parameters, Fp, frame, gamma_f, active_tension);
+          Tensor<2, 3> P;
           for (unsigned int k = 0; k < 4; ++k)
             P[k / 2][k % 2] = W.dx(k);
           return P;

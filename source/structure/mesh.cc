@@ -32,16 +32,16 @@ namespace ifed
         if (Utilities::MPI::this_mpi_process(comm) == 0)
           {
             std::ostringstream cmd;
-            cmd << "gmsh -" << dim << " -format msh22 -setnumber h " << size << " '" << geo
-                << "' -o '" << msh << ".tmp' > '" << msh << ".log' 2>&1"
+            cmd << "gmsh -" << dim << " -format msh22 -setnumber h " << size
+                << " '" << geo << "' -o '" << msh << ".tmp' > '" << msh
+                << ".log' 2>&1"
                 << " && mv '" << msh << ".tmp' '" << msh << "'";
             status = std::system(cmd.str().c_str());
           }
         status = Utilities::MPI::max(status, comm);
         require(status == 0,
                 "Structure/Mesh/File: gmsh failed to mesh <" + geo +
-                  "> (is the gmsh package installed?); see <" + msh +
-                  ".log>");
+                  "> (is the gmsh package installed?); see <" + msh + ".log>");
       }
 
       /**
@@ -62,7 +62,10 @@ namespace ifed
             p1[d]   = p.beam_origin[d] + p.beam_size[d];
             reps[d] = p.beam_subdivisions[d];
           }
-        GridGenerator::subdivided_hyper_rectangle_with_simplices(tria, reps, p0, p1);
+        GridGenerator::subdivided_hyper_rectangle_with_simplices(tria,
+                                                                 reps,
+                                                                 p0,
+                                                                 p1);
         for (const auto &cell : tria.active_cell_iterators())
           for (const auto f : cell->face_indices())
             if (cell->face(f)->at_boundary())
@@ -88,22 +91,29 @@ namespace ifed
        * triangles.
        */
       void
-      triangulate_band(const std::vector<Point<2>> &vertices, const unsigned int a0, const unsigned int n_a,
-                       const unsigned int b0, const unsigned int n_b, std::vector<CellData<2>> &cells)
+      triangulate_band(const std::vector<Point<2>> &vertices,
+                       const unsigned int           a0,
+                       const unsigned int           n_a,
+                       const unsigned int           b0,
+                       const unsigned int           n_b,
+                       std::vector<CellData<2>>    &cells)
       {
-        const auto triangle = [&](unsigned int a, unsigned int b, unsigned int c) {
-          CellData<2> t(3);
-          t.vertices = {a, b, c};
-          cells.push_back(t);
-        };
+        const auto triangle =
+          [&](unsigned int a, unsigned int b, unsigned int c) {
+            CellData<2> t(3);
+            t.vertices = {a, b, c};
+            cells.push_back(t);
+          };
         const auto         a     = [&](unsigned int i) { return a0 + i % n_a; };
         const auto         b     = [&](unsigned int j) { return b0 + j % n_b; };
         const unsigned int i_end = n_a == 1 ? 0 : n_a;
         unsigned int       i = 0, j = 0;
         while (i < i_end || j < n_b)
           {
-            const bool outer = i == i_end || (j < n_b && vertices[a(i)].distance(vertices[b(j + 1)]) <=
-                                                           vertices[a(i + 1)].distance(vertices[b(j)]));
+            const bool outer =
+              i == i_end ||
+              (j < n_b && vertices[a(i)].distance(vertices[b(j + 1)]) <=
+                            vertices[a(i + 1)].distance(vertices[b(j)]));
             if (outer)
               triangle(a(i), b(j), b(j + 1)), ++j;
             else
@@ -123,27 +133,39 @@ namespace ifed
       {
         const double pi = 3.14159265358979323846;
         const double R  = p.annulus_radii[1];
-        require(R > 0, "Structure/Mesh/Annulus radii: polar_disk needs a positive outer radius");
+        require(R > 0,
+                "Structure/Mesh/Annulus radii: polar_disk needs a positive "
+                "outer radius");
         require(p.gmsh_mesh_size > 0 && p.gmsh_mesh_size <= R,
-                "Structure/Mesh/Mesh size = " + std::to_string(p.gmsh_mesh_size) +
+                "Structure/Mesh/Mesh size = " +
+                  std::to_string(p.gmsh_mesh_size) +
                   ": polar_disk needs an edge length in (0, R]");
-        const unsigned int K = std::max(1u, (unsigned int)std::lround(R / p.gmsh_mesh_size));
-        require(K <= 2000, "Structure/Mesh/Mesh size: polar_disk would need more than 2000 rings");
-        const Point<2>            centre(p.annulus_centre[0], p.annulus_centre[1]);
-        std::vector<Point<2>>     vertices{centre};
+        const unsigned int K =
+          std::max(1u, (unsigned int)std::lround(R / p.gmsh_mesh_size));
+        require(K <= 2000,
+                "Structure/Mesh/Mesh size: polar_disk would need more than "
+                "2000 rings");
+        const Point<2>        centre(p.annulus_centre[0], p.annulus_centre[1]);
+        std::vector<Point<2>> vertices{centre};
         std::vector<unsigned int> ring_start{0, 1};
         for (unsigned int k = 1; k <= K; ++k)
           {
             for (unsigned int j = 0; j < 6 * k; ++j)
               {
                 const double r = R * k / K, t = 2 * pi * j / (6 * k);
-                vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+                vertices.push_back(centre +
+                                   Point<2>(r * std::cos(t), r * std::sin(t)));
               }
             ring_start.push_back(ring_start.back() + 6 * k);
           }
         std::vector<CellData<2>> cells;
         for (unsigned int k = 0; k < K; ++k)
-          triangulate_band(vertices, ring_start[k], k == 0 ? 1 : 6 * k, ring_start[k + 1], 6 * (k + 1), cells);
+          triangulate_band(vertices,
+                           ring_start[k],
+                           k == 0 ? 1 : 6 * k,
+                           ring_start[k + 1],
+                           6 * (k + 1),
+                           cells);
         tria.create_triangulation(vertices, cells, SubCellData());
         for (const auto &cell : tria.active_cell_iterators())
           for (const auto f : cell->face_indices())
@@ -169,7 +191,8 @@ namespace ifed
             mesh_with_gmsh(p.mesh_file, p.gmsh_mesh_size, msh, comm, dim);
           }
         std::ifstream in(msh);
-        require(static_cast<bool>(in), "Structure/Mesh/File: cannot open mesh file <" + msh + ">");
+        require(static_cast<bool>(in),
+                "Structure/Mesh/File: cannot open mesh file <" + msh + ">");
         GridIn<dim> grid_in;
         grid_in.attach_triangulation(tria);
         try
@@ -178,18 +201,22 @@ namespace ifed
           }
         catch (const std::exception &e)
           {
-            throw InputError("Structure/Mesh/File: cannot read gmsh mesh <" + msh + ">: " + e.what());
+            throw InputError("Structure/Mesh/File: cannot read gmsh mesh <" +
+                             msh + ">: " + e.what());
           }
         for (const auto &cell : tria.active_cell_iterators())
           require(cell->reference_cell() == ReferenceCells::get_simplex<dim>(),
-                  "Structure/Mesh/File: <" + msh + "> holds a cell that is not a " +
+                  "Structure/Mesh/File: <" + msh +
+                    "> holds a cell that is not a " +
                     (dim == 2 ? "triangle" : "tetrahedron"));
       }
 
-      /** Structure/Mesh/Material regions on the built mesh (coordinates in m). */
+      /** Structure/Mesh/Material regions on the built mesh (coordinates in m).
+       */
       template <int dim>
       void
-      assign_material_regions(const StructureParameters &p, Triangulation<dim> &tria)
+      assign_material_regions(const StructureParameters &p,
+                              Triangulation<dim>        &tria)
       {
         const std::string where = "Structure/Mesh/Material regions";
         for (const auto &[id, expression] : p.material_regions)
@@ -201,7 +228,8 @@ namespace ifed
               }
             catch (...)
               {
-                throw InputError(where + ": cannot parse <" + expression + "> (an expression of " +
+                throw InputError(where + ": cannot parse <" + expression +
+                                 "> (an expression of " +
                                  (dim == 2 ? "x, y" : "x, y, z") + ")");
               }
             for (const auto &cell : tria.active_cell_iterators())
@@ -237,7 +265,9 @@ namespace ifed
         {
           // a cube-sphere shell of hexahedra, refined on its spheres, then
           // 24 tetrahedra per hexahedron; the ids from the vertex radii
-          const Point<3>   centre(p.annulus_centre[0], p.annulus_centre[1], p.annulus_centre[2]);
+          const Point<3>   centre(p.annulus_centre[0],
+                                p.annulus_centre[1],
+                                p.annulus_centre[2]);
           const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
           Triangulation<3> hex;
           GridGenerator::hyper_shell(hex, centre, Ri, Ro, p.shell_cells);
@@ -253,7 +283,9 @@ namespace ifed
                     // centres the conversion adds lie a little inside)
                     bool inner = true;
                     for (const auto v : cell->face(f)->vertex_indices())
-                      inner = inner && (cell->face(f)->vertex(v) - centre).norm() < 0.5 * (Ri + Ro);
+                      inner =
+                        inner && (cell->face(f)->vertex(v) - centre).norm() <
+                                   0.5 * (Ri + Ro);
                     cell->face(f)->set_boundary_id(inner ? 1 : 2);
                   }
             }
@@ -264,7 +296,9 @@ namespace ifed
           // hexahedra refined on the spheres, 24 tetrahedra per hexahedron;
           // the face-centre vertices the conversion adds on the spheres moved
           // onto them, the ids from the vertices
-          const Point<3>   centre(p.annulus_centre[0], p.annulus_centre[1], p.annulus_centre[2]);
+          const Point<3>   centre(p.annulus_centre[0],
+                                p.annulus_centre[1],
+                                p.annulus_centre[2]);
           const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
           Triangulation<3> hex;
           GridGenerator::quarter_hyper_shell(hex, centre, Ri, Ro);
@@ -286,7 +320,8 @@ namespace ifed
                       {
                         bool on = true;
                         for (const auto v : face->vertex_indices())
-                          on = on && std::abs(face->vertex(v)[d] - centre[d]) < tol;
+                          on = on &&
+                               std::abs(face->vertex(v)[d] - centre[d]) < tol;
                         if (on)
                           plane = d;
                       }
@@ -297,11 +332,14 @@ namespace ifed
                       }
                     bool inner = true;
                     for (const auto v : face->vertex_indices())
-                      inner = inner && (face->vertex(v) - centre).norm() < 0.5 * (Ri + Ro);
+                      inner = inner && (face->vertex(v) - centre).norm() <
+                                         0.5 * (Ri + Ro);
                     face->set_boundary_id(inner ? 1 : 2);
                     const double R = inner ? Ri : Ro;
                     for (const auto v : face->vertex_indices())
-                      face->vertex(v) = centre + (face->vertex(v) - centre) * (R / (face->vertex(v) - centre).norm());
+                      face->vertex(v) =
+                        centre + (face->vertex(v) - centre) *
+                                   (R / (face->vertex(v) - centre).norm());
                   }
             }
         }
@@ -309,7 +347,9 @@ namespace ifed
         {
           // deal.II's ball refined on its sphere, 24 tetrahedra per
           // hexahedron, boundary id 2 (the outer radius)
-          const Point<3>   centre(p.annulus_centre[0], p.annulus_centre[1], p.annulus_centre[2]);
+          const Point<3>   centre(p.annulus_centre[0],
+                                p.annulus_centre[1],
+                                p.annulus_centre[2]);
           Triangulation<3> hex;
           GridGenerator::hyper_ball(hex, centre, p.annulus_radii[1]);
           hex.refine_global(p.global_refinements);
@@ -348,13 +388,14 @@ namespace ifed
               for (const auto f : cell->face_indices())
                 if (cell->face(f)->at_boundary())
                   {
-                    const auto face = cell->face(f);
-                    bool       base = true;
+                    const auto face        = cell->face(f);
+                    bool       base        = true;
                     double     mean_radius = 0;
                     for (const auto v : face->vertex_indices())
                       {
                         base = base && std::abs(face->vertex(v)[0]) < 1e-12;
-                        mean_radius += face->vertex(v).norm() / face->n_vertices();
+                        mean_radius +=
+                          face->vertex(v).norm() / face->n_vertices();
                       }
                     if (base)
                       continue;
@@ -370,24 +411,35 @@ namespace ifed
           }
           GridTools::transform(
             [](const Point<3> &q) {
-              const double r = q.norm();
-              const double t = std::min(std::max(r - 1.0, 0.0), 1.0);
-              const double rs = land_ellipsoid::short_axis_mm(t), rl = land_ellipsoid::long_axis_mm(t);
+              const double r  = q.norm();
+              const double t  = std::min(std::max(r - 1.0, 0.0), 1.0);
+              const double rs = land_ellipsoid::short_axis_mm(t),
+                           rl = land_ellipsoid::long_axis_mm(t);
               const double dx = std::min(std::max(q[0] / r, -1.0), 1.0);
-              const double s  = std::acos(dx); // 0 at the apex, pi/2 at the base
+              const double s = std::acos(dx); // 0 at the apex, pi/2 at the base
               const double pi = 3.14159265358979323846;
-              const double u  = -pi + (s / (pi / 2)) * (pi - std::acos(land_ellipsoid::base_z_mm / rl));
+              const double u =
+                -pi + (s / (pi / 2)) *
+                        (pi - std::acos(land_ellipsoid::base_z_mm / rl));
               const double sn = std::sin(s);
               // sin(u)/sin(s) stays finite at the apex (both vanish linearly)
-              const double ratio = sn > 1e-12 ? std::sin(u) / sn : -(pi - std::acos(land_ellipsoid::base_z_mm / rl)) / (pi / 2);
-              // (q[2], q[1]) rather than (q[1], q[2]): keeps the orientation positive
-              return Point<3>(rs * ratio * q[2] / r, rs * ratio * q[1] / r, rl * std::cos(u));
+              const double ratio =
+                sn > 1e-12 ? std::sin(u) / sn
+                           : -(pi - std::acos(land_ellipsoid::base_z_mm / rl)) /
+                               (pi / 2);
+              // (q[2], q[1]) rather than (q[1], q[2]): keeps the orientation
+              // positive
+              return Point<3>(rs * ratio * q[2] / r,
+                              rs * ratio * q[1] / r,
+                              rl * std::cos(u));
             },
             tria);
           // boundary ids from the vertices, which lie exactly on the two
           // ellipsoids (they came from the two spheres) or on the base plane
           auto on = [](const Point<3> &v, const double a, const double c) {
-            return std::abs(std::sqrt((v[0] * v[0] + v[1] * v[1]) / (a * a) + v[2] * v[2] / (c * c)) - 1) < 1e-9;
+            return std::abs(std::sqrt((v[0] * v[0] + v[1] * v[1]) / (a * a) +
+                                      v[2] * v[2] / (c * c)) -
+                            1) < 1e-9;
           };
           for (const auto &cell : tria.active_cell_iterators())
             {
@@ -398,10 +450,12 @@ namespace ifed
                     bool endo = true, epi = true;
                     for (const auto v : cell->face(f)->vertex_indices())
                       {
-                        endo = endo && on(cell->face(f)->vertex(v), land_ellipsoid::short_axis_mm(0),
+                        endo = endo && on(cell->face(f)->vertex(v),
+                                          land_ellipsoid::short_axis_mm(0),
                                           land_ellipsoid::long_axis_mm(0));
-                        epi  = epi && on(cell->face(f)->vertex(v), land_ellipsoid::short_axis_mm(1),
-                                         land_ellipsoid::long_axis_mm(1));
+                        epi  = epi && on(cell->face(f)->vertex(v),
+                                        land_ellipsoid::short_axis_mm(1),
+                                        land_ellipsoid::long_axis_mm(1));
                       }
                     cell->face(f)->set_boundary_id(endo ? 1 : epi ? 2 : 3);
                   }
@@ -411,7 +465,8 @@ namespace ifed
         read_gmsh(p, output_directory, comm, tria);
       if (p.length_unit != 1.0)
         GridTools::scale(p.length_unit, tria);
-      if (p.mesh_source != "shell" && p.mesh_source != "shell_octant" && p.mesh_source != "ball") // refined on their spheres above
+      if (p.mesh_source != "shell" && p.mesh_source != "shell_octant" &&
+          p.mesh_source != "ball") // refined on their spheres above
         tria.refine_global(p.global_refinements);
       assign_material_regions(p, tria);
     }
@@ -437,22 +492,32 @@ namespace ifed
           // (Global refinements multiply the subdivisions, so that new
           // vertices lie on the circles too.)
           const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
-          const unsigned int k  = 1u << p.global_refinements;
+          const unsigned int k = 1u << p.global_refinements;
           GridGenerator::subdivided_hyper_rectangle_with_simplices(
-            tria, {k * p.annulus_subdivisions[0], k * p.annulus_subdivisions[1]}, Point<2>(Ri, 0), Point<2>(Ro, pi / 2));
+            tria,
+            {k * p.annulus_subdivisions[0], k * p.annulus_subdivisions[1]},
+            Point<2>(Ri, 0),
+            Point<2>(Ro, pi / 2));
           const Point<2> centre(p.annulus_centre[0], p.annulus_centre[1]);
           GridTools::transform(
-            [&](const Point<2> &q) { return centre + Point<2>(q[0] * std::cos(q[1]), q[0] * std::sin(q[1])); }, tria);
+            [&](const Point<2> &q) {
+              return centre +
+                     Point<2>(q[0] * std::cos(q[1]), q[0] * std::sin(q[1]));
+            },
+            tria);
           const double tol = 1e-10 * Ro;
           for (const auto &cell : tria.active_cell_iterators())
             for (const auto f : cell->face_indices())
               if (cell->face(f)->at_boundary())
                 {
-                  const Tensor<1, 2> a = cell->face(f)->vertex(0) - centre, b = cell->face(f)->vertex(1) - centre;
+                  const Tensor<1, 2> a  = cell->face(f)->vertex(0) - centre,
+                                     b  = cell->face(f)->vertex(1) - centre;
                   types::boundary_id id = 0;
-                  if (std::abs(a.norm() - Ri) < tol && std::abs(b.norm() - Ri) < tol)
+                  if (std::abs(a.norm() - Ri) < tol &&
+                      std::abs(b.norm() - Ri) < tol)
                     id = 1;
-                  else if (std::abs(a.norm() - Ro) < tol && std::abs(b.norm() - Ro) < tol)
+                  else if (std::abs(a.norm() - Ro) < tol &&
+                           std::abs(b.norm() - Ro) < tol)
                     id = 2;
                   else if (std::abs(a[1]) < tol && std::abs(b[1]) < tol)
                     id = 3;
@@ -468,9 +533,12 @@ namespace ifed
           const double       pi = 3.14159265358979323846;
           const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
           const unsigned int k  = 1u << p.global_refinements;
-          const unsigned int nr = k * p.annulus_subdivisions[0], nt = k * p.annulus_subdivisions[1];
-          require(nt >= 3, "Structure/Mesh/Annulus subdivisions: a ring needs at least 3 along the circle");
-          const Point<2>        centre(p.annulus_centre[0], p.annulus_centre[1]);
+          const unsigned int nr = k * p.annulus_subdivisions[0],
+                             nt = k * p.annulus_subdivisions[1];
+          require(nt >= 3,
+                  "Structure/Mesh/Annulus subdivisions: a ring needs at least "
+                  "3 along the circle");
+          const Point<2> centre(p.annulus_centre[0], p.annulus_centre[1]);
           std::vector<Point<2>>    vertices;
           std::vector<CellData<2>> cells;
           if (p.ring_layers == "staggered")
@@ -480,28 +548,39 @@ namespace ifed
               for (unsigned int ir = 0; ir <= nr; ++ir)
                 for (unsigned int it = 0; it < nt; ++it)
                   {
-                    const double r = Ri + (Ro - Ri) * ir / nr, t = 2 * pi * (it + 0.5 * (ir % 2)) / nt;
-                    vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+                    const double r = Ri + (Ro - Ri) * ir / nr,
+                                 t = 2 * pi * (it + 0.5 * (ir % 2)) / nt;
+                    vertices.push_back(
+                      centre + Point<2>(r * std::cos(t), r * std::sin(t)));
                   }
               for (unsigned int ir = 0; ir < nr; ++ir)
-                triangulate_band(vertices, ir * nt, nt, (ir + 1) * nt, nt, cells);
+                triangulate_band(
+                  vertices, ir * nt, nt, (ir + 1) * nt, nt, cells);
             }
           else
             {
               for (unsigned int it = 0; it < nt; ++it)
                 for (unsigned int ir = 0; ir <= nr; ++ir)
                   {
-                    const double r = Ri + (Ro - Ri) * ir / nr, t = 2 * pi * it / nt;
-                    vertices.push_back(centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+                    const double r = Ri + (Ro - Ri) * ir / nr,
+                                 t = 2 * pi * it / nt;
+                    vertices.push_back(
+                      centre + Point<2>(r * std::cos(t), r * std::sin(t)));
                   }
-              const auto index = [&](unsigned int ir, unsigned int it) { return (it % nt) * (nr + 1) + ir; };
+              const auto index = [&](unsigned int ir, unsigned int it) {
+                return (it % nt) * (nr + 1) + ir;
+              };
               for (unsigned int it = 0; it < nt; ++it)
                 for (unsigned int ir = 0; ir < nr; ++ir)
                   {
                     // two triangles per quadrilateral, counter-clockwise
                     CellData<2> a(3), b(3);
-                    a.vertices = {index(ir, it), index(ir + 1, it), index(ir + 1, it + 1)};
-                    b.vertices = {index(ir, it), index(ir + 1, it + 1), index(ir, it + 1)};
+                    a.vertices = {index(ir, it),
+                                  index(ir + 1, it),
+                                  index(ir + 1, it + 1)};
+                    b.vertices = {index(ir, it),
+                                  index(ir + 1, it + 1),
+                                  index(ir, it + 1)};
                     cells.push_back(a);
                     cells.push_back(b);
                   }
@@ -513,7 +592,8 @@ namespace ifed
               if (cell->face(f)->at_boundary())
                 {
                   const double ra = (cell->face(f)->vertex(0) - centre).norm();
-                  cell->face(f)->set_boundary_id(std::abs(ra - Ri) < tol ? 1 : 2);
+                  cell->face(f)->set_boundary_id(std::abs(ra - Ri) < tol ? 1
+                                                                         : 2);
                 }
         }
       else if (p.mesh_source == "disk")
@@ -534,7 +614,8 @@ namespace ifed
       else if (p.mesh_source == "polar_disk")
         build_polar_disk(p, tria);
       else
-        throw InputError("Structure/Mesh/Source = " + p.mesh_source + " is not a 2D mesh source");
+        throw InputError("Structure/Mesh/Source = " + p.mesh_source +
+                         " is not a 2D mesh source");
       if (p.length_unit != 1.0)
         GridTools::scale(p.length_unit, tria);
       if (p.mesh_source == "rectangle")
@@ -580,7 +661,8 @@ namespace ifed
       for (const auto *m : {&p.tethers, &p.body_damping})
         for (const auto &d : *m)
           require(material_ids.count(d.first) > 0,
-                  bc + (m == &p.tethers ? "Tethers" : "Body damping") + ": material id " + std::to_string(d.first) +
+                  bc + (m == &p.tethers ? "Tethers" : "Body damping") +
+                    ": material id " + std::to_string(d.first) +
                     " does not occur in mesh <" + mesh_name + ">");
       if (p.cavity_id >= 0)
         need(p.cavity_id, "Structure/Measurements/Cavity boundary id");
@@ -595,8 +677,12 @@ namespace ifed
     template std::set<unsigned int>
     boundary_ids_of(const Triangulation<3> &);
     template void
-    check_mesh_against_parameters(const Triangulation<2> &, const StructureParameters &, const std::string &);
+    check_mesh_against_parameters(const Triangulation<2> &,
+                                  const StructureParameters &,
+                                  const std::string &);
     template void
-    check_mesh_against_parameters(const Triangulation<3> &, const StructureParameters &, const std::string &);
+    check_mesh_against_parameters(const Triangulation<3> &,
+                                  const StructureParameters &,
+                                  const std::string &);
   } // namespace structure
 } // namespace ifed

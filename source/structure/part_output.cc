@@ -1,4 +1,5 @@
 #include <deal.II/base/mpi.h>
+
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_fe_field.h>
 
@@ -15,31 +16,40 @@ namespace ifed
     using namespace dealii;
 
     template <int dim>
-    PartOutput<dim>::PartOutput(const Part<dim> &part, const std::string &directory)
-      : part(part)
-      , directory(directory)
-    {}
+    PartOutput<dim>::PartOutput(const Part<dim>   &part,
+                                const std::string &directory)
+        : part(part)
+        , directory(directory)
+    {
+    }
 
     template <int dim>
     void
-    PartOutput<dim>::write(const TrilinosWrappers::MPI::Vector                &u,
-                           const double                                        time,
-                           const unsigned int                                  index,
-                           const bool                                          deformed,
-                           const double                                        load,
-                           const double                                        active_tension,
-                           const std::vector<NodalField>                      &fields,
+    PartOutput<dim>::write(const TrilinosWrappers::MPI::Vector &u,
+                           const double                         time,
+                           const unsigned int                   index,
+                           const bool                           deformed,
+                           const double                         load,
+                           const double                         active_tension,
+                           const std::vector<NodalField>       &fields,
                            const std::function<void(DataOut<dim> &)> &extra)
     {
       DataOut<dim> data_out;
       data_out.attach_dof_handler(part.dof_handler);
-      const std::vector<DataComponentInterpretation::DataComponentInterpretation> vector(
-        dim, DataComponentInterpretation::component_is_part_of_vector);
-      data_out.add_data_vector(u, std::vector<std::string>(dim, "displacement"), DataOut<dim>::type_dof_data, vector);
+      const std::vector<
+        DataComponentInterpretation::DataComponentInterpretation>
+        vector(dim, DataComponentInterpretation::component_is_part_of_vector);
+      data_out.add_data_vector(u,
+                               std::vector<std::string>(dim, "displacement"),
+                               DataOut<dim>::type_dof_data,
+                               vector);
       for (const auto &field : fields)
-        data_out.add_data_vector(*field.values, std::vector<std::string>(dim, field.name),
-                                 DataOut<dim>::type_dof_data, vector);
-      // per cell: the mean J and Cauchy stress, the material, the rank, the mean fibre direction
+        data_out.add_data_vector(*field.values,
+                                 std::vector<std::string>(dim, field.name),
+                                 DataOut<dim>::type_dof_data,
+                                 vector);
+      // per cell: the mean J and Cauchy stress, the material, the rank, the
+      // mean fibre direction
       const CellFields           cells   = cell_fields(u, load, active_tension);
       const unsigned int         n_cells = part.tria.n_active_cells();
       Vector<float>              material(n_cells), rank(n_cells);
@@ -54,7 +64,12 @@ namespace ifed
             fibre[d][k] = f[d];
         }
       data_out.add_data_vector(cells.J, "J");
-      const char *stress_names[6] = {"stress_xx", "stress_yy", "stress_zz", "stress_xy", "stress_xz", "stress_yz"};
+      const char *stress_names[6] = {"stress_xx",
+                                     "stress_yy",
+                                     "stress_zz",
+                                     "stress_xy",
+                                     "stress_xz",
+                                     "stress_yz"};
       for (unsigned int s = 0; s < 6; ++s)
         if (dim == 3 || s <= 3)
           data_out.add_data_vector(cells.stress[s], stress_names[s]);
@@ -64,21 +79,27 @@ namespace ifed
         data_out.add_data_vector(fibre[d], std::string("fibre_") + "xyz"[d]);
       if (extra)
         extra(data_out);
-      std::unique_ptr<MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector>> moved;
-      TrilinosWrappers::MPI::Vector                                          chi;
+      std::unique_ptr<MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector>>
+                                    moved;
+      TrilinosWrappers::MPI::Vector chi;
       if (deformed)
         {
           // the deformed configuration: a mapping of the positions X + u
-          TrilinosWrappers::MPI::Vector x(part.owned, part.comm), du(part.owned, part.comm);
+          TrilinosWrappers::MPI::Vector x(part.owned, part.comm),
+            du(part.owned, part.comm);
           x  = part.reference_position;
           du = u;
           x.add(1.0, du);
           chi.reinit(part.owned, part.relevant, part.comm);
           part.import_ghosts(x, chi);
-          moved = std::make_unique<MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector>>(part.dof_handler, chi);
+          moved = std::make_unique<
+            MappingFEField<dim, dim, TrilinosWrappers::MPI::Vector>>(
+            part.dof_handler, chi);
         }
-      data_out.build_patches(deformed ? *moved : *part.mapping, part.parameters.degree);
-      const std::string name = data_out.write_vtu_with_pvtu_record(directory + "/", "structure", index, part.comm, 4);
+      data_out.build_patches(deformed ? *moved : *part.mapping,
+                             part.parameters.degree);
+      const std::string name = data_out.write_vtu_with_pvtu_record(
+        directory + "/", "structure", index, part.comm, 4);
       records.emplace_back(time, name);
       if (Utilities::MPI::this_mpi_process(part.comm) == 0)
         {
@@ -91,15 +112,19 @@ namespace ifed
     typename PartOutput<dim>::CellFields
     PartOutput<dim>::cell_fields(const TrilinosWrappers::MPI::Vector &u,
                                  const double                         load,
-                                 const double                         active_tension) const
+                                 const double active_tension) const
     {
       const unsigned int n_cells = part.tria.n_active_cells();
       CellFields         out;
       out.J.reinit(n_cells);
       for (auto &s : out.stress)
         s.reinit(n_cells);
-      const unsigned int          stress_i[6] = {0, 1, 2, 0, 0, 1}, stress_j[6] = {0, 1, 2, 1, 2, 2};
-      FEValues<dim>               fev(*part.mapping, *part.fe, part.quadrature(), update_gradients | update_JxW_values);
+      const unsigned int stress_i[6] = {0, 1, 2, 0, 0, 1},
+                         stress_j[6] = {0, 1, 2, 1, 2, 2};
+      FEValues<dim>               fev(*part.mapping,
+                        *part.fe,
+                        part.quadrature(),
+                        update_gradients | update_JxW_values);
       std::vector<Tensor<2, dim>> g(part.quadrature().size());
       on_every_rank(part.comm, [&]() {
         for (const auto &cell : part.local.cells)
@@ -117,8 +142,14 @@ namespace ifed
                 for (unsigned int a = 0; a < dim; ++a)
                   for (unsigned int b = 0; b < dim; ++b)
                     F3[a][b] = F[a][b];
-                mesh_stress<dim>(part.material(id), F, Gs.empty() ? nullptr : &Gs[q], part.fibre_frames(cell)[q],
-                                 load * part.active_fibre_strain(id), load * active_tension, P, nullptr);
+                mesh_stress<dim>(part.material(id),
+                                 F,
+                                 Gs.empty() ? nullptr : &Gs[q],
+                                 part.fibre_frames(cell)[q],
+                                 load * part.active_fibre_strain(id),
+                                 load * active_tension,
+                                 P,
+                                 nullptr);
                 J_sigma += (P * transpose(F3)) * fev.JxW(q); // J sigma = P F^T
                 J += determinant(F) * fev.JxW(q);
                 V += fev.JxW(q);

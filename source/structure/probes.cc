@@ -16,7 +16,8 @@ namespace ifed
       /** Unit-cell coordinates of @p x in the straight simplex of @p cell. */
       template <int dim>
       Point<dim>
-      affine_unit_point(const typename Triangulation<dim>::cell_iterator &cell, const Point<dim> &x)
+      affine_unit_point(const typename Triangulation<dim>::cell_iterator &cell,
+                        const Point<dim>                                 &x)
       {
         Tensor<2, dim> M;
         for (unsigned int k = 0; k < dim; ++k)
@@ -49,9 +50,10 @@ namespace ifed
     };
 
     template <int dim>
-    MeshProbes<dim>::MeshProbes(const Part<dim> &part_, const std::vector<Probe> &probes)
-      : part(part_)
-      , n_probes(probes.size())
+    MeshProbes<dim>::MeshProbes(const Part<dim>          &part_,
+                                const std::vector<Probe> &probes)
+        : part(part_)
+        , n_probes(probes.size())
     {
       const MPI_Comm     comm = part.dof_handler.get_communicator();
       const unsigned int rank = Utilities::MPI::this_mpi_process(comm);
@@ -68,17 +70,23 @@ namespace ifed
                 const Point<dim> xi = affine_unit_point<dim>(cell, X);
                 if (!inside_unit_simplex(xi, 1e-10))
                   continue;
-                const Quadrature<dim> q(std::vector<Point<dim>>(1, xi), std::vector<double>(1, 1.0));
+                const Quadrature<dim> q(std::vector<Point<dim>>(1, xi),
+                                        std::vector<double>(1, 1.0));
                 loc->index = i;
                 loc->cell  = cell;
-                loc->fev   = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, q,
-                                                           update_values | update_quadrature_points);
-                found      = rank;
+                loc->fev =
+                  std::make_unique<FEValues<dim>>(*part.mapping,
+                                                  *part.fe,
+                                                  q,
+                                                  update_values |
+                                                    update_quadrature_points);
+                found = rank;
                 break;
               }
           const unsigned int owner = Utilities::MPI::min(found, comm);
           require(owner != numbers::invalid_unsigned_int,
-                  "Structure/Measurements/Probes: probe <" + probes[i].name + "> lies outside the mesh");
+                  "Structure/Measurements/Probes: probe <" + probes[i].name +
+                    "> lies outside the mesh");
           Point<dim> x;
           if (owner == rank)
             {

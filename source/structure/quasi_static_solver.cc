@@ -2,16 +2,6 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/timer.h>
 
-#include <deal.II/dofs/dof_tools.h>
-
-#include <deal.II/fe/fe_simplex_p.h>
-#include <deal.II/fe/fe_values.h>
-#include <deal.II/fe/mapping_fe.h>
-#include <deal.II/fe/mapping_fe_field.h>
-
-#include <deal.II/grid/grid_tools.h>
-#include <deal.II/grid/tria_description.h>
-
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/solver_gmres.h>
@@ -19,6 +9,13 @@
 #include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_fe_field.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria_description.h>
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
 
@@ -31,17 +28,17 @@
 #include <ifed/structure/thick_cylinder.h>
 #include <ifed/structure/thick_sphere.h>
 
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
 #include <Amesos.h>
 #include <Amesos_BaseSolver.h>
 #include <Epetra_CrsMatrix.h>
 #include <Epetra_LinearProblem.h>
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
-
-#include <fstream>
-#include <iomanip>
-#include <limits>
-#include <sstream>
 
 namespace ifed
 {
@@ -71,16 +68,16 @@ namespace ifed
           const IndexSet                          &u_owned,
           const IndexSet                          &p_owned,
           const MPI_Comm                           comm)
-          : system(system)
-          , amg(amg)
-          , schur(schur)
-          , n_u(u_owned.n_elements())
-          , x(system_owned, comm)
-          , y(system_owned, comm)
-          , ru(u_owned, comm)
-          , zu(u_owned, comm)
-          , rp(p_owned, comm)
-          , zp(p_owned, comm)
+            : system(system)
+            , amg(amg)
+            , schur(schur)
+            , n_u(u_owned.n_elements())
+            , x(system_owned, comm)
+            , y(system_owned, comm)
+            , ru(u_owned, comm)
+            , zu(u_owned, comm)
+            , rp(p_owned, comm)
+            , zp(p_owned, comm)
         {
           jacobi.initialize(schur);
         }
@@ -101,7 +98,10 @@ namespace ifed
           std::copy(zp.begin(), zp.end(), x.begin() + n_u);
           system.vmult(y, x);
           std::copy(src.begin(), src.begin() + n_u, ru.begin());
-          std::transform(ru.begin(), ru.end(), y.begin(), ru.begin(),
+          std::transform(ru.begin(),
+                         ru.end(),
+                         y.begin(),
+                         ru.begin(),
                          [](const double a, const double b) { return a - b; });
           amg.vmult(zu, ru);
           std::copy(zu.begin(), zu.end(), dst.begin());
@@ -109,25 +109,27 @@ namespace ifed
         }
 
       private:
-        const TrilinosWrappers::SparseMatrix     &system;
-        const TrilinosWrappers::PreconditionAMG  &amg;
-        const TrilinosWrappers::SparseMatrix     &schur;
-        TrilinosWrappers::PreconditionJacobi      jacobi;
-        const std::size_t                         n_u;
-        mutable TrilinosWrappers::MPI::Vector     x, y, ru, zu, rp, zp;
+        const TrilinosWrappers::SparseMatrix    &system;
+        const TrilinosWrappers::PreconditionAMG &amg;
+        const TrilinosWrappers::SparseMatrix    &schur;
+        TrilinosWrappers::PreconditionJacobi     jacobi;
+        const std::size_t                        n_u;
+        mutable TrilinosWrappers::MPI::Vector    x, y, ru, zu, rp, zp;
       };
     } // namespace
 
     template <int dim>
-    QuasiStaticSolver<dim>::QuasiStaticSolver(const StructureParameters &parameters,
-                                         const MPI_Comm             comm,
-                                         ConditionalOStream        &log)
-      : parameters(parameters)
-      , comm(comm)
-      , log(log)
-      , part(this->parameters, comm)
-      , output(part, this->parameters.output_directory)
-    {}
+    QuasiStaticSolver<dim>::QuasiStaticSolver(
+      const StructureParameters &parameters,
+      const MPI_Comm             comm,
+      ConditionalOStream        &log)
+        : parameters(parameters)
+        , comm(comm)
+        , log(log)
+        , part(this->parameters, comm)
+        , output(part, this->parameters.output_directory)
+    {
+    }
 
     template <int dim>
     QuasiStaticSolver<dim>::~QuasiStaticSolver()
@@ -142,11 +144,15 @@ namespace ifed
       Timer timer;
       {
         Triangulation<dim> serial;
-        build_serial_mesh(parameters, parameters.output_directory, comm, serial);
+        build_serial_mesh(parameters,
+                          parameters.output_directory,
+                          comm,
+                          serial);
         check_mesh_against_parameters(serial,
                                       parameters,
-                                      parameters.mesh_file.empty() ? parameters.mesh_source :
-                                                                     parameters.mesh_file);
+                                      parameters.mesh_file.empty()
+                                        ? parameters.mesh_source
+                                        : parameters.mesh_file);
         part.setup(serial);
       }
       system_owned    = part.owned;
@@ -162,7 +168,7 @@ namespace ifed
                                                   pressure_relevant);
           const types::global_dof_index n_u = part.dof_handler.n_dofs();
           const types::global_dof_index n_p = pressure_dof_handler.n_dofs();
-          system_owned = IndexSet(n_u + n_p);
+          system_owned                      = IndexSet(n_u + n_p);
           system_owned.add_indices(part.owned);
           system_owned.add_indices(pressure_owned, n_u);
           system_relevant = IndexSet(n_u + n_p);
@@ -183,40 +189,52 @@ namespace ifed
                     M[k][d] = cell->vertex(k + 1)[d] - cell->vertex(0)[d];
                 volume += std::abs(determinant(M)) / (dim == 3 ? 6.0 : 2.0);
               }
-          volume = Utilities::MPI::sum(volume, comm);
+          volume    = Utilities::MPI::sum(volume, comm);
           double mu = std::numeric_limits<double>::max();
           for (const auto &m : parameters.materials)
             mu = std::min(mu, m.second.shear_modulus());
           const double h =
-            dim == 3 ? std::cbrt(volume / double(part.tria.n_global_active_cells())) :
-                       std::sqrt(volume / double(part.tria.n_global_active_cells()));
+            dim == 3
+              ? std::cbrt(volume / double(part.tria.n_global_active_cells()))
+              : std::sqrt(volume / double(part.tria.n_global_active_cells()));
           pressure_scale = mu / h;
         }
 
       setup_system();
       {
-        auto e  = std::make_unique<ElasticForce<dim>>(part, parameters.active_tension,
-                                                   parameters.mean_dilatation, mixed);
+        auto e  = std::make_unique<ElasticForce<dim>>(part,
+                                                     parameters.active_tension,
+                                                     parameters.mean_dilatation,
+                                                     mixed);
         elastic = e.get();
         forces.add(std::move(e));
       }
       if (!parameters.pressure.empty())
-        forces.add(std::make_unique<FollowerPressure<dim>>(part, parameters.pressure));
+        forces.add(
+          std::make_unique<FollowerPressure<dim>>(part, parameters.pressure));
       volume_control = !parameters.cavity_volumes.empty();
       if (volume_control)
         {
           cavity_force = std::make_unique<FollowerPressure<dim>>(
-            part, std::map<unsigned int, double>{{static_cast<unsigned int>(parameters.cavity_id), 1.0}});
+            part,
+            std::map<unsigned int, double>{
+              {static_cast<unsigned int>(parameters.cavity_id), 1.0}});
           cavity_gradient.reinit(system_owned, comm);
         }
       if (!parameters.springs.empty())
-        forces.add(std::make_unique<NormalSprings<dim>>(part, parameters.springs));
+        forces.add(
+          std::make_unique<NormalSprings<dim>>(part, parameters.springs));
       if (!parameters.tethers.empty())
-        forces.add(std::make_unique<Tether<dim>>(part, parameters.tethers, Tensor<1, dim>()));
+        forces.add(std::make_unique<Tether<dim>>(part,
+                                                 parameters.tethers,
+                                                 Tensor<1, dim>()));
 
       if constexpr (dim == 3)
         if (!parameters.fibre_file.empty())
-          part.fibres.write_csv(parameters.output_directory + "/" + parameters.fibre_file, part.dof_handler, comm);
+          part.fibres.write_csv(parameters.output_directory + "/" +
+                                  parameters.fibre_file,
+                                part.dof_handler,
+                                comm);
 
       if (parameters.active_strain_time >= 0)
         log << "Active strain at t = " << parameters.active_strain_time
@@ -231,10 +249,14 @@ namespace ifed
         {
           reference_volume = cavity_volume();
           require(reference_volume > 0,
-                  "Structure/Boundary conditions/Cavity volume: the unloaded cavity (Measurements/Cavity boundary "
-                  "id = " + std::to_string(parameters.cavity_id) + ", Cavity base z) encloses " +
+                  "Structure/Boundary conditions/Cavity volume: the unloaded "
+                  "cavity (Measurements/Cavity boundary "
+                  "id = " +
+                    std::to_string(parameters.cavity_id) +
+                    ", Cavity base z) encloses " +
                     std::to_string(reference_volume / units::mL) +
-                    " mL: it is not a closed cavity (check the boundary id and the base plane)");
+                    " mL: it is not a closed cavity (check the boundary id and "
+                    "the base plane)");
         }
       reference_residual = residual_norm(zero, 1.0, 0.0);
       if (volume_control)
@@ -244,26 +266,30 @@ namespace ifed
           double mu = std::numeric_limits<double>::max();
           for (const auto &m : parameters.materials)
             mu = std::min(mu, m.second.shear_modulus());
-          reference_residual = std::max(reference_residual, mu * cavity_gradient.l2_norm());
-          volume_weight      = reference_residual / reference_volume;
+          reference_residual =
+            std::max(reference_residual, mu * cavity_gradient.l2_norm());
+          volume_weight = reference_residual / reference_volume;
         }
       if (!(reference_residual > 0))
         reference_residual = 1.0;
       setup_seconds = timer.wall_time();
 
-      log << "Structure: " << part.tria.n_global_active_cells() << (dim == 3 ? " tetrahedra, P" : " triangles (plane strain), P")
-          << parameters.degree << ", " << part.dof_handler.n_dofs() << " DoFs on "
-          << Utilities::MPI::n_mpi_processes(comm) << " rank(s), "
+      log << "Structure: " << part.tria.n_global_active_cells()
+          << (dim == 3 ? " tetrahedra, P" : " triangles (plane strain), P")
+          << parameters.degree << ", " << part.dof_handler.n_dofs()
+          << " DoFs on " << Utilities::MPI::n_mpi_processes(comm)
+          << " rank(s), "
           << QGaussSimplex<dim>(parameters.quadrature_points).size()
           << " quadrature points per cell"
           << (mixed ? ", mixed Taylor-Hood P2-P1 with " +
                         std::to_string(pressure_dof_handler.n_dofs()) +
-                        " pressure DoFs" :
-                      std::string())
+                        " pressure DoFs"
+                    : std::string())
           << (parameters.degree == 2 && parameters.curved_geometry &&
-                  (parameters.mesh_source == "lv_ellipsoid" || parameters.mesh_source == "lv_layered") ?
-                ", curved P2 geometry" :
-                "")
+                  (parameters.mesh_source == "lv_ellipsoid" ||
+                   parameters.mesh_source == "lv_layered")
+                ? ", curved P2 geometry"
+                : "")
           << "\n";
 
       step_series = CsvSeries(parameters.output_directory + "/load_steps.csv",
@@ -273,8 +299,10 @@ namespace ifed
                                "linear_iterations",
                                "residual",
                                "wall_seconds"});
-      probes = std::make_unique<MeshProbes<dim>>(part, parameters.probes);
-      std::vector<std::string> cols = {"load", "cavity_volume_ml", "cavity_pressure_kpa"};
+      probes      = std::make_unique<MeshProbes<dim>>(part, parameters.probes);
+      std::vector<std::string> cols = {"load",
+                                       "cavity_volume_ml",
+                                       "cavity_pressure_kpa"};
       for (const auto &p : parameters.probes)
         for (const char *c : {"_x_mm", "_y_mm", "_z_mm"})
           cols.push_back(p.name + c);
@@ -291,28 +319,42 @@ namespace ifed
       for (const auto &d : parameters.dirichlet)
         {
           require(dim == 3 || !d.second[2],
-                  "Structure/Boundary conditions/Dirichlet: a 2D structure has no z component");
-          const ComponentMask mask(std::vector<bool>(d.second.begin(), d.second.begin() + dim));
-          VectorTools::interpolate_boundary_values(
-            *part.mapping, part.dof_handler, d.first, Functions::ZeroFunction<dim>(dim),
-            constraints, mask);
+                  "Structure/Boundary conditions/Dirichlet: a 2D structure has "
+                  "no z component");
+          const ComponentMask mask(
+            std::vector<bool>(d.second.begin(), d.second.begin() + dim));
+          VectorTools::interpolate_boundary_values(*part.mapping,
+                                                   part.dof_handler,
+                                                   d.first,
+                                                   Functions::ZeroFunction<dim>(
+                                                     dim),
+                                                   constraints,
+                                                   mask);
         }
       constraints.close();
       const unsigned int rank = Utilities::MPI::this_mpi_process(comm);
       const bool         amg  = parameters.linear_solver != "direct";
       // a matrix on one DoFHandler with the sparsity of its cells' couplings
-      const auto reinit_matrix = [&](TrilinosWrappers::SparseMatrix   &A,
-                                     const DoFHandler<dim>              &dh,
-                                     const IndexSet                   &dh_owned,
-                                     const IndexSet                   &dh_relevant,
-                                     const AffineConstraints<double>  &dh_constraints) {
-        TrilinosWrappers::SparsityPattern sp(dh_owned, dh_owned, dh_relevant, comm);
-        DoFTools::make_sparsity_pattern(dh, sp, dh_constraints, false, rank);
-        sp.compress();
-        A.reinit(sp);
-      };
+      const auto reinit_matrix =
+        [&](TrilinosWrappers::SparseMatrix  &A,
+            const DoFHandler<dim>           &dh,
+            const IndexSet                  &dh_owned,
+            const IndexSet                  &dh_relevant,
+            const AffineConstraints<double> &dh_constraints) {
+          TrilinosWrappers::SparsityPattern sp(dh_owned,
+                                               dh_owned,
+                                               dh_relevant,
+                                               comm);
+          DoFTools::make_sparsity_pattern(dh, sp, dh_constraints, false, rank);
+          sp.compress();
+          A.reinit(sp);
+        };
       if (!mixed || amg)
-        reinit_matrix(mixed ? displacement_matrix : matrix, part.dof_handler, part.owned, part.relevant, constraints);
+        reinit_matrix(mixed ? displacement_matrix : matrix,
+                      part.dof_handler,
+                      part.owned,
+                      part.relevant,
+                      constraints);
       if (mixed)
         {
           // the whole saddle-point matrix [K_uu K_uq; K_qu K_qq]
@@ -333,7 +375,10 @@ namespace ifed
           sp.compress();
           matrix.reinit(sp);
           if (amg)
-            reinit_matrix(schur_matrix, pressure_dof_handler, pressure_owned, pressure_relevant,
+            reinit_matrix(schur_matrix,
+                          pressure_dof_handler,
+                          pressure_owned,
+                          pressure_relevant,
                           AffineConstraints<double>());
           pressure.reinit(pressure_owned, pressure_relevant, comm);
         }
@@ -350,9 +395,12 @@ namespace ifed
       rigid_body_modes = std::make_unique<Epetra_MultiVector>(
         (mixed ? displacement_matrix : matrix).trilinos_matrix().DomainMap(),
         n_rigid_body_modes);
-      Epetra_MultiVector &rbm = *rigid_body_modes;
+      Epetra_MultiVector   &rbm = *rigid_body_modes;
       const Quadrature<dim> support(part.fe->get_unit_support_points());
-      FEValues<dim> fev(*part.mapping, *part.fe, support, update_quadrature_points);
+      FEValues<dim>         fev(*part.mapping,
+                        *part.fe,
+                        support,
+                        update_quadrature_points);
       std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
       for (const auto &cell : part.dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
@@ -363,8 +411,9 @@ namespace ifed
               if (part.owned.is_element(ind[i]))
                 {
                   const unsigned int l = part.owned.index_within_set(ind[i]);
-                  const unsigned int c = part.fe->system_to_component_index(i).first;
-                  const Point<dim>  &x = fev.quadrature_point(i);
+                  const unsigned int c =
+                    part.fe->system_to_component_index(i).first;
+                  const Point<dim> &x = fev.quadrature_point(i);
                   for (unsigned int m = 0; m < n_rigid_body_modes; ++m)
                     rbm[m][l] = 0;
                   rbm[c][l] = 1;
@@ -384,13 +433,14 @@ namespace ifed
 
     template <int dim>
     void
-    QuasiStaticSolver<dim>::assemble(const TrilinosWrappers::MPI::Vector &u,
-                                const TrilinosWrappers::MPI::Vector &p_field,
-                                const double                         load,
-                                const double                         cavity_p,
-                                const bool                           with_matrix)
+    QuasiStaticSolver<dim>::assemble(
+      const TrilinosWrappers::MPI::Vector &u,
+      const TrilinosWrappers::MPI::Vector &p_field,
+      const double                         load,
+      const double                         cavity_p,
+      const bool                           with_matrix)
     {
-      Timer timer;
+      Timer      timer;
       const bool amg_blocks =
         mixed && with_matrix && parameters.linear_solver != "direct";
       if (with_matrix)
@@ -409,11 +459,12 @@ namespace ifed
       // the local system
       const unsigned int m = mixed ? pressure_fe->n_dofs_per_cell() : 0;
       FullMatrix<double> K(n + m, n + m), K_uu(n, n), S(m, m);
-      FullMatrix<double> K_cavity(volume_control ? n : 0, volume_control ? n : 0);
-      Vector<double>     r(n + m), r_u(n), g_cell(volume_control ? n : 0);
+      FullMatrix<double> K_cavity(volume_control ? n : 0,
+                                  volume_control ? n : 0);
+      Vector<double> r(n + m), r_u(n), g_cell(volume_control ? n : 0);
       std::vector<types::global_dof_index> ind(n), pind(m), all(n + m);
       std::vector<double>                  p_local(m);
-      CellState<dim>                         state;
+      CellState<dim>                       state;
       state.displacement.reinit(n);
       state.load = load;
       // A cell with det F <= 0 ends this rank's loop; every rank still takes
@@ -434,16 +485,21 @@ namespace ifed
                 cell->get_dof_indices(ind);
                 if (volume_control)
                   {
-                    // the cavity's load g at unit pressure (= dV/du), scaled by cavity_p
+                    // the cavity's load g at unit pressure (= dV/du), scaled by
+                    // cavity_p
                     g_cell     = 0;
                     K_cavity   = 0;
                     state.load = 1.0;
-                    cavity_force->add_cell(state, g_cell, with_matrix ? &K_cavity : nullptr);
+                    cavity_force->add_cell(state,
+                                           g_cell,
+                                           with_matrix ? &K_cavity : nullptr);
                     state.load = load;
                     r_u.add(cavity_p, g_cell);
                     if (with_matrix)
                       K_uu.add(cavity_p, K_cavity);
-                    constraints.distribute_local_to_global(g_cell, ind, cavity_gradient);
+                    constraints.distribute_local_to_global(g_cell,
+                                                           ind,
+                                                           cavity_gradient);
                   }
                 K = 0;
                 r = 0;
@@ -461,11 +517,19 @@ namespace ifed
                       p_local[k] = p_field(pind[k]);
                     if (amg_blocks)
                       S = 0;
-                    add_mixed_terms(cell, state.displacement, p_local, with_matrix, amg_blocks, r, K, S);
+                    add_mixed_terms(cell,
+                                    state.displacement,
+                                    p_local,
+                                    with_matrix,
+                                    amg_blocks,
+                                    r,
+                                    K,
+                                    S);
                   }
                 system_dof_indices(ind, pind, all);
                 if (with_matrix)
-                  constraints.distribute_local_to_global(K, r, all, matrix, rhs);
+                  constraints.distribute_local_to_global(
+                    K, r, all, matrix, rhs);
                 else
                   constraints.distribute_local_to_global(r, all, rhs);
                 if (amg_blocks)
@@ -473,7 +537,9 @@ namespace ifed
                     for (unsigned int i = 0; i < n; ++i)
                       for (unsigned int j = 0; j < n; ++j)
                         K_uu(i, j) = K(i, j);
-                    constraints.distribute_local_to_global(K_uu, ind, displacement_matrix);
+                    constraints.distribute_local_to_global(K_uu,
+                                                           ind,
+                                                           displacement_matrix);
                     schur_matrix.add(pind, S);
                   }
               }
@@ -494,7 +560,8 @@ namespace ifed
       if (volume_control)
         cavity_gradient.compress(VectorOperation::add);
       if (Utilities::MPI::max(failed, comm) > 0)
-        throw NonPhysicalDeformation(failed ? failure : "det F <= 0 on another rank");
+        throw NonPhysicalDeformation(failed ? failure
+                                            : "det F <= 0 on another rank");
       if (with_matrix)
         {
           assembly_seconds += timer.wall_time();
@@ -504,14 +571,15 @@ namespace ifed
 
     template <int dim>
     void
-    QuasiStaticSolver<dim>::add_mixed_terms(const typename DoFHandler<dim>::active_cell_iterator &cell,
-                                       const Vector<double>                     &u_local,
-                                       const std::vector<double>                &p_local,
-                                       const bool                                with_matrix,
-                                       const bool                                amg_blocks,
-                                       Vector<double>                           &r,
-                                       FullMatrix<double>                       &K,
-                                       FullMatrix<double>                       &S)
+    QuasiStaticSolver<dim>::add_mixed_terms(
+      const typename DoFHandler<dim>::active_cell_iterator &cell,
+      const Vector<double>                                 &u_local,
+      const std::vector<double>                            &p_local,
+      const bool                                            with_matrix,
+      const bool                                            amg_blocks,
+      Vector<double>                                       &r,
+      FullMatrix<double>                                   &K,
+      FullMatrix<double>                                   &S)
     {
       // Pi = int W_iso + p J - Beta (exp(p/Beta) - 1): the internal forces
       // p J F^-T : grad N_i and, scaled by c, the volume constraint
@@ -519,22 +587,25 @@ namespace ifed
       const unsigned int               n    = part.fe->n_dofs_per_cell();
       const unsigned int               m    = p_local.size();
       const std::vector<unsigned int> &comp = part.component;
-      const Quadrature<dim>             &quad = part.quadrature();
+      const Quadrature<dim>           &quad = part.quadrature();
       if (!mixed_fev)
-        mixed_fev = std::make_unique<FEValues<dim>>(*part.mapping, *part.fe, quad, update_gradients | update_JxW_values);
+        mixed_fev = std::make_unique<FEValues<dim>>(
+          *part.mapping, *part.fe, quad, update_gradients | update_JxW_values);
       FEValues<dim> &fev = *mixed_fev;
       fev.reinit(cell);
-      const MaterialParameters &mp = part.material(cell->material_id()).get_parameters();
-      const double              c  = pressure_scale;
+      const MaterialParameters &mp =
+        part.material(cell->material_id()).get_parameters();
+      const double                c = pressure_scale;
       std::vector<Tensor<1, dim>> dN(n);
-      std::vector<double>       g_q(n);
+      std::vector<double>         g_q(n);
       for (unsigned int q = 0; q < quad.size(); ++q)
         {
-          const Tensor<2, dim> F   = unit_symmetric_tensor<dim>() + cell_gradient(fev, comp, u_local, q);
-          const double       JxW = fev.JxW(q);
+          const Tensor<2, dim> F =
+            unit_symmetric_tensor<dim>() + cell_gradient(fev, comp, u_local, q);
+          const double JxW = fev.JxW(q);
           for (unsigned int i = 0; i < n; ++i)
             dN[i] = fev.shape_grad_component(i, q, comp[i]);
-          const double       J     = determinant(F);
+          const double         J     = determinant(F);
           const Tensor<2, dim> FinvT = transpose(invert(F));
           for (unsigned int i = 0; i < n; ++i)
             g_q[i] = J * (FinvT[comp[i]] * dN[i]);
@@ -575,8 +646,9 @@ namespace ifed
                 s1 += A[a1][b1][a1][b1];
                 s2 += A[a1][a1][b1][b1];
               }
-          const double mu_t = std::max((3 * s1 - s2) / 30.0, 0.1 * mp.shear_modulus());
-          const double wS   = c * c * (e / mp.beta + 1.0 / mu_t);
+          const double mu_t =
+            std::max((3 * s1 - s2) / 30.0, 0.1 * mp.shear_modulus());
+          const double wS = c * c * (e / mp.beta + 1.0 / mu_t);
           for (unsigned int k = 0; k < m; ++k)
             for (unsigned int l = 0; l < m; ++l)
               {
@@ -589,9 +661,10 @@ namespace ifed
 
     template <int dim>
     void
-    QuasiStaticSolver<dim>::system_dof_indices(const std::vector<types::global_dof_index> &ind,
-                                          const std::vector<types::global_dof_index> &pind,
-                                          std::vector<types::global_dof_index>       &all) const
+    QuasiStaticSolver<dim>::system_dof_indices(
+      const std::vector<types::global_dof_index> &ind,
+      const std::vector<types::global_dof_index> &pind,
+      std::vector<types::global_dof_index>       &all) const
     {
       std::copy(ind.begin(), ind.end(), all.begin());
       for (unsigned int k = 0; k < pind.size(); ++k)
@@ -620,9 +693,10 @@ namespace ifed
 
     template <int dim>
     void
-    QuasiStaticSolver<dim>::unpack_state(const TrilinosWrappers::MPI::Vector &x,
-                                    TrilinosWrappers::MPI::Vector &u_ghosted,
-                                    TrilinosWrappers::MPI::Vector &p_ghosted) const
+    QuasiStaticSolver<dim>::unpack_state(
+      const TrilinosWrappers::MPI::Vector &x,
+      TrilinosWrappers::MPI::Vector       &u_ghosted,
+      TrilinosWrappers::MPI::Vector       &p_ghosted) const
     {
       TrilinosWrappers::MPI::Vector u(part.owned, comm);
       std::copy(x.begin(), x.begin() + part.owned.n_elements(), u.begin());
@@ -631,7 +705,7 @@ namespace ifed
       if (mixed)
         {
           TrilinosWrappers::MPI::Vector p(pressure_owned, comm);
-          auto                          xp = x.begin() + part.owned.n_elements();
+          auto xp = x.begin() + part.owned.n_elements();
           for (auto it = p.begin(); it != p.end(); ++it, ++xp)
             *it = *xp * pressure_scale;
           p_ghosted.reinit(pressure_owned, pressure_relevant, comm);
@@ -641,9 +715,10 @@ namespace ifed
 
     template <int dim>
     double
-    QuasiStaticSolver<dim>::residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
-                                     const double                         load,
-                                     const double                         cavity_p)
+    QuasiStaticSolver<dim>::residual_norm(
+      const TrilinosWrappers::MPI::Vector &x_owned,
+      const double                         load,
+      const double                         cavity_p)
     {
       TrilinosWrappers::MPI::Vector u, p;
       unpack_state(x_owned, u, p);
@@ -662,7 +737,8 @@ namespace ifed
       if (!volume_control)
         return rhs.l2_norm();
       volume_residual = cavity_volume(u) - prescribed_volume(load);
-      return std::sqrt(rhs.norm_sqr() + std::pow(volume_weight * volume_residual, 2));
+      return std::sqrt(rhs.norm_sqr() +
+                       std::pow(volume_weight * volume_residual, 2));
     }
 
     template <int dim>
@@ -680,7 +756,9 @@ namespace ifed
       if (parameters.cavity_volumes.size() == 1)
         levels.push_back(1.0);
       else
-        levels.insert(levels.end(), parameters.load_levels.begin(), parameters.load_levels.end());
+        levels.insert(levels.end(),
+                      parameters.load_levels.begin(),
+                      parameters.load_levels.end());
       unsigned int k = 1;
       while (k + 1 < levels.size() && load > levels[k])
         ++k;
@@ -690,8 +768,9 @@ namespace ifed
 
     template <int dim>
     unsigned int
-    QuasiStaticSolver<dim>::solve_linear(const std::vector<const TrilinosWrappers::MPI::Vector *> &b,
-                                         const std::vector<TrilinosWrappers::MPI::Vector *>       &x)
+    QuasiStaticSolver<dim>::solve_linear(
+      const std::vector<const TrilinosWrappers::MPI::Vector *> &b,
+      const std::vector<TrilinosWrappers::MPI::Vector *>       &x)
     {
       Timer timer;
       for (auto *xk : x)
@@ -708,12 +787,15 @@ namespace ifed
               direct_problem->SetOperator(
                 const_cast<Epetra_CrsMatrix *>(&matrix.trilinos_matrix()));
               Amesos factory;
-              direct_solver.reset(factory.Create("Amesos_Mumps", *direct_problem));
+              direct_solver.reset(
+                factory.Create("Amesos_Mumps", *direct_problem));
               require(direct_solver != nullptr,
-                      "Structure/Nonlinear solver/Linear solver = direct: this Trilinos has no MUMPS "
+                      "Structure/Nonlinear solver/Linear solver = direct: this "
+                      "Trilinos has no MUMPS "
                       "(Amesos_Mumps); use Linear solver = amg");
               require(direct_solver->SymbolicFactorization() == 0,
-                      "Structure/Nonlinear solver/Linear solver = direct: the MUMPS analysis failed");
+                      "Structure/Nonlinear solver/Linear solver = direct: the "
+                      "MUMPS analysis failed");
             }
           // a singular matrix (e.g. a deformation past the limit point)
           // fails this Newton step like a linear solver that does not
@@ -723,7 +805,8 @@ namespace ifed
             {
               direct_problem->SetLHS(&x[k]->trilinos_vector());
               direct_problem->SetRHS(const_cast<Epetra_MultiVector *>(
-                static_cast<const Epetra_MultiVector *>(&b[k]->trilinos_vector())));
+                static_cast<const Epetra_MultiVector *>(
+                  &b[k]->trilinos_vector())));
               if (Utilities::MPI::max(failed, comm) == 0)
                 failed = direct_solver->Solve() != 0 ? 1 : 0;
             }
@@ -738,7 +821,7 @@ namespace ifed
           data.higher_order_elements = parameters.degree > 1;
           data.smoother_sweeps       = 2;
           data.aggregation_threshold = 1e-4;
-          data.constant_modes = constant_modes;
+          data.constant_modes        = constant_modes;
           Teuchos::ParameterList              list;
           std::unique_ptr<Epetra_MultiVector> translations;
           // the matrix AMG works on: the displacement block for mixed
@@ -753,21 +836,33 @@ namespace ifed
 
           std::unique_ptr<BlockTriangularPreconditioner> prec;
           if (mixed)
-            prec = std::make_unique<BlockTriangularPreconditioner>(
-              matrix, amg, schur_matrix, system_owned, part.owned, pressure_owned, comm);
+            prec =
+              std::make_unique<BlockTriangularPreconditioner>(matrix,
+                                                              amg,
+                                                              schur_matrix,
+                                                              system_owned,
+                                                              part.owned,
+                                                              pressure_owned,
+                                                              comm);
           for (unsigned int k = 0; k < b.size(); ++k)
             {
-              SolverControl control(parameters.max_linear, parameters.linear_tolerance * b[k]->l2_norm());
+              SolverControl control(parameters.max_linear,
+                                    parameters.linear_tolerance *
+                                      b[k]->l2_norm());
               if (mixed)
                 {
                   SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
-                    control, SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+                    control,
+                    SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(
+                      200));
                   fgmres.solve(matrix, *x[k], *b[k], *prec);
                 }
               else
                 {
                   SolverGMRES<TrilinosWrappers::MPI::Vector> gmres(
-                    control, SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(200));
+                    control,
+                    SolverGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(
+                      200));
                   gmres.solve(matrix, *x[k], *b[k], amg);
                 }
               its += control.last_step();
@@ -792,12 +887,15 @@ namespace ifed
       pack_state(u);
       double P = cavity_pressure;
       double r = residual_norm(u, load, P);
-      newton_failure = "Newton did not converge in Maximum Newton iterations = " + std::to_string(parameters.max_newton);
+      newton_failure =
+        "Newton did not converge in Maximum Newton iterations = " +
+        std::to_string(parameters.max_newton);
       for (unsigned int it = 0; it < parameters.max_newton; ++it)
         {
           if (!std::isfinite(r))
             {
-              newton_failure = "the deformation became non-physical (det F <= 0 at a quadrature point)";
+              newton_failure = "the deformation became non-physical (det F <= "
+                               "0 at a quadrature point)";
               return false;
             }
           if (r <= tolerance)
@@ -819,7 +917,8 @@ namespace ifed
               }
             if (Utilities::MPI::max(failed, comm) > 0)
               {
-                newton_failure = "the deformation became non-physical (det F <= 0 at a quadrature point)";
+                newton_failure = "the deformation became non-physical (det F "
+                                 "<= 0 at a quadrature point)";
                 return false;
               }
           }
@@ -829,8 +928,10 @@ namespace ifed
           double dP = 0;
           try
             {
-              const unsigned int its = volume_control ? solve_linear({&rhs, &cavity_gradient}, {&du, &w}) :
-                                                        solve_linear({&rhs}, {&du});
+              const unsigned int its =
+                volume_control
+                  ? solve_linear({&rhs, &cavity_gradient}, {&du, &w})
+                  : solve_linear({&rhs}, {&du});
               stats.linear_iterations += its;
               max_linear_newton = std::max(max_linear_newton, its);
               if (volume_control)
@@ -859,7 +960,7 @@ namespace ifed
           // Under volume control s is the derivative of the Lagrangian
           // Pi - P (V - V*) along (du, dP), whose stationary point is sought
           // the same way; a step that lowers the residual norm is taken too.
-          const double s0 = -(du * rhs) - dP * volume_residual;
+          const double s0    = -(du * rhs) - dP * volume_residual;
           double       alpha = 1.0, r_trial = r;
           bool         accepted = false;
           for (unsigned int ls = 0; ls < (parameters.line_search ? 8 : 1); ++ls)
@@ -867,15 +968,17 @@ namespace ifed
               trial = u;
               trial.add(alpha, du);
               r_trial = residual_norm(trial, load, P + alpha * dP);
-              const double s_alpha = std::isfinite(r_trial) ?
-                                       -(du * rhs) - dP * volume_residual :
-                                       std::numeric_limits<double>::infinity();
+              const double s_alpha =
+                std::isfinite(r_trial)
+                  ? -(du * rhs) - dP * volume_residual
+                  : std::numeric_limits<double>::infinity();
               if (parameters.verbose)
-                log << "      ls alpha " << alpha << " s0 " << s0
-                    << " s " << s_alpha << " r_trial " << r_trial << "\n";
+                log << "      ls alpha " << alpha << " s0 " << s0 << " s "
+                    << s_alpha << " r_trial " << r_trial << "\n";
               if (std::isfinite(r_trial) &&
                   (!parameters.line_search ||
-                   std::abs(s_alpha) <= 0.8 * std::abs(s0) || (volume_control && r_trial < r)))
+                   std::abs(s_alpha) <= 0.8 * std::abs(s0) ||
+                   (volume_control && r_trial < r)))
                 {
                   accepted = true;
                   break;
@@ -884,9 +987,10 @@ namespace ifed
             }
           if (!accepted)
             {
-              newton_failure = std::isfinite(r_trial) ?
-                                 "the line search found no acceptable step" :
-                                 "every trial step of the line search made the deformation non-physical (det F <= 0)";
+              newton_failure = std::isfinite(r_trial)
+                                 ? "the line search found no acceptable step"
+                                 : "every trial step of the line search made "
+                                   "the deformation non-physical (det F <= 0)";
               return false;
             }
           u = trial;
@@ -916,17 +1020,18 @@ namespace ifed
 
     template <int dim>
     double
-    QuasiStaticSolver<dim>::cavity_volume(const TrilinosWrappers::MPI::Vector &u) const
+    QuasiStaticSolver<dim>::cavity_volume(
+      const TrilinosWrappers::MPI::Vector &u) const
     {
       if (parameters.cavity_id < 0)
         return nan;
       const QGaussSimplex<dim - 1> face_quad(parameters.quadrature_points + 1);
-      FEFaceValues<dim>        ffv(*part.mapping,
-                          *part.fe,
-                          face_quad,
-                          update_values | update_gradients |
-                            update_normal_vectors | update_JxW_values |
-                            update_quadrature_points);
+      FEFaceValues<dim>            ffv(*part.mapping,
+                            *part.fe,
+                            face_quad,
+                            update_values | update_gradients |
+                              update_normal_vectors | update_JxW_values |
+                              update_quadrature_points);
       const FEValuesExtractors::Vector disp(0);
       std::vector<Tensor<2, dim>>      g(face_quad.size());
       std::vector<Tensor<1, dim>>      v(face_quad.size());
@@ -943,15 +1048,16 @@ namespace ifed
                 ffv[disp].get_function_values(u, v);
                 for (unsigned int q = 0; q < face_quad.size(); ++q)
                   {
-                    const Tensor<2, dim> F = unit_symmetric_tensor<dim>() + g[q];
+                    const Tensor<2, dim> F =
+                      unit_symmetric_tensor<dim>() + g[q];
                     const Tensor<1, dim> nda =
-                      determinant(F) * (transpose(invert(F)) *
-                                        ffv.normal_vector(q)) *
+                      determinant(F) *
+                      (transpose(invert(F)) * ffv.normal_vector(q)) *
                       ffv.JxW(q);
                     // z (3D) or y (2D: the area between the surface and the
                     // base line)
                     const unsigned int h = dim - 1;
-                    const double z = ffv.quadrature_point(q)[h] + v[q][h];
+                    const double       z = ffv.quadrature_point(q)[h] + v[q][h];
                     // The solid's outward normal points into the cavity.
                     V -= (z - parameters.cavity_base) * nda[h];
                   }
@@ -963,7 +1069,7 @@ namespace ifed
     std::vector<Point<3>>
     QuasiStaticSolver<dim>::probe_positions() const
     {
-      std::vector<Point<3>> out;
+      std::vector<Point<3>>             out;
       const std::vector<Tensor<1, dim>> u = probes->displacements(solution);
       for (unsigned int i = 0; i < probes->size(); ++i)
         {
@@ -997,43 +1103,60 @@ namespace ifed
       load_slope_ratio = nan;
       if (load_path.size() >= 3)
         {
-          const auto  &p     = load_path;
-          const size_t n     = p.size() - 1;
-          const double first = (p[1].first - p[0].first) / (p[1].second - p[0].second);
-          const double last  = (p[n].first - p[n - 1].first) / (p[n].second - p[n - 1].second);
-          load_slope_ratio   = last / first;
+          const auto  &p = load_path;
+          const size_t n = p.size() - 1;
+          const double first =
+            (p[1].first - p[0].first) / (p[1].second - p[0].second);
+          const double last =
+            (p[n].first - p[n - 1].first) / (p[n].second - p[n - 1].second);
+          load_slope_ratio = last / first;
         }
-      const bool linear_failed = newton_failure == "the linear solver did not converge";
-      limit_suspected = !volume_control && load_slope_ratio < 0.1 && last_min_jacobian > 0 && !linear_failed;
+      const bool linear_failed =
+        newton_failure == "the linear solver did not converge";
+      limit_suspected = !volume_control && load_slope_ratio < 0.1 &&
+                        last_min_jacobian > 0 && !linear_failed;
 
       std::ostringstream m;
-      m << "Structure/Nonlinear solver: Newton failed at load factor " << to << " (from " << from
-        << ") and the load step would fall below Minimum load step = " << parameters.minimum_load_step << ": "
-        << newton_failure << ".";
+      m << "Structure/Nonlinear solver: Newton failed at load factor " << to
+        << " (from " << from
+        << ") and the load step would fall below Minimum load step = "
+        << parameters.minimum_load_step << ": " << newton_failure << ".";
       if (limit_suspected)
-        m << " Every element is valid at load " << from << " (min det F = " << last_min_jacobian
-          << ") and the load-displacement slope d(load)/d|u| fell to " << load_slope_ratio
-          << " of its initial value: the load likely exceeds the structure's limit load, past which no "
-             "equilibrium exists under pressure control. Volume control passes it: prescribe the cavity volume "
-             "(Structure/Boundary conditions/Cavity volume, with Measurements/Cavity boundary id and Cavity base "
+        m << " Every element is valid at load " << from
+          << " (min det F = " << last_min_jacobian
+          << ") and the load-displacement slope d(load)/d|u| fell to "
+          << load_slope_ratio
+          << " of its initial value: the load likely exceeds the structure's "
+             "limit load, past which no "
+             "equilibrium exists under pressure control. Volume control passes "
+             "it: prescribe the cavity volume "
+             "(Structure/Boundary conditions/Cavity volume, with "
+             "Measurements/Cavity boundary id and Cavity base "
              "z) and let the pressure follow.";
       // remedies that differ from the scene's settings
       std::vector<std::string> remedies;
-      remedies.push_back(volume_control ? "lower Structure/Boundary conditions/Cavity volume" : "lower the load");
+      remedies.push_back(volume_control
+                           ? "lower Structure/Boundary conditions/Cavity volume"
+                           : "lower the load");
       remedies.push_back("refine the mesh");
       if (parameters.degree == 2 && !mixed && !parameters.mean_dilatation)
-        remedies.push_back("set Structure/Volumetric formulation = mixed (or mean dilatation) for a large Beta");
+        remedies.push_back("set Structure/Volumetric formulation = mixed (or "
+                           "mean dilatation) for a large Beta");
       if (parameters.degree == 1 && !parameters.mean_dilatation)
-        remedies.push_back("set Structure/Volumetric formulation = mean dilatation (P1 locks at a large Beta)");
+        remedies.push_back("set Structure/Volumetric formulation = mean "
+                           "dilatation (P1 locks at a large Beta)");
       if (!mixed && !limit_suspected)
         remedies.push_back("lower Beta");
       if (linear_failed && parameters.linear_solver != "direct")
-        remedies.push_back("set Structure/Nonlinear solver/Linear solver = direct");
+        remedies.push_back(
+          "set Structure/Nonlinear solver/Linear solver = direct");
       if (!limit_suspected && parameters.minimum_load_step > 1e-6)
-        remedies.push_back("lower Structure/Nonlinear solver/Minimum load step");
+        remedies.push_back(
+          "lower Structure/Nonlinear solver/Minimum load step");
       m << (limit_suspected ? " Otherwise: " : " Remedies: ");
       for (unsigned int i = 0; i < remedies.size(); ++i)
-        m << (i > 0 ? (i + 1 == remedies.size() ? " or " : ", ") : "") << remedies[i];
+        m << (i > 0 ? (i + 1 == remedies.size() ? " or " : ", ") : "")
+          << remedies[i];
       m << ". Results up to load " << from << " are in the output directory.";
       return m.str();
     }
@@ -1048,8 +1171,12 @@ namespace ifed
       res.cavity_pressure = nan;
       if (volume_control)
         res.cavity_pressure = cavity_pressure;
-      else if (parameters.cavity_id >= 0 && parameters.pressure.count(static_cast<unsigned int>(parameters.cavity_id)) > 0)
-        res.cavity_pressure = load * parameters.pressure.at(static_cast<unsigned int>(parameters.cavity_id));
+      else if (parameters.cavity_id >= 0 &&
+               parameters.pressure.count(
+                 static_cast<unsigned int>(parameters.cavity_id)) > 0)
+        res.cavity_pressure =
+          load * parameters.pressure.at(
+                   static_cast<unsigned int>(parameters.cavity_id));
       res.probe_positions = probe_positions();
       return res;
     }
@@ -1060,7 +1187,9 @@ namespace ifed
     {
       const LoadLevelResult res = current_result(load);
       results.push_back(res);
-      std::vector<double> row = {load, res.cavity_volume / units::mL, res.cavity_pressure / units::kPa};
+      std::vector<double> row = {load,
+                                 res.cavity_volume / units::mL,
+                                 res.cavity_pressure / units::kPa};
       for (const auto &x : res.probe_positions)
         for (unsigned int d = 0; d < 3; ++d)
           row.push_back(x[d] / units::mm);
@@ -1084,15 +1213,26 @@ namespace ifed
 
     template <int dim>
     void
-    QuasiStaticSolver<dim>::write_output(const double load, const unsigned int index)
+    QuasiStaticSolver<dim>::write_output(const double       load,
+                                         const unsigned int index)
     {
       if (!parameters.write_vtu)
         return;
-      // on the reference mesh (warp by the displacement), the time being the load
-      output.write(solution, load, index, false, load, parameters.active_tension, {}, [&](DataOut<dim> &data_out) {
-        if (mixed)
-          data_out.add_data_vector(pressure_dof_handler, pressure, "pressure");
-      });
+      // on the reference mesh (warp by the displacement), the time being the
+      // load
+      output.write(solution,
+                   load,
+                   index,
+                   false,
+                   load,
+                   parameters.active_tension,
+                   {},
+                   [&](DataOut<dim> &data_out) {
+                     if (mixed)
+                       data_out.add_data_vector(pressure_dof_handler,
+                                                pressure,
+                                                "pressure");
+                   });
     }
 
     template <int dim>
@@ -1187,32 +1327,38 @@ namespace ifed
       s.set("linear_iterations_per_newton_max", double(max_linear_newton));
       s.set("assembly_seconds", assembly_seconds);
       s.set("assembly_cells_per_second",
-            assembly_seconds > 0 ?
-              n_assemblies * double(part.tria.n_global_active_cells()) /
-                assembly_seconds :
-              0.0);
+            assembly_seconds > 0
+              ? n_assemblies * double(part.tria.n_global_active_cells()) /
+                  assembly_seconds
+              : 0.0);
       s.set("linear_solve_seconds", solve_seconds);
       s.set("setup_seconds", setup_seconds);
       if (dim == 3)
-        s.set("fibre_orthonormality_error", part.fibres.orthonormality_error(comm));
+        s.set("fibre_orthonormality_error",
+              part.fibres.orthonormality_error(comm));
       {
         // The relative volume change of the whole body, int (J - 1) dX /
         // int dX (0 for an incompressible material; the mixed formulation
         // makes it int (exp(p/Beta) - 1) dX / int dX exactly).
-        const QGaussSimplex<dim> quad(parameters.quadrature_points + 1);
-        FEValues<dim> fev(*part.mapping, *part.fe, quad, update_gradients | update_JxW_values);
+        const QGaussSimplex<dim>    quad(parameters.quadrature_points + 1);
+        FEValues<dim>               fev(*part.mapping,
+                          *part.fe,
+                          quad,
+                          update_gradients | update_JxW_values);
         std::vector<Tensor<2, dim>> g(quad.size());
-        double                    V = 0, dV = 0;
+        double                      V = 0, dV = 0;
         for (const auto &cell : part.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
             {
               fev.reinit(cell);
-              fev[FEValuesExtractors::Vector(0)].get_function_gradients(solution, g);
+              fev[FEValuesExtractors::Vector(0)].get_function_gradients(
+                solution, g);
               for (unsigned int q = 0; q < quad.size(); ++q)
                 {
                   V += fev.JxW(q);
-                  dV += (determinant(unit_symmetric_tensor<dim>() + g[q]) - 1.0) *
-                        fev.JxW(q);
+                  dV +=
+                    (determinant(unit_symmetric_tensor<dim>() + g[q]) - 1.0) *
+                    fev.JxW(q);
                 }
             }
         s.set("body_volume_change",
@@ -1223,7 +1369,8 @@ namespace ifed
           s.set("transmural_phi_min", part.fibres.phi_min);
           s.set("transmural_phi_max", part.fibres.phi_max);
           if (part.fibres.land_rule_angle_mean >= 0)
-            s.set("fibre_angle_to_land_rule_mean_deg", part.fibres.land_rule_angle_mean);
+            s.set("fibre_angle_to_land_rule_mean_deg",
+                  part.fibres.land_rule_angle_mean);
         }
       const LoadLevelResult &last = results.back();
       for (unsigned int i = 0; i < parameters.probes.size(); ++i)
@@ -1241,27 +1388,31 @@ namespace ifed
             s.set("cavity_pressure_kpa", last.cavity_pressure / units::kPa);
           if (volume_control)
             for (unsigned int k = 1; k < results.size(); ++k)
-              s.set("cavity_pressure_level_" + std::to_string(k) + "_kpa", results[k].cavity_pressure / units::kPa);
+              s.set("cavity_pressure_level_" + std::to_string(k) + "_kpa",
+                    results[k].cavity_pressure / units::kPa);
         }
       if (parameters.thick_sphere)
         fill_thick_sphere_summary(s);
       if (parameters.thick_cylinder)
         {
           // the inner radius at every level against the closed form
-          const double A  = parameters.annulus_radii[0] * parameters.length_unit;
-          const double B  = parameters.annulus_radii[1] * parameters.length_unit;
-          const double mu = parameters.materials.at(0).a;
+          const double A = parameters.annulus_radii[0] * parameters.length_unit;
+          const double B = parameters.annulus_radii[1] * parameters.length_unit;
+          const double mu    = parameters.materials.at(0).a;
           double       worst = 0, a = A, a_exact = A;
           for (const auto &r : results)
             {
               if (r.load <= 0)
                 continue;
-              const Point<3> O(parameters.annulus_centre[0] * parameters.length_unit,
-                               parameters.annulus_centre[1] * parameters.length_unit,
+              const Point<3> O(parameters.annulus_centre[0] *
+                                 parameters.length_unit,
+                               parameters.annulus_centre[1] *
+                                 parameters.length_unit,
                                0);
               a       = (r.probe_positions[0] - O).norm();
-              a_exact = thick_cylinder::inner_radius(r.load * parameters.pressure.at(1), A, B, mu);
-              worst   = std::max(worst, std::abs(a - a_exact) / (a_exact - A));
+              a_exact = thick_cylinder::inner_radius(
+                r.load * parameters.pressure.at(1), A, B, mu);
+              worst = std::max(worst, std::abs(a - a_exact) / (a_exact - A));
             }
           s.set("thick_cylinder_radius_error_max", worst);
           s.set("thick_cylinder_inner_radius_mm", a / units::mm);
@@ -1275,34 +1426,44 @@ namespace ifed
           // levels whose pressures bracket 30 mmHg.
           const double An = 27.78, Bn = 2.76;
           require(volume_control ||
-                    parameters.pressure.count(static_cast<unsigned int>(parameters.cavity_id)) > 0,
+                    parameters.pressure.count(
+                      static_cast<unsigned int>(parameters.cavity_id)) > 0,
                   "Structure/Measurements/Klotz: the cavity boundary carries "
                   "no Pressure and no Cavity volume");
           double V30 = nan;
-          for (unsigned int k = 0; k < results.size() && !std::isfinite(V30); ++k)
+          for (unsigned int k = 0; k < results.size() && !std::isfinite(V30);
+               ++k)
             {
               const double p1 = results[k].cavity_pressure / units::mmHg;
               // under volume control the pressure is solved for: to the
               // Newton tolerance (about 1e-7 relative), well inside 1e-4 mmHg
               if (std::abs(p1 - 30.0) < (volume_control ? 1e-4 : 1e-6))
                 V30 = results[k].cavity_volume;
-              else if (volume_control && k > 0 && results[k - 1].cavity_pressure / units::mmHg < 30.0 && p1 > 30.0)
+              else if (volume_control && k > 0 &&
+                       results[k - 1].cavity_pressure / units::mmHg < 30.0 &&
+                       p1 > 30.0)
                 {
-                  const double p0 = results[k - 1].cavity_pressure / units::mmHg;
-                  V30             = results[k - 1].cavity_volume +
-                        (30.0 - p0) / (p1 - p0) * (results[k].cavity_volume - results[k - 1].cavity_volume);
+                  const double p0 =
+                    results[k - 1].cavity_pressure / units::mmHg;
+                  V30 =
+                    results[k - 1].cavity_volume +
+                    (30.0 - p0) / (p1 - p0) *
+                      (results[k].cavity_volume - results[k - 1].cavity_volume);
                 }
             }
-          require(std::isfinite(V30),
-                  volume_control ? "Structure/Measurements/Klotz: no load level reaches 30 mmHg (raise Cavity volume)" :
-                                   "Structure/Measurements/Klotz: no load level gives 30 mmHg");
+          require(
+            std::isfinite(V30),
+            volume_control
+              ? "Structure/Measurements/Klotz: no load level reaches 30 mmHg "
+                "(raise Cavity volume)"
+              : "Structure/Measurements/Klotz: no load level gives 30 mmHg");
           double       e_all = 0, e_525 = 0;
           unsigned int n_all = 0, n_525 = 0;
           CsvSeries    klotz(parameters.output_directory + "/klotz.csv",
                           {"pressure_mmhg",
-                           "volume_ml",
-                           "edv_normalized",
-                           "klotz_pressure_mmhg"});
+                              "volume_ml",
+                              "edv_normalized",
+                              "klotz_pressure_mmhg"});
           for (const auto &r : results)
             {
               const double p = r.cavity_pressure / units::mmHg;
@@ -1321,7 +1482,9 @@ namespace ifed
                   ++n_525;
                 }
               if (!volume_control)
-                s.set("volume_at_" + std::to_string(int(std::round(p))) + "_mmhg_ml", r.cavity_volume / units::mL);
+                s.set("volume_at_" + std::to_string(int(std::round(p))) +
+                        "_mmhg_ml",
+                      r.cavity_volume / units::mL);
             }
           if (Utilities::MPI::this_mpi_process(comm) == 0)
             klotz.flush();
@@ -1363,12 +1526,15 @@ namespace ifed
       s.set("failed_at_load", failed_load);
       s.set("last_converged_load", last_converged.load);
       if (parameters.cavity_id >= 0)
-        s.set("last_converged_cavity_volume_ml", last_converged.cavity_volume / units::mL);
+        s.set("last_converged_cavity_volume_ml",
+              last_converged.cavity_volume / units::mL);
       if (std::isfinite(last_converged.cavity_pressure))
-        s.set("last_converged_cavity_pressure_kpa", last_converged.cavity_pressure / units::kPa);
+        s.set("last_converged_cavity_pressure_kpa",
+              last_converged.cavity_pressure / units::kPa);
       for (unsigned int i = 0; i < parameters.probes.size(); ++i)
         for (unsigned int d = 0; d < 3; ++d)
-          s.set("last_converged_" + parameters.probes[i].name + "_" + std::string(1, char('x' + d)) + "_mm",
+          s.set("last_converged_" + parameters.probes[i].name + "_" +
+                  std::string(1, char('x' + d)) + "_mm",
                 last_converged.probe_positions[i][d] / units::mm);
       s.set("last_converged_min_det_f", last_min_jacobian);
       if (std::isfinite(load_slope_ratio))
@@ -1380,10 +1546,12 @@ namespace ifed
     void
     QuasiStaticSolver<dim>::fill_thick_sphere_summary(Summary &s) const
     {
-      const double   lu = parameters.length_unit;
-      const double   A = parameters.annulus_radii[0] * lu, B = parameters.annulus_radii[1] * lu;
+      const double lu   = parameters.length_unit;
+      const double A    = parameters.annulus_radii[0] * lu,
+                   B    = parameters.annulus_radii[1] * lu;
       const double   mu = parameters.materials.at(0).a;
-      const Point<3> O(parameters.annulus_centre[0] * lu, parameters.annulus_centre[1] * lu,
+      const Point<3> O(parameters.annulus_centre[0] * lu,
+                       parameters.annulus_centre[1] * lu,
                        parameters.annulus_centre[2] * lu);
       const double   a_limit = thick_sphere::limit_radius(A, B, mu);
       const double   p_limit = thick_sphere::inner_pressure(a_limit, A, B, mu);
@@ -1402,10 +1570,13 @@ namespace ifed
           double a_exact = A;
           for (unsigned int k = 1; k < a.size(); ++k)
             {
-              a_exact = p[k] < p_limit ? thick_sphere::inner_radius(p[k], A, B, mu) : nan;
-              worst   = std::max(worst, std::abs(a[k] - a_exact) / (a_exact - A));
+              a_exact = p[k] < p_limit
+                          ? thick_sphere::inner_radius(p[k], A, B, mu)
+                          : nan;
+              worst = std::max(worst, std::abs(a[k] - a_exact) / (a_exact - A));
             }
-          s.set("thick_sphere_radius_error_max", std::isfinite(worst) ? worst : 1e300);
+          s.set("thick_sphere_radius_error_max",
+                std::isfinite(worst) ? worst : 1e300);
           s.set("thick_sphere_inner_radius_mm", a.back() / units::mm);
           s.set("thick_sphere_inner_radius_exact_mm", a_exact / units::mm);
           return;
@@ -1414,7 +1585,11 @@ namespace ifed
       unsigned int k_max = 0;
       for (unsigned int k = 1; k < a.size(); ++k)
         {
-          worst = std::max(worst, std::abs(p[k] - thick_sphere::inner_pressure(a[k], A, B, mu)) / p_limit);
+          worst =
+            std::max(worst,
+                     std::abs(p[k] -
+                              thick_sphere::inner_pressure(a[k], A, B, mu)) /
+                       p_limit);
           if (p[k] > p[k_max])
             k_max = k;
         }
@@ -1431,7 +1606,8 @@ namespace ifed
           if (f012 < 0)
             {
               a_top = 0.5 * (x0 + x1) - f01 / (2 * f012);
-              p_top = p[k_max - 1] + f01 * (a_top - x0) + f012 * (a_top - x0) * (a_top - x1);
+              p_top = p[k_max - 1] + f01 * (a_top - x0) +
+                      f012 * (a_top - x0) * (a_top - x1);
             }
         }
       s.set("thick_sphere_limit_pressure_kpa", p_top / units::kPa);

@@ -72,58 +72,68 @@ namespace ifed
       prm.enter_subsection("Structure");
       {
         prm.enter_subsection("Mesh");
-        prm.declare_entry("Source",
-                          "beam",
-                          Patterns::Selection("beam|lv_ellipsoid|lv_layered|file|shell|shell_octant|ball|rectangle|annulus|ring|disk|polar_disk|"
-                                             "turek_hron"),
-                          "3D: beam, lv_ellipsoid, lv_layered, file, shell, shell_octant, ball; 2D (plane "
-                          "strain, triangles): rectangle, annulus, ring, disk, polar_disk, file, turek_hron "
-                          "(the cylinder and beam of Turek & Hron 2006 meshed by gmsh from "
-                          "mesh/turek_hron.geo with <Mesh size>, in m: material 1 the beam, 2 the cylinder). "
-                          "beam: the Land 2015 problem-1 box, hexahedra split "
-                          "into 5 tetrahedra each; lv_ellipsoid: the Land "
-                          "2015 truncated ellipsoid meshed by gmsh from "
-                          "mesh/lv_ellipsoid.geo; lv_layered: the same "
-                          "ellipsoid as a structured mesh with 2^<Layered "
-                          "refinements> hexahedral layers through the wall, "
-                          "each hexahedron split into 24 tetrahedra (boundary "
-                          "ids 1 endocardium, 2 epicardium, 3 base); file: the "
-                          "gmsh file <File>; rectangle: the first two "
-                          "entries of <Beam size> and <Beam subdivisions>, "
-                          "each quadrilateral split into 2 triangles (boundary "
-                          "ids x=0: 1, x=L: 2, y=0: 3, y=W: 4); annulus: the "
-                          "quarter annulus x, y >= 0 between the radii "
-                          "<Annulus radii> (boundary ids: inner 1, outer 2, "
-                          "y=0: 3, x=0: 4), P2 nodes on the circles; ring: the "
-                          "whole annulus around <Annulus centre> (boundary ids: "
-                          "inner 1, outer 2); disk: the disc of radius the second "
-                          "entry of <Annulus radii> around <Annulus centre>, "
-                          "deal.II's 5-quadrilateral ball refined <Global "
-                          "refinements> times, 8 triangles per quadrilateral "
-                          "(boundary id 2); polar_disk: the same disc as "
-                          "concentric rings of near-equilateral triangles of "
-                          "edge ~<Mesh size> (K = R / Mesh size rounded rings, "
-                          "ring k with 6k vertices, 6 K^2 triangles; boundary "
-                          "id 2); shell: the spherical shell between "
-                          "the radii <Annulus radii> around <Annulus centre>, the "
-                          "6 hexahedra of a cube-sphere refined <Global "
-                          "refinements> times on the spheres, 24 tetrahedra per "
-                          "hexahedron (boundary ids: inner 1, outer 2), P2 nodes "
-                          "on the spheres; shell_octant: its octant x, y, z >= 0 "
-                          "(relative to the centre), deal.II's 3 hexahedra refined "
-                          "<Global refinements> times (boundary ids: inner 1, outer "
-                          "2, x = 0: 3, y = 0: 4, z = 0: 5); ball: the 3D disk, deal.II's 7-hexahedron "
-                          "ball refined <Global refinements> times, 24 tetrahedra "
-                          "per hexahedron (boundary id 2).");
-        prm.declare_entry("Shell cells",
-                          "6",
-                          Patterns::Selection("6|12|24|48|96|192|384|768|1536"),
-                          "shell: the hexahedra of deal.II's hyper_shell before refinement (24, 48 and "
-                          "192 2^m: one layer through the wall, finer along the spheres).");
+        prm.declare_entry(
+          "Source",
+          "beam",
+          Patterns::Selection(
+            "beam|lv_ellipsoid|lv_layered|file|shell|shell_octant|ball|"
+            "rectangle|annulus|ring|disk|polar_disk|"
+            "turek_hron"),
+          "3D: beam, lv_ellipsoid, lv_layered, file, shell, shell_octant, "
+          "ball; 2D (plane "
+          "strain, triangles): rectangle, annulus, ring, disk, polar_disk, "
+          "file, turek_hron "
+          "(the cylinder and beam of Turek & Hron 2006 meshed by gmsh from "
+          "mesh/turek_hron.geo with <Mesh size>, in m: material 1 the beam, 2 "
+          "the cylinder). "
+          "beam: the Land 2015 problem-1 box, hexahedra split "
+          "into 5 tetrahedra each; lv_ellipsoid: the Land "
+          "2015 truncated ellipsoid meshed by gmsh from "
+          "mesh/lv_ellipsoid.geo; lv_layered: the same "
+          "ellipsoid as a structured mesh with 2^<Layered "
+          "refinements> hexahedral layers through the wall, "
+          "each hexahedron split into 24 tetrahedra (boundary "
+          "ids 1 endocardium, 2 epicardium, 3 base); file: the "
+          "gmsh file <File>; rectangle: the first two "
+          "entries of <Beam size> and <Beam subdivisions>, "
+          "each quadrilateral split into 2 triangles (boundary "
+          "ids x=0: 1, x=L: 2, y=0: 3, y=W: 4); annulus: the "
+          "quarter annulus x, y >= 0 between the radii "
+          "<Annulus radii> (boundary ids: inner 1, outer 2, "
+          "y=0: 3, x=0: 4), P2 nodes on the circles; ring: the "
+          "whole annulus around <Annulus centre> (boundary ids: "
+          "inner 1, outer 2); disk: the disc of radius the second "
+          "entry of <Annulus radii> around <Annulus centre>, "
+          "deal.II's 5-quadrilateral ball refined <Global "
+          "refinements> times, 8 triangles per quadrilateral "
+          "(boundary id 2); polar_disk: the same disc as "
+          "concentric rings of near-equilateral triangles of "
+          "edge ~<Mesh size> (K = R / Mesh size rounded rings, "
+          "ring k with 6k vertices, 6 K^2 triangles; boundary "
+          "id 2); shell: the spherical shell between "
+          "the radii <Annulus radii> around <Annulus centre>, the "
+          "6 hexahedra of a cube-sphere refined <Global "
+          "refinements> times on the spheres, 24 tetrahedra per "
+          "hexahedron (boundary ids: inner 1, outer 2), P2 nodes "
+          "on the spheres; shell_octant: its octant x, y, z >= 0 "
+          "(relative to the centre), deal.II's 3 hexahedra refined "
+          "<Global refinements> times (boundary ids: inner 1, outer "
+          "2, x = 0: 3, y = 0: 4, z = 0: 5); ball: the 3D disk, deal.II's "
+          "7-hexahedron "
+          "ball refined <Global refinements> times, 24 tetrahedra "
+          "per hexahedron (boundary id 2).");
+        prm.declare_entry(
+          "Shell cells",
+          "6",
+          Patterns::Selection("6|12|24|48|96|192|384|768|1536"),
+          "shell: the hexahedra of deal.II's hyper_shell before refinement "
+          "(24, 48 and "
+          "192 2^m: one layer through the wall, finer along the spheres).");
         prm.declare_entry("Annulus centre",
                           "0, 0",
                           Patterns::List(Patterns::Double(), 2, 3),
-                          "annulus, ring (x, y), shell (x, y, z): the centre, in <Length unit>.");
+                          "annulus, ring (x, y), shell (x, y, z): the centre, "
+                          "in <Length unit>.");
         prm.declare_entry("Annulus radii",
                           "1, 2",
                           Patterns::List(Patterns::Double(0), 2, 2),
@@ -133,13 +143,16 @@ namespace ifed
                           Patterns::List(Patterns::Integer(1), 2, 2),
                           "annulus: quadrilaterals across the wall and along "
                           "the quarter circle (each split into 2 triangles).");
-        prm.declare_entry("Ring layers",
-                          "aligned",
-                          Patterns::Selection("aligned|staggered"),
-                          "ring: aligned, the polar grid's quadrilaterals split into 2 right "
-                          "triangles each; staggered, every other circle of vertices turned by half a "
-                          "cell and the bands triangulated by the shorter diagonal (near-equilateral "
-                          "triangles when the radial spacing is ~0.87 of the arc).");
+        prm.declare_entry(
+          "Ring layers",
+          "aligned",
+          Patterns::Selection("aligned|staggered"),
+          "ring: aligned, the polar grid's quadrilaterals split into 2 right "
+          "triangles each; staggered, every other circle of vertices turned by "
+          "half a "
+          "cell and the bands triangulated by the shorter diagonal "
+          "(near-equilateral "
+          "triangles when the radial spacing is ~0.87 of the arc).");
         prm.declare_entry("Layered refinements",
                           "1",
                           Patterns::Integer(1, 4),
@@ -147,39 +160,46 @@ namespace ifed
                           "shell before it is mapped onto the ellipsoid (r: "
                           "2^r layers through the wall, 5 8^r hexahedra, "
                           "120 8^r tetrahedra).");
-        prm.declare_entry("File",
-                          "",
-                          Patterns::Anything(),
-                          "gmsh mesh (.msh v2.2 or v4.1) or geometry (.geo, "
-                          "meshed by gmsh with <Mesh size>); relative to the "
-                          "parameter file's folder. Physical volume (2D: surface) tags are "
-                          "material ids, physical surface (2D: curve) tags boundary ids.");
+        prm.declare_entry(
+          "File",
+          "",
+          Patterns::Anything(),
+          "gmsh mesh (.msh v2.2 or v4.1) or geometry (.geo, "
+          "meshed by gmsh with <Mesh size>); relative to the "
+          "parameter file's folder. Physical volume (2D: surface) tags are "
+          "material ids, physical surface (2D: curve) tags boundary ids.");
         prm.declare_entry("File dimension",
                           "3",
                           Patterns::Integer(2, 3),
-                          "Source = file: 3 (tetrahedra) or 2 (triangles, a plane-strain part).");
+                          "Source = file: 3 (tetrahedra) or 2 (triangles, a "
+                          "plane-strain part).");
         prm.declare_entry("Mesh size",
                           "2",
                           Patterns::Double(0),
                           "gmsh element size for .geo geometries and "
                           "lv_ellipsoid, the triangle edge of polar_disk, in "
                           "<Length unit>.");
-        prm.declare_entry("Beam size",
-                          "10, 1, 1",
-                          Patterns::List(Patterns::Double(0), 3, 3),
-                          "Beam extent in x, y, z, in <Length unit>. Boundary "
-                          "ids: x=0: 1, x=L: 2, y=0: 3, y=W: 4, z=0: 5, z=H: 6.");
+        prm.declare_entry(
+          "Beam size",
+          "10, 1, 1",
+          Patterns::List(Patterns::Double(0), 3, 3),
+          "Beam extent in x, y, z, in <Length unit>. Boundary "
+          "ids: x=0: 1, x=L: 2, y=0: 3, y=W: 4, z=0: 5, z=H: 6.");
         prm.declare_entry("Beam origin",
                           "0, 0, 0",
                           Patterns::List(Patterns::Double(), 3, 3),
-                          "beam, rectangle: the lower corner, in <Length unit> (boundary ids as above, on the "
+                          "beam, rectangle: the lower corner, in <Length unit> "
+                          "(boundary ids as above, on the "
                           "sides of the shifted box).");
-        prm.declare_entry("Material regions",
-                          "",
-                          Patterns::Anything(),
-                          "'id: expression; ...' of x, y (z) in <Length unit>: every cell whose centre makes "
-                          "the expression nonzero gets the material id (the last region that holds it wins; "
-                          "other cells keep the mesh's), e.g. '1: y < 0.1 || y > 0.9'.");
+        prm.declare_entry(
+          "Material regions",
+          "",
+          Patterns::Anything(),
+          "'id: expression; ...' of x, y (z) in <Length unit>: every cell "
+          "whose centre makes "
+          "the expression nonzero gets the material id (the last region that "
+          "holds it wins; "
+          "other cells keep the mesh's), e.g. '1: y < 0.1 || y > 0.9'.");
         prm.declare_entry("Beam subdivisions",
                           "10, 1, 1",
                           Patterns::List(Patterns::Integer(1), 3, 3),
@@ -191,13 +211,20 @@ namespace ifed
         prm.declare_entry("Reference gradient",
                           "",
                           Patterns::Anything(),
-                          "The gradient G = dX_mesh/dX_ref of the map from the stress-free reference "
-                          "configuration to the mesh, as dim x dim expressions in x, y (z) of the mesh "
-                          "point, row by row, separated by ';' (in <Length unit>; empty: the mesh is "
-                          "the reference). The laws see F G, the force comes from the energy per mesh "
-                          "volume W(F G) / det G (P G^T / det G), and the fibre directions are those "
-                          "of the reference: a pre-stressed structure (IBAMR's ring example: the strip "
-                          "[0, 2 pi R] x [0, w] rolled onto the ring, parameters/ring_tension_2d.prm). "
+                          "The gradient G = dX_mesh/dX_ref of the map from the "
+                          "stress-free reference "
+                          "configuration to the mesh, as dim x dim expressions "
+                          "in x, y (z) of the mesh "
+                          "point, row by row, separated by ';' (in <Length "
+                          "unit>; empty: the mesh is "
+                          "the reference). The laws see F G, the force comes "
+                          "from the energy per mesh "
+                          "volume W(F G) / det G (P G^T / det G), and the "
+                          "fibre directions are those "
+                          "of the reference: a pre-stressed structure (IBAMR's "
+                          "ring example: the strip "
+                          "[0, 2 pi R] x [0, w] rolled onto the ring, "
+                          "parameters/ring_tension_2d.prm). "
                           "Pointwise volumetric formulation only.");
         prm.declare_entry("Length unit",
                           "mm",
@@ -214,26 +241,28 @@ namespace ifed
         prm.declare_entry("Quadrature order",
                           "0",
                           Patterns::Integer(0, 4),
-                          "QGaussSimplex order 1..4 (the log prints the number of points); 0: the element degree.");
-        prm.declare_entry("Volumetric formulation",
-                          "pointwise",
-                          Patterns::Selection("pointwise|mean dilatation|mixed"),
-                          "How U(J) = Beta (J ln J - J + 1) enters: pointwise, at every "
-                          "quadrature point; or mean dilatation, U of the element's "
-                          "volume ratio theta = (1/V_e) int J dV times V_e (the P2/P0 "
-                          "mixed method with the pressure condensed per element: the "
-                          "isochoric part stays pointwise, one volume constraint per "
-                          "tetrahedron instead of one per quadrature point, against "
-                          "volumetric locking at large Beta). The same for P1 (J is "
-                          "constant on a straight tet). Or mixed: Taylor-Hood P2-P1, an "
-                          "independent continuous pressure p with the energy "
-                          "int W_iso + p J - Beta (exp(p/Beta) - 1), which is U(J) "
-                          "again once p is eliminated (p = Beta ln J); inf-sup stable, "
-                          "second-order pressure, needs Element degree = 2; its "
-                          "linear systems are solved by MUMPS (Linear solver = direct) "
-                          "or by FGMRES with a block-triangular preconditioner (one AMG "
-                          "V-cycle on the displacement block, a weighted pressure mass "
-                          "matrix for the Schur complement; Linear solver = amg).");
+                          "QGaussSimplex order 1..4 (the log prints the number "
+                          "of points); 0: the element degree.");
+        prm.declare_entry(
+          "Volumetric formulation",
+          "pointwise",
+          Patterns::Selection("pointwise|mean dilatation|mixed"),
+          "How U(J) = Beta (J ln J - J + 1) enters: pointwise, at every "
+          "quadrature point; or mean dilatation, U of the element's "
+          "volume ratio theta = (1/V_e) int J dV times V_e (the P2/P0 "
+          "mixed method with the pressure condensed per element: the "
+          "isochoric part stays pointwise, one volume constraint per "
+          "tetrahedron instead of one per quadrature point, against "
+          "volumetric locking at large Beta). The same for P1 (J is "
+          "constant on a straight tet). Or mixed: Taylor-Hood P2-P1, an "
+          "independent continuous pressure p with the energy "
+          "int W_iso + p J - Beta (exp(p/Beta) - 1), which is U(J) "
+          "again once p is eliminated (p = Beta ln J); inf-sup stable, "
+          "second-order pressure, needs Element degree = 2; its "
+          "linear systems are solved by MUMPS (Linear solver = direct) "
+          "or by FGMRES with a block-triangular preconditioner (one AMG "
+          "V-cycle on the displacement block, a weighted pressure mass "
+          "matrix for the Schur complement; Linear solver = amg).");
         prm.declare_entry("Curved geometry",
                           "true",
                           Patterns::Bool(),
@@ -259,7 +288,8 @@ namespace ifed
         prm.declare_entry(
           "Rule",
           "constant",
-          Patterns::Selection("constant|land_ellipsoid|laplace_transmural|file"),
+          Patterns::Selection(
+            "constant|land_ellipsoid|laplace_transmural|file"),
           "constant: <Fibre direction>, <Sheet direction>; land_ellipsoid: "
           "the analytic rule of Land 2015 problem 3 (f = sin a e_u + cos a "
           "e_v, a linear in the ellipsoidal transmural coordinate); "
@@ -267,29 +297,49 @@ namespace ifed
           "on the epicardium, helix angle linear in phi; file: per-cell "
           "frames read from <Input file> (the CSV that <Output file> writes), "
           "matched to the cells by their centres.");
-        prm.declare_entry("Input file", "", Patterns::Anything(),
-                          "CSV of per-cell frames (x_m,y_m,z_m,fx,fy,fz,sx,sy,sz,"
-                          "nx,ny,nz; cell centres in m) for Rule = file, "
-                          "relative to the parameter file's folder. Every cell "
-                          "of the mesh needs a row whose centre matches its "
-                          "centre to 1e-6 of the mesh size.");
-        prm.declare_entry("Fibre direction", "1, 0, 0", Patterns::Anything(),
+        prm.declare_entry(
+          "Input file",
+          "",
+          Patterns::Anything(),
+          "CSV of per-cell frames (x_m,y_m,z_m,fx,fy,fz,sx,sy,sz,"
+          "nx,ny,nz; cell centres in m) for Rule = file, "
+          "relative to the parameter file's folder. Every cell "
+          "of the mesh needs a row whose centre matches its "
+          "centre to 1e-6 of the mesh size.");
+        prm.declare_entry("Fibre direction",
+                          "1, 0, 0",
+                          Patterns::Anything(),
                           "Constant fibre direction (normalised).");
-        prm.declare_entry("Sheet direction", "0, 1, 0", Patterns::Anything(),
+        prm.declare_entry("Sheet direction",
+                          "0, 1, 0",
+                          Patterns::Anything(),
                           "Constant sheet direction (orthogonalised).");
-        prm.declare_entry("Helix angle endocardium", "90", Patterns::Double(-90, 90),
+        prm.declare_entry("Helix angle endocardium",
+                          "90",
+                          Patterns::Double(-90, 90),
                           "Helix angle at the endocardium, degrees.");
-        prm.declare_entry("Helix angle epicardium", "-90", Patterns::Double(-90, 90),
+        prm.declare_entry("Helix angle epicardium",
+                          "-90",
+                          Patterns::Double(-90, 90),
                           "Helix angle at the epicardium, degrees.");
-        prm.declare_entry("Endocardium boundary id", "1", Patterns::Integer(0, 254),
+        prm.declare_entry("Endocardium boundary id",
+                          "1",
+                          Patterns::Integer(0, 254),
                           "Boundary id of the endocardium.");
-        prm.declare_entry("Epicardium boundary id", "2", Patterns::Integer(0, 254),
+        prm.declare_entry("Epicardium boundary id",
+                          "2",
+                          Patterns::Integer(0, 254),
                           "Boundary id of the epicardium.");
-        prm.declare_entry("Long axis", "0, 0, 1", Patterns::Anything(),
+        prm.declare_entry("Long axis",
+                          "0, 0, 1",
+                          Patterns::Anything(),
                           "Apex-to-base direction for laplace_transmural.");
-        prm.declare_entry("Output file", "", Patterns::Anything(),
-                          "Write the per-cell fibre frames (cell centre, f, s, "
-                          "n) as CSV into the output directory under this name.");
+        prm.declare_entry(
+          "Output file",
+          "",
+          Patterns::Anything(),
+          "Write the per-cell fibre frames (cell centre, f, s, "
+          "n) as CSV into the output directory under this name.");
         prm.leave_subsection();
 
         prm.enter_subsection("Boundary conditions");
@@ -304,7 +354,9 @@ namespace ifed
                           "Follower pressure per boundary id at full load, in "
                           "<Pressure unit>, e.g. '1: 10'. It pushes against "
                           "the outward normal of the solid.");
-        prm.declare_entry("Pressure unit", "kPa", Patterns::Selection("kPa|mmHg|Pa"),
+        prm.declare_entry("Pressure unit",
+                          "kPa",
+                          Patterns::Selection("kPa|mmHg|Pa"),
                           "Unit of the Pressure values.");
         prm.declare_entry("Normal springs",
                           "",
@@ -314,35 +366,51 @@ namespace ifed
         prm.declare_entry("Tethers",
                           "",
                           Patterns::Anything(),
-                          "Tether stiffness kappa per material id, kPa/<Length unit>^2, e.g. '1: 1e3' or '1: 1e3; 2: 5e2': the "
-                          "cells of that material are pulled to their reference positions by the force "
-                          "density kappa (X - x) (a held body: the blocks of the elastic band, the cylinder "
+                          "Tether stiffness kappa per material id, kPa/<Length "
+                          "unit>^2, e.g. '1: 1e3' or '1: 1e3; 2: 5e2': the "
+                          "cells of that material are pulled to their "
+                          "reference positions by the force "
+                          "density kappa (X - x) (a held body: the blocks of "
+                          "the elastic band, the cylinder "
                           "of Turek & Hron 2006).");
-        prm.declare_entry("Body damping",
-                          "",
-                          Patterns::Anything(),
-                          "Damping eta per material id, kPa s/<Length unit>^2, e.g. '0: 0.1' (several separated by ';'): the force "
-                          "density -eta U on the cells of that material (immersed scenes).");
+        prm.declare_entry(
+          "Body damping",
+          "",
+          Patterns::Anything(),
+          "Damping eta per material id, kPa s/<Length unit>^2, e.g. '0: 0.1' "
+          "(several separated by ';'): the force "
+          "density -eta U on the cells of that material (immersed scenes).");
         prm.declare_entry("Cavity volume",
                           "",
                           Patterns::Anything(),
-                          "Volume control: the volume of the cavity (Measurements/Cavity boundary id "
-                          "and Cavity base z) at load 1, in <Cavity volume unit>; at load factor s the "
-                          "prescribed volume is V0 + s (V1 - V0), V0 the unloaded one. Or a list, one "
-                          "volume per load level (Nonlinear solver/Load levels), linear in s between "
-                          "them. The cavity pressure is then an unknown (a Lagrange multiplier acting as a follower "
-                          "pressure on the cavity surface), solved with the displacement: the way past "
-                          "a limit point of pressure loading. Empty: pressure control (Pressure).");
-        prm.declare_entry("Cavity volume unit", "ratio", Patterns::Selection("ratio|mL"),
-                          "ratio: Cavity volume is V1 / V0; mL: V1 in millilitres.");
+                          "Volume control: the volume of the cavity "
+                          "(Measurements/Cavity boundary id "
+                          "and Cavity base z) at load 1, in <Cavity volume "
+                          "unit>; at load factor s the "
+                          "prescribed volume is V0 + s (V1 - V0), V0 the "
+                          "unloaded one. Or a list, one "
+                          "volume per load level (Nonlinear solver/Load "
+                          "levels), linear in s between "
+                          "them. The cavity pressure is then an unknown (a "
+                          "Lagrange multiplier acting as a follower "
+                          "pressure on the cavity surface), solved with the "
+                          "displacement: the way past "
+                          "a limit point of pressure loading. Empty: pressure "
+                          "control (Pressure).");
+        prm.declare_entry(
+          "Cavity volume unit",
+          "ratio",
+          Patterns::Selection("ratio|mL"),
+          "ratio: Cavity volume is V1 / V0; mL: V1 in millilitres.");
         prm.leave_subsection();
 
         prm.enter_subsection("Active contraction");
-        prm.declare_entry("Active tension",
-                          "0",
-                          Patterns::Double(0),
-                          "T_a of the active stress S_a = T_a f0 (x) f0 at full "
-                          "load, kPa (Land 2015 problem 3).");
+        prm.declare_entry(
+          "Active tension",
+          "0",
+          Patterns::Double(0),
+          "T_a of the active stress S_a = T_a f0 (x) f0 at full "
+          "load, kPa (Land 2015 problem 3).");
         prm.declare_entry("Active strain time",
                           "-1",
                           Patterns::Double(),
@@ -367,7 +435,9 @@ namespace ifed
                           Patterns::Double(0),
                           "The run stops with a message when the load "
                           "increment would fall below this.");
-        prm.declare_entry("Maximum Newton iterations", "25", Patterns::Integer(1),
+        prm.declare_entry("Maximum Newton iterations",
+                          "25",
+                          Patterns::Integer(1),
                           "Per load step.");
         prm.declare_entry("Residual tolerance",
                           "1e-9",
@@ -382,37 +452,48 @@ namespace ifed
                           "displacement by less than this times its norm "
                           "(the residual has a round-off floor when Beta is "
                           "large against the load).");
-        prm.declare_entry("Line search", "true", Patterns::Bool(),
+        prm.declare_entry("Line search",
+                          "true",
+                          Patterns::Bool(),
                           "Backtracking on the residual norm.");
-        prm.declare_entry("Linear solver",
-                          "amg",
-                          Patterns::Selection("amg|direct"),
-                          "amg: GMRES with Trilinos ML and the rigid-body "
-                          "near-null space; direct: MUMPS (through Amesos), parallel.");
-        prm.declare_entry("Linear tolerance", "1e-8", Patterns::Double(0),
+        prm.declare_entry(
+          "Linear solver",
+          "amg",
+          Patterns::Selection("amg|direct"),
+          "amg: GMRES with Trilinos ML and the rigid-body "
+          "near-null space; direct: MUMPS (through Amesos), parallel.");
+        prm.declare_entry("Linear tolerance",
+                          "1e-8",
+                          Patterns::Double(0),
                           "Relative tolerance of the Krylov solve.");
-        prm.declare_entry("Maximum linear iterations", "2000",
-                          Patterns::Integer(1), "Krylov iteration limit.");
-        prm.declare_entry("Verbose", "false", Patterns::Bool(),
+        prm.declare_entry("Maximum linear iterations",
+                          "2000",
+                          Patterns::Integer(1),
+                          "Krylov iteration limit.");
+        prm.declare_entry("Verbose",
+                          "false",
+                          Patterns::Bool(),
                           "Log every Newton iteration and line-search trial.");
         prm.leave_subsection();
 
         prm.enter_subsection("Measurements");
-        prm.declare_entry("Probes",
-                          "",
-                          Patterns::Anything(),
-                          "Named reference points whose deformed position is "
-                          "reported, 'name: x, y, z; ...' in <Length unit>. "
-                          "Summary keys <name>_x_mm, <name>_y_mm, <name>_z_mm.");
+        prm.declare_entry(
+          "Probes",
+          "",
+          Patterns::Anything(),
+          "Named reference points whose deformed position is "
+          "reported, 'name: x, y, z; ...' in <Length unit>. "
+          "Summary keys <name>_x_mm, <name>_y_mm, <name>_z_mm.");
         prm.declare_entry("Cavity boundary id",
                           "-1",
                           Patterns::Integer(-1, 254),
                           "Boundary id of the surface enclosing a cavity "
                           "(endocardium) with the base plane; -1: none.");
-        prm.declare_entry("Cavity base z",
-                          "5",
-                          Patterns::Double(),
-                          "z of the plane that caps the cavity, <Length unit>.");
+        prm.declare_entry(
+          "Cavity base z",
+          "5",
+          Patterns::Double(),
+          "z of the plane that caps the cavity, <Length unit>.");
         prm.declare_entry("Klotz",
                           "false",
                           Patterns::Bool(),
@@ -422,15 +503,24 @@ namespace ifed
         prm.declare_entry("Thick sphere",
                           "false",
                           Patterns::Bool(),
-                          "Compare with the closed form of an incompressible neo-Hookean thick sphere "
-                          "(Source = shell_octant, material 0 neo_hookean, the first probe on the inner "
-                          "surface): under pressure control (Pressure on id 1) the inner radius at every "
-                          "level, summary keys thick_sphere_radius_error_max (relative to the exact "
-                          "radial displacement), thick_sphere_inner_radius_mm and its _exact; under "
-                          "volume control (Cavity volume, cavity id 1) the cavity pressure against p(a) "
-                          "at the measured inner radius, thick_sphere_pressure_error_max (relative to "
-                          "the limit pressure), and the largest pressure of the levels refined by a "
-                          "parabola through its neighbours, thick_sphere_limit_pressure_kpa and "
+                          "Compare with the closed form of an incompressible "
+                          "neo-Hookean thick sphere "
+                          "(Source = shell_octant, material 0 neo_hookean, the "
+                          "first probe on the inner "
+                          "surface): under pressure control (Pressure on id 1) "
+                          "the inner radius at every "
+                          "level, summary keys thick_sphere_radius_error_max "
+                          "(relative to the exact "
+                          "radial displacement), thick_sphere_inner_radius_mm "
+                          "and its _exact; under "
+                          "volume control (Cavity volume, cavity id 1) the "
+                          "cavity pressure against p(a) "
+                          "at the measured inner radius, "
+                          "thick_sphere_pressure_error_max (relative to "
+                          "the limit pressure), and the largest pressure of "
+                          "the levels refined by a "
+                          "parabola through its neighbours, "
+                          "thick_sphere_limit_pressure_kpa and "
                           "thick_sphere_limit_radius_mm with their _exact.");
         prm.declare_entry("Thick cylinder",
                           "false",
@@ -445,7 +535,9 @@ namespace ifed
                           "thick_cylinder_inner_radius_mm and its _exact.");
         prm.leave_subsection();
 
-        prm.declare_entry("Write VTU", "true", Patterns::Bool(),
+        prm.declare_entry("Write VTU",
+                          "true",
+                          Patterns::Bool(),
                           "Write the displacement at each load level as "
                           "VTU/PVTU with a PVD record.");
       }
@@ -459,15 +551,15 @@ namespace ifed
       prm.enter_subsection("Structure");
       {
         prm.enter_subsection("Mesh");
-        mesh_source      = prm.get("Source");
-        mesh_file        = resolve(prm.get("File"), input_directory);
-        file_dimension   = prm.get_integer("File dimension");
-        gmsh_mesh_size   = prm.get_double("Mesh size");
+        mesh_source         = prm.get("Source");
+        mesh_file           = resolve(prm.get("File"), input_directory);
+        file_dimension      = prm.get_integer("File dimension");
+        gmsh_mesh_size      = prm.get_double("Mesh size");
         layered_refinements = prm.get_integer("Layered refinements");
-        length_unit_name = prm.get("Length unit");
-        reference_gradient = prm.get("Reference gradient");
-        ring_layers        = prm.get("Ring layers");
-        length_unit      = (length_unit_name == "mm" ? units::mm : 1.0);
+        length_unit_name    = prm.get("Length unit");
+        reference_gradient  = prm.get("Reference gradient");
+        ring_layers         = prm.get("Ring layers");
+        length_unit         = (length_unit_name == "mm" ? units::mm : 1.0);
         {
           const auto s = Utilities::split_string_list(prm.get("Beam size"));
           const auto n =
@@ -481,13 +573,17 @@ namespace ifed
           for (unsigned int d = 0; d < 3; ++d)
             beam_origin[d] = std::stod(o[d]);
           material_regions.clear();
-          for (const auto &kv : split_map(prm.get("Material regions"), "Structure/Mesh/Material regions"))
-            material_regions.emplace_back(to_id(kv.first, "Structure/Mesh/Material regions"), kv.second);
+          for (const auto &kv : split_map(prm.get("Material regions"),
+                                          "Structure/Mesh/Material regions"))
+            material_regions.emplace_back(
+              to_id(kv.first, "Structure/Mesh/Material regions"), kv.second);
         }
         {
           const auto r = Utilities::split_string_list(prm.get("Annulus radii"));
-          const auto n = Utilities::split_string_list(prm.get("Annulus subdivisions"));
-          const auto c = Utilities::split_string_list(prm.get("Annulus centre"));
+          const auto n =
+            Utilities::split_string_list(prm.get("Annulus subdivisions"));
+          const auto c =
+            Utilities::split_string_list(prm.get("Annulus centre"));
           for (unsigned int d = 0; d < 2; ++d)
             {
               annulus_radii[d]        = std::stod(r[d]);
@@ -497,7 +593,8 @@ namespace ifed
             annulus_centre[d] = d < c.size() ? std::stod(c[d]) : 0.0;
           shell_cells = prm.get_integer("Shell cells");
           require(annulus_radii[0] < annulus_radii[1],
-                  "Structure/Mesh/Annulus radii: the inner radius must be smaller than the outer one");
+                  "Structure/Mesh/Annulus radii: the inner radius must be "
+                  "smaller than the outer one");
         }
         global_refinements = prm.get_integer("Global refinements");
         if (mesh_source == "lv_ellipsoid" && mesh_file.empty())
@@ -505,23 +602,27 @@ namespace ifed
         if (mesh_source == "turek_hron")
           {
             mesh_file = std::string(IFED_SOURCE_DIR) + "/mesh/turek_hron.geo";
-            require(length_unit == 1.0, "Structure/Mesh/Length unit must be m for Source = turek_hron");
+            require(
+              length_unit == 1.0,
+              "Structure/Mesh/Length unit must be m for Source = turek_hron");
           }
         if (mesh_source == "lv_ellipsoid" || mesh_source == "lv_layered")
           require(std::abs(length_unit - 1e-3) < 1e-15,
-                  "Structure/Mesh/Length unit must be mm for Source = " + mesh_source +
-                    " (the Land ellipsoid, its fibres and curved geometry are in mm)");
-        if ((mesh_source != "beam" && mesh_source != "lv_layered" && mesh_source != "shell" && mesh_source != "shell_octant" &&
-             mesh_source != "ball" &&
-             dimension() == 3) ||
+                  "Structure/Mesh/Length unit must be mm for Source = " +
+                    mesh_source +
+                    " (the Land ellipsoid, its fibres and curved geometry are "
+                    "in mm)");
+        if ((mesh_source != "beam" && mesh_source != "lv_layered" &&
+             mesh_source != "shell" && mesh_source != "shell_octant" &&
+             mesh_source != "ball" && dimension() == 3) ||
             mesh_source == "file")
           {
             require(!mesh_file.empty(),
                     "Structure/Mesh/File: empty, but Source = " + mesh_source +
                       " needs a gmsh .msh or .geo file");
             require(std::ifstream(mesh_file).good(),
-                    "Structure/Mesh/File: cannot open mesh file <" +
-                      mesh_file + ">");
+                    "Structure/Mesh/File: cannot open mesh file <" + mesh_file +
+                      ">");
           }
         prm.leave_subsection();
 
@@ -534,15 +635,19 @@ namespace ifed
         if (quadrature_points == 0)
           quadrature_points = degree;
         curved_geometry = prm.get_bool("Curved geometry");
-        mean_dilatation = prm.get("Volumetric formulation") == "mean dilatation";
-        mixed_pressure  = prm.get("Volumetric formulation") == "mixed";
-        require(reference_gradient.empty() || (!mean_dilatation && !mixed_pressure),
-                "Structure/Mesh/Reference gradient works with Structure/Volumetric formulation = "
+        mean_dilatation =
+          prm.get("Volumetric formulation") == "mean dilatation";
+        mixed_pressure = prm.get("Volumetric formulation") == "mixed";
+        require(reference_gradient.empty() ||
+                  (!mean_dilatation && !mixed_pressure),
+                "Structure/Mesh/Reference gradient works with "
+                "Structure/Volumetric formulation = "
                 "pointwise only");
-        require(!mixed_pressure || degree == 2,
-                "Structure/Volumetric formulation = mixed needs Structure/Element "
-                "degree = 2 (Taylor-Hood P2-P1); P1-P1 is not inf-sup stable. Use "
-                "pointwise or mean dilatation for P1");
+        require(
+          !mixed_pressure || degree == 2,
+          "Structure/Volumetric formulation = mixed needs Structure/Element "
+          "degree = 2 (Taylor-Hood P2-P1); P1-P1 is not inf-sup stable. Use "
+          "pointwise or mean dilatation for P1");
 
         for (const unsigned int id : material_ids_from_current(prm))
           {
@@ -562,7 +667,8 @@ namespace ifed
         require(fibre_direction.norm() > 0,
                 "Structure/Fibres/Fibre direction must not be zero");
         fibre_direction /= fibre_direction.norm();
-        sheet_direction -= (sheet_direction * fibre_direction) * fibre_direction;
+        sheet_direction -=
+          (sheet_direction * fibre_direction) * fibre_direction;
         require(sheet_direction.norm() > 1e-12,
                 "Structure/Fibres/Sheet direction must not be parallel to the "
                 "fibre direction");
@@ -583,7 +689,8 @@ namespace ifed
                     "Structure/Fibres/Input file: empty, but Rule = file");
             fibre_input_file = resolve(prm.get("Input file"), input_directory);
             require(std::ifstream(fibre_input_file).good(),
-                    "Structure/Fibres/Input file: cannot open <" + fibre_input_file + ">");
+                    "Structure/Fibres/Input file: cannot open <" +
+                      fibre_input_file + ">");
           }
         prm.leave_subsection();
 
@@ -626,22 +733,29 @@ namespace ifed
               {
                 require(kv.second.find(':') == std::string::npos,
                         where + name + ": <" + kv.first + ": " + kv.second +
-                          "> holds two entries: separate them by ';', e.g. '1: 1e6; 2: 1e6'");
+                          "> holds two entries: separate them by ';', e.g. '1: "
+                          "1e6; 2: 1e6'");
                 const double v = to_double(kv.second, where + name);
-                require(v >= 0, where + name + ": the value of material " + kv.first + " must be >= 0");
-                values[to_id(kv.first, where + name)] = v * units::kPa / (length_unit * length_unit);
+                require(v >= 0,
+                        where + name + ": the value of material " + kv.first +
+                          " must be >= 0");
+                values[to_id(kv.first, where + name)] =
+                  v * units::kPa / (length_unit * length_unit);
               }
             return values;
           };
-          tethers      = per_material("Tethers");
-          body_damping = per_material("Body damping");
+          tethers                = per_material("Tethers");
+          body_damping           = per_material("Body damping");
           cavity_volume_is_ratio = prm.get("Cavity volume unit") == "ratio";
-          for (const auto &v : Utilities::split_string_list(prm.get("Cavity volume")))
+          for (const auto &v :
+               Utilities::split_string_list(prm.get("Cavity volume")))
             {
               const double V = to_double(v, where + "Cavity volume");
-              require(V > 0, where + "Cavity volume = " + prm.get("Cavity volume") +
-                               ": a prescribed volume must be positive");
-              cavity_volumes.push_back(cavity_volume_is_ratio ? V : V * units::mL);
+              require(V > 0,
+                      where + "Cavity volume = " + prm.get("Cavity volume") +
+                        ": a prescribed volume must be positive");
+              cavity_volumes.push_back(cavity_volume_is_ratio ? V
+                                                              : V * units::mL);
             }
         }
         prm.leave_subsection();
@@ -653,7 +767,8 @@ namespace ifed
 
         prm.enter_subsection("Nonlinear solver");
         load_levels.clear();
-        for (const auto &s : Utilities::split_string_list(prm.get("Load levels")))
+        for (const auto &s :
+             Utilities::split_string_list(prm.get("Load levels")))
           load_levels.push_back(std::stod(s));
         require(!load_levels.empty(),
                 "Structure/Nonlinear solver/Load levels is empty");
@@ -665,16 +780,16 @@ namespace ifed
         require(std::abs(load_levels.back() - 1.0) < 1e-14,
                 "Structure/Nonlinear solver/Load levels: the last level "
                 "must be 1");
-        initial_load_steps = prm.get_integer("Initial load steps");
-        minimum_load_step  = prm.get_double("Minimum load step");
-        max_newton         = prm.get_integer("Maximum Newton iterations");
-        residual_tolerance = prm.get_double("Residual tolerance");
+        initial_load_steps     = prm.get_integer("Initial load steps");
+        minimum_load_step      = prm.get_double("Minimum load step");
+        max_newton             = prm.get_integer("Maximum Newton iterations");
+        residual_tolerance     = prm.get_double("Residual tolerance");
         displacement_tolerance = prm.get_double("Displacement tolerance");
-        line_search        = prm.get_bool("Line search");
-        linear_solver      = prm.get("Linear solver");
-        linear_tolerance   = prm.get_double("Linear tolerance");
-        max_linear         = prm.get_integer("Maximum linear iterations");
-        verbose            = prm.get_bool("Verbose");
+        line_search            = prm.get_bool("Line search");
+        linear_solver          = prm.get("Linear solver");
+        linear_tolerance       = prm.get_double("Linear tolerance");
+        max_linear             = prm.get_integer("Maximum linear iterations");
+        verbose                = prm.get_bool("Verbose");
         prm.leave_subsection();
 
         prm.enter_subsection("Measurements");
@@ -688,32 +803,47 @@ namespace ifed
             p.position = Point<3>(x * length_unit);
             probes.push_back(p);
           }
-        cavity_id   = prm.get_integer("Cavity boundary id");
-        cavity_base = prm.get_double("Cavity base z") * length_unit;
-        klotz       = prm.get_bool("Klotz");
+        cavity_id      = prm.get_integer("Cavity boundary id");
+        cavity_base    = prm.get_double("Cavity base z") * length_unit;
+        klotz          = prm.get_bool("Klotz");
         thick_cylinder = prm.get_bool("Thick cylinder");
-        require(!thick_cylinder || (mesh_source == "annulus" && !probes.empty() && pressure.count(1) > 0 &&
-                                    materials.count(0) > 0 && materials.at(0).law == Law::neo_hookean),
-                "Structure/Measurements/Thick cylinder = true needs Mesh/Source = annulus, a probe on the inner "
-                "surface, a Pressure on boundary id 1 and material 0 neo_hookean");
+        require(
+          !thick_cylinder || (mesh_source == "annulus" && !probes.empty() &&
+                              pressure.count(1) > 0 && materials.count(0) > 0 &&
+                              materials.at(0).law == Law::neo_hookean),
+          "Structure/Measurements/Thick cylinder = true needs Mesh/Source = "
+          "annulus, a probe on the inner "
+          "surface, a Pressure on boundary id 1 and material 0 neo_hookean");
         thick_sphere = prm.get_bool("Thick sphere");
-        require(!thick_sphere || (mesh_source == "shell_octant" && !probes.empty() && materials.count(0) > 0 &&
-                                  materials.at(0).law == Law::neo_hookean &&
-                                  (pressure.count(1) > 0 || !cavity_volumes.empty())),
-                "Structure/Measurements/Thick sphere = true needs Mesh/Source = shell_octant, a probe on the inner "
-                "surface, material 0 neo_hookean and a Pressure on boundary id 1 or a Cavity volume");
+        require(!thick_sphere ||
+                  (mesh_source == "shell_octant" && !probes.empty() &&
+                   materials.count(0) > 0 &&
+                   materials.at(0).law == Law::neo_hookean &&
+                   (pressure.count(1) > 0 || !cavity_volumes.empty())),
+                "Structure/Measurements/Thick sphere = true needs Mesh/Source "
+                "= shell_octant, a probe on the inner "
+                "surface, material 0 neo_hookean and a Pressure on boundary id "
+                "1 or a Cavity volume");
         if (!cavity_volumes.empty())
           {
-            require(cavity_volumes.size() == 1 || cavity_volumes.size() == load_levels.size(),
-                    "Structure/Boundary conditions/Cavity volume: " + std::to_string(cavity_volumes.size()) +
-                      " volumes for " + std::to_string(load_levels.size()) +
-                      " Load levels: give one (at load 1) or one per load level");
-            require(cavity_id >= 0,
-                    "Structure/Boundary conditions/Cavity volume needs a closed cavity: set "
-                    "Structure/Measurements/Cavity boundary id (and Cavity base z)");
+            require(
+              cavity_volumes.size() == 1 ||
+                cavity_volumes.size() == load_levels.size(),
+              "Structure/Boundary conditions/Cavity volume: " +
+                std::to_string(cavity_volumes.size()) + " volumes for " +
+                std::to_string(load_levels.size()) +
+                " Load levels: give one (at load 1) or one per load level");
+            require(
+              cavity_id >= 0,
+              "Structure/Boundary conditions/Cavity volume needs a closed "
+              "cavity: set "
+              "Structure/Measurements/Cavity boundary id (and Cavity base z)");
             require(pressure.count(static_cast<unsigned int>(cavity_id)) == 0,
-                    "Structure/Boundary conditions/Cavity volume: the cavity boundary " + std::to_string(cavity_id) +
-                      " also carries a Pressure; under volume control the cavity pressure is the unknown: "
+                    "Structure/Boundary conditions/Cavity volume: the cavity "
+                    "boundary " +
+                      std::to_string(cavity_id) +
+                      " also carries a Pressure; under volume control the "
+                      "cavity pressure is the unknown: "
                       "remove it from Pressure");
           }
         require(!klotz || cavity_id >= 0,

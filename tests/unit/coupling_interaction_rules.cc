@@ -11,13 +11,13 @@
 // Exact integrals: int x^a y^b = a! b! / (a + b + 2)! (and c!, + 3 in 3D).
 // Tolerance 1e-12 relative: sums of at most ~5000 positive terms of order
 // one (round-off ~1e-16 per term) against integrals no smaller than 1e-9.
-#include "../tests.h"
-
 #include <deal.II/base/quadrature.h>
 
 #include <ifed/coupling/interaction_rules.h>
 
 #include <cmath>
+
+#include "../tests.h"
 
 namespace
 {
@@ -37,10 +37,12 @@ namespace
       for (unsigned int b = 0; a + b <= degree; ++b)
         for (unsigned int c = 0; c <= (dim == 3 ? degree - a - b : 0u); ++c)
           {
-            const double exact = factorial(a) * factorial(b) * factorial(c) / factorial(a + b + c + dim);
-            double       sum   = 0;
+            const double exact = factorial(a) * factorial(b) * factorial(c) /
+                                 factorial(a + b + c + dim);
+            double sum = 0;
             for (unsigned int k = 0; k < q.size(); ++k)
-              sum += q.weight(k) * std::pow(q.point(k)[0], a) * std::pow(q.point(k)[1], b) *
+              sum += q.weight(k) * std::pow(q.point(k)[0], a) *
+                     std::pow(q.point(k)[1], b) *
                      (dim == 3 ? std::pow(q.point(k)[dim - 1], c) : 1.0);
             worst = std::max(worst, std::abs(sum - exact) / exact);
           }
@@ -71,23 +73,36 @@ namespace
   void
   check(const unsigned int p)
   {
-    const unsigned int m_max = dim == 2 ? 16 : 10, max_symmetric = dim == 2 ? 7 : 5;
-    bool               inside = true, exact = true, exact_degree = true, enough = true, fewer = true;
+    const unsigned int m_max         = dim == 2 ? 16 : 10,
+                       max_symmetric = dim == 2 ? 7 : 5;
+    bool inside = true, exact = true, exact_degree = true, enough = true,
+         fewer = true;
     for (unsigned int m = p + 1; m <= m_max; ++m)
       {
-        const dealii::Quadrature<dim> by_degree  = ifed::coupling::degree_rule<dim>(m);
-        const dealii::Quadrature<dim> by_spacing = ifed::coupling::spacing_rule<dim>(m, 2 * p);
-        inside       = inside && positive_inside(by_degree) && positive_inside(by_spacing);
-        exact        = exact && moment_error(by_degree, 2 * p) < 1e-12 && moment_error(by_spacing, 2 * p) < 1e-12;
-        exact_degree = exact_degree && (m > max_symmetric || moment_error(by_degree, 2 * m - 1) < 1e-12);
-        enough       = enough && by_spacing.size() >= std::pow(double(m), dim) / factorial(dim);
-        fewer        = fewer && by_spacing.size() <= by_degree.size();
+        const dealii::Quadrature<dim> by_degree =
+          ifed::coupling::degree_rule<dim>(m);
+        const dealii::Quadrature<dim> by_spacing =
+          ifed::coupling::spacing_rule<dim>(m, 2 * p);
+        inside =
+          inside && positive_inside(by_degree) && positive_inside(by_spacing);
+        exact = exact && moment_error(by_degree, 2 * p) < 1e-12 &&
+                moment_error(by_spacing, 2 * p) < 1e-12;
+        exact_degree =
+          exact_degree &&
+          (m > max_symmetric || moment_error(by_degree, 2 * m - 1) < 1e-12);
+        enough = enough &&
+                 by_spacing.size() >= std::pow(double(m), dim) / factorial(dim);
+        fewer = fewer && by_spacing.size() <= by_degree.size();
       }
-    dealii::deallog << dim << "D, P" << p << ": positive and inside " << ifed_tests::ok(inside) << ", exact to degree "
-            << 2 * p << ' ' << ifed_tests::ok(exact) << ", single rules by degree exact to 2m - 1 "
-            << ifed_tests::ok(exact_degree) << ", by spacing m^dim/dim! points or more "
-            << ifed_tests::ok(enough) << ", by spacing no more than by degree " << ifed_tests::ok(fewer)
-            << std::endl;
+    dealii::deallog << dim << "D, P" << p << ": positive and inside "
+                    << ifed_tests::ok(inside) << ", exact to degree " << 2 * p
+                    << ' ' << ifed_tests::ok(exact)
+                    << ", single rules by degree exact to 2m - 1 "
+                    << ifed_tests::ok(exact_degree)
+                    << ", by spacing m^dim/dim! points or more "
+                    << ifed_tests::ok(enough)
+                    << ", by spacing no more than by degree "
+                    << ifed_tests::ok(fewer) << std::endl;
   }
 } // namespace
 

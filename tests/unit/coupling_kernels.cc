@@ -13,12 +13,12 @@
 // Tolerances: 1e-13 for sums of at most six terms of order one (round-off
 // ~1e-16 per term, and IB_6's weights come from a 5x5 solve with a
 // condition number ~1e3).
-#include "../tests.h"
-
 #include <ifed/base/exceptions.h>
 #include <ifed/coupling/kernel.h>
 
 #include <cmath>
+
+#include "../tests.h"
 
 using ifed::coupling::Kernel;
 
@@ -31,8 +31,8 @@ main(int argc, char **argv)
   for (const auto &name : Kernel::names())
     {
       const Kernel kernel(name);
-      double       sum_err = 0, m1_err = 0, sq_min = 1e9, sq_max = -1e9, even_err = 0, m2_min = 1e9,
-             m2_max = -1e9, m3_err = 0, value_err = 0, jump = 0;
+      double sum_err = 0, m1_err = 0, sq_min = 1e9, sq_max = -1e9, even_err = 0,
+             m2_min = 1e9, m2_max = -1e9, m3_err = 0, value_err = 0, jump = 0;
       double w[Kernel::max_support];
       for (unsigned int n = 0; n <= 2000; ++n)
         {
@@ -63,25 +63,38 @@ main(int argc, char **argv)
         }
       // continuity at the breakpoints (integers and half-integers)
       for (int b = -6; b <= 6; ++b)
-        jump = std::max(jump, std::abs(kernel.value(0.5 * b + 1e-9) - kernel.value(0.5 * b - 1e-9)));
+        jump = std::max(jump,
+                        std::abs(kernel.value(0.5 * b + 1e-9) -
+                                 kernel.value(0.5 * b - 1e-9)));
       const auto yes = [](const bool ok) { return ifed_tests::yes(ok); };
-      dealii::deallog << name << ": sum 1 " << yes(sum_err < 1e-13) << ", first moment 0 " << yes(m1_err < 1e-13)
-                      << ", value() = weights() " << yes(value_err < 1e-13) << ", continuous " << yes(jump < 1e-7);
+      dealii::deallog << name << ": sum 1 " << yes(sum_err < 1e-13)
+                      << ", first moment 0 " << yes(m1_err < 1e-13)
+                      << ", value() = weights() " << yes(value_err < 1e-13)
+                      << ", continuous " << yes(jump < 1e-7);
       if (name == "IB_3")
-        dealii::deallog << ", sum of squares 1/2 " << yes(std::abs(sq_min - 0.5) < 1e-13 && std::abs(sq_max - 0.5) < 1e-13);
+        dealii::deallog << ", sum of squares 1/2 "
+                        << yes(std::abs(sq_min - 0.5) < 1e-13 &&
+                               std::abs(sq_max - 0.5) < 1e-13);
       if (name == "IB_4")
         dealii::deallog << ", sum of squares 3/8 "
-                        << yes(std::abs(sq_min - 0.375) < 1e-13 && std::abs(sq_max - 0.375) < 1e-13)
+                        << yes(std::abs(sq_min - 0.375) < 1e-13 &&
+                               std::abs(sq_max - 0.375) < 1e-13)
                         << ", even-odd " << yes(even_err < 1e-13);
       if (name == "IB_6")
-        dealii::deallog << ", even-odd " << yes(even_err < 1e-13) << ", second moment K "
-                        << yes(std::abs(m2_min - K) < 1e-13 && std::abs(m2_max - K) < 1e-13) << ", third moment 0 "
-                        << yes(m3_err < 1e-13) << ", sum of squares constant " << yes(sq_max - sq_min < 1e-13);
+        dealii::deallog << ", even-odd " << yes(even_err < 1e-13)
+                        << ", second moment K "
+                        << yes(std::abs(m2_min - K) < 1e-13 &&
+                               std::abs(m2_max - K) < 1e-13)
+                        << ", third moment 0 " << yes(m3_err < 1e-13)
+                        << ", sum of squares constant "
+                        << yes(sq_max - sq_min < 1e-13);
       if (name == "BSPLINE_3" || name == "BSPLINE_4")
         {
           const double m = name == "BSPLINE_3" ? 0.25 : 1.0 / 3.0;
-          dealii::deallog << ", second moment " << (name == "BSPLINE_3" ? "1/4 " : "1/3 ")
-                          << yes(std::abs(m2_min - m) < 1e-13 && std::abs(m2_max - m) < 1e-13);
+          dealii::deallog << ", second moment "
+                          << (name == "BSPLINE_3" ? "1/4 " : "1/3 ")
+                          << yes(std::abs(m2_min - m) < 1e-13 &&
+                                 std::abs(m2_max - m) < 1e-13);
         }
       dealii::deallog << std::endl;
     }

@@ -11,16 +11,15 @@
 // condition number on these meshes is below 1e3 (P2 with the diagonal:
 // about 40 iterations), so the nodal error is below ~1e-9 relative to |f|;
 // a wrong matrix, factor or ordering gives an error of order 1.
-#include "../tests.h"
-
 #include <deal.II/base/quadrature_lib.h>
 
 #include <deal.II/fe/fe_values.h>
-
 #include <deal.II/grid/grid_generator.h>
 
 #include <ifed/coupling/mass_solver.h>
 #include <ifed/structure/part.h>
+
+#include "../tests.h"
 
 using namespace dealii;
 using namespace ifed::structure;
@@ -31,13 +30,16 @@ namespace
   Triangulation<dim>
   box_mesh()
   {
-    Triangulation<dim> quads, simplices;
+    Triangulation<dim>        quads, simplices;
     std::vector<unsigned int> subdivisions(dim, dim == 2 ? 6 : 3);
     subdivisions[0] *= 2;
     Point<dim> upper;
     for (unsigned int d = 0; d < dim; ++d)
       upper[d] = d == 0 ? 2.0 : 1.0;
-    GridGenerator::subdivided_hyper_rectangle(quads, subdivisions, Point<dim>(), upper);
+    GridGenerator::subdivided_hyper_rectangle(quads,
+                                              subdivisions,
+                                              Point<dim>(),
+                                              upper);
     GridGenerator::convert_hypercube_to_simplex_mesh(quads, simplices);
     return simplices;
   }
@@ -60,21 +62,26 @@ namespace
     prm.quadrature_points = degree + 1;
     prm.length_unit       = 1.0;
     MaterialParameters m;
-    m.law             = Law::neo_hookean;
-    prm.materials[0]  = m;
-    prm.fibre_rule    = "constant";
+    m.law            = Law::neo_hookean;
+    prm.materials[0] = m;
+    prm.fibre_rule   = "constant";
     Part<dim> part(prm, comm);
     part.setup(box_mesh<dim>());
     ifed::coupling::MassSolver<dim> solver;
     solver.initialize(part, degree + 1, allow_factor);
-    const std::string name = std::to_string(dim) + "D P" + std::to_string(degree) +
+    const std::string name = std::to_string(dim) + "D P" +
+                             std::to_string(degree) +
                              (solver.uses_factor() ? " factor" : " diagonal");
     for (const bool linear : {false, true})
       {
         // b_i = int phi_i f_c(i) dX, with a rule exact for these degrees
         TrilinosWrappers::MPI::Vector b(part.owned, comm), x(part.owned, comm);
-        const QGaussSimplex<dim> quad(degree + 2);
-        FEValues<dim> fev(*part.mapping, *part.fe, quad, update_values | update_JxW_values | update_quadrature_points);
+        const QGaussSimplex<dim>      quad(degree + 2);
+        FEValues<dim>                 fev(*part.mapping,
+                          *part.fe,
+                          quad,
+                          update_values | update_JxW_values |
+                            update_quadrature_points);
         std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
         for (const auto &cell : part.dof_handler.active_cell_iterators())
           if (cell->is_locally_owned())
@@ -86,7 +93,8 @@ namespace
                   const unsigned int c   = part.component[i];
                   double             sum = 0;
                   for (unsigned int q = 0; q < quad.size(); ++q)
-                    sum += fev.shape_value_component(i, q, c) * field<dim>(fev.quadrature_point(q), c, linear) *
+                    sum += fev.shape_value_component(i, q, c) *
+                           field<dim>(fev.quadrature_point(q), c, linear) *
                            fev.JxW(q);
                   b(ind[i]) += sum;
                 }
@@ -104,26 +112,33 @@ namespace
                 {
                   Point<dim> X;
                   for (unsigned int d = 0; d < dim; ++d)
-                    X[d] = part.reference_position[ind[part.fe->component_to_system_index(d, a)]];
+                    X[d] = part.reference_position
+                             [ind[part.fe->component_to_system_index(d, a)]];
                   for (unsigned int c = 0; c < dim; ++c)
                     {
-                      const auto g = ind[part.fe->component_to_system_index(c, a)];
+                      const auto g =
+                        ind[part.fe->component_to_system_index(c, a)];
                       if (part.owned.is_element(g))
-                        error = std::max(error, std::abs(x[g] - field<dim>(X, c, linear)));
+                        error =
+                          std::max(error,
+                                   std::abs(x[g] - field<dim>(X, c, linear)));
                     }
                 }
             }
-        error = Utilities::MPI::max(error, comm);
+        error               = Utilities::MPI::max(error, comm);
         const bool one_rank = Utilities::MPI::n_mpi_processes(comm) == 1;
         if (Utilities::MPI::this_mpi_process(comm) == 0)
           {
-            deallog << name << (linear ? " linear" : " constant") << ": projection exact: "
-                    << ifed_tests::yes(error <= 1e-9) << std::endl;
+            deallog << name << (linear ? " linear" : " constant")
+                    << ": projection exact: " << ifed_tests::yes(error <= 1e-9)
+                    << std::endl;
             if (solver.uses_factor() && one_rank)
               deallog << name << (linear ? " linear" : " constant")
-                      << ": one iteration with the exact factor: " << ifed_tests::yes(iterations <= 1) << std::endl;
+                      << ": one iteration with the exact factor: "
+                      << ifed_tests::yes(iterations <= 1) << std::endl;
             if (!(error <= 1e-9))
-              std::cout << name << ": error " << error << " iterations " << iterations << "\n";
+              std::cout << name << ": error " << error << " iterations "
+                        << iterations << "\n";
           }
       }
   }

@@ -16,13 +16,13 @@
 // Tolerances: 1e-12 relative for the identities (sums of ~1e5 terms in
 // double); the quadratic error against its prediction 1e-9 relative to
 // h^2 (round-off of the field values ~1e-16 / h^2).
-#include "../tests.h"
-
 #include <ifed/base/exceptions.h>
 #include <ifed/coupling/mac_transfer.h>
 #include <ifed/fluid/grid.h>
 
 #include <cmath>
+
+#include "../tests.h"
 
 using namespace ifed;
 using coupling::Kernel;
@@ -35,7 +35,11 @@ namespace
 {
   template <int dim>
   std::array<double, 3>
-  face_position(const MacGrid &g, const int c, const int i, const int j, const int k)
+  face_position(const MacGrid &g,
+                const int      c,
+                const int      i,
+                const int      j,
+                const int      k)
   {
     const int             idx[3] = {i, j, k};
     std::array<double, 3> x{{0, 0, 0}};
@@ -66,10 +70,11 @@ namespace
     for (int c = 0; c < dim; ++c)
       {
         u[c].assign(g.layout.size, 0.0);
-        owned_sum<dim>(g, c, [&](const std::array<double, 3> &x, const std::size_t m) {
-          u[c][m] = f(c, x);
-          return 0.0;
-        });
+        owned_sum<dim>(
+          g, c, [&](const std::array<double, 3> &x, const std::size_t m) {
+            u[c][m] = f(c, x);
+            return 0.0;
+          });
       }
   }
 
@@ -78,7 +83,8 @@ namespace
   {
     if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
       {
-        dealii::deallog << what << ": " << ifed_tests::yes(error <= tolerance) << std::endl;
+        dealii::deallog << what << ": " << ifed_tests::yes(error <= tolerance)
+                        << std::endl;
         if (!(error <= tolerance))
           std::cout << what << ": " << error << " > " << tolerance << "\n";
       }
@@ -98,14 +104,19 @@ namespace
     const MPI_Comm comm = MPI_COMM_WORLD;
     const int      N    = dim == 2 ? 64 : 24;
     MacGrid        g;
-    g.layout = fluid::decompose(comm, dim, {{N, N, dim == 3 ? N : 1}}, {{false, false, false}}, kernel.reach());
+    g.layout = fluid::decompose(comm,
+                                dim,
+                                {{N, N, dim == 3 ? N : 1}},
+                                {{false, false, false}},
+                                kernel.reach());
     g.lower  = {{0, 0, 0}};
     g.h      = 1.0 / N;
     for (unsigned int d = 0; d < dim; ++d)
       g.contact[2 * d] = true;
     MacTransfer<dim> transfer(g, kernel);
     const auto       linear = [](const int c, const Point<dim> &x) {
-      return 0.3 * c + (1.5 + c) * x[0] - 0.5 * x[1] + (dim == 3 ? 0.25 * x[dim - 1] : 0.0);
+      return 0.3 * c + (1.5 + c) * x[0] - 0.5 * x[1] +
+             (dim == 3 ? 0.25 * x[dim - 1] : 0.0);
     };
     // the field at every stored entry, ghosts beyond the walls included
     std::array<std::vector<double>, 3> u;
@@ -142,19 +153,26 @@ namespace
     for (std::size_t q = 0; q < X.size(); ++q)
       for (int c = 0; c < dim; ++c)
         err = std::max(err, std::abs(U[q][c] - linear(c, X[q])));
-    report(label + ": wall contact: linear fields exact on and beyond a wall", dealii::Utilities::MPI::max(err, comm),
+    report(label + ": wall contact: linear fields exact on and beyond a wall",
+           dealii::Utilities::MPI::max(err, comm),
            1e-13);
     double distance = 0;
     report(label + ": wall contact: a quarter cell beyond is allowed",
-           transfer.first_point_off_limits(X, distance) == -1 ? 0.0 : 1.0, 0.0);
+           transfer.first_point_off_limits(X, distance) == -1 ? 0.0 : 1.0,
+           0.0);
     if (!X.empty())
       X.back()[0] = -0.3 * g.h;
     const auto bad = transfer.first_point_off_limits(X, distance);
-    report(label + ": wall contact: 0.3 cells beyond is reported", bad >= 0 && std::abs(distance + 0.3) < 1e-12 ? 0.0 : 1.0,
+    report(label + ": wall contact: 0.3 cells beyond is reported",
+           bad >= 0 && std::abs(distance + 0.3) < 1e-12 ? 0.0 : 1.0,
            0.0);
     // too few ghost layers for the fluid's values beyond the wall
     MacGrid thin = g;
-    thin.layout  = fluid::decompose(comm, dim, {{N, N, dim == 3 ? N : 1}}, {{false, false, false}}, kernel.reach() - 1);
+    thin.layout  = fluid::decompose(comm,
+                                   dim,
+                                   {{N, N, dim == 3 ? N : 1}},
+                                   {{false, false, false}},
+                                   kernel.reach() - 1);
     bool refused = false;
     try
       {
@@ -164,7 +182,9 @@ namespace
       {
         refused = true;
       }
-    report(label + ": wall contact: too few ghost layers refused", refused ? 0.0 : 1.0, 0.0);
+    report(label + ": wall contact: too few ghost layers refused",
+           refused ? 0.0 : 1.0,
+           0.0);
   }
 
   template <int dim>
@@ -175,11 +195,15 @@ namespace
     const int      rank = dealii::Utilities::MPI::this_mpi_process(comm);
     const int      N    = dim == 2 ? 64 : 24;
     MacGrid        g;
-    g.layout = fluid::decompose(comm, dim, {{N, N, dim == 3 ? N : 1}}, {{periodic, periodic, periodic && dim == 3}}, 2);
+    g.layout = fluid::decompose(comm,
+                                dim,
+                                {{N, N, dim == 3 ? N : 1}},
+                                {{periodic, periodic, periodic && dim == 3}},
+                                2);
     g.lower  = {{0, 0, 0}};
     g.h      = 1.0 / N;
-    const Kernel     kernel(name);
-    MacTransfer<dim> transfer(g, kernel);
+    const Kernel      kernel(name);
+    MacTransfer<dim>  transfer(g, kernel);
     const std::string label =
       std::to_string(dim) + "D " + name + (periodic ? " periodic" : " walls");
 
@@ -195,7 +219,9 @@ namespace
           Tensor<1, dim> v;
           for (int d = 0; d < dim; ++d)
             {
-              x[d] = 0.2 + 0.6 * std::fmod(0.618034 * (q + 1) * (d + 1.3) + 0.1 * d, 1.0);
+              x[d] =
+                0.2 +
+                0.6 * std::fmod(0.618034 * (q + 1) * (d + 1.3) + 0.1 * d, 1.0);
               if (periodic && q % 3 == 0)
                 x[d] += 0.55; // beyond the upper side: wrapped
               v[d] = std::sin(1.7 * q + d);
@@ -208,16 +234,20 @@ namespace
       f[c].assign(g.layout.size, 0.0);
     transfer.spread(X, V, f);
     fill<dim>(g, u, [](const int c, const std::array<double, 3> &x) {
-      return std::cos(3.1 * x[0] + 1.3 * c) * std::sin(2.3 * x[1] + 0.4) + 0.3 * x[2];
+      return std::cos(3.1 * x[0] + 1.3 * c) * std::sin(2.3 * x[1] + 0.4) +
+             0.3 * x[2];
     });
     std::vector<Tensor<1, dim>> U;
     transfer.interpolate(u, X, U);
-    const double hd = std::pow(g.h, dim);
+    const double hd        = std::pow(g.h, dim);
     double       grid_side = 0, point_side = 0, scale = 0;
     for (int c = 0; c < dim; ++c)
-      grid_side += owned_sum<dim>(g, c, [&](const std::array<double, 3> &, const std::size_t m) {
-        return f[c][m] * u[c][m] * hd;
-      });
+      grid_side +=
+        owned_sum<dim>(g,
+                       c,
+                       [&](const std::array<double, 3> &, const std::size_t m) {
+                         return f[c][m] * u[c][m] * hd;
+                       });
     for (std::size_t q = 0; q < X.size(); ++q)
       {
         point_side += V[q] * U[q];
@@ -225,7 +255,9 @@ namespace
       }
     point_side = dealii::Utilities::MPI::sum(point_side, comm);
     scale      = dealii::Utilities::MPI::sum(scale, comm);
-    report(label + ": S and J adjoint", std::abs(grid_side - point_side) / scale, 1e-12);
+    report(label + ": S and J adjoint",
+           std::abs(grid_side - point_side) / scale,
+           1e-12);
 
     // total force (and torque about the origin in the walled box)
     Tensor<1, dim> total;
@@ -236,30 +268,46 @@ namespace
         torque_points += X[q][0] * V[q][1] - X[q][1] * V[q][0];
         vscale += V[q].norm();
       }
-    vscale        = dealii::Utilities::MPI::sum(vscale, comm);
-    torque_points = dealii::Utilities::MPI::sum(torque_points, comm);
+    vscale           = dealii::Utilities::MPI::sum(vscale, comm);
+    torque_points    = dealii::Utilities::MPI::sum(torque_points, comm);
     double force_err = 0;
     for (int c = 0; c < dim; ++c)
       {
         const double grid_total =
-          owned_sum<dim>(g, c, [&](const std::array<double, 3> &, const std::size_t m) { return f[c][m] * hd; });
-        force_err = std::max(force_err, std::abs(grid_total - dealii::Utilities::MPI::sum(total[c], comm)));
+          owned_sum<dim>(g,
+                         c,
+                         [&](const std::array<double, 3> &,
+                             const std::size_t m) { return f[c][m] * hd; });
+        force_err =
+          std::max(force_err,
+                   std::abs(grid_total -
+                            dealii::Utilities::MPI::sum(total[c], comm)));
       }
     report(label + ": total force conserved", force_err / vscale, 1e-12);
     if (!periodic)
       {
-        torque_grid = owned_sum<dim>(g, 1, [&](const std::array<double, 3> &x, const std::size_t m) {
-                        return x[0] * f[1][m] * hd;
-                      }) -
-                      owned_sum<dim>(g, 0, [&](const std::array<double, 3> &x, const std::size_t m) {
-                        return x[1] * f[0][m] * hd;
-                      });
-        report(label + ": torque conserved", std::abs(torque_grid - torque_points) / vscale, 1e-12);
+        torque_grid = owned_sum<dim>(g,
+                                     1,
+                                     [&](const std::array<double, 3> &x,
+                                         const std::size_t            m) {
+                                       return x[0] * f[1][m] * hd;
+                                     }) -
+                      owned_sum<dim>(g,
+                                     0,
+                                     [&](const std::array<double, 3> &x,
+                                         const std::size_t            m) {
+                                       return x[1] * f[0][m] * hd;
+                                     });
+        report(label + ": torque conserved",
+               std::abs(torque_grid - torque_points) / vscale,
+               1e-12);
       }
 
     // linear fields exactly (periodic: a constant)
     fill<dim>(g, u, [&](const int c, const std::array<double, 3> &x) {
-      return periodic ? 0.7 - 0.2 * c : 0.7 - 0.2 * c + (1.5 + c) * x[0] - 0.5 * x[1] + 0.25 * x[2];
+      return periodic
+               ? 0.7 - 0.2 * c
+               : 0.7 - 0.2 * c + (1.5 + c) * x[0] - 0.5 * x[1] + 0.25 * x[2];
     });
     transfer.interpolate(u, X, U);
     double lin_err = 0;
@@ -267,17 +315,23 @@ namespace
       for (int c = 0; c < dim; ++c)
         {
           const double z     = dim == 3 ? X[q][dim - 1] : 0.0;
-          const double exact = periodic ? 0.7 - 0.2 * c : 0.7 - 0.2 * c + (1.5 + c) * X[q][0] - 0.5 * X[q][1] + 0.25 * z;
+          const double exact = periodic ? 0.7 - 0.2 * c
+                                        : 0.7 - 0.2 * c + (1.5 + c) * X[q][0] -
+                                            0.5 * X[q][1] + 0.25 * z;
           lin_err            = std::max(lin_err, std::abs(U[q][c] - exact));
         }
     lin_err = dealii::Utilities::MPI::max(lin_err, comm);
-    report(label + (periodic ? ": constants exact" : ": linear fields exact"), lin_err, 1e-13);
+    report(label + (periodic ? ": constants exact" : ": linear fields exact"),
+           lin_err,
+           1e-13);
 
     if (!periodic)
       {
         // the quadratic field and its predicted error a h^2 m2
         fill<dim>(g, u, [](const int c, const std::array<double, 3> &x) {
-          return c == 0 ? x[0] + 2 * x[1] * x[1] : c == 1 ? 2 * x[0] + 3 * x[0] * x[0] - 2 * x[1] : 0.0;
+          return c == 0   ? x[0] + 2 * x[1] * x[1]
+                 : c == 1 ? 2 * x[0] + 3 * x[0] * x[0] - 2 * x[1]
+                          : 0.0;
         });
         transfer.interpolate(u, X, U);
         double m2_max = 0;
@@ -296,24 +350,30 @@ namespace
         for (std::size_t q = 0; q < X.size(); ++q)
           {
             const double x = X[q][0], y = X[q][1];
-            const double eu = U[q][0] - (x + 2 * y * y), ev = U[q][1] - (2 * x + 3 * x * x - 2 * y);
-            err_u = std::max(err_u, std::abs(eu));
-            err_v = std::max(err_v, std::abs(ev));
+            const double eu = U[q][0] - (x + 2 * y * y),
+                         ev = U[q][1] - (2 * x + 3 * x * x - 2 * y);
+            err_u           = std::max(err_u, std::abs(eu));
+            err_v           = std::max(err_v, std::abs(ev));
             if (constant_m2)
-              worst = std::max(worst, std::max(std::abs(eu - 2 * g.h * g.h * m2_max),
-                                               std::abs(ev - 3 * g.h * g.h * m2_max)));
+              worst = std::max(worst,
+                               std::max(std::abs(eu - 2 * g.h * g.h * m2_max),
+                                        std::abs(ev - 3 * g.h * g.h * m2_max)));
           }
         err_u = dealii::Utilities::MPI::max(err_u, comm);
         err_v = dealii::Utilities::MPI::max(err_v, comm);
         worst = dealii::Utilities::MPI::max(worst, comm);
         if (constant_m2)
-          report(label + ": quadratic field error = a h^2 m2", worst / (g.h * g.h), 1e-9);
+          report(label + ": quadratic field error = a h^2 m2",
+                 worst / (g.h * g.h),
+                 1e-9);
         else
           report(label + ": quadratic field error <= a h^2 max m2",
-                 std::max(err_u / (2 * m2_max), err_v / (3 * m2_max)) / (g.h * g.h), 1 + 1e-9);
+                 std::max(err_u / (2 * m2_max), err_v / (3 * m2_max)) /
+                   (g.h * g.h),
+                 1 + 1e-9);
         if (rank == 0)
-          std::cout << label << " quadratic field: max error u " << err_u << ", v " << err_v << " (h = 1/" << N
-                    << ")\n";
+          std::cout << label << " quadratic field: max error u " << err_u
+                    << ", v " << err_v << " (h = 1/" << N << ")\n";
 
         // a point too near a wall is reported
         std::vector<Point<dim>> near(X);
@@ -322,9 +382,14 @@ namespace
         double     distance = 0;
         const auto bad      = transfer.first_point_off_limits(near, distance);
         report(label + ": a point half a cell from a wall is reported",
-               rank == 0 ? (bad == (long long)(near.size() - 1) && std::abs(distance - 0.5) < 1e-12 ? 0.0 : 1.0) : 0.0,
+               rank == 0 ? (bad == (long long)(near.size() - 1) &&
+                                std::abs(distance - 0.5) < 1e-12
+                              ? 0.0
+                              : 1.0)
+                         : 0.0,
                0.0);
-        report(label + ": the points inside are not", transfer.first_point_off_limits(X, distance) == -1 ? 0.0 : 1.0,
+        report(label + ": the points inside are not",
+               transfer.first_point_off_limits(X, distance) == -1 ? 0.0 : 1.0,
                0.0);
         check_wall_contact<dim>(kernel, label);
       }

@@ -9,10 +9,10 @@
 #include <ifed/base/exceptions.h>
 #include <ifed/scene/application.h>
 
-#include "../tests.h"
-
 #include <cmath>
 #include <sstream>
+
+#include "../tests.h"
 
 std::vector<std::vector<double>>
 read_csv(const std::string &path)
@@ -36,7 +36,8 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  const bool                               root =
+    dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   // the solvers of the scenes log to deallog: keep only our lines in "output"
   std::ofstream *out = nullptr;
   if (root)
@@ -44,24 +45,32 @@ main(int argc, char **argv)
       out = &ifed_tests::initlog();
       dealii::deallog.detach();
     }
-  const std::string common = "set Components = structure\nset Overwrite output = true\n"
-                             "subsection Structure\n  set Element degree = 1\n"
-                             "  subsection Mesh\n    set Source = lv_ellipsoid\n    set Mesh size = 4\n  end\n"
-                             "  subsection Material 0\n    set Preset = ventricles\n    set Beta = 100\n  end\n"
-                             "  subsection Boundary conditions\n    set Dirichlet = 3: xyz\n"
-                             "    set Pressure unit = mmHg\n    set Pressure = 1: 0.1\n  end\n"
-                             "  subsection Nonlinear solver\n    set Linear solver = direct\n  end\n"
-                             "  set Write VTU = false\n";
-  const std::string write_prm = common +
-                                "  subsection Fibres\n    set Rule = laplace_transmural\n"
-                                "    set Helix angle endocardium = 60\n    set Helix angle epicardium = -60\n"
-                                "    set Output file = fibres.csv\n  end\nend\nset Output directory = out-write\n";
+  const std::string common =
+    "set Components = structure\nset Overwrite output = true\n"
+    "subsection Structure\n  set Element degree = 1\n"
+    "  subsection Mesh\n    set Source = lv_ellipsoid\n    set Mesh size = 4\n "
+    " end\n"
+    "  subsection Material 0\n    set Preset = ventricles\n    set Beta = "
+    "100\n  end\n"
+    "  subsection Boundary conditions\n    set Dirichlet = 3: xyz\n"
+    "    set Pressure unit = mmHg\n    set Pressure = 1: 0.1\n  end\n"
+    "  subsection Nonlinear solver\n    set Linear solver = direct\n  end\n"
+    "  set Write VTU = false\n";
+  const std::string write_prm =
+    common + "  subsection Fibres\n    set Rule = laplace_transmural\n"
+             "    set Helix angle endocardium = 60\n    set Helix angle "
+             "epicardium = -60\n"
+             "    set Output file = fibres.csv\n  end\nend\nset Output "
+             "directory = out-write\n";
   const std::string read_prm = common +
-                               "  subsection Fibres\n    set Rule = file\n    set Input file = out-write/fibres.csv\n"
-                               "    set Output file = fibres.csv\n  end\nend\nset Output directory = out-read\n";
-  const std::string missing_prm = common +
-                                  "  subsection Fibres\n    set Rule = file\n    set Input file = half.csv\n"
-                                  "  end\nend\nset Output directory = out-missing\n";
+                               "  subsection Fibres\n    set Rule = file\n    "
+                               "set Input file = out-write/fibres.csv\n"
+                               "    set Output file = fibres.csv\n  "
+                               "end\nend\nset Output directory = out-read\n";
+  const std::string missing_prm =
+    common +
+    "  subsection Fibres\n    set Rule = file\n    set Input file = half.csv\n"
+    "  end\nend\nset Output directory = out-missing\n";
   if (root)
     {
       std::ofstream("write.prm") << write_prm;
@@ -75,8 +84,9 @@ main(int argc, char **argv)
   ifed::run_scene("read.prm", MPI_COMM_WORLD, report, passed);
   if (root)
     {
-      const auto a = read_csv("out-write/fibres.csv"), b = read_csv("out-read/fibres.csv");
-      double     worst = a.size() == b.size() && !a.empty() ? 0.0 : 1e300;
+      const auto a = read_csv("out-write/fibres.csv"),
+                 b = read_csv("out-read/fibres.csv");
+      double worst = a.size() == b.size() && !a.empty() ? 0.0 : 1e300;
       // rows may come in another order: match by centre
       for (const auto &ra : a)
         {
@@ -97,8 +107,10 @@ main(int argc, char **argv)
             }
           worst = std::max(worst, best);
         }
-      *out << "DEAL::cells written and read: " << (a.size() == b.size() ? "same count" : "DIFFERENT")
-                      << "; fibre frames (f, s, n) agree to 1e-9: " << ifed_tests::yes(worst <= 1e-9) << std::endl;
+      *out << "DEAL::cells written and read: "
+           << (a.size() == b.size() ? "same count" : "DIFFERENT")
+           << "; fibre frames (f, s, n) agree to 1e-9: "
+           << ifed_tests::yes(worst <= 1e-9) << std::endl;
       std::cout << a.size() << " cells, worst " << worst << "\n";
       // a file that lacks half of the cells
       std::ifstream in("out-write/fibres.csv");
@@ -113,14 +125,17 @@ main(int argc, char **argv)
     {
       ifed::run_scene("missing.prm", MPI_COMM_WORLD, report, passed);
       if (root)
-        *out << "DEAL::a file lacking cells is refused: " << ifed_tests::yes(false) << std::endl;
+        *out << "DEAL::a file lacking cells is refused: "
+             << ifed_tests::yes(false) << std::endl;
     }
   catch (const ifed::InputError &e)
     {
       const std::string what = e.what();
       if (root)
-        *out << "DEAL::a file lacking cells is refused with a message naming Structure/Fibres/Input file: "
-                        << ifed_tests::yes(what.find("Structure/Fibres/Input file") != std::string::npos)
-                        << std::endl;
+        *out << "DEAL::a file lacking cells is refused with a message naming "
+                "Structure/Fibres/Input file: "
+             << ifed_tests::yes(what.find("Structure/Fibres/Input file") !=
+                                std::string::npos)
+             << std::endl;
     }
 }

@@ -11,15 +11,16 @@
 // Tolerances: 1e-8 relative (the FGMRES tolerance is 1e-11 and the flows
 // are steady to round-off at t = 4, the slowest viscous mode decaying as
 // exp(-pi^2 t)).
-#include "../tests.h"
-#include "fluid_helpers.h"
-
 #include <cmath>
 #include <iostream>
 
-const std::string channel = "set Domain upper = 2, 1\nset Cells = 32, 16\nset Viscosity = 1\n"
-                            "set Convection = cui\nset Initial velocity = 0; 0\n"
-                            "subsection Time\nset Time step = 0.02\nset End time = 4\nend\n";
+#include "../tests.h"
+#include "fluid_helpers.h"
+
+const std::string channel =
+  "set Domain upper = 2, 1\nset Cells = 32, 16\nset Viscosity = 1\n"
+  "set Convection = cui\nset Initial velocity = 0; 0\n"
+  "subsection Time\nset Time step = 0.02\nset End time = 4\nend\n";
 
 void
 report(const std::string &what, const double value, const double exact)
@@ -39,42 +40,55 @@ main(int argc, char **argv)
   if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
     ifed_tests::initlog();
   std::ostringstream quiet;
-  const double       h = 1.0 / 16;
-  auto               poiseuille_flux = [&](const double G) { return G / 12.0 + h * h * G / 24.0; };
+  const double       h               = 1.0 / 16;
+  auto               poiseuille_flux = [&](const double G) {
+    return G / 12.0 + h * h * G / 24.0;
+  };
   {
-    auto prm = ifed_tests::fluid_parameters(channel + "subsection Boundary\nset x- = open\nset x- pressure = 1\n"
-                                                      "set x+ = open\nend\n");
+    auto prm = ifed_tests::fluid_parameters(
+      channel + "subsection Boundary\nset x- = open\nset x- pressure = 1\n"
+                "set x+ = open\nend\n");
     ifed::fluid::NavierStokes<2> ns(prm, MPI_COMM_WORLD, quiet);
     ns.setup();
     ns.set_region_pressure(0, 3.0); // region 0 is the x- side
     ns.run(false);
-    report("set_region_pressure: flux of the new pressure drop", ns.flux("x+"), poiseuille_flux(1.5));
+    report("set_region_pressure: flux of the new pressure drop",
+           ns.flux("x+"),
+           poiseuille_flux(1.5));
   }
   {
-    auto prm = ifed_tests::fluid_parameters(channel + "subsection Boundary\nset x- = periodic\nset x+ = periodic\nend\n");
+    auto prm = ifed_tests::fluid_parameters(
+      channel +
+      "subsection Boundary\nset x- = periodic\nset x+ = periodic\nend\n");
     ifed::fluid::NavierStokes<2> ns(prm, MPI_COMM_WORLD, quiet);
     ns.setup();
     for (auto &f : ns.body_force()[0])
       f = 0.5;
     ns.run(false);
-    // flux through a cross-section: the mean of u over the faces times the height
-    double                    s = 0;
+    // flux through a cross-section: the mean of u over the faces times the
+    // height
+    double                     s = 0;
     const ifed::fluid::Layout &L = ns.layout();
-    ifed::fluid::Index3       b, e;
+    ifed::fluid::Index3        b, e;
     L.owned_range(0, b, e);
     for (int j = b[1]; j < e[1]; ++j)
       for (int i = b[0]; i < e[0]; ++i)
         s += ns.state().u[0][L.index(i, j, 0)] * h / 32.0;
     MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-    report("body_force: flux of the force-driven parabola", s, poiseuille_flux(0.5));
+    report("body_force: flux of the force-driven parabola",
+           s,
+           poiseuille_flux(0.5));
   }
   {
-    auto prm = ifed_tests::fluid_parameters(channel + "subsection Boundary\nset x- = open\nset x+ = open\nend\n");
+    auto prm = ifed_tests::fluid_parameters(
+      channel + "subsection Boundary\nset x- = open\nset x+ = open\nend\n");
     ifed::fluid::NavierStokes<2> ns(prm, MPI_COMM_WORLD, quiet);
     ns.setup();
     for (auto &q : ns.divergence_source())
       q = 0.1;
     ns.run(false);
-    report("divergence_source: net outflow equals the source integral", ns.flux("x+") + ns.flux("x-"), 0.2);
+    report("divergence_source: net outflow equals the source integral",
+           ns.flux("x+") + ns.flux("x-"),
+           0.2);
   }
 }

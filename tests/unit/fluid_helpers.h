@@ -24,36 +24,52 @@ namespace ifed_tests
     return p;
   }
 
-  /** The 2D Taylor-Green vortex (nu = 0.1 by default) on N^2 cells, CFL 0.25, to t = 1. */
+  /** The 2D Taylor-Green vortex (nu = 0.1 by default) on N^2 cells, CFL 0.25,
+   * to t = 1. */
   inline std::string
-  taylor_green_2d(const int N, const std::string &convection = "centred", const double nu = 0.1)
+  taylor_green_2d(const int          N,
+                  const std::string &convection = "centred",
+                  const double       nu         = 0.1)
   {
     std::ostringstream s;
-    s << "set Dimension = 2\nset Domain upper = 6.283185307179586, 6.283185307179586\n"
-      << "set Cells = " << N << ", " << N << "\nset Viscosity = " << nu << "\nset Convection = " << convection << "\n"
+    s << "set Dimension = 2\nset Domain upper = 6.283185307179586, "
+         "6.283185307179586\n"
+      << "set Cells = " << N << ", " << N << "\nset Viscosity = " << nu
+      << "\nset Convection = " << convection << "\n"
       << "set Initial velocity = sin(x)*cos(y); -cos(x)*sin(y)\n"
-      << "subsection Time\nset Time step = " << 0.25 * 6.283185307179586 / N << "\nset End time = 1\nend\n"
-      << "subsection Boundary\nset x- = periodic\nset x+ = periodic\nset y- = periodic\nset y+ = periodic\nend\n"
+      << "subsection Time\nset Time step = " << 0.25 * 6.283185307179586 / N
+      << "\nset End time = 1\nend\n"
+      << "subsection Boundary\nset x- = periodic\nset x+ = periodic\nset y- = "
+         "periodic\nset y+ = periodic\nend\n"
       << "subsection Exact solution\n"
-      << "set Velocity = sin(x)*cos(y)*exp(-2*nu*t); -cos(x)*sin(y)*exp(-2*nu*t)\n"
+      << "set Velocity = sin(x)*cos(y)*exp(-2*nu*t); "
+         "-cos(x)*sin(y)*exp(-2*nu*t)\n"
       << "set Pressure = 0.25*rho*(cos(2*x)+cos(2*y))*exp(-4*nu*t)\nend\n";
     return s.str();
   }
 
-  /** The 3D Beltrami (ABC) flow (nu = 0.1) on N^3 cells, CFL 0.5, to t = 0.5. */
+  /** The 3D Beltrami (ABC) flow (nu = 0.1) on N^3 cells, CFL 0.5, to t = 0.5.
+   */
   inline std::string
   beltrami_3d(const int N)
   {
     std::ostringstream s;
-    s << "set Dimension = 3\nset Domain upper = 6.283185307179586, 6.283185307179586, 6.283185307179586\n"
-      << "set Cells = " << N << ", " << N << ", " << N << "\nset Viscosity = 0.1\nset Convection = centred\n"
+    s << "set Dimension = 3\nset Domain upper = 6.283185307179586, "
+         "6.283185307179586, 6.283185307179586\n"
+      << "set Cells = " << N << ", " << N << ", " << N
+      << "\nset Viscosity = 0.1\nset Convection = centred\n"
       << "set Initial velocity = sin(z)+cos(y); sin(x)+cos(z); sin(y)+cos(x)\n"
-      << "subsection Time\nset Time step = " << 0.25 * 6.283185307179586 / N << "\nset End time = 0.5\nend\n"
-      << "subsection Boundary\nset x- = periodic\nset x+ = periodic\nset y- = periodic\nset y+ = periodic\n"
+      << "subsection Time\nset Time step = " << 0.25 * 6.283185307179586 / N
+      << "\nset End time = 0.5\nend\n"
+      << "subsection Boundary\nset x- = periodic\nset x+ = periodic\nset y- = "
+         "periodic\nset y+ = periodic\n"
       << "set z- = periodic\nset z+ = periodic\nend\n"
       << "subsection Exact solution\n"
-      << "set Velocity = (sin(z)+cos(y))*exp(-nu*t); (sin(x)+cos(z))*exp(-nu*t); (sin(y)+cos(x))*exp(-nu*t)\n"
-      << "set Pressure = -0.5*rho*((sin(z)+cos(y))^2+(sin(x)+cos(z))^2+(sin(y)+cos(x))^2)*exp(-2*nu*t)\nend\n";
+      << "set Velocity = (sin(z)+cos(y))*exp(-nu*t); "
+         "(sin(x)+cos(z))*exp(-nu*t); (sin(y)+cos(x))*exp(-nu*t)\n"
+      << "set Pressure = "
+         "-0.5*rho*((sin(z)+cos(y))^2+(sin(x)+cos(z))^2+(sin(y)+cos(x))^2)*exp("
+         "-2*nu*t)\nend\n";
     return s.str();
   }
 } // namespace ifed_tests

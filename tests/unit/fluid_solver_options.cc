@@ -14,11 +14,11 @@
 //    than the previous step's solution (measured: 68 against 79 on the
 //    vortex, 402 against 418 in the channel; a guess extrapolated with the
 //    wrong sign needs 86 and 465 and fails this).
-#include "../tests.h"
-#include "fluid_helpers.h"
-
 #include <cmath>
 #include <iostream>
+
+#include "../tests.h"
+#include "fluid_helpers.h"
 
 using namespace ifed::fluid;
 
@@ -31,12 +31,15 @@ struct Result
 
 template <int dim>
 Result
-run(const std::string &text, const std::string &precision, const bool extrapolate)
+run(const std::string &text,
+    const std::string &precision,
+    const bool         extrapolate)
 {
   std::ostringstream quiet;
   const auto         prm = ifed_tests::fluid_parameters(
     text + "subsection Solver\nset Multigrid precision = " + precision +
-    "\nset Extrapolated initial guess = " + (extrapolate ? "true" : "false") + "\nend\n");
+    "\nset Extrapolated initial guess = " + (extrapolate ? "true" : "false") +
+    "\nend\n");
   NavierStokes<dim> ns(prm, MPI_COMM_WORLD, quiet);
   ns.setup();
   ns.run(false);
@@ -45,13 +48,19 @@ run(const std::string &text, const std::string &precision, const bool extrapolat
   r.p = ns.state().p;
   ifed::Summary summary;
   ns.fill_summary(summary);
-  r.iterations = summary.get("krylov_iterations_mean") * summary.get("fluid_steps");
+  r.iterations =
+    summary.get("krylov_iterations_mean") * summary.get("fluid_steps");
   return r;
 }
 
-// max over owned entries of |a - b| / max |b|, velocity (c >= 0) or pressure (c = -1)
+// max over owned entries of |a - b| / max |b|, velocity (c >= 0) or pressure (c
+// = -1)
 double
-difference(const Layout &L, const unsigned int dim, const Result &a, const Result &b, const bool pressure)
+difference(const Layout      &L,
+           const unsigned int dim,
+           const Result      &a,
+           const Result      &b,
+           const bool         pressure)
 {
   double d = 0, s = 0;
   for (int c = pressure ? -1 : 0; c < (pressure ? 0 : int(dim)); ++c)
@@ -80,7 +89,7 @@ check(const std::string &name, const std::string &text, const bool root)
   const Result reference = run<2>(text, "double", false);
   // the layout of the runs (the same on every run)
   std::ostringstream quiet;
-  NavierStokes<2>    ns(ifed_tests::fluid_parameters(text), MPI_COMM_WORLD, quiet);
+  NavierStokes<2> ns(ifed_tests::fluid_parameters(text), MPI_COMM_WORLD, quiet);
   ns.setup();
   const Layout &L = ns.layout();
   for (const std::string precision : {"double", "single velocity", "single"})
@@ -95,24 +104,30 @@ check(const std::string &name, const std::string &text, const bool root)
             {
               its[0] = reference.iterations;
               if (root)
-                std::cout << name << " " << precision << " " << extrapolate << " (reference) its "
-                          << reference.iterations << "\n";
+                std::cout << name << " " << precision << " " << extrapolate
+                          << " (reference) its " << reference.iterations
+                          << "\n";
               continue;
             }
-          const Result r  = run<2>(text, precision, extrapolate);
-          const double du = difference(L, 2, r, reference, false), dp = difference(L, 2, r, reference, true);
+          const Result r   = run<2>(text, precision, extrapolate);
+          const double du  = difference(L, 2, r, reference, false),
+                       dp  = difference(L, 2, r, reference, true);
           its[extrapolate] = r.iterations;
           if (root)
             {
-              dealii::deallog << name << ", " << precision << (extrapolate ? ", extrapolated" : ", previous")
-                              << ": u, p = reference to 1e-8 " << ifed_tests::yes(du <= 1e-8 && dp <= 1e-8)
+              dealii::deallog << name << ", " << precision
+                              << (extrapolate ? ", extrapolated" : ", previous")
+                              << ": u, p = reference to 1e-8 "
+                              << ifed_tests::yes(du <= 1e-8 && dp <= 1e-8)
                               << std::endl;
-              std::cout << name << " " << precision << " " << extrapolate << " du " << du << " dp " << dp
-                        << " its " << r.iterations << "\n";
+              std::cout << name << " " << precision << " " << extrapolate
+                        << " du " << du << " dp " << dp << " its "
+                        << r.iterations << "\n";
             }
         }
       if (root)
-        dealii::deallog << name << ", " << precision << ": extrapolated guess needs <= iterations "
+        dealii::deallog << name << ", " << precision
+                        << ": extrapolated guess needs <= iterations "
                         << ifed_tests::yes(its[1] <= its[0]) << std::endl;
     }
 }
@@ -121,13 +136,16 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  const bool                               root =
+    dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   if (root)
     ifed_tests::initlog();
   check("Taylor-Green 32^2", ifed_tests::taylor_green_2d(32), root);
   const std::string channel =
-    "set Dimension = 2\nset Domain upper = 2, 1\nset Cells = 32, 16\nset Viscosity = 0.01\n"
+    "set Dimension = 2\nset Domain upper = 2, 1\nset Cells = 32, 16\nset "
+    "Viscosity = 0.01\n"
     "subsection Time\nset Time step = 0.005\nset End time = 0.4\nend\n"
-    "subsection Boundary\nset x- = open\nset x- pressure = 0.05*(1+sin(2*pi*t/0.4))\nset x+ = open\nend\n";
+    "subsection Boundary\nset x- = open\nset x- pressure = "
+    "0.05*(1+sin(2*pi*t/0.4))\nset x+ = open\nend\n";
   check("pulsatile channel 32x16", channel, root);
 }

@@ -9,11 +9,11 @@
 // face-centred arrays, 2D and 3D, periodic and walled sides, ghost widths
 // 1 to 4 (the kernels' reach); also the sum over owned entries equals the
 // sum of all values put at existing entries (nothing lost or counted twice).
-#include "../tests.h"
-
 #include <ifed/fluid/grid.h>
 
 #include <iostream>
+
+#include "../tests.h"
 
 using ifed::fluid::Index3;
 
@@ -21,8 +21,8 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const MPI_Comm comm = MPI_COMM_WORLD;
-  const int      rank = dealii::Utilities::MPI::this_mpi_process(comm);
+  const MPI_Comm                           comm = MPI_COMM_WORLD;
+  const int rank = dealii::Utilities::MPI::this_mpi_process(comm);
   if (rank == 0)
     ifed_tests::initlog();
   struct Case
@@ -40,8 +40,9 @@ main(int argc, char **argv)
                                 {3, {{8, 16, 8}}, {{false, false, true}}, 1}};
   for (const Case &c : cases)
     {
-      const ifed::fluid::Layout L     = ifed::fluid::decompose(comm, c.dim, c.n, c.periodic, c.ghost);
-      const auto                boxes = L.boxes();
+      const ifed::fluid::Layout L =
+        ifed::fluid::decompose(comm, c.dim, c.n, c.periodic, c.ghost);
+      const auto boxes = L.boxes();
       for (int centring = -1; centring < int(c.dim); ++centring)
         {
           // global extent of the array and the wrap of a stored index
@@ -59,17 +60,20 @@ main(int argc, char **argv)
             out = g;
             return true;
           };
-          const auto linear = [&](const Index3 &g) { return double(g[0] + extent[0] * (g[1] + extent[1] * g[2])); };
+          const auto linear = [&](const Index3 &g) {
+            return double(g[0] + extent[0] * (g[1] + extent[1] * g[2]));
+          };
           // stored range of rank r: its box widened by the ghosts, plus the
           // upper boundary face that is stored in the ghost band anyway
-          const auto stored = [&](const std::array<Index3, 2> &box, Index3 &b, Index3 &e) {
-            for (unsigned int d = 0; d < 3; ++d)
-              {
-                const int g = d < c.dim ? c.ghost : 0;
-                b[d]        = box[0][d] - g;
-                e[d]        = box[1][d] + g;
-              }
-          };
+          const auto stored =
+            [&](const std::array<Index3, 2> &box, Index3 &b, Index3 &e) {
+              for (unsigned int d = 0; d < 3; ++d)
+                {
+                  const int g = d < c.dim ? c.ghost : 0;
+                  b[d]        = box[0][d] - g;
+                  e[d]        = box[1][d] + g;
+                }
+            };
           std::vector<double> a(L.size, 0.0);
           double              put = 0;
           {
@@ -106,23 +110,28 @@ main(int argc, char **argv)
                           for (int ii = b[0]; ii < e[0]; ++ii)
                             {
                               Index3 G;
-                              if (wrap({{ii, jj, kk}}, G) && G == Index3{{i, j, k}})
+                              if (wrap({{ii, jj, kk}}, G) &&
+                                  G == Index3{{i, j, k}})
                                 expected += (1 + linear(G)) * (1 + double(r));
                             }
                     }
                   if (a[L.index(i, j, k)] != expected)
                     ++wrong;
                 }
-          const double owned_sum = L.dot(centring, a.data(), std::vector<double>(L.size, 1.0).data());
-          double       put_sum   = put;
+          const double owned_sum =
+            L.dot(centring, a.data(), std::vector<double>(L.size, 1.0).data());
+          double put_sum = put;
           MPI_Allreduce(MPI_IN_PLACE, &put_sum, 1, MPI_DOUBLE, MPI_SUM, comm);
           MPI_Allreduce(MPI_IN_PLACE, &wrong, 1, MPI_UNSIGNED, MPI_SUM, comm);
           if (rank == 0)
-            dealii::deallog << c.dim << "D n = " << c.n[0] << "x" << c.n[1] << "x" << c.n[2] << " periodic "
-                            << c.periodic[0] << c.periodic[1] << c.periodic[2] << " ghost " << c.ghost
-                            << (centring < 0 ? " cells" : std::string(" faces ") + "xyz"[centring])
-                            << ": wrong entries " << wrong << ", sum conserved "
-                            << ifed_tests::yes(owned_sum == put_sum) << std::endl;
+            dealii::deallog
+              << c.dim << "D n = " << c.n[0] << "x" << c.n[1] << "x" << c.n[2]
+              << " periodic " << c.periodic[0] << c.periodic[1] << c.periodic[2]
+              << " ghost " << c.ghost
+              << (centring < 0 ? " cells"
+                               : std::string(" faces ") + "xyz"[centring])
+              << ": wrong entries " << wrong << ", sum conserved "
+              << ifed_tests::yes(owned_sum == put_sum) << std::endl;
         }
     }
 }

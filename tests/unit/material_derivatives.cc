@@ -16,8 +16,8 @@ namespace
     Tensor<2, 3> F;
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
-        F[i][j] = (i == j ? 1.0 : 0.0) +
-                  amplitude * ifed_tests::random_value(-1, 1);
+        F[i][j] =
+          (i == j ? 1.0 : 0.0) + amplitude * ifed_tests::random_value(-1, 1);
     return F;
   }
 
@@ -50,9 +50,9 @@ namespace
           Q[i][j] = (i == j ? c : 0.0) + (1 - c) * axis[i] * axis[j];
           for (unsigned int k = 0; k < 3; ++k)
             {
-              const int eps = (i == j || j == k || i == k) ?
-                                0 :
-                                (((j - i + 3) % 3 == 1) ? 1 : -1);
+              const int eps = (i == j || j == k || i == k)
+                                ? 0
+                                : (((j - i + 3) % 3 == 1) ? 1 : -1);
               Q[i][j] -= s * eps * axis[k];
             }
         }
@@ -107,7 +107,7 @@ main()
           Tensor<4, 3> A;
           mat.stress_and_tangent(F, frame, gamma_f, Ta, P, A);
           const Tensor<2, 3> P1 = mat.stress(F, frame, gamma_f, Ta);
-          err_P = std::max(err_P, (P - P1).norm() / P.norm());
+          err_P                 = std::max(err_P, (P - P1).norm() / P.norm());
           for (unsigned int i = 0; i < 3; ++i)
             for (unsigned int j = 0; j < 3; ++j)
               {
@@ -127,9 +127,9 @@ main()
                     norm_A = std::max(norm_A, std::abs(A[k][l][i][j]));
                 for (unsigned int k = 0; k < 3; ++k)
                   for (unsigned int l = 0; l < 3; ++l)
-                    err_A = std::max(err_A,
-                                     std::abs(dP[k][l] - A[k][l][i][j]) /
-                                       norm_A);
+                    err_A =
+                      std::max(err_A,
+                               std::abs(dP[k][l] - A[k][l][i][j]) / norm_A);
               }
 
           // Plane strain (F_a3 = F_3a = 0, F_33 = 1): the in-plane P of the
@@ -144,7 +144,9 @@ main()
             const Tensor<2, 3> plane = mat.stress(F2, frame, gamma_f, Ta, true);
             for (unsigned int a = 0; a < 2; ++a)
               for (unsigned int b = 0; b < 2; ++b)
-                err_plane = std::max(err_plane, std::abs(plane[a][b] - full[a][b]) / full.norm());
+                err_plane =
+                  std::max(err_plane,
+                           std::abs(plane[a][b] - full[a][b]) / full.norm());
           }
 
           // Objectivity: W(QF) = W(F) and P(QF) = Q P(F).
@@ -157,10 +159,10 @@ main()
             std::max(err_obj,
                      std::abs(mat.energy(Q * F, frame, gamma_f, Ta) - W) /
                        std::max(std::abs(W), 1.0));
-          err_obj = std::max(err_obj,
-                             (mat.stress(Q * F, frame, gamma_f, Ta) - Q * P)
-                                 .norm() /
-                               P.norm());
+          err_obj =
+            std::max(err_obj,
+                     (mat.stress(Q * F, frame, gamma_f, Ta) - Q * P).norm() /
+                       P.norm());
         }
       // Reference state: P(I) = 0 (no active strain, no prestrain).
       const Tensor<2, 3> I = unit_symmetric_tensor<3>();
@@ -173,7 +175,8 @@ main()
               << ifed_tests::ok(err_zero < 1e-12) << ", objectivity "
               << ifed_tests::ok(err_obj < 1e-12) << ", in-plane P "
               << ifed_tests::ok(err_plane < 1e-14) << std::endl;
-      if (err_P >= tol || err_A >= tol || err_zero >= 1e-12 || err_obj >= 1e-12 || err_plane >= 1e-14)
+      if (err_P >= tol || err_A >= tol || err_zero >= 1e-12 ||
+          err_obj >= 1e-12 || err_plane >= 1e-14)
         deallog << "  errors: " << err_P << ' ' << err_A << ' ' << err_zero
                 << ' ' << err_obj << ' ' << err_plane << std::endl;
     }
@@ -184,7 +187,7 @@ main()
   // F (the same value up to round-off: 1e-12 relative)
   for (const std::size_t c : {cases.size() - 1, std::size_t(0)})
     {
-      const auto    &[name, p] = cases[c];
+      const auto &[name, p] = cases[c];
       const Material mat(p);
       double         err = 0;
       for (unsigned int trial = 0; trial < 6; ++trial)
@@ -196,16 +199,22 @@ main()
               for (unsigned int j = 0; j < 3; ++j)
                 F[i][j] = i < 2 && j < 2 ? F[i][j] : double(i == j);
           mat.stress_and_tangent(F, random_frame(), 0, 0, P, A);
-          err = std::max(err, (mat.stress(F, random_frame(), 0, 0) - P).norm() / P.norm());
+          err = std::max(err,
+                         (mat.stress(F, random_frame(), 0, 0) - P).norm() /
+                           P.norm());
           if (trial % 2)
             {
               Tensor<2, 3> in_plane = P;
               for (unsigned int i = 0; i < 3; ++i)
                 in_plane[i][2] = in_plane[2][i] = 0;
-              err = std::max(err, (mat.stress(F, random_frame(), 0, 0, true) - in_plane).norm() / P.norm());
+              err = std::max(
+                err,
+                (mat.stress(F, random_frame(), 0, 0, true) - in_plane).norm() /
+                  P.norm());
             }
         }
-      deallog << p.law_name << " (" << name << "): closed-form P against the AD of W "
+      deallog << p.law_name << " (" << name
+              << "): closed-form P against the AD of W "
               << ifed_tests::ok(err < 1e-12) << std::endl;
     }
 
@@ -217,7 +226,7 @@ main()
     {
       MaterialParameters p;
       Material::apply_preset(preset, p);
-      p.prestrain_gamma_f = 0;
+      p.prestrain_gamma_f    = 0;
       MaterialParameters iso = p;
       iso.a_f                = 0;
       FibreFrame fr;
@@ -229,10 +238,10 @@ main()
       Fc[2][2]            = 1 / 0.81;
       Ft[0][0] = Ft[1][1] = 1.1;
       Ft[2][2]            = 1 / 1.21;
-      const double Wc  = Material(p).energy(Fc, fr, 0, 0);
-      const double Wci = Material(iso).energy(Fc, fr, 0, 0);
-      const double Wt  = Material(p).energy(Ft, fr, 0, 0);
-      const double Wti = Material(iso).energy(Ft, fr, 0, 0);
+      const double Wc     = Material(p).energy(Fc, fr, 0, 0);
+      const double Wci    = Material(iso).energy(Fc, fr, 0, 0);
+      const double Wt     = Material(p).energy(Ft, fr, 0, 0);
+      const double Wti    = Material(iso).energy(Ft, fr, 0, 0);
       deallog << preset << ": compressed fibres carry no load "
               << ifed_tests::ok(std::abs(Wc - Wci) <= 1e-14 * Wci)
               << ", stretched fibres do " << ifed_tests::ok(Wt > 1.01 * Wti)

@@ -11,11 +11,11 @@
 // iterative refinement does.
 #include <ifed/fluid/multigrid.h>
 
-#include "../tests.h"
-
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+
+#include "../tests.h"
 
 using namespace ifed::fluid;
 
@@ -37,53 +37,68 @@ struct Bound
 };
 
 //                      measured (largest over N), double | single
-const Bound bounds[] = {{2, "wall", -1, 0.0, 0.043, 0.043},        // 0.032579 | 0.032579
-                        {2, "wall", -1, 1e4, 0.038, 0.038},        // 0.028619 | 0.028619
-                        {2, "wall", 0, 0.0, 0.076, 0.076},         // 0.058284 | 0.058284
-                        {2, "wall", 0, 1e4, 0.037, 0.037},         // 0.027904 | 0.027904
-                        {2, "open", -1, 0.0, 0.080, 0.080},        // 0.060977 | 0.060977
-                        {2, "open", -1, 1e4, 0.037, 0.037},        // 0.027894 | 0.027893
-                        {2, "open", 0, 0.0, 0.029, 0.029},         // 0.022190 | 0.022190
-                        {2, "open", 0, 1e4, 0.037, 0.037},         // 0.028374 | 0.028374
-                        {2, "periodic", -1, 0.0, 0.053, 0.053},    // 0.040530 | 0.040530
-                        {2, "periodic", -1, 1e4, 0.038, 0.038},    // 0.028857 | 0.028857
-                        {2, "periodic", 0, 0.0, 0.039, 0.039},     // 0.029550 | 0.029550
-                        {2, "periodic", 0, 1e4, 0.038, 0.038},     // 0.028857 | 0.028857
-                        {3, "wall", -1, 0.0, 0.071, 0.071},        // 0.054109 | 0.054109
-                        {3, "wall", -1, 1e4, 0.032, 0.032},        // 0.024287 | 0.024287
-                        {3, "wall", 0, 0.0, 0.15, 0.15},           // 0.110793 | 0.110793
-                        {3, "wall", 0, 1e4, 0.032, 0.032},         // 0.023932 | 0.023932
-                        {3, "open", -1, 0.0, 0.15, 0.15},          // 0.108935 | 0.108935
-                        {3, "open", -1, 1e4, 0.032, 0.032},        // 0.023900 | 0.023900
-                        {3, "open", 0, 0.0, 0.13, 0.13},           // 0.098755 | 0.098756
-                        {3, "open", 0, 1e4, 0.032, 0.032},         // 0.024369 | 0.024369
-                        {3, "periodic", -1, 0.0, 0.085, 0.085},    // 0.064988 | 0.064987
-                        {3, "periodic", -1, 1e4, 0.033, 0.033},    // 0.025338 | 0.025338
-                        {3, "periodic", 0, 0.0, 0.085, 0.085},     // 0.064985 | 0.064985
-                        {3, "periodic", 0, 1e4, 0.033, 0.033}};    // 0.025338 | 0.025338
+const Bound bounds[] = {
+  {2, "wall", -1, 0.0, 0.043, 0.043},     // 0.032579 | 0.032579
+  {2, "wall", -1, 1e4, 0.038, 0.038},     // 0.028619 | 0.028619
+  {2, "wall", 0, 0.0, 0.076, 0.076},      // 0.058284 | 0.058284
+  {2, "wall", 0, 1e4, 0.037, 0.037},      // 0.027904 | 0.027904
+  {2, "open", -1, 0.0, 0.080, 0.080},     // 0.060977 | 0.060977
+  {2, "open", -1, 1e4, 0.037, 0.037},     // 0.027894 | 0.027893
+  {2, "open", 0, 0.0, 0.029, 0.029},      // 0.022190 | 0.022190
+  {2, "open", 0, 1e4, 0.037, 0.037},      // 0.028374 | 0.028374
+  {2, "periodic", -1, 0.0, 0.053, 0.053}, // 0.040530 | 0.040530
+  {2, "periodic", -1, 1e4, 0.038, 0.038}, // 0.028857 | 0.028857
+  {2, "periodic", 0, 0.0, 0.039, 0.039},  // 0.029550 | 0.029550
+  {2, "periodic", 0, 1e4, 0.038, 0.038},  // 0.028857 | 0.028857
+  {3, "wall", -1, 0.0, 0.071, 0.071},     // 0.054109 | 0.054109
+  {3, "wall", -1, 1e4, 0.032, 0.032},     // 0.024287 | 0.024287
+  {3, "wall", 0, 0.0, 0.15, 0.15},        // 0.110793 | 0.110793
+  {3, "wall", 0, 1e4, 0.032, 0.032},      // 0.023932 | 0.023932
+  {3, "open", -1, 0.0, 0.15, 0.15},       // 0.108935 | 0.108935
+  {3, "open", -1, 1e4, 0.032, 0.032},     // 0.023900 | 0.023900
+  {3, "open", 0, 0.0, 0.13, 0.13},        // 0.098755 | 0.098756
+  {3, "open", 0, 1e4, 0.032, 0.032},      // 0.024369 | 0.024369
+  {3, "periodic", -1, 0.0, 0.085, 0.085}, // 0.064988 | 0.064987
+  {3, "periodic", -1, 1e4, 0.033, 0.033}, // 0.025338 | 0.025338
+  {3, "periodic", 0, 0.0, 0.085, 0.085},  // 0.064985 | 0.064985
+  {3, "periodic", 0, 1e4, 0.033, 0.033}}; // 0.025338 | 0.025338
 
-/** The bound of a case from the table (0, which no factor meets, if it has none). */
+/** The bound of a case from the table (0, which no factor meets, if it has
+ * none). */
 double
-bound(const unsigned int dim, const std::string &bc, const int centring, const double alpha, const bool single)
+bound(const unsigned int dim,
+      const std::string &bc,
+      const int          centring,
+      const double       alpha,
+      const bool         single)
 {
   for (const Bound &b : bounds)
-    if (b.dim == dim && b.bc == bc && b.centring == centring && b.alpha == alpha)
+    if (b.dim == dim && b.bc == bc && b.centring == centring &&
+        b.alpha == alpha)
       return single ? b.single : b.factor;
   return 0;
 }
 
 double
-factor(const unsigned int dim, const int N, const int centring, const std::string &bc,
-       const double alpha, MPI_Comm comm, const bool single)
+factor(const unsigned int dim,
+       const int          N,
+       const int          centring,
+       const std::string &bc,
+       const double       alpha,
+       MPI_Comm           comm,
+       const bool         single)
 {
-  std::array<bool, 3> periodic{{bc == "periodic", bc == "periodic", bc == "periodic"}};
-  Index3              n{{N, N, dim == 3 ? N : 1}};
-  Layout              L = decompose(comm, dim, n, periodic, 4);
-  const double        h = 1.0 / N;
-  OpenTest            open = [&](unsigned int, const std::array<double, 3> &) { return bc == "open"; };
+  std::array<bool, 3> periodic{
+    {bc == "periodic", bc == "periodic", bc == "periodic"}};
+  Index3       n{{N, N, dim == 3 ? N : 1}};
+  Layout       L    = decompose(comm, dim, n, periodic, 4);
+  const double h    = 1.0 / N;
+  OpenTest     open = [&](unsigned int, const std::array<double, 3> &) {
+    return bc == "open";
+  };
   MultigridParameters prm;
   prm.single_precision = single;
-  Multigrid           mg(L, centring, {{0, 0, 0}}, h, open, prm);
+  Multigrid mg(L, centring, {{0, 0, 0}}, h, open, prm);
   mg.set_coefficients(alpha, 1.0);
   return measure_vcycle_factor(mg, L, centring);
 }
@@ -101,7 +116,8 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  const bool                               root =
+    dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   if (root)
     ifed_tests::initlog();
   for (const unsigned int dim : {2u, 3u})
@@ -109,24 +125,29 @@ main(int argc, char **argv)
       for (const int centring : {-1, 0})
         for (const double alpha : {0.0, 1e4})
           for (const bool single : {false, true})
-          {
-            const double bound_f = bound(dim, bc, centring, alpha, single);
-            bool         ok      = bound_f > 0;
-            std::string  values;
-            for (const int N : dim == 2 ? std::vector<int>{32, 64, 128} : std::vector<int>{16, 32})
-              {
-                const double f = factor(dim, N, centring, bc, alpha, MPI_COMM_WORLD, single);
-                ok = ok && f <= bound_f;
-                values += " " + std::to_string(f);
-              }
-            if (root)
-              {
-                dealii::deallog << dim << "D " << bc << (centring < 0 ? " pressure" : " velocity")
-                                << " alpha=" << alpha << (single ? " single" : "")
-                                << ": factor <= " << two_digits(bound_f) << " " << ifed_tests::yes(ok)
-                                << std::endl;
-                std::cout << dim << "D " << bc << " c" << centring << " a" << alpha << (single ? " single" : "")
-                          << values << "\n";
-              }
-          }
+            {
+              const double bound_f = bound(dim, bc, centring, alpha, single);
+              bool         ok      = bound_f > 0;
+              std::string  values;
+              for (const int N : dim == 2 ? std::vector<int>{32, 64, 128}
+                                          : std::vector<int>{16, 32})
+                {
+                  const double f =
+                    factor(dim, N, centring, bc, alpha, MPI_COMM_WORLD, single);
+                  ok = ok && f <= bound_f;
+                  values += " " + std::to_string(f);
+                }
+              if (root)
+                {
+                  dealii::deallog
+                    << dim << "D " << bc
+                    << (centring < 0 ? " pressure" : " velocity")
+                    << " alpha=" << alpha << (single ? " single" : "")
+                    << ": factor <= " << two_digits(bound_f) << " "
+                    << ifed_tests::yes(ok) << std::endl;
+                  std::cout << dim << "D " << bc << " c" << centring << " a"
+                            << alpha << (single ? " single" : "") << values
+                            << "\n";
+                }
+            }
 }

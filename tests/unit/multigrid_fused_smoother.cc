@@ -19,21 +19,29 @@
 // cases fail both checks on 2 ranks).
 #include <ifed/fluid/multigrid.h>
 
-#include "../tests.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "../tests.h"
 
 using namespace ifed::fluid;
 
 double
-vcycle_difference(const unsigned int dim, const int N, const int centring, const std::string &bc,
-                  const double alpha, MPI_Comm comm, double &worst_single)
+vcycle_difference(const unsigned int dim,
+                  const int          N,
+                  const int          centring,
+                  const std::string &bc,
+                  const double       alpha,
+                  MPI_Comm           comm,
+                  double            &worst_single)
 {
-  std::array<bool, 3> periodic{{bc == "periodic", bc == "periodic", bc == "periodic"}};
-  Index3              n{{N, N, dim == 3 ? N : 1}};
-  Layout              L = decompose(comm, dim, n, periodic, 4);
-  OpenTest            open = [&](unsigned int, const std::array<double, 3> &) { return bc == "open"; };
+  std::array<bool, 3> periodic{
+    {bc == "periodic", bc == "periodic", bc == "periodic"}};
+  Index3   n{{N, N, dim == 3 ? N : 1}};
+  Layout   L    = decompose(comm, dim, n, periodic, 4);
+  OpenTest open = [&](unsigned int, const std::array<double, 3> &) {
+    return bc == "open";
+  };
   // 0: two passes (the reference); 1: fused, one exchange per sweep across
   // ranks (the default); 2: fused, two exchanges per sweep (Overlap exchange
   // = false). Coarse levels gathered from 8192 cells down (the default), or
@@ -61,7 +69,8 @@ vcycle_difference(const unsigned int dim, const int N, const int centring, const
         for (std::size_t m = 0; m < L.size; ++m)
           diff[m] = x[variant][m] - x[reference][m];
         return std::sqrt(L.dot(centring, diff.data(), diff.data())) /
-               std::sqrt(L.dot(centring, x[reference].data(), x[reference].data()));
+               std::sqrt(
+                 L.dot(centring, x[reference].data(), x[reference].data()));
       };
       for (const int variant : {1, 2})
         worst = std::max(worst, relative(variant, 0));
@@ -76,26 +85,36 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  const bool                               root =
+    dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   if (root)
     ifed_tests::initlog();
   for (const unsigned int dim : {2u, 3u})
     for (const std::string bc : {"wall", "open", "periodic"})
-      for (const int centring : dim == 3 ? std::vector<int>{-1, 0, 1, 2} : std::vector<int>{-1, 0, 1})
+      for (const int centring : dim == 3 ? std::vector<int>{-1, 0, 1, 2}
+                                         : std::vector<int>{-1, 0, 1})
         for (const double alpha : {0.0, 1e4})
           {
-            // odd and even sizes of the coarse levels: 2D 64 and 48, 3D 16 and 24
+            // odd and even sizes of the coarse levels: 2D 64 and 48, 3D 16 and
+            // 24
             double worst = 0, worst_single = 0;
-            for (const int N : dim == 2 ? std::vector<int>{48, 64} : std::vector<int>{16, 24})
-              worst = std::max(worst, vcycle_difference(dim, N, centring, bc, alpha, MPI_COMM_WORLD, worst_single));
+            for (const int N :
+                 dim == 2 ? std::vector<int>{48, 64} : std::vector<int>{16, 24})
+              worst = std::max(
+                worst,
+                vcycle_difference(
+                  dim, N, centring, bc, alpha, MPI_COMM_WORLD, worst_single));
             if (root)
               {
-                dealii::deallog << dim << "D " << bc << " centring " << centring << " alpha=" << alpha
-                                << ": fused = two-pass " << ifed_tests::yes(worst <= 1e-14)
-                                << ", single = double to 1e-4 " << ifed_tests::yes(worst_single <= 1e-4)
+                dealii::deallog << dim << "D " << bc << " centring " << centring
+                                << " alpha=" << alpha << ": fused = two-pass "
+                                << ifed_tests::yes(worst <= 1e-14)
+                                << ", single = double to 1e-4 "
+                                << ifed_tests::yes(worst_single <= 1e-4)
                                 << std::endl;
-                std::cout << dim << "D " << bc << " c" << centring << " a" << alpha << " " << worst << " "
-                          << worst_single << "\n";
+                std::cout << dim << "D " << bc << " c" << centring << " a"
+                          << alpha << " " << worst << " " << worst_single
+                          << "\n";
               }
           }
 }

@@ -19,16 +19,17 @@
 //    midrange, amplitude and frequency to its 10 printed digits (bound 1e-8
 //    relative); a column the file lacks and a field that is not a number
 //    are refused naming the column, the line and the field;
-//  - fewer than two upward crossings (a monotone ramp, a constant): frequency 0;
+//  - fewer than two upward crossings (a monotone ramp, a constant): frequency
+//  0;
 //  - an empty signal: all zero.
-#include "../tests.h"
-
 #include <ifed/base/summary.h>
 
 #include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+
+#include "../tests.h"
 
 int
 main(int argc, char **argv)
@@ -42,19 +43,24 @@ main(int argc, char **argv)
   for (double s = 0.1; s < 0.1 + 7.3 / f; s += dt)
     {
       t.push_back(s);
-      y.push_back(m + a * (std::sin(2 * pi * f * s) + 0.25 * std::cos(4 * pi * f * s)));
+      y.push_back(
+        m + a * (std::sin(2 * pi * f * s) + 0.25 * std::cos(4 * pi * f * s)));
     }
   const auto o = ifed::oscillation_statistics(t, y);
-  dealii::deallog << "two harmonics: midrange within 1e-4: " << yes(std::abs(o.midrange - (m - 0.25 * a)) < 1e-4)
-                  << ", amplitude within 1e-4: " << yes(std::abs(o.amplitude - a) < 1e-4)
-                  << ", frequency within 1e-5 relative: " << yes(std::abs(o.frequency / f - 1) < 1e-5)
+  dealii::deallog << "two harmonics: midrange within 1e-4: "
+                  << yes(std::abs(o.midrange - (m - 0.25 * a)) < 1e-4)
+                  << ", amplitude within 1e-4: "
+                  << yes(std::abs(o.amplitude - a) < 1e-4)
+                  << ", frequency within 1e-5 relative: "
+                  << yes(std::abs(o.frequency / f - 1) < 1e-5)
                   << ", upward crossings: " << o.crossings << std::endl;
 
   std::vector<double> noisy(y);
   for (std::size_t i = 0; i < t.size(); ++i)
     noisy[i] += 0.3 * a * std::sin(2 * pi * 15.37 * f * t[i]);
   const auto n = ifed::oscillation_statistics(t, noisy);
-  dealii::deallog << "with noise: frequency within 2 % relative: " << yes(std::abs(n.frequency / f - 1) < 0.02)
+  dealii::deallog << "with noise: frequency within 2 % relative: "
+                  << yes(std::abs(n.frequency / f - 1) < 0.02)
                   << ", upward crossings: " << n.crossings << std::endl;
 
   {
@@ -76,16 +82,21 @@ main(int argc, char **argv)
         std::string name;
         double      midrange, amplitude, frequency;
         lines >> name >> midrange >> amplitude >> frequency;
-        const auto close = [](const double a, const double b) { return std::abs(a - b) <= 1e-8 * std::abs(b); };
-        same = same && close(midrange, expected->midrange) && close(amplitude, expected->amplitude) &&
+        const auto close = [](const double a, const double b) {
+          return std::abs(a - b) <= 1e-8 * std::abs(b);
+        };
+        same = same && close(midrange, expected->midrange) &&
+               close(amplitude, expected->amplitude) &&
                close(frequency, expected->frequency);
         std::getline(lines, line);
       }
-    dealii::deallog << "read back from a CSV series: the same statistics: " << yes(same) << std::endl;
+    dealii::deallog << "read back from a CSV series: the same statistics: "
+                    << yes(same) << std::endl;
     try
       {
         ifed::write_series_statistics(path, 0, {"lift"}, printed);
-        dealii::deallog << "a missing column: refused " << ifed_tests::yes(false) << std::endl;
+        dealii::deallog << "a missing column: refused "
+                        << ifed_tests::yes(false) << std::endl;
       }
     catch (const std::exception &e)
       {
@@ -95,20 +106,25 @@ main(int argc, char **argv)
     try
       {
         ifed::write_series_statistics("bad_series.csv", 0, {}, printed);
-        dealii::deallog << "a field that is not a number: refused " << ifed_tests::yes(false) << std::endl;
+        dealii::deallog << "a field that is not a number: refused "
+                        << ifed_tests::yes(false) << std::endl;
       }
     catch (const std::exception &e)
       {
-        dealii::deallog << "a field that is not a number: " << e.what() << std::endl;
+        dealii::deallog << "a field that is not a number: " << e.what()
+                        << std::endl;
       }
   }
 
   std::vector<double> ramp(t.size()), constant(t.size(), 1.0);
   for (std::size_t i = 0; i < t.size(); ++i)
     ramp[i] = t[i];
-  const auto r = ifed::oscillation_statistics(t, ramp), c = ifed::oscillation_statistics(t, constant);
-  dealii::deallog << "ramp: frequency " << r.frequency << ", crossings " << r.crossings << "; constant: amplitude "
-                  << c.amplitude << ", frequency " << c.frequency << std::endl;
+  const auto r = ifed::oscillation_statistics(t, ramp),
+             c = ifed::oscillation_statistics(t, constant);
+  dealii::deallog << "ramp: frequency " << r.frequency << ", crossings "
+                  << r.crossings << "; constant: amplitude " << c.amplitude
+                  << ", frequency " << c.frequency << std::endl;
   const auto e = ifed::oscillation_statistics({}, {});
-  dealii::deallog << "empty: " << e.midrange << " " << e.amplitude << " " << e.frequency << std::endl;
+  dealii::deallog << "empty: " << e.midrange << " " << e.amplitude << " "
+                  << e.frequency << std::endl;
 }

@@ -13,9 +13,10 @@ namespace ifed_tests
   {
   public:
     Homogeneous(const dealii::Tensor<2, dim> &F)
-      : dealii::Function<dim>(dim)
-      , F(F)
-    {}
+        : dealii::Function<dim>(dim)
+        , F(F)
+    {
+    }
     double
     value(const dealii::Point<dim> &p, const unsigned int c) const override
     {

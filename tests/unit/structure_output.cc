@@ -13,19 +13,18 @@
 // displacement read back from every piece of both records is, at each
 // written point x, the u of the part: (F - I) X with X = F^-1 x (deformed)
 // or x (reference), within 1e-6 (float32 round-off).
-#include "../tests.h"
-#include "structure_helpers.h"
-
 #include <deal.II/base/function.h>
 
 #include <deal.II/grid/grid_generator.h>
-
 #include <deal.II/numerics/vector_tools.h>
 
 #include <ifed/structure/part.h>
 #include <ifed/structure/part_output.h>
 
 #include <cstring>
+
+#include "../tests.h"
+#include "structure_helpers.h"
 #include <sys/stat.h>
 #include <zlib.h>
 
@@ -41,7 +40,8 @@ namespace
   std::vector<unsigned char>
   base64(const std::string &text)
   {
-    const std::string          table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const std::string table =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     std::vector<unsigned char> out;
     unsigned int               bits = 0, n = 0;
     for (const char c : text)
@@ -71,7 +71,8 @@ namespace
   {
     if (array == std::string::npos)
       return {};
-    const auto  begin = vtu.find('>', array) + 1, end = vtu.find("</DataArray>", begin);
+    const auto begin = vtu.find('>', array) + 1,
+               end   = vtu.find("</DataArray>", begin);
     std::string text;
     for (const char c : vtu.substr(begin, end - begin))
       if (!std::isspace(static_cast<unsigned char>(c)))
@@ -87,27 +88,38 @@ namespace
     std::vector<float>               points(counts[1] / sizeof(float));
     uLongf                           size = counts[1];
     if (data.size() < counts[3] ||
-        uncompress(reinterpret_cast<Bytef *>(points.data()), &size, data.data(), counts[3]) != Z_OK ||
+        uncompress(reinterpret_cast<Bytef *>(points.data()),
+                   &size,
+                   data.data(),
+                   counts[3]) != Z_OK ||
         size != counts[1])
       return {};
     return points;
   }
 
-  /** The points of a VTU piece, 3 coordinates each; empty if the layout differs. */
+  /** The points of a VTU piece, 3 coordinates each; empty if the layout
+   * differs. */
   std::vector<float>
   vtu_points(const std::string &vtu)
   {
     const auto points = vtu.find("<Points>");
-    return points == std::string::npos ? std::vector<float>() : vtu_data_array(vtu, vtu.find("<DataArray", points));
+    return points == std::string::npos
+             ? std::vector<float>()
+             : vtu_data_array(vtu, vtu.find("<DataArray", points));
   }
 
-  /** The point-data array Name="@p name" of a VTU piece; empty if there is none. */
+  /** The point-data array Name="@p name" of a VTU piece; empty if there is
+   * none. */
   std::vector<float>
   vtu_point_data(const std::string &vtu, const std::string &name)
   {
     const auto point_data = vtu.find("<PointData");
-    const auto at         = point_data == std::string::npos ? point_data : vtu.find("Name=\"" + name + "\"", point_data);
-    return at == std::string::npos ? std::vector<float>() : vtu_data_array(vtu, vtu.rfind("<DataArray", at));
+    const auto at         = point_data == std::string::npos
+                              ? point_data
+                              : vtu.find("Name=\"" + name + "\"", point_data);
+    return at == std::string::npos
+             ? std::vector<float>()
+             : vtu_data_array(vtu, vtu.rfind("<DataArray", at));
   }
 
   /**
@@ -120,8 +132,10 @@ namespace
    */
   template <int dim>
   double
-  displacement_error(const std::vector<float> &points, const std::vector<float> &d, const Tensor<2, dim> &F,
-                     const Tensor<2, dim> &F_x)
+  displacement_error(const std::vector<float> &points,
+                     const std::vector<float> &d,
+                     const Tensor<2, dim>     &F,
+                     const Tensor<2, dim>     &F_x)
   {
     if (points.empty() || d.size() != points.size())
       return 1;
@@ -134,15 +148,18 @@ namespace
           x[c] = points[p + c];
         const Tensor<1, dim> X = F_x_inverse * x, expected = F * X - X;
         for (unsigned int c = 0; c < 3; ++c)
-          error = std::max(error, std::abs(d[p + c] - (c < dim ? expected[c] : 0.0)));
+          error =
+            std::max(error, std::abs(d[p + c] - (c < dim ? expected[c] : 0.0)));
       }
     return error;
   }
 
-  /** Whether F^-1 x of every point lies in [0, 1]^dim within 1e-6 and the points reach 0 and 1 along each axis. */
+  /** Whether F^-1 x of every point lies in [0, 1]^dim within 1e-6 and the
+   * points reach 0 and 1 along each axis. */
   template <int dim>
   bool
-  spans_image_of_unit_box(const std::vector<float> &points, const Tensor<2, dim> &F)
+  spans_image_of_unit_box(const std::vector<float> &points,
+                          const Tensor<2, dim>     &F)
   {
     if (points.empty())
       return false;
@@ -179,13 +196,13 @@ namespace
     p.quadrature_points = degree + 1;
     MaterialParameters m;
     Material::apply_preset("ventricles", m); // Holzapfel-Ogden
-    m.beta              = 5.0e4;
-    m.activation        = "none";
-    m.prestrain_gamma_f = -0.05;
-    p.materials[0]      = m;
-    p.fibre_rule        = "constant";
-    p.fibre_direction   = Tensor<1, 3>({std::cos(0.3), std::sin(0.3), 0.0});
-    p.sheet_direction   = Tensor<1, 3>({-std::sin(0.3), std::cos(0.3), 0.0});
+    m.beta               = 5.0e4;
+    m.activation         = "none";
+    m.prestrain_gamma_f  = -0.05;
+    p.materials[0]       = m;
+    p.fibre_rule         = "constant";
+    p.fibre_direction    = Tensor<1, 3>({std::cos(0.3), std::sin(0.3), 0.0});
+    p.sheet_direction    = Tensor<1, 3>({-std::sin(0.3), std::cos(0.3), 0.0});
     p.active_strain_time = -1;
     Triangulation<dim> quads, simplices;
     GridGenerator::subdivided_hyper_cube(quads, 3, 0.0, 1.0);
@@ -196,10 +213,15 @@ namespace
     Tensor<2, dim> F;
     for (unsigned int a = 0; a < dim; ++a)
       for (unsigned int b = 0; b < dim; ++b)
-        F[a][b] = (a == b ? 1.0 + 0.1 * (a + 1) : 0.0) + (a < b ? 0.05 * (a + b) : 0.0);
-    TrilinosWrappers::MPI::Vector owned(part.owned, part.comm), u(part.owned, part.relevant, part.comm),
+        F[a][b] =
+          (a == b ? 1.0 + 0.1 * (a + 1) : 0.0) + (a < b ? 0.05 * (a + b) : 0.0);
+    TrilinosWrappers::MPI::Vector owned(part.owned, part.comm),
+      u(part.owned, part.relevant, part.comm),
       v(part.owned, part.relevant, part.comm);
-    VectorTools::interpolate(*part.mapping, part.dof_handler, Homogeneous<dim>(F), owned);
+    VectorTools::interpolate(*part.mapping,
+                             part.dof_handler,
+                             Homogeneous<dim>(F),
+                             owned);
     u = owned;
     owned *= 2.0;
     v = owned; // a nodal field other than u
@@ -209,21 +231,27 @@ namespace
     for (unsigned int a = 0; a < dim; ++a)
       for (unsigned int b = 0; b < dim; ++b)
         F3[a][b] = F[a][b];
-    const double       J     = determinant(F3);
-    const double       Ta    = 3.0e3;
-    const Tensor<2, 3> sigma = part.material(0).stress(F3, part.fibre_frames(part.local.cells[0])[0],
-                                                       part.active_fibre_strain(0), Ta) *
-                               transpose(F3) / J;
+    const double       J  = determinant(F3);
+    const double       Ta = 3.0e3;
+    const Tensor<2, 3> sigma =
+      part.material(0).stress(F3,
+                              part.fibre_frames(part.local.cells[0])[0],
+                              part.active_fibre_strain(0),
+                              Ta) *
+      transpose(F3) / J;
     PartOutput<dim>    output(part, dim == 2 ? "out-2d" : "out-3d");
-    const auto         cells     = output.cell_fields(u, 1.0, Ta);
-    const unsigned int index_i[6] = {0, 1, 2, 0, 0, 1}, index_j[6] = {0, 1, 2, 1, 2, 2};
-    double             J_error = 0, stress_error = 0;
+    const auto         cells      = output.cell_fields(u, 1.0, Ta);
+    const unsigned int index_i[6] = {0, 1, 2, 0, 0, 1},
+                       index_j[6] = {0, 1, 2, 1, 2, 2};
+    double J_error = 0, stress_error = 0;
     for (const auto &cell : part.local.cells)
       {
         const unsigned int k = cell->active_cell_index();
         J_error              = std::max(J_error, std::abs(cells.J[k] - J));
         for (unsigned int s = 0; s < 6; ++s)
-          stress_error = std::max(stress_error, std::abs(cells.stress[s][k] - sigma[index_i[s]][index_j[s]]));
+          stress_error = std::max(stress_error,
+                                  std::abs(cells.stress[s][k] -
+                                           sigma[index_i[s]][index_j[s]]));
       }
     J_error      = Utilities::MPI::max(J_error, part.comm);
     stress_error = Utilities::MPI::max(stress_error, part.comm) / sigma.norm();
@@ -237,25 +265,38 @@ namespace
     output.write(u, 0.5, 1, true, 1.0, Ta, {{"velocity", &v}});
     MPI_Barrier(part.comm);
     const unsigned int ranks = Utilities::MPI::n_mpi_processes(part.comm);
-    bool               files = output.records.size() == 2 && output.records[1].first == 0.5;
+    bool files = output.records.size() == 2 && output.records[1].first == 0.5;
     // of both records, all pieces: rank 0 reads them (1 until it has)
-    double displacement_read_back = Utilities::MPI::this_mpi_process(part.comm) == 0 ? 1 : 0;
+    double displacement_read_back =
+      Utilities::MPI::this_mpi_process(part.comm) == 0 ? 1 : 0;
     if (Utilities::MPI::this_mpi_process(part.comm) == 0 && files)
       {
-        files                  = count_of(read_file(dir + "/structure.pvd"), "<DataSet ") == 2;
+        files = count_of(read_file(dir + "/structure.pvd"), "<DataSet ") == 2;
         displacement_read_back = 0;
-        // record 0 on the reference mesh (X), record 1 on the deformed one (F X)
+        // record 0 on the reference mesh (X), record 1 on the deformed one (F
+        // X)
         for (unsigned int r = 0; r < 2; ++r)
           {
-            const std::string pvtu    = read_file(dir + "/" + output.records[r].second);
-            unsigned int      n_cells = 0;
+            const std::string pvtu =
+              read_file(dir + "/" + output.records[r].second);
+            unsigned int       n_cells = 0;
             std::vector<float> points; // of all pieces
-            files                     = files && count_of(pvtu, "<Piece ") == ranks;
-            for (std::size_t at = pvtu.find("Source=\""); at != std::string::npos; at = pvtu.find("Source=\"", at + 1))
+            files = files && count_of(pvtu, "<Piece ") == ranks;
+            for (std::size_t at = pvtu.find("Source=\"");
+                 at != std::string::npos;
+                 at = pvtu.find("Source=\"", at + 1))
               {
-                const std::string piece = read_file(dir + "/" + pvtu.substr(at + 8, pvtu.find('"', at + 8) - at - 8));
-                for (const std::string name : {"displacement", "velocity", "\"J\"", "stress_xx", "stress_xy",
-                                               "material_id", "rank", "fibre_x"})
+                const std::string piece = read_file(
+                  dir + "/" +
+                  pvtu.substr(at + 8, pvtu.find('"', at + 8) - at - 8));
+                for (const std::string name : {"displacement",
+                                               "velocity",
+                                               "\"J\"",
+                                               "stress_xx",
+                                               "stress_xy",
+                                               "material_id",
+                                               "rank",
+                                               "fibre_x"})
                   files = files && piece.find(name) != std::string::npos;
                 const std::vector<float> p = vtu_points(piece);
                 files                      = files && !p.empty();
@@ -263,26 +304,36 @@ namespace
                 // the written displacement, read back at the written points
                 displacement_read_back =
                   std::max(displacement_read_back,
-                           displacement_error<dim>(p, vtu_point_data(piece, "displacement"), F,
-                                                   r == 0 ? unit_symmetric_tensor<dim>() : F));
+                           displacement_error<dim>(
+                             p,
+                             vtu_point_data(piece, "displacement"),
+                             F,
+                             r == 0 ? unit_symmetric_tensor<dim>() : F));
                 const auto cells_at = piece.find("NumberOfCells=\"");
                 if (cells_at != std::string::npos)
                   n_cells += std::stoi(piece.substr(cells_at + 15));
               }
-            // deal.II's patches: at least one VTU cell per mesh cell (P2: the patch's subdivision)
+            // deal.II's patches: at least one VTU cell per mesh cell (P2: the
+            // patch's subdivision)
             files = files && n_cells >= part.tria.n_global_active_cells() &&
-                    spans_image_of_unit_box<dim>(points, r == 0 ? unit_symmetric_tensor<dim>() : F);
+                    spans_image_of_unit_box<dim>(
+                      points, r == 0 ? unit_symmetric_tensor<dim>() : F);
           }
       }
-    files                  = Utilities::MPI::min(int(files), part.comm) > 0;
-    displacement_read_back = Utilities::MPI::max(displacement_read_back, part.comm);
-    deallog << dim << "D P" << degree << ": |J - det F| < 1e-12: " << ifed_tests::yes(J_error < 1e-12)
-            << ", |sigma - P F^T / J| < 1e-10 |sigma|: " << ifed_tests::yes(stress_error < 1e-10)
-            << ", PVTU pieces, fields and PVD records: " << ifed_tests::yes(files)
-            << ", VTU displacement = (F - I) X within 1e-6: " << ifed_tests::yes(displacement_read_back <= 1e-6)
-            << std::endl;
+    files = Utilities::MPI::min(int(files), part.comm) > 0;
+    displacement_read_back =
+      Utilities::MPI::max(displacement_read_back, part.comm);
+    deallog << dim << "D P" << degree
+            << ": |J - det F| < 1e-12: " << ifed_tests::yes(J_error < 1e-12)
+            << ", |sigma - P F^T / J| < 1e-10 |sigma|: "
+            << ifed_tests::yes(stress_error < 1e-10)
+            << ", PVTU pieces, fields and PVD records: "
+            << ifed_tests::yes(files)
+            << ", VTU displacement = (F - I) X within 1e-6: "
+            << ifed_tests::yes(displacement_read_back <= 1e-6) << std::endl;
     if (Utilities::MPI::this_mpi_process(part.comm) == 0)
-      std::cout << dim << "D P" << degree << " VTU displacement error " << displacement_read_back << "\n";
+      std::cout << dim << "D P" << degree << " VTU displacement error "
+                << displacement_read_back << "\n";
   }
 } // namespace
 

@@ -13,12 +13,12 @@
 //    round-off of a few hundred products);
 //  - Q constant: p = R_p Q + (p0 - R_p Q) exp(-t/tau) exactly (1e-12);
 //  - the boundary pressure is p + R_c Q.
-#include "../tests.h"
-
 #include <ifed/base/units.h>
 #include <ifed/fluid/windkessel.h>
 
 #include <cmath>
+
+#include "../tests.h"
 
 using ifed::fluid::Windkessel;
 
@@ -27,24 +27,28 @@ main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   ifed_tests::initlog();
-  namespace u = ifed::units;
-  const double R_c = 0.033 * u::mmHg / u::mL, R_p = 1.46 * u::mmHg / u::mL, C = 0.7 * u::mL / u::mmHg;
+  namespace u      = ifed::units;
+  const double R_c = 0.033 * u::mmHg / u::mL, R_p = 1.46 * u::mmHg / u::mL,
+               C   = 0.7 * u::mL / u::mmHg;
   const double tau = R_p * C, p0 = 80 * u::mmHg, T = 2.0;
   const double pi = 3.14159265358979323846, w = 2 * pi / 0.8, Q0 = 100 * u::mL;
   const auto   yes = [](const bool ok) { return ifed_tests::yes(ok); };
 
   // sinusoidal outflow
   const double A = Q0 * R_p / (1 + w * tau * w * tau), B = -w * tau * A;
-  const double exact = A * std::sin(w * T) + B * std::cos(w * T) + (p0 - B) * std::exp(-T / tau);
-  double       previous = 0;
-  bool         orders_ok = true;
-  double       finest    = 0;
+  const double exact =
+    A * std::sin(w * T) + B * std::cos(w * T) + (p0 - B) * std::exp(-T / tau);
+  double previous  = 0;
+  bool   orders_ok = true;
+  double finest    = 0;
   for (const double dt : {0.01, 0.005, 0.0025, 0.00125})
     {
-      Windkessel   wk("outlet", R_c, R_p, C, p0);
-      const int    n = int(std::lround(T / dt));
+      Windkessel wk("outlet", R_c, R_p, C, p0);
+      const int  n = int(std::lround(T / dt));
       for (int k = 0; k < n; ++k)
-        wk.advance(dt, Q0 * std::sin(w * k * dt), Q0 * std::sin(w * (k + 1) * dt));
+        wk.advance(dt,
+                   Q0 * std::sin(w * k * dt),
+                   Q0 * std::sin(w * (k + 1) * dt));
       const double error = std::abs(wk.pressure() - exact) / u::mmHg;
       if (previous > 0)
         {
@@ -54,7 +58,8 @@ main(int argc, char **argv)
       previous = error;
       finest   = error;
     }
-  dealii::deallog << "sinusoidal outflow: second order " << yes(orders_ok) << ", error at dt = 1.25 ms below 2e-4 mmHg "
+  dealii::deallog << "sinusoidal outflow: second order " << yes(orders_ok)
+                  << ", error at dt = 1.25 ms below 2e-4 mmHg "
                   << yes(finest < 2e-4) << std::endl;
 
   // no outflow: exponential decay; constant outflow: exponential approach
@@ -64,8 +69,13 @@ main(int argc, char **argv)
       for (int k = 0; k < 160; ++k)
         wk.advance(0.0125, Q, Q);
       const double e = R_p * Q + (p0 - R_p * Q) * std::exp(-2.0 / tau);
-      dealii::deallog << (Q == 0 ? "no outflow: decay" : "constant outflow: approach") << " exact "
-                      << yes(std::abs(wk.pressure() - e) < 1e-12 * p0) << ", boundary pressure p + R_c Q "
-                      << yes(std::abs(wk.boundary_pressure(Q) - wk.pressure() - R_c * Q) < 1e-12 * p0) << std::endl;
+      dealii::deallog << (Q == 0 ? "no outflow: decay"
+                                 : "constant outflow: approach")
+                      << " exact "
+                      << yes(std::abs(wk.pressure() - e) < 1e-12 * p0)
+                      << ", boundary pressure p + R_c Q "
+                      << yes(std::abs(wk.boundary_pressure(Q) - wk.pressure() -
+                                      R_c * Q) < 1e-12 * p0)
+                      << std::endl;
     }
 }

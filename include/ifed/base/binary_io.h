@@ -4,10 +4,8 @@
 
 #include <ifed/base/exceptions.h>
 
-#include <mpi.h>
-
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -17,11 +15,14 @@
 #include <utility>
 #include <vector>
 
+#include <mpi.h>
+
 namespace ifed
 {
   namespace binary
   {
-    /** Raw bytes of a trivially copyable value: exact, so a resumed run repeats the original bit for bit. */
+    /** Raw bytes of a trivially copyable value: exact, so a resumed run repeats
+     * the original bit for bit. */
     template <typename T>
     void
     write(std::ostream &out, const T &value)
@@ -36,7 +37,8 @@ namespace ifed
     {
       static_assert(std::is_trivially_copyable<T>::value, "raw bytes only");
       in.read(reinterpret_cast<char *>(&value), sizeof(T));
-      require(bool(in), "the checkpoint ends early (a truncated or corrupt file)");
+      require(bool(in),
+              "the checkpoint ends early (a truncated or corrupt file)");
     }
 
     template <typename T>
@@ -44,10 +46,12 @@ namespace ifed
     write(std::ostream &out, const std::vector<T> &v)
     {
       write(out, std::uint64_t(v.size()));
-      out.write(reinterpret_cast<const char *>(v.data()), std::streamsize(v.size() * sizeof(T)));
+      out.write(reinterpret_cast<const char *>(v.data()),
+                std::streamsize(v.size() * sizeof(T)));
     }
 
-    /** Read a vector written by write(); its length must be @p expected unless that is -1. */
+    /** Read a vector written by write(); its length must be @p expected unless
+     * that is -1. */
     template <typename T>
     void
     read(std::istream &in, std::vector<T> &v, const long long expected = -1)
@@ -55,12 +59,17 @@ namespace ifed
       std::uint64_t n = 0;
       read(in, n);
       require(expected < 0 || n == std::uint64_t(expected),
-              "the checkpoint holds an array of " + std::to_string(n) + " entries where this scene has " +
-                std::to_string(expected) + " (a checkpoint of another scene or rank count)");
-      require(n < (std::uint64_t(1) << 40), "the checkpoint is corrupt (an array of " + std::to_string(n) + " entries)");
+              "the checkpoint holds an array of " + std::to_string(n) +
+                " entries where this scene has " + std::to_string(expected) +
+                " (a checkpoint of another scene or rank count)");
+      require(n < (std::uint64_t(1) << 40),
+              "the checkpoint is corrupt (an array of " + std::to_string(n) +
+                " entries)");
       v.resize(n);
-      in.read(reinterpret_cast<char *>(v.data()), std::streamsize(n * sizeof(T)));
-      require(bool(in), "the checkpoint ends early (a truncated or corrupt file)");
+      in.read(reinterpret_cast<char *>(v.data()),
+              std::streamsize(n * sizeof(T)));
+      require(bool(in),
+              "the checkpoint ends early (a truncated or corrupt file)");
     }
 
     inline void
@@ -95,11 +104,13 @@ namespace ifed
       std::copy(a.begin(), a.end(), v.trilinos_vector()[0]);
     }
 
-    /** A series' rows and its output records (time, file) as a component saves them. */
+    /** A series' rows and its output records (time, file) as a component saves
+     * them. */
     inline void
-    write_rows_and_records(std::ostream                                      &out,
-                           const std::vector<std::vector<double>>            &rows,
-                           const std::vector<std::pair<double, std::string>> &records)
+    write_rows_and_records(
+      std::ostream                                      &out,
+      const std::vector<std::vector<double>>            &rows,
+      const std::vector<std::pair<double, std::string>> &records)
     {
       write(out, std::uint64_t(rows.size()));
       for (const auto &r : rows)
@@ -119,12 +130,16 @@ namespace ifed
     {
       std::uint64_t n = 0;
       read(in, n);
-      require(n < (std::uint64_t(1) << 40), "the checkpoint is corrupt (" + std::to_string(n) + " series rows)");
+      require(n < (std::uint64_t(1) << 40),
+              "the checkpoint is corrupt (" + std::to_string(n) +
+                " series rows)");
       rows.resize(n);
       for (auto &r : rows)
         read(in, r);
       read(in, n);
-      require(n < (std::uint64_t(1) << 40), "the checkpoint is corrupt (" + std::to_string(n) + " output records)");
+      require(n < (std::uint64_t(1) << 40),
+              "the checkpoint is corrupt (" + std::to_string(n) +
+                " output records)");
       records.resize(n);
       for (auto &e : records)
         {
@@ -135,7 +150,9 @@ namespace ifed
 
     /** FNV-1a of bytes, to fingerprint a state or a text. */
     inline std::uint64_t
-    fnv1a(const void *data, const std::size_t n, std::uint64_t h = 1469598103934665603ull)
+    fnv1a(const void       *data,
+          const std::size_t n,
+          std::uint64_t     h = 1469598103934665603ull)
     {
       const unsigned char *p = static_cast<const unsigned char *>(data);
       for (std::size_t i = 0; i < n; ++i)
@@ -143,7 +160,8 @@ namespace ifed
       return h;
     }
 
-    /** The hash of every rank's @p local hash in rank order, in hex, on all ranks. Collective. */
+    /** The hash of every rank's @p local hash in rank order, in hex, on all
+     * ranks. Collective. */
     inline std::string
     checksum_over_ranks(const std::uint64_t local, const MPI_Comm comm)
     {
@@ -152,7 +170,8 @@ namespace ifed
       MPI_Comm_size(comm, &n_ranks);
       std::vector<std::uint64_t> all(rank == 0 ? n_ranks : 0);
       MPI_Gather(&local, 1, MPI_UINT64_T, all.data(), 1, MPI_UINT64_T, 0, comm);
-      std::uint64_t total = fnv1a(all.data(), all.size() * sizeof(std::uint64_t));
+      std::uint64_t total =
+        fnv1a(all.data(), all.size() * sizeof(std::uint64_t));
       MPI_Bcast(&total, 1, MPI_UINT64_T, 0, comm);
       std::ostringstream s;
       s << std::hex << total;

@@ -19,8 +19,10 @@ namespace ifed
   throw_on_every_rank(const std::string &message, const MPI_Comm comm)
   {
     const unsigned int n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
-    const unsigned int first =
-      dealii::Utilities::MPI::min(message.empty() ? n_ranks : dealii::Utilities::MPI::this_mpi_process(comm), comm);
+    const unsigned int first   = dealii::Utilities::MPI::min(
+      message.empty() ? n_ranks
+                      : dealii::Utilities::MPI::this_mpi_process(comm),
+      comm);
     if (first < n_ranks)
       throw Error(dealii::Utilities::MPI::broadcast(comm, message, first));
   }

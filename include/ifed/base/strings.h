@@ -43,7 +43,8 @@ namespace ifed
     throw InputError(where + ": <" + s + "> is not a number");
   }
 
-  /** The non-empty items of @p text between separators @p separator, trimmed. */
+  /** The non-empty items of @p text between separators @p separator, trimmed.
+   */
   inline std::vector<std::string>
   split_trimmed(const std::string &text, const char separator)
   {
@@ -56,7 +57,8 @@ namespace ifed
     return out;
   }
 
-  /** Split "a: b; c: d" into trimmed pairs; an item without ':' is an InputError naming @p where. */
+  /** Split "a: b; c: d" into trimmed pairs; an item without ':' is an
+   * InputError naming @p where. */
   inline std::vector<std::pair<std::string, std::string>>
   split_map(const std::string &text, const std::string &where)
   {
@@ -64,13 +66,16 @@ namespace ifed
     for (const std::string &item : split_trimmed(text, ';'))
       {
         const auto colon = item.find(':');
-        require(colon != std::string::npos, where + ": <" + item + "> is not of the form 'key: value'");
-        out.emplace_back(trim(item.substr(0, colon)), trim(item.substr(colon + 1)));
+        require(colon != std::string::npos,
+                where + ": <" + item + "> is not of the form 'key: value'");
+        out.emplace_back(trim(item.substr(0, colon)),
+                         trim(item.substr(colon + 1)));
       }
     return out;
   }
 
-  /** The boundary or material id @p s in [0, 254]; otherwise an InputError naming @p where. */
+  /** The boundary or material id @p s in [0, 254]; otherwise an InputError
+   * naming @p where. */
   inline unsigned int
   to_id(const std::string &s, const std::string &where)
   {
@@ -84,7 +89,8 @@ namespace ifed
     catch (...)
       {
       }
-    throw InputError(where + ": <" + s + "> is not a boundary/material id in [0, 254]");
+    throw InputError(where + ": <" + s +
+                     "> is not a boundary/material id in [0, 254]");
   }
 } // namespace ifed
 

@@ -22,7 +22,8 @@ namespace ifed
     void
     set(const std::string &key, const std::string &value);
 
-    /** Every key of @p other, with @p prefix, in its order (replacing keys of that name). */
+    /** Every key of @p other, with @p prefix, in its order (replacing keys of
+     * that name). */
     void
     add_prefixed(const Summary &other, const std::string &prefix);
 
@@ -53,7 +54,8 @@ namespace ifed
     /** The position of the column named @p name, or -1. */
     int
     column_index(const std::string &name) const;
-    /** The rows so far, and their replacement (a resumed run continues the series of its checkpoint). */
+    /** The rows so far, and their replacement (a resumed run continues the
+     * series of its checkpoint). */
     const std::vector<std::vector<double>> &
     all_rows() const
     {
@@ -89,7 +91,8 @@ namespace ifed
   };
 
   OscillationStatistics
-  oscillation_statistics(const std::vector<double> &t, const std::vector<double> &y);
+  oscillation_statistics(const std::vector<double> &t,
+                         const std::vector<double> &y);
 
   /**
    * The oscillation statistics of columns of a CSV series (a header line of

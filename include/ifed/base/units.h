@@ -10,7 +10,7 @@ namespace ifed
     constexpr double mmHg = 133.322387; ///< Pa per mmHg
     constexpr double mm   = 1.0e-3;     ///< m per mm
     constexpr double mL   = 1.0e-6;     ///< m^3 per mL
-  } // namespace units
+  }                                     // namespace units
 } // namespace ifed
 
 #endif

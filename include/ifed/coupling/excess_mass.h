@@ -35,8 +35,11 @@ namespace ifed
        * @p densities: kg/m^3 per material id (others: the fluid's); the
        * copy starts at the displacement @p u and velocity @p U.
        */
-      ExcessMass(const structure::Part<dim> &part, const std::map<unsigned int, double> &densities,
-                 double fluid_density, double frequency, const dealii::TrilinosWrappers::MPI::Vector &u,
+      ExcessMass(const structure::Part<dim>                  &part,
+                 const std::map<unsigned int, double>        &densities,
+                 double                                       fluid_density,
+                 double                                       frequency,
+                 const dealii::TrilinosWrappers::MPI::Vector &u,
                  const dealii::TrilinosWrappers::MPI::Vector &U);
 
       /**
@@ -45,7 +48,9 @@ namespace ifed
        * and advances the copy from t^n to t^{n+1}.
        */
       void
-      step(const dealii::TrilinosWrappers::MPI::Vector &u_half, double dt, dealii::TrilinosWrappers::MPI::Vector &load);
+      step(const dealii::TrilinosWrappers::MPI::Vector &u_half,
+           double                                       dt,
+           dealii::TrilinosWrappers::MPI::Vector       &load);
 
       /** 1/2 sum_i M_i V_i^2 (J; J/m in 2D). Collective. */
       double
@@ -63,9 +68,10 @@ namespace ifed
       load_state(std::istream &in);
 
     private:
-      dealii::TrilinosWrappers::MPI::Vector mass;         ///< M_i (owned)
-      dealii::TrilinosWrappers::MPI::Vector displacement; ///< Y_i - X_i at t^n (owned)
-      dealii::TrilinosWrappers::MPI::Vector velocity;     ///< V_i at t^n (owned)
+      dealii::TrilinosWrappers::MPI::Vector mass; ///< M_i (owned)
+      dealii::TrilinosWrappers::MPI::Vector
+        displacement; ///< Y_i - X_i at t^n (owned)
+      dealii::TrilinosWrappers::MPI::Vector velocity; ///< V_i at t^n (owned)
       const double                          omega2;
       double                                lag = 0;
     };

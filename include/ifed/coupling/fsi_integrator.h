@@ -6,12 +6,11 @@
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
 
+#include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
 #include <deal.II/fe/fe_values.h>
-
-#include <deal.II/lac/full_matrix.h>
 
 #include <ifed/base/summary.h>
 #include <ifed/coupling/excess_mass.h>
@@ -26,10 +25,10 @@
 #include <ifed/structure/probes.h>
 #include <ifed/structure/structure_parameters.h>
 
+#include <array>
 #include <deque>
 #include <limits>
 #include <map>
-#include <array>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -44,20 +43,30 @@ namespace ifed
     /** Subsection Coupling. */
     struct CouplingParameters
     {
-      std::string  kernel      = "BSPLINE_3";
-      std::string  interaction = "nodal";
-      double       point_density = 2;         ///< elemental: points per fluid cell along an element
-      bool         points_by_spacing = false; ///< elemental: the rule by point count, not degree (Interaction points)
-      bool         consistent_mass = true;    ///< elemental: consistent (CG) or lumped mass solves
-      bool         split_forces    = false;   ///< elemental: the boundary traction spread from the boundary
-      std::string  initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none
+      std::string kernel      = "BSPLINE_3";
+      std::string interaction = "nodal";
+      double      point_density =
+        2; ///< elemental: points per fluid cell along an element
+      bool points_by_spacing = false; ///< elemental: the rule by point count,
+                                      ///< not degree (Interaction points)
+      bool consistent_mass =
+        true; ///< elemental: consistent (CG) or lumped mass solves
+      bool split_forces =
+        false; ///< elemental: the boundary traction spread from the boundary
+      std::string
+        initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none
       unsigned int series_interval = 1;
-      double       stability_constant = 1.25; ///< C of dt <= C h sqrt(rho / beta)
-      int          enclosed_boundary_id = -1;  ///< the area/volume inside this boundary is recorded
-      std::array<bool, 6> wall_contact{{false, false, false, false, false, false}}; ///< per side 2 d + upper
-      double       average_from = -1; ///< the net force is averaged from this time on (< 0: not)
-      std::map<unsigned int, double> structure_density; ///< kg/m^3 per material id (others: the fluid's)
-      double       excess_mass_frequency = 0; ///< Hz, of the springs that hold the excess mass
+      double stability_constant    = 1.25; ///< C of dt <= C h sqrt(rho / beta)
+      int    enclosed_boundary_id =
+        -1; ///< the area/volume inside this boundary is recorded
+      std::array<bool, 6> wall_contact{
+        {false, false, false, false, false, false}}; ///< per side 2 d + upper
+      double average_from =
+        -1; ///< the net force is averaged from this time on (< 0: not)
+      std::map<unsigned int, double>
+        structure_density; ///< kg/m^3 per material id (others: the fluid's)
+      double excess_mass_frequency =
+        0; ///< Hz, of the springs that hold the excess mass
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -76,10 +85,11 @@ namespace ifed
      *   2. b = forces at chi^{n+1/2}, t^{n+1/2};
      *   3. f = S[chi^{n+1/2}] b into the fluid's body force;
      *   4. the fluid step: v^{n+1}, p^{n+1/2};
-     *   5. U^{n+1/2} = J[chi^{n+1/2}] (v^n + v^{n+1})/2, u^{n+1} = u^n + dt U^{n+1/2};
-     *   6. U^{n+1} = J[chi^{n+1}] v^{n+1} for the next predictor and the outputs.
-     * The structure keeps its own partition (METIS), the fluid its boxes;
-     * MacTransfer routes the nodes to the boxes and the velocities back.
+     *   5. U^{n+1/2} = J[chi^{n+1/2}] (v^n + v^{n+1})/2, u^{n+1} = u^n + dt
+     * U^{n+1/2};
+     *   6. U^{n+1} = J[chi^{n+1}] v^{n+1} for the next predictor and the
+     * outputs. The structure keeps its own partition (METIS), the fluid its
+     * boxes; MacTransfer routes the nodes to the boxes and the velocities back.
      */
     template <int dim>
     class FsiIntegrator
@@ -92,7 +102,8 @@ namespace ifed
                     dealii::ConditionalOStream           &log);
       ~FsiIntegrator();
 
-      /** The part, the forces, the fluid; the initial state; the checks of the time step. */
+      /** The part, the forces, the fluid; the initial state; the checks of the
+       * time step. */
       void
       setup();
       bool
@@ -107,20 +118,26 @@ namespace ifed
       finish();
       void
       fill_summary(Summary &summary) const;
-      /** This rank's state after a step (the fluid's with it) in raw bytes, for checkpoints. */
+      /** This rank's state after a step (the fluid's with it) in raw bytes, for
+       * checkpoints. */
       void
       save_state(std::ostream &out) const;
-      /** Restore the state of save_state() after setup(), without communication. */
+      /** Restore the state of save_state() after setup(), without
+       * communication. */
       void
       load_state(std::istream &in);
-      /** A hash of every rank's displacement and velocity, to compare runs bit for bit. Collective. */
+      /** A hash of every rank's displacement and velocity, to compare runs bit
+       * for bit. Collective. */
       std::string
       state_checksum() const;
 
-      /** Area (2D) or volume (3D) of the structure, int J dX; its centroid and smallest J if asked. */
+      /** Area (2D) or volume (3D) of the structure, int J dX; its centroid and
+       * smallest J if asked. */
       double
-      structure_measure(Point<dim> *centroid = nullptr, double *smallest_J = nullptr) const;
-      /** Area or volume inside the boundary Enclosed boundary id (current configuration). */
+      structure_measure(Point<dim> *centroid   = nullptr,
+                        double     *smallest_J = nullptr) const;
+      /** Area or volume inside the boundary Enclosed boundary id (current
+       * configuration). */
       double
       enclosed_measure() const;
 
@@ -138,15 +155,17 @@ namespace ifed
        */
       void
       prepare_points(const dealii::TrilinosWrappers::MPI::Vector &u,
-                     bool                                         with_surface         = false,
-                     std::vector<Point<dim>>                    &&node_positions_known = {});
-      /** The last solution but one of a mass solve repeated every step (first guesses by extrapolation). */
+                     bool                      with_surface         = false,
+                     std::vector<Point<dim>> &&node_positions_known = {});
+      /** The last solution but one of a mass solve repeated every step (first
+       * guesses by extrapolation). */
       struct SolveHistory
       {
         dealii::TrilinosWrappers::MPI::Vector previous;
         unsigned int                          n_solutions = 0;
       };
-      /** Interpolate the fluid field @p v at the prepared points into the nodal vector @p U. */
+      /** Interpolate the fluid field @p v at the prepared points into the nodal
+       * vector @p U. */
       void
       interpolate_velocity(const std::array<std::vector<double>, 3> &v,
                            dealii::TrilinosWrappers::MPI::Vector    &U,
@@ -159,15 +178,18 @@ namespace ifed
       checked_node_positions(const dealii::TrilinosWrappers::MPI::Vector &u);
 
       // elemental coupling (Griffith & Luo 2017)
-      /** The size of a deformed element from its node positions x[a * dim + c]: its largest vertex distance. */
+      /** The size of a deformed element from its node positions x[a * dim + c]:
+       * its largest vertex distance. */
       double
       deformed_size(const double *x) const;
-      /** The rule of an element: its scalar shape values N[q * n_nodes + a] and its reference JxW. */
+      /** The rule of an element: its scalar shape values N[q * n_nodes + a] and
+       * its reference JxW. */
       struct ElementRule
       {
         const std::vector<double> *N;
         const std::vector<double> *JxW;
-        unsigned int               n_points() const
+        unsigned int
+        n_points() const
         {
           return JxW->size();
         }
@@ -178,8 +200,11 @@ namespace ifed
        * JxW per cell (recomputed only when the cell's rule changes).
        */
       ElementRule
-      element_rule(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double size_in_cells);
-      /** The interaction points of every owned cell at the positions X + @p u (ghosted), into `points`. */
+      element_rule(
+        const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
+        double size_in_cells);
+      /** The interaction points of every owned cell at the positions X + @p u
+       * (ghosted), into `points`. */
       void
       elemental_points(const dealii::TrilinosWrappers::MPI::Vector &u);
       /**
@@ -190,12 +215,14 @@ namespace ifed
        */
       void
       setup_elemental();
-      /** Solve M x = b with the lumped or the consistent mass matrix (unit density); @p x: the first guess. */
+      /** Solve M x = b with the lumped or the consistent mass matrix (unit
+       * density); @p x: the first guess. */
       void
       mass_solve(const dealii::TrilinosWrappers::MPI::Vector &b,
                  dealii::TrilinosWrappers::MPI::Vector       &x,
                  SolveHistory                                &history);
-      /** Spread the force density of the nodal load (and, split, the boundary tractions) from the prepared points. */
+      /** Spread the force density of the nodal load (and, split, the boundary
+       * tractions) from the prepared points. */
       void
       spread_elemental();
       /**
@@ -215,41 +242,51 @@ namespace ifed
       interpolate_elemental(const std::array<std::vector<double>, 3> &v,
                             dealii::TrilinosWrappers::MPI::Vector    &U,
                             SolveHistory                             &history);
-      /** The largest |sum_x f h^dim - sum_i b_i| / sum_i |b_i| so far, with @p f the spread force. */
+      /** The largest |sum_x f h^dim - sum_i b_i| / sum_i |b_i| so far, with @p
+       * f the spread force. */
       void
       record_spread_error(const std::array<std::vector<double>, 3> &f);
       void
       record();
-      /** momentum_weights: int phi_i dX of each DoF on the reference configuration. */
+      /** momentum_weights: int phi_i dX of each DoF on the reference
+       * configuration. */
       void
       setup_momentum_weights();
-      /** 1/2 rho U^T M_lumped U of the structure's velocity (rho the fluid's), plus the excess mass's. */
+      /** 1/2 rho U^T M_lumped U of the structure's velocity (rho the fluid's),
+       * plus the excess mass's. */
       double
       kinetic_energy() const;
       /**
-       * For a failure message: when the structure's kinetic energy grew by more than 100 times over the last
-       * 16 steps (1e6 times within the first 48) or exponential_growth(), a sentence naming the explicit coupling's instability and its
-       * remedy; otherwise empty.
+       * For a failure message: when the structure's kinetic energy grew by more
+       * than 100 times over the last 16 steps (1e6 times within the first 48)
+       * or exponential_growth(), a sentence naming the explicit coupling's
+       * instability and its remedy; otherwise empty.
        */
       std::string
       instability_diagnosis() const;
-      /** Whether the kinetic energy grew tenfold over the last 8 steps without slowing (as an instability
-       * does; a start from rest grows like a power of t, ever slower per step). */
+      /** Whether the kinetic energy grew tenfold over the last 8 steps without
+       * slowing (as an instability does; a start from rest grows like a power
+       * of t, ever slower per step). */
       bool
       exponential_growth() const;
-      /** Keep the series written so far and throw @p message (with instability_diagnosis() if @p diagnose). */
+      /** Keep the series written so far and throw @p message (with
+       * instability_diagnosis() if @p diagnose). */
       [[noreturn]] void
       stop_run(const std::string &message, const bool diagnose = true) const;
-      /** "the explicit coupling went unstable ...; reduce the Time step (...)": the cause and its remedy. */
+      /** "the explicit coupling went unstable ...; reduce the Time step (...)":
+       * the cause and its remedy. */
       std::string
       instability_remedy() const;
-      /** Whether a material is denser than the fluid (Coupling/Structure density); refuses what cannot run. */
+      /** Whether a material is denser than the fluid (Coupling/Structure
+       * density); refuses what cannot run. */
       bool
       check_excess_mass() const;
-      /** The structure's momentum rho int U dX (U owned; rho the fluid's: a neutrally buoyant structure). */
+      /** The structure's momentum rho int U dX (U owned; rho the fluid's: a
+       * neutrally buoyant structure). */
       Tensor<1, dim>
       momentum(const dealii::TrilinosWrappers::MPI::Vector &U) const;
-      /** The midrange, amplitude and frequency of the series' force and probe columns since Averages from. */
+      /** The midrange, amplitude and frequency of the series' force and probe
+       * columns since Averages from. */
       void
       add_oscillation_statistics(Summary &s) const;
       void
@@ -262,87 +299,110 @@ namespace ifed
       dealii::ConditionalOStream          &log;
       std::ostringstream                   quiet;
 
-      structure::Part<dim>                   part;
-      structure::PartOutput<dim>             output;
-      structure::ForceSet<dim>               forces;
-      fluid::NestedGrids<dim>                levels; ///< the fluid's grids: their time loop
-      fluid::NavierStokes<dim>              &fluid;  ///< the grid the structure couples to (the finest)
-      std::unique_ptr<MacTransfer<dim>>      transfer;
-      std::unique_ptr<structure::MeshProbes<dim>> probes;              ///< Structure/Measurements/Probes
-      std::vector<Tensor<1, dim>>                 probe_displacements; ///< at the last recorded row
+      structure::Part<dim>       part;
+      structure::PartOutput<dim> output;
+      structure::ForceSet<dim>   forces;
+      fluid::NestedGrids<dim>    levels; ///< the fluid's grids: their time loop
+      fluid::NavierStokes<dim>
+        &fluid; ///< the grid the structure couples to (the finest)
+      std::unique_ptr<MacTransfer<dim>> transfer;
+      std::unique_ptr<structure::MeshProbes<dim>>
+        probes; ///< Structure/Measurements/Probes
+      std::vector<Tensor<1, dim>>
+        probe_displacements; ///< at the last recorded row
       /** The dim DoFs of every locally owned node. */
       std::vector<std::array<dealii::types::global_dof_index, dim>> nodes;
-      /** Their local indices in owned vectors and in the ghosted reference positions. */
+      /** Their local indices in owned vectors and in the ghosted reference
+       * positions. */
       std::vector<std::array<int, dim>> node_owned_lids, node_reference_lids;
       dealii::TrilinosWrappers::MPI::Vector displacement, velocity; ///< owned
       dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
-      /** elemental: scratch on the ghosted layout (positions, force density). */
+      /** elemental: scratch on the ghosted layout (positions, force density).
+       */
       dealii::TrilinosWrappers::MPI::Vector ghosted_work, load_scratch;
-      unsigned int                           n_cell_nodes = 0;
-      std::unique_ptr<Epetra_Vector>         ghost_sums; ///< on the ghosted layout
-      std::array<std::vector<double>, 3>     mean_velocity;
-      std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>> element_rules; ///< by points per direction
-      std::map<unsigned int, std::vector<double>>                     rule_shape_values; ///< by points per direction
-      /** Per active cell: its rule's points per direction (0: none yet), shape values and reference JxW. */
+      unsigned int                          n_cell_nodes = 0;
+      std::unique_ptr<Epetra_Vector>     ghost_sums; ///< on the ghosted layout
+      std::array<std::vector<double>, 3> mean_velocity;
+      std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>>
+        element_rules; ///< by points per direction
+      std::map<unsigned int, std::vector<double>>
+        rule_shape_values; ///< by points per direction
+      /** Per active cell: its rule's points per direction (0: none yet), shape
+       * values and reference JxW. */
       struct CellRule
       {
         unsigned int               m = 0;
         const std::vector<double> *N = nullptr;
         std::vector<double>        JxW;
       };
-      std::vector<CellRule>                                           cell_rules;
-      MassSolver<dim>                        mass_solver;
-      std::unique_ptr<ExcessMass<dim>>       excess_mass; ///< null: the structure has the fluid's density
-      /** U^{n+1/2} and (elemental) the force density of the last step: first guesses of the mass solves. */
+      std::vector<CellRule> cell_rules;
+      MassSolver<dim>       mass_solver;
+      std::unique_ptr<ExcessMass<dim>>
+        excess_mass; ///< null: the structure has the fluid's density
+      /** U^{n+1/2} and (elemental) the force density of the last step: first
+       * guesses of the mass solves. */
       dealii::TrilinosWrappers::MPI::Vector half_velocity, force_density;
-      unsigned long long                     mass_cg_iterations = 0, mass_solves = 0;
-      SolveHistory                           force_density_history, half_velocity_history, velocity_history;
-      /** Split forces: per boundary face of an owned cell its rule on the reference configuration. */
+      unsigned long long mass_cg_iterations = 0, mass_solves = 0;
+      SolveHistory       force_density_history, half_velocity_history,
+        velocity_history;
+      /** Split forces: per boundary face of an owned cell its rule on the
+       * reference configuration. */
       struct BoundaryFace
       {
-        std::size_t         cell; ///< index in Part::local.cells
-        std::vector<double> N, JxW; ///< N[q n_nodes + a]
+        std::size_t                 cell;   ///< index in Part::local.cells
+        std::vector<double>         N, JxW; ///< N[q n_nodes + a]
         std::vector<Tensor<1, dim>> grad_N, normal; ///< grad_N[q n_nodes + a]
-        std::vector<Tensor<2, dim>> G; ///< the reference gradient at the points (empty: none)
+        std::vector<Tensor<2, dim>>
+          G; ///< the reference gradient at the points (empty: none)
       };
-      std::vector<BoundaryFace>   boundary_faces;
+      std::vector<BoundaryFace> boundary_faces;
       struct SurfaceForces
       {
         std::vector<Point<dim>>     X;
         std::vector<Tensor<1, dim>> V; ///< -P N dA
       } surface;
       dealii::TrilinosWrappers::MPI::Vector interior_load;
-      /** The prepared interaction points; elemental: per owned cell its rule and first point (split: the boundary points after the interior ones). */
+      /** The prepared interaction points; elemental: per owned cell its rule
+       * and first point (split: the boundary points after the interior ones).
+       */
       struct InteractionPoints
       {
-        std::vector<Point<dim>>                                          X;
-        std::vector<std::size_t>                                         first;
-        std::vector<ElementRule>                                         rules;
+        std::vector<Point<dim>>  X;
+        std::vector<std::size_t> first;
+        std::vector<ElementRule> rules;
       } points;
-      std::vector<Tensor<1, dim>> point_values; ///< scratch: values at the prepared points
+      std::vector<Tensor<1, dim>>
+        point_values; ///< scratch: values at the prepared points
 
-      unsigned int n_steps = 0;
+      unsigned int n_steps         = 0;
       double       initial_measure = 0, initial_enclosed = 0;
       double       max_total_force = 0, max_load = 0, max_spread_error = 0;
-      Tensor<1, dim> force_integral;     ///< of the net force over the averaged steps (N s)
-      double         averaged_time = 0; ///< s
-      double       load_size = 0; ///< sum_i |b_i| of the last step
-      double       max_measure_drift = 0, max_enclosed_drift = 0, min_J = std::numeric_limits<double>::max();
-      double       force_seconds = 0, routing_seconds = 0, spread_seconds = 0, fluid_seconds = 0, mass_solve_seconds = 0,
-                   interpolation_seconds = 0;
+      Tensor<1, dim>
+             force_integral; ///< of the net force over the averaged steps (N s)
+      double averaged_time     = 0; ///< s
+      double load_size         = 0; ///< sum_i |b_i| of the last step
+      double max_measure_drift = 0, max_enclosed_drift = 0,
+             min_J         = std::numeric_limits<double>::max();
+      double force_seconds = 0, routing_seconds = 0, spread_seconds = 0,
+             fluid_seconds = 0, mass_solve_seconds = 0,
+             interpolation_seconds = 0;
       Tensor<1, dim> last_total_force;
-      /** The fluid's force on the structure over the last step, (P^{n+1} - P^n) / dt - F^{n+1/2}, and its integral. */
+      /** The fluid's force on the structure over the last step, (P^{n+1} - P^n)
+       * / dt - F^{n+1/2}, and its integral. */
       Tensor<1, dim> last_traction, traction_integral;
-      /** The momentum of the last step's end velocity (the next step's start), if computed. */
+      /** The momentum of the last step's end velocity (the next step's start),
+       * if computed. */
       Tensor<1, dim> end_momentum;
       bool           end_momentum_known = false;
-      /** The structure's kinetic energy after each of the last steps (oldest first), for instability_diagnosis. */
+      /** The structure's kinetic energy after each of the last steps (oldest
+       * first), for instability_diagnosis. */
       std::deque<double> recent_kinetic_energy;
       /** int phi_i dX of each DoF (owned): the momentum's weights. */
       dealii::TrilinosWrappers::MPI::Vector momentum_weights;
-      CsvSeries      series;
-      unsigned int   vtu_count = 0;
-      /** The setup's advisory (log and summary.json's coupling_warning), or empty. */
+      CsvSeries                             series;
+      unsigned int                          vtu_count = 0;
+      /** The setup's advisory (log and summary.json's coupling_warning), or
+       * empty. */
       std::string warning;
     };
   } // namespace coupling

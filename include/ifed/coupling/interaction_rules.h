@@ -9,7 +9,8 @@ namespace ifed
 {
   namespace coupling
   {
-    /** The collapsed (Duffy) m^dim Gauss rule on the unit simplex (exact to degree 2m - 1 in 2D, 2m - 3 in 3D). */
+    /** The collapsed (Duffy) m^dim Gauss rule on the unit simplex (exact to
+     * degree 2m - 1 in 2D, 2m - 3 in 3D). */
     template <int dim>
     dealii::Quadrature<dim>
     collapsed_gauss_rule(unsigned int m);

@@ -22,18 +22,20 @@ namespace ifed
      *  - IB_4 (4 points, Peskin 2002, Acta Numerica 11: 479), sum phi^2 =
      *    3/8 and the even-odd condition (the sums over even and odd j are 1/2);
      *  - IB_6 (6 points, Bao, Kaye & Peskin 2016, J. Comput. Phys. 316:
-     *    139), C^3: even-odd, second moment K = 59/60 (1 - sqrt(1 - 3220/3481)),
-     *    third moment 0, sum phi^2 constant; its weights at a point solve those
-     *    conditions (the constant is the sum of squares at r = 0, where the
-     *    sixth weight vanishes);
+     *    139), C^3: even-odd, second moment K = 59/60 (1 - sqrt(1 -
+     * 3220/3481)), third moment 0, sum phi^2 constant; its weights at a point
+     * solve those conditions (the constant is the sum of squares at r = 0,
+     * where the sixth weight vanishes);
      *  - BSPLINE_3 (3 points, the quadratic B-spline; the paper's choice),
      *    BSPLINE_4 (4 points, the cubic B-spline).
      */
     class Kernel
     {
     public:
-      /** The kernel of the name (one of names()); throws InputError naming @p parameter otherwise. */
-      Kernel(const std::string &name, const std::string &parameter = "Coupling/Kernel");
+      /** The kernel of the name (one of names()); throws InputError naming @p
+       * parameter otherwise. */
+      Kernel(const std::string &name,
+             const std::string &parameter = "Coupling/Kernel");
 
       static std::vector<std::string>
       names();
@@ -94,7 +96,8 @@ namespace ifed
         bspline_3,
         bspline_4
       };
-      /** The IB_6 weights at the shift r in [0, 1) of the points at r + 2, ..., r - 3. */
+      /** The IB_6 weights at the shift r in [0, 1) of the points at r + 2, ...,
+       * r - 3. */
       void
       ib6_weights(double r, double *w) const;
 

@@ -33,10 +33,11 @@ namespace ifed
 
     /**
      * The discrete delta of a kernel on a MAC grid: each velocity component
-     * c lives at the faces normal to c (x_d = lower_d + (i_d + 1/2 [d != c]) h).
+     * c lives at the faces normal to c (x_d = lower_d + (i_d + 1/2 [d != c])
+     * h).
      *
-     *   spread:      f_c(x) += sum_q V_qc delta_h(x - X_q)        (f: force per volume)
-     *   interpolate: U_qc    = sum_x u_c(x) delta_h(x - X_q) h^dim
+     *   spread:      f_c(x) += sum_q V_qc delta_h(x - X_q)        (f: force per
+     * volume) interpolate: U_qc    = sum_x u_c(x) delta_h(x - X_q) h^dim
      *
      * with delta_h(x) = prod_d phi(x_d / h) / h, so that the two are adjoint:
      * sum_x f . u h^dim = sum_q V_q . U_q. The points are any rank's: each
@@ -73,23 +74,26 @@ namespace ifed
        * entries are written, ghosts are left as they were).
        */
       void
-      spread(const std::vector<Tensor<1, dim>> &V, std::array<std::vector<double>, 3> &f);
+      spread(const std::vector<Tensor<1, dim>>  &V,
+             std::array<std::vector<double>, 3> &f);
 
-      /** U at the prepared points from @p u on the grid's layout (owned entries read). */
+      /** U at the prepared points from @p u on the grid's layout (owned entries
+       * read). */
       void
-      interpolate(const std::array<std::vector<double>, 3> &u, std::vector<Tensor<1, dim>> &U);
+      interpolate(const std::array<std::vector<double>, 3> &u,
+                  std::vector<Tensor<1, dim>>              &U);
 
       /** prepare(X), then spread(V, f). */
       void
-      spread(const std::vector<Point<dim>>     &X,
-             const std::vector<Tensor<1, dim>> &V,
+      spread(const std::vector<Point<dim>>      &X,
+             const std::vector<Tensor<1, dim>>  &V,
              std::array<std::vector<double>, 3> &f);
 
       /** prepare(X), then interpolate(u, U). */
       void
       interpolate(const std::array<std::vector<double>, 3> &u,
-                  const std::vector<Point<dim>>             &X,
-                  std::vector<Tensor<1, dim>>               &U);
+                  const std::vector<Point<dim>>            &X,
+                  std::vector<Tensor<1, dim>>              &U);
 
       /**
        * The index of the first point that comes closer to a wall or an open
@@ -98,7 +102,8 @@ namespace ifed
        * (negative beyond the side). Collective.
        */
       long long
-      first_point_off_limits(const std::vector<Point<dim>> &X, double &distance_in_cells) const;
+      first_point_off_limits(const std::vector<Point<dim>> &X,
+                             double &distance_in_cells) const;
 
       const Kernel &
       kernel() const
@@ -107,10 +112,12 @@ namespace ifed
       }
 
     private:
-      /** Send this rank's points to the ranks that hold them; @p moved: the received ones. */
+      /** Send this rank's points to the ranks that hold them; @p moved: the
+       * received ones. */
       void
       route(const std::vector<Point<dim>> &X, std::vector<Point<dim>> &moved);
-      /** The @p values of this rank's points (dim entries each) in the order of the last routing. */
+      /** The @p values of this rank's points (dim entries each) in the order of
+       * the last routing. */
       template <class Values>
       std::vector<double>
       pack(const Values &values) const;
@@ -119,18 +126,22 @@ namespace ifed
        * wall or open side into @p w (on `wide`).
        */
       void
-      copy_boundary_ghosts(const std::vector<double> &u, int c, std::vector<double> &w) const;
-      /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the periodic box. */
+      copy_boundary_ghosts(const std::vector<double> &u,
+                           int                        c,
+                           std::vector<double>       &w) const;
+      /** The rank whose box holds (the wrapped) @p x, and @p x wrapped into the
+       * periodic box. */
       int
       owner(Point<dim> &x) const;
 
-      const MacGrid                          grid;
-      const Kernel                           delta;
-      fluid::Layout                          wide;  ///< the box with the kernel's reach as ghosts
-      std::array<std::vector<int>, 3>        box_of_cell; ///< per direction: cell -> box coordinate
-      std::array<int, 3>                     n_boxes{{1, 1, 1}};
-      std::vector<int>                       rank_of; ///< box coordinates (lexicographic) -> rank
-      std::array<std::vector<double>, 3>     work;
+      const MacGrid grid;
+      const Kernel  delta;
+      fluid::Layout wide; ///< the box with the kernel's reach as ghosts
+      std::array<std::vector<int>, 3>
+                         box_of_cell; ///< per direction: cell -> box coordinate
+      std::array<int, 3> n_boxes{{1, 1, 1}};
+      std::vector<int>   rank_of; ///< box coordinates (lexicographic) -> rank
+      std::array<std::vector<double>, 3> work;
       /** The weights along direction @p d of component @p c's faces. */
       const double *
       weights_of(const unsigned int c, const unsigned int d) const
@@ -139,10 +150,11 @@ namespace ifed
       }
       // the last routing: per destination rank the indices of this rank's
       // points (unused on one rank, where every point stays in its order)
-      const bool                             local_only;
-      std::vector<std::vector<std::size_t>>  sent;
-      std::vector<int>                       send_counts, recv_counts; ///< doubles per rank (dim per point)
-      std::size_t                            n_received = 0, n_sent = 0;
+      const bool                            local_only;
+      std::vector<std::vector<std::size_t>> sent;
+      std::vector<int>                      send_counts,
+        recv_counts; ///< doubles per rank (dim per point)
+      std::size_t n_received = 0, n_sent = 0;
       // the stencils of the received points: per direction d and shift
       // (0: at integers, the faces normal to d; 1: at half-integers, the
       // faces normal to the other directions) the weights [q][k], shared by
@@ -150,12 +162,13 @@ namespace ifed
       // touched entry
       std::array<std::array<std::vector<double>, 2>, 3> weights_along;
       std::array<std::vector<std::size_t>, 3>           first_entry;
-      std::vector<double>                               values; ///< per point dim values, in the received order
+      std::vector<double>
+        values; ///< per point dim values, in the received order
       // prepare()'s scratch: the received points, one direction's grid
       // coordinates, and per direction and shift the first index
-      std::vector<Point<dim>>                           routed_points;
-      std::vector<double>                               grid_coordinate;
-      std::array<std::array<std::vector<int>, 2>, 3>    first_index;
+      std::vector<Point<dim>>                        routed_points;
+      std::vector<double>                            grid_coordinate;
+      std::array<std::array<std::vector<int>, 2>, 3> first_index;
     };
   } // namespace coupling
 } // namespace ifed

@@ -45,7 +45,9 @@ namespace ifed
        * Collective.
        */
       void
-      initialize(const structure::Part<dim> &part, unsigned int quadrature_points, bool allow_factor = true);
+      initialize(const structure::Part<dim> &part,
+                 unsigned int                quadrature_points,
+                 bool                        allow_factor = true);
 
       /**
        * Solve to |b - M x| <= @p relative_tolerance |b| from the first
@@ -56,7 +58,8 @@ namespace ifed
             dealii::TrilinosWrappers::MPI::Vector       &x,
             double                                       relative_tolerance);
 
-      /** Whether the preconditioner is the factor of the rank's block (on every rank: a collective choice). */
+      /** Whether the preconditioner is the factor of the rank's block (on every
+       * rank: a collective choice). */
       bool
       uses_factor() const
       {
@@ -75,8 +78,9 @@ namespace ifed
       void
       take_scalar_matrix(const structure::Part<dim>                   &part,
                          const dealii::TrilinosWrappers::SparseMatrix &M,
-                         bool                                          allow_factor);
-      /** The profile Cholesky factor of the rank's block in reverse Cuthill-McKee order, if allowed and small enough. */
+                         bool allow_factor);
+      /** The profile Cholesky factor of the rank's block in reverse
+       * Cuthill-McKee order, if allowed and small enough. */
       void
       factorize_own_block(bool allow_factor);
       /** z = P r on the owned nodes: the factor's solve, or the diagonal. */
@@ -91,23 +95,25 @@ namespace ifed
       double
       dot(const std::vector<double> &a, const std::vector<double> &b) const;
 
-      MPI_Comm                              comm;
-      std::size_t                           n_owned = 0, n_nodes = 0; ///< owned nodes, owned + ghost nodes
-      std::vector<int>                      owned_lid;   ///< [n dim + c]: LID in an owned vector
-      std::vector<int>                      ghosted_lid; ///< [n dim + c]: LID in a ghosted vector
-      std::vector<std::size_t>              row_start;
-      std::vector<unsigned int>             column;
-      std::vector<double>                   value, inverse_diagonal;
-      std::vector<double>                   b, x, r, z, p, q; ///< CG on node-major arrays (x, p with ghosts)
-      std::unique_ptr<Epetra_Vector>        owned_values, ghosted_values;
-      std::unique_ptr<Epetra_Import>        importer; ///< owned -> ghosted
-      bool                                  has_ghosts = false;
+      MPI_Comm    comm;
+      std::size_t n_owned = 0,
+                  n_nodes = 0;      ///< owned nodes, owned + ghost nodes
+      std::vector<int> owned_lid;   ///< [n dim + c]: LID in an owned vector
+      std::vector<int> ghosted_lid; ///< [n dim + c]: LID in a ghosted vector
+      std::vector<std::size_t>  row_start;
+      std::vector<unsigned int> column;
+      std::vector<double>       value, inverse_diagonal;
+      std::vector<double>       b, x, r, z, p,
+        q; ///< CG on node-major arrays (x, p with ghosts)
+      std::unique_ptr<Epetra_Vector> owned_values, ghosted_values;
+      std::unique_ptr<Epetra_Import> importer; ///< owned -> ghosted
+      bool                           has_ghosts = false;
       // the factor L L^T of the owned block, rows in the new order: row i
       // holds L(i, profile_first[i] ... i) from profile_start[i]
-      bool                                  use_factor = false;
-      std::vector<unsigned int>             new_of_old, profile_first;
-      std::vector<std::size_t>              profile_start;
-      std::vector<double>                   factor, permuted;
+      bool                      use_factor = false;
+      std::vector<unsigned int> new_of_old, profile_first;
+      std::vector<std::size_t>  profile_start;
+      std::vector<double>       factor, permuted;
     };
   } // namespace coupling
 } // namespace ifed

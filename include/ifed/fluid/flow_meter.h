@@ -16,10 +16,12 @@ namespace ifed
     {
       std::string name;
       bool        polygon = false;
-      /** disc: its centre, unit normal and radius (2D: a segment of half length radius across the normal) */
+      /** disc: its centre, unit normal and radius (2D: a segment of half length
+       * radius across the normal) */
       std::array<double, 3> centre{{0, 0, 0}}, normal{{0, 0, 0}};
       double                radius = 0;
-      /** polygon: the vertices (3D: planar, counter-clockwise about the normal; 2D: a segment's two ends) */
+      /** polygon: the vertices (3D: planar, counter-clockwise about the normal;
+       * 2D: a segment's two ends) */
       std::vector<std::array<double, 3>> vertices;
     };
 
@@ -58,7 +60,8 @@ namespace ifed
       {
         return wn;
       }
-      /** Record the flow @p Q sampled at time @p t: the volume by the trapezoid rule. */
+      /** Record the flow @p Q sampled at time @p t: the volume by the trapezoid
+       * rule. */
       void
       sample(double t, double Q);
       double
@@ -71,7 +74,8 @@ namespace ifed
       {
         return V;
       }
-      /** The state of the trapezoid rule (last sample, volume), for checkpoints. */
+      /** The state of the trapezoid rule (last sample, volume), for
+       * checkpoints. */
       std::array<double, 4>
       state() const
       {
@@ -99,8 +103,10 @@ namespace ifed
      * polygon that is not planar or has fewer than 3 vertices).
      */
     std::string
-    flow_meter_problem(const FlowMeterSpec &spec, const std::array<double, 3> &lower,
-                       const std::array<double, 3> &upper, unsigned int dim);
+    flow_meter_problem(const FlowMeterSpec         &spec,
+                       const std::array<double, 3> &lower,
+                       const std::array<double, 3> &upper,
+                       unsigned int                 dim);
   } // namespace fluid
 } // namespace ifed
 

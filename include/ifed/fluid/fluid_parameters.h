@@ -25,7 +25,7 @@ namespace ifed
     /** An open (traction) region on a side of the box. */
     struct OpenRegion
     {
-      std::string name;
+      std::string  name;
       unsigned int side = 0; // 2 d + (upper ? 1 : 0)
       enum Shape
       {
@@ -34,18 +34,21 @@ namespace ifed
         rectangle,
         polygon
       } shape = whole;
-      std::array<double, 3> centre{{0, 0, 0}}; // disc, rectangle: centre on the side
-      double                radius = 0;        // disc
+      std::array<double, 3> centre{
+        {0, 0, 0}};                     // disc, rectangle: centre on the side
+      double                radius = 0; // disc
       std::array<double, 3> half_width{{0, 0, 0}}; // rectangle: half widths
-      std::vector<std::array<double, 2>> vertices;  // polygon (3D): in the two tangential coordinates
-      bool                  backflow_stabilization = false;
-      std::string           pressure_expression = "0";
+      std::vector<std::array<double, 2>>
+                  vertices; // polygon (3D): in the two tangential coordinates
+      bool        backflow_stabilization = false;
+      std::string pressure_expression    = "0";
 
       bool
       contains(const std::array<double, 3> &x, unsigned int dim) const;
     };
 
-    /** A three-element Windkessel on an open region (SI: Pa s/m^3, m^3/Pa, Pa). */
+    /** A three-element Windkessel on an open region (SI: Pa s/m^3, m^3/Pa, Pa).
+     */
     struct WindkesselSpec
     {
       std::string region;
@@ -60,11 +63,13 @@ namespace ifed
       double                radius = 0, R = 0, L = 0, p_source = 0, Q0 = 0;
     };
 
-    /** Fluid/Refinement: a box of the grid refined by an integer ratio (a nested grid). */
+    /** Fluid/Refinement: a box of the grid refined by an integer ratio (a
+     * nested grid). */
     struct RefinementSpec
     {
       unsigned int          ratio = 1; ///< 1: no refinement
-      std::array<double, 3> lower{{0, 0, 0}}, upper{{0, 0, 0}}; ///< the box (m), on faces of the coarse grid
+      std::array<double, 3> lower{{0, 0, 0}},
+        upper{{0, 0, 0}}; ///< the box (m), on faces of the coarse grid
     };
 
     struct FluidParameters
@@ -73,12 +78,13 @@ namespace ifed
       declare_parameters(dealii::ParameterHandler &prm);
       /** @p scene_directory: the folder relative file names refer to. */
       void
-      parse_parameters(dealii::ParameterHandler &prm, const std::string &scene_directory = ".");
+      parse_parameters(dealii::ParameterHandler &prm,
+                       const std::string        &scene_directory = ".");
 
       unsigned int          dim = 2;
       std::array<double, 3> lower{{0, 0, 0}}, upper{{1, 1, 1}};
       std::array<int, 3>    cells{{1, 1, 1}};
-      double                h = 1;
+      double                h       = 1;
       double                density = 1, viscosity = 0.01;
       std::string           constants;
       std::string           initial_velocity, body_force, source;
@@ -87,37 +93,40 @@ namespace ifed
       int                   ghost = 4;
 
       // time
-      bool         cfl_control = false;
-      double       time_step = 0.01, cfl = 0.5, max_cfl = 1.0, end_time = 1.0, min_time_step = 1e-8;
+      bool   cfl_control = false;
+      double time_step = 0.01, cfl = 0.5, max_cfl = 1.0, end_time = 1.0,
+             min_time_step   = 1e-8;
       unsigned int max_steps = 0;
 
       // boundary: per side 2 d + upper
-      std::array<std::string, 6> side_type;     // wall, periodic, open
-      std::array<std::string, 6> side_velocity; // wall velocity expressions ("a; b; c")
-      std::vector<OpenRegion>    regions;
+      std::array<std::string, 6> side_type; // wall, periodic, open
+      std::array<std::string, 6>
+        side_velocity; // wall velocity expressions ("a; b; c")
+      std::vector<OpenRegion>     regions;
       std::vector<WindkesselSpec> windkessels;
-      std::string                 windkessel_coupling = "implicit"; ///< or "explicit"
+      std::string windkessel_coupling = "implicit"; ///< or "explicit"
       std::vector<PressureSourceSpec> pressure_sources;
-      std::array<bool, 3>        periodic{{false, false, false}};
-      double                     backflow_width = 2; // cells
+      std::array<bool, 3>             periodic{{false, false, false}};
+      double                          backflow_width = 2; // cells
 
       // solver
-      double       tolerance = 1e-11;
+      double       tolerance      = 1e-11;
       unsigned int max_iterations = 100, restart = 20;
       unsigned int helmholtz_cycles = 1, poisson_cycles = 1;
-      unsigned int smoothing = 2;
-      unsigned int gather_cells = 8192;
-      bool         overlap_exchange = true;
+      unsigned int smoothing         = 2;
+      unsigned int gather_cells      = 8192;
+      bool         overlap_exchange  = true;
       bool         extrapolate_guess = true;
       // V-cycles in float (Solver/Multigrid precision)
-      bool         single_precision_helmholtz = true, single_precision_poisson = false;
+      bool single_precision_helmholtz = true, single_precision_poisson = false;
 
       // output
-      unsigned int               vtu_interval = 0; // steps; 0: first and last only
-      bool                       write_vtu = true;
-      bool                       hdf5_output = false;
-      unsigned int               series_interval = 1;
-      bool                       progress_line = true; ///< Output/Progress = auto (only on a terminal)
+      unsigned int vtu_interval    = 0; // steps; 0: first and last only
+      bool         write_vtu       = true;
+      bool         hdf5_output     = false;
+      unsigned int series_interval = 1;
+      bool         progress_line =
+        true; ///< Output/Progress = auto (only on a terminal)
       std::vector<std::array<double, 3>> probes;
       std::vector<std::string>   probe_names; ///< "probe<q>" or the name given
       std::vector<FlowMeterSpec> flow_meters;

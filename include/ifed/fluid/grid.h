@@ -16,13 +16,13 @@
 #ifndef ifed_fluid_grid_h
 #define ifed_fluid_grid_h
 
-#include <mpi.h>
-
 #include <array>
-#include <functional>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include <mpi.h>
 
 namespace ifed
 {
@@ -30,7 +30,8 @@ namespace ifed
   {
     using Index3 = std::array<int, 3>;
 
-    /** The two directions other than @p d, in increasing order (a side's tangential axes). */
+    /** The two directions other than @p d, in increasing order (a side's
+     * tangential axes). */
     inline void
     other_directions(const unsigned int d, unsigned int &a, unsigned int &b)
     {
@@ -46,7 +47,8 @@ namespace ifed
       return names[side];
     }
 
-    /** The index 2 d + (upper ? 1 : 0) of the side named @p name among the first 2 @p dim, or -1. */
+    /** The index 2 d + (upper ? 1 : 0) of the side named @p name among the
+     * first 2 @p dim, or -1. */
     inline int
     side_index(const std::string &name, const unsigned int dim = 3)
     {
@@ -79,13 +81,13 @@ namespace ifed
        * @p neighbours[d][0/1] are the ranks below / above in direction d
        * (MPI_PROC_NULL on a non-periodic boundary).
        */
-      Layout(MPI_Comm                                comm,
-             unsigned int                            dim,
-             const Index3                           &n,
-             const std::array<bool, 3>              &periodic,
-             const Index3                           &begin,
-             const Index3                           &end,
-             int                                     ghost,
+      Layout(MPI_Comm                                 comm,
+             unsigned int                             dim,
+             const Index3                            &n,
+             const std::array<bool, 3>               &periodic,
+             const Index3                            &begin,
+             const Index3                            &end,
+             int                                      ghost,
              const std::array<std::array<int, 2>, 3> &neighbours);
 
       /** The same grid on every rank (no communication). */
@@ -95,7 +97,8 @@ namespace ifed
                  const std::array<bool, 3> &periodic,
                  int                        ghost);
 
-      /** This box coarsened by 2 in every direction (begin, end must be even). */
+      /** This box coarsened by 2 in every direction (begin, end must be even).
+       */
       Layout
       coarsened(int ghost) const;
 
@@ -117,7 +120,8 @@ namespace ifed
         return d < dim && !periodic[d] && end[d] == n[d];
       }
 
-      /** Owned index range [b, e) of an array centred on cells (c = -1) or on faces normal to c. */
+      /** Owned index range [b, e) of an array centred on cells (c = -1) or on
+       * faces normal to c. */
       void
       owned_range(const int c, Index3 &b, Index3 &e) const;
 
@@ -156,8 +160,10 @@ namespace ifed
 
       template <typename Number>
       bool
-      start_exchange(Number *data, int width, const std::function<void()> &before_sending,
-                     int last_width = -1) const;
+      start_exchange(Number                      *data,
+                     int                          width,
+                     const std::function<void()> &before_sending,
+                     int                          last_width = -1) const;
       template <typename Number>
       void
       finish_exchange(Number *data) const;
@@ -189,11 +195,13 @@ namespace ifed
       std::vector<std::array<Index3, 2>>
       boxes() const;
 
-      /** The same box and neighbours with @p ghost ghost layers (e.g. a kernel's reach). */
+      /** The same box and neighbours with @p ghost ghost layers (e.g. a
+       * kernel's reach). */
       Layout
       with_ghost(int ghost) const;
 
-      /** Sum of x*y over the owned entries of a (c-centred) array, over all ranks. */
+      /** Sum of x*y over the owned entries of a (c-centred) array, over all
+       * ranks. */
       template <typename Number>
       double
       dot(const int c, const Number *x, const Number *y) const;
@@ -203,24 +211,25 @@ namespace ifed
       double
       local_dot(const int c, const Number *x, const Number *y) const;
 
-      MPI_Comm                          comm = MPI_COMM_SELF;
-      bool                              distributed = false;
-      unsigned int                      dim = 2;
-      Index3                            n{{1, 1, 1}};
-      std::array<bool, 3>               periodic{{false, false, false}};
-      Index3                            begin{{0, 0, 0}}, end{{1, 1, 1}};
-      int                               ghost = 0;
-      Index3                            gw{{0, 0, 0}};  // ghost width per direction
-      Index3                            lo{{0, 0, 0}};  // first stored index
-      Index3                            ext{{1, 1, 1}}; // stored extent
-      std::array<std::size_t, 3>        stride{{1, 1, 1}};
-      std::size_t                       size = 1;
+      MPI_Comm                   comm        = MPI_COMM_SELF;
+      bool                       distributed = false;
+      unsigned int               dim         = 2;
+      Index3                     n{{1, 1, 1}};
+      std::array<bool, 3>        periodic{{false, false, false}};
+      Index3                     begin{{0, 0, 0}}, end{{1, 1, 1}};
+      int                        ghost = 0;
+      Index3                     gw{{0, 0, 0}};  // ghost width per direction
+      Index3                     lo{{0, 0, 0}};  // first stored index
+      Index3                     ext{{1, 1, 1}}; // stored extent
+      std::array<std::size_t, 3> stride{{1, 1, 1}};
+      std::size_t                size = 1;
       std::array<std::array<int, 2>, 3> neighbours{};
       int                               rank = 0;
 
       /** Wall time spent in exchange() on this rank, all layouts. */
       static double exchange_seconds;
-      /** Exchanges (of one direction) that sent messages to another rank, all layouts. */
+      /** Exchanges (of one direction) that sent messages to another rank, all
+       * layouts. */
       static unsigned long message_rounds;
 
     private:
@@ -229,16 +238,19 @@ namespace ifed
       void
       exchange_direction(Number *data, unsigned int d, int width) const;
 
-      /** A buffer of at least @p count entries of Number (double storage, reused). */
+      /** A buffer of at least @p count entries of Number (double storage,
+       * reused). */
       template <typename Number>
       static Number *
       buffer_of(std::vector<double> &storage, std::size_t count)
       {
-        storage.resize((count * sizeof(Number) + sizeof(double) - 1) / sizeof(double));
+        storage.resize((count * sizeof(Number) + sizeof(double) - 1) /
+                       sizeof(double));
         return reinterpret_cast<Number *>(storage.data());
       }
 
-      mutable std::array<std::vector<double>, 2> send_buffer, recv_buffer; ///< per direction
+      mutable std::array<std::vector<double>, 2> send_buffer,
+        recv_buffer; ///< per direction
       /** The pending messages of start_exchange(). */
       mutable MPI_Request pending[4];
       mutable int         n_pending = 0, pending_width = 0;

@@ -21,7 +21,8 @@ namespace ifed
      * Whether the boundary point @p x on side @p side (2 d + upper) belongs to
      * an open (traction) region; elsewhere the boundary is a wall.
      */
-    using OpenTest = std::function<bool(unsigned int side, const std::array<double, 3> &x)>;
+    using OpenTest =
+      std::function<bool(unsigned int side, const std::array<double, 3> &x)>;
 
     /**
      * The homogeneous boundary rule of an array at every boundary point, as
@@ -61,17 +62,18 @@ namespace ifed
       void
       fill_ghosts(const Layout                             &layout,
                   Number                                   *x,
-                  int                                       width          = -1,
-                  const std::array<std::vector<double>, 6> *values         = nullptr,
-                  bool                                      quadratic      = false,
-                  int                                       only_direction = -1) const;
+                  int                                       width     = -1,
+                  const std::array<std::vector<double>, 6> *values    = nullptr,
+                  bool                                      quadratic = false,
+                  int only_direction = -1) const;
 
-      /** Whether every boundary point is of the Neumann kind (a singular Laplacian). */
+      /** Whether every boundary point is of the Neumann kind (a singular
+       * Laplacian). */
       bool all_neumann = true;
       /** Whether some boundary point is open. */
       bool any_open = false;
 
-      int                                   centring = -1;
+      int                                     centring = -1;
       std::array<std::vector<signed char>, 6> signs;
       std::array<std::size_t, 6>              plane_ext{};
     };
@@ -80,7 +82,8 @@ namespace ifed
     {
       unsigned int pre_smoothing  = 2;
       unsigned int post_smoothing = 2;
-      /** Coarse grids with at most this many cells are gathered onto every rank. */
+      /** Coarse grids with at most this many cells are gathered onto every
+       * rank. */
       unsigned int gather_cells = 8192;
       /** Sweeps on the coarsest level (stopped early at 1e-10 reduction). */
       unsigned int coarse_sweeps = 400;
@@ -119,7 +122,8 @@ namespace ifed
       bool single_precision = false;
     };
 
-    /** V-cycles for alpha u - beta Lap u = b with homogeneous boundary rules. */
+    /** V-cycles for alpha u - beta Lap u = b with homogeneous boundary rules.
+     */
     class Multigrid
     {
     public:
@@ -145,7 +149,8 @@ namespace ifed
       void
       apply(double *x, double *y);
 
-      /** Whether a V-cycle is only fine-level smoothing (diagonally dominant operator). */
+      /** Whether a V-cycle is only fine-level smoothing (diagonally dominant
+       * operator). */
       bool
       is_smoother_only() const
       {
@@ -159,11 +164,13 @@ namespace ifed
         return is_singular;
       }
 
-      /** Set the fixed (Dirichlet) boundary nodes of a fine-level array to zero. */
+      /** Set the fixed (Dirichlet) boundary nodes of a fine-level array to
+       * zero. */
       void
       zero_fixed(double *x) const;
 
-      /** Remove the mean over the owned entries (singular operators only: periodic or Neumann). */
+      /** Remove the mean over the owned entries (singular operators only:
+       * periodic or Neumann). */
       void
       remove_mean(const Layout &layout, double *x) const;
 
@@ -197,7 +204,8 @@ namespace ifed
         Layout        layout;
         BoundarySigns signs;
         double        h = 1;
-        bool          gathered_from_finer = false; // this level is replicated, its finer one is not
+        bool          gathered_from_finer =
+          false; // this level is replicated, its finer one is not
         // points whose update differs from the plain stencil: index, factor
         std::array<std::vector<std::pair<std::size_t, double>>, 2> fixes;
         // x, b, r: the level's arrays (not x, b on the finest level in
@@ -216,8 +224,10 @@ namespace ifed
           return std::get<Arrays<Number>>(arrays);
         }
         double inv_diag = 0;
-        // sides whose ghosts hold values of the other colour (exchanged, or mirrored about a boundary node)
-        std::array<bool, 3> exchanged_lower{{false, false, false}}, exchanged_upper{{false, false, false}};
+        // sides whose ghosts hold values of the other colour (exchanged, or
+        // mirrored about a boundary node)
+        std::array<bool, 3> exchanged_lower{{false, false, false}},
+          exchanged_upper{{false, false, false}};
         // Across the slowest direction, sides with another rank: each sweep
         // also updates the red points of the first ghost plane there (from a
         // two-plane exchange, with the same arithmetic as their owner), so
@@ -226,8 +236,10 @@ namespace ifed
         bool shell_lower = false, shell_upper = false;
         std::vector<std::pair<std::size_t, double>> shell_fixes;
         // sides whose black points wait for the ghosts to be filled again
-        std::array<bool, 3> defer_lower{{false, false, false}}, defer_upper{{false, false, false}};
-        // black points next to such a side: updated after the ghosts are filled again
+        std::array<bool, 3> defer_lower{{false, false, false}},
+          defer_upper{{false, false, false}};
+        // black points next to such a side: updated after the ghosts are filled
+        // again
         struct Deferred
         {
           std::size_t index  = 0;
@@ -247,26 +259,49 @@ namespace ifed
       /** r = b - A x on the owned rows of the box [lb, le) (ghosts filled). */
       template <typename Number>
       static void
-      residual_rows(const Layout &L, const Number *b, const Number *x, Number *r, const Index3 &lb,
-                    const Index3 &le, Number c, Number D0, std::ptrdiff_t sy, std::ptrdiff_t sz);
+      residual_rows(const Layout  &L,
+                    const Number  *b,
+                    const Number  *x,
+                    Number        *r,
+                    const Index3  &lb,
+                    const Index3  &le,
+                    Number         c,
+                    Number         D0,
+                    std::ptrdiff_t sy,
+                    std::ptrdiff_t sz);
       template <typename Number>
       void
-      smooth(Level &level, const Number *b, Number *x, unsigned int sweeps, bool zero_start = false);
+      smooth(Level        &level,
+             const Number *b,
+             Number       *x,
+             unsigned int  sweeps,
+             bool          zero_start = false);
       template <typename Number, typename UpdateRow>
       void
-      smooth_with_shell(Level &level, const Number *b, Number *x, unsigned int sweeps, bool zero_start,
+      smooth_with_shell(Level           &level,
+                        const Number    *b,
+                        Number          *x,
+                        unsigned int     sweeps,
+                        bool             zero_start,
                         const UpdateRow &update_row);
-      /** The black points next to deferred sides, after the ghosts are filled again. */
+      /** The black points next to deferred sides, after the ghosts are filled
+       * again. */
       template <typename Number>
       void
-      update_deferred(Level &level, const Number *b, Number *x, bool local_fill) const;
+      update_deferred(Level        &level,
+                      const Number *b,
+                      Number       *x,
+                      bool          local_fill) const;
       /** The ghost planes of b that the smoother's ghost-plane updates read. */
       template <typename Number>
       void
       prepare_rhs(Level &level, const Number *b) const;
       template <typename Number>
       void
-      smooth_two_pass(Level &level, const Number *b, Number *x, unsigned int sweeps);
+      smooth_two_pass(Level        &level,
+                      const Number *b,
+                      Number       *x,
+                      unsigned int  sweeps);
       // One direction of a grid transfer: for the target indices begin,
       // begin + 1, ...: the source indices and weights of each.
       struct Transfer1D
@@ -274,7 +309,8 @@ namespace ifed
         int                       begin = 0;
         std::vector<int>          indices;
         std::vector<double>       weights;
-        std::vector<unsigned int> offset{0}; // target a: entries offset[a] .. offset[a + 1]
+        std::vector<unsigned int> offset{
+          0}; // target a: entries offset[a] .. offset[a + 1]
         /** Empty tables for the target indices from @p first on. */
         void
         reset(const int first)
@@ -311,11 +347,15 @@ namespace ifed
       restrict_to(const Level &fine, const Number *r, Level &coarse, Number *b);
       template <typename Number>
       void
-      prolongate_add(const Level &coarse, Number *xc, const Level &fine, Number *x);
+      prolongate_add(const Level &coarse,
+                     Number      *xc,
+                     const Level &fine,
+                     Number      *x);
       template <typename Number>
       void
       cycle(unsigned int l, const Number *b, Number *x);
-      /** vcycle() in the precision Number (b and x on the fine layout, that precision). */
+      /** vcycle() in the precision Number (b and x on the fine layout, that
+       * precision). */
       template <typename Number>
       void
       vcycle_in(const Number *b, Number *x);
@@ -325,17 +365,18 @@ namespace ifed
       void
       build_fixes(Level &level);
 
-      int                 centring;
+      int                   centring;
       std::array<double, 3> lower;
-      MultigridParameters prm;
-      double              alpha = 0, beta = 1;
-      bool                is_singular = false;
-      bool                smoother_only = false;
-      double              dominance     = 0;
-      unsigned long       n_vcycles   = 0;
-      std::vector<Level>  levels;
-      std::vector<double> line; // scratch of transfer_rows
-      std::array<std::vector<int>, 3>    term_index;  // transfer_rows: row stencil, term q of point a
+      MultigridParameters   prm;
+      double                alpha = 0, beta = 1;
+      bool                  is_singular   = false;
+      bool                  smoother_only = false;
+      double                dominance     = 0;
+      unsigned long         n_vcycles     = 0;
+      std::vector<Level>    levels;
+      std::vector<double>   line; // scratch of transfer_rows
+      std::array<std::vector<int>, 3>
+        term_index; // transfer_rows: row stencil, term q of point a
       std::array<std::vector<double>, 3> term_weight;
     };
 
@@ -350,11 +391,15 @@ namespace ifed
     /**
      * The residual reduction per V-cycle of x <- x + V(b - A x) for a
      * deterministic, rank-independent right-hand side: the geometric mean over
-     * the cycles before the residual reaches 1e-8 of its start (the round-off floor of the residual grows like N^2) (at most
+     * the cycles before the residual reaches 1e-8 of its start (the round-off
+     * floor of the residual grows like N^2) (at most
      * @p max_cycles). @p mg must be built on @p layout.
      */
     double
-    measure_vcycle_factor(Multigrid &mg, const Layout &layout, int centring, unsigned int max_cycles = 10);
+    measure_vcycle_factor(Multigrid    &mg,
+                          const Layout &layout,
+                          int           centring,
+                          unsigned int  max_cycles = 10);
   } // namespace fluid
 } // namespace ifed
 

@@ -15,10 +15,10 @@
 #include <deal.II/base/function_parser.h>
 
 #include <ifed/base/summary.h>
+#include <ifed/fluid/flow_meter.h>
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/grid.h>
 #include <ifed/fluid/multigrid.h>
-#include <ifed/fluid/flow_meter.h>
 #include <ifed/fluid/pressure_source.h>
 #include <ifed/fluid/windkessel.h>
 
@@ -44,18 +44,21 @@ namespace ifed
     /** Wall time of the parts of the steps, seconds (this rank). */
     struct FluidTimes
     {
-      double convection = 0, helmholtz = 0, poisson = 0, exchange = 0, operator_apply = 0,
-             krylov = 0, step = 0;
-      double circulation = 0; ///< the 0D models (Windkessels, sources) and the flow meters
-      double windkessel_responses = 0; ///< of which the implicit Windkessels' response solves
-
+      double convection = 0, helmholtz = 0, poisson = 0, exchange = 0,
+             operator_apply = 0, krylov = 0, step = 0;
+      double circulation =
+        0; ///< the 0D models (Windkessels, sources) and the flow meters
+      double windkessel_responses =
+        0; ///< of which the implicit Windkessels' response solves
     };
 
     template <int dim>
     class NavierStokes
     {
     public:
-      NavierStokes(const FluidParameters &parameters, MPI_Comm comm, std::ostream &log);
+      NavierStokes(const FluidParameters &parameters,
+                   MPI_Comm               comm,
+                   std::ostream          &log);
 
       /** Grid, multigrid, boundary data and the initial state. */
       void
@@ -71,13 +74,15 @@ namespace ifed
 
       // The pieces of run(), for a time loop that lives outside (a scene, the
       // FSI integrator): the same checks, series and output as run().
-      /** Open the series, refuse a Time step above the CFL limit, write the initial output. */
+      /** Open the series, refuse a Time step above the CFL limit, write the
+       * initial output. */
       void
       start_run(bool write_files = true);
       /** End time or Maximum steps reached. */
       bool
       finished() const;
-      /** The scene's time step (CFL-controlled if so set), cut to end at End time. */
+      /** The scene's time step (CFL-controlled if so set), cut to end at End
+       * time. */
       double
       next_time_step();
       /**
@@ -101,7 +106,8 @@ namespace ifed
       void
       finish_run();
 
-      /** One step of size @p dt without checks; returns the FGMRES iterations it took. */
+      /** One step of size @p dt without checks; returns the FGMRES iterations
+       * it took. */
       unsigned int
       step(double dt);
 
@@ -120,7 +126,8 @@ namespace ifed
       save_state(std::ostream &out) const;
       void
       load_state(std::istream &in);
-      /** A fingerprint of the velocity and pressure of every rank (the same on all ranks). */
+      /** A fingerprint of the velocity and pressure of every rank (the same on
+       * all ranks). */
       std::string
       state_checksum() const;
 
@@ -157,7 +164,8 @@ namespace ifed
        */
       void
       update_windkessels(double dt);
-      /** Sample the pressure over each source's ball and advance its flow to the end of a step of @p dt. */
+      /** Sample the pressure over each source's ball and advance its flow to
+       * the end of a step of @p dt. */
       void
       update_pressure_sources(double dt);
       /** Add the pressure sources' divergence Q w to @p q (cells). */
@@ -168,15 +176,18 @@ namespace ifed
       flux(const std::string &region) const;
       /** The same of the velocity field @p u (with the grid's layout). */
       double
-      flux_of(const std::array<std::vector<double>, 3> &u, const std::string &region) const;
+      flux_of(const std::array<std::vector<double>, 3> &u,
+              const std::string                        &region) const;
       /** p and u at a point (all ranks get the value). */
       std::array<double, 4>
       probe(const std::array<double, 3> &x) const;
-      /** The flow through each of Fluid/Output/Flow meters now (all ranks get the values). */
+      /** The flow through each of Fluid/Output/Flow meters now (all ranks get
+       * the values). */
       std::vector<double>
       meter_flows() const;
 
-      /** The velocity u^n at the start of the last step (its ghosts filled, like state()). */
+      /** The velocity u^n at the start of the last step (its ghosts filled,
+       * like state()). */
       const std::array<std::vector<double>, 3> &
       start_of_step_velocity() const
       {
@@ -203,7 +214,8 @@ namespace ifed
       {
         return position(centring, i, j, k);
       }
-      /** Kinetic energy rho/2 sum |u|^2 h^dim of the current state (J, per metre in 2D). */
+      /** Kinetic energy rho/2 sum |u|^2 h^dim of the current state (J, per
+       * metre in 2D). */
       double
       kinetic_energy() const;
       const Layout &
@@ -233,20 +245,28 @@ namespace ifed
        * removed when the pressure is fixed only up to a constant).
        */
       void
-      errors(double &u_l2, double &u_linf, double &p_l2, double &p_linf, double *u_l1 = nullptr,
+      errors(double &u_l2,
+             double &u_linf,
+             double &p_l2,
+             double &p_linf,
+             double *u_l1 = nullptr,
              double *p_l1 = nullptr) const;
 
       // The seam of a nested grid (NestedGrids): boundary data from another
       // grid, and the state written back.
-      /** Fills @p plane, the values of component @p c on side @p side at @p time (plane order). */
-      using PlaneProvider =
-        std::function<void(double time, unsigned int c, unsigned int side, std::vector<double> &plane)>;
+      /** Fills @p plane, the values of component @p c on side @p side at @p
+       * time (plane order). */
+      using PlaneProvider = std::function<void(double               time,
+                                               unsigned int         c,
+                                               unsigned int         side,
+                                               std::vector<double> &plane)>;
       /**
        * The velocity components c on the wall sides s marked in sides[c][s]
        * from @p provider instead of their expressions (set before setup()).
        */
       void
-      set_boundary_provider(const std::array<std::array<bool, 6>, 3> &sides, PlaneProvider provider);
+      set_boundary_provider(const std::array<std::array<bool, 6>, 3> &sides,
+                            PlaneProvider                             provider);
       /**
        * The positions of the boundary values of component @p c on side
        * @p side in plane order (empty where this rank's box is not on it).
@@ -259,11 +279,15 @@ namespace ifed
        * this rank owns (no communication).
        */
       void
-      add_owned_values(int centring, const std::vector<std::array<double, 3>> &points, double *values) const;
-      /** Whether this rank's box holds the cell around @p q (exactly one rank does; outside: clamped). */
+      add_owned_values(int                                       centring,
+                       const std::vector<std::array<double, 3>> &points,
+                       double                                   *values) const;
+      /** Whether this rank's box holds the cell around @p q (exactly one rank
+       * does; outside: clamped). */
       bool
       owns_point(const std::array<double, 3> &q) const;
-      /** The velocity, whose owned entries a caller may overwrite; then velocity_changed(). */
+      /** The velocity, whose owned entries a caller may overwrite; then
+       * velocity_changed(). */
       std::array<std::vector<double>, 3> &
       velocity_for_update()
       {
@@ -271,12 +295,13 @@ namespace ifed
       }
       /**
        * Refill the velocity's ghosts after velocity_for_update(), with the
-       * boundary values recomputed at the current time if @p new_boundary_values;
-       * max |u| and the divergence of the changed state.
+       * boundary values recomputed at the current time if @p
+       * new_boundary_values; max |u| and the divergence of the changed state.
        */
       void
       velocity_changed(bool new_boundary_values);
-      /** Add @p shift to the pressure (fixed up to a constant, matched to another grid's). */
+      /** Add @p shift to the pressure (fixed up to a constant, matched to
+       * another grid's). */
       void
       shift_pressure(double shift);
 
@@ -289,25 +314,38 @@ namespace ifed
        * periodic directions if @p periodic_images).
        */
       dealii::Point<dim>
-      plane_point(unsigned int c, unsigned int side, int ia, int ib, bool periodic_images = false) const;
+                                         plane_point(unsigned int c,
+                                                     unsigned int side,
+                                                     int          ia,
+                                                     int          ib,
+                                                     bool         periodic_images = false) const;
       std::array<std::array<bool, 6>, 3> provided_sides{};
-      PlaneProvider       plane_provider;
+      PlaneProvider                      plane_provider;
 
       using Planes = std::array<std::vector<double>, 6>;
 
-      /** The (bi/tri)linear interpolation at @p q of @p a, the pressure (@p centring -1) or velocity component. */
+      /** The (bi/tri)linear interpolation at @p q of @p a, the pressure (@p
+       * centring -1) or velocity component. */
       double
-      interpolate_at(const std::vector<double> &a, int centring, const std::array<double, 3> &q) const;
+      interpolate_at(const std::vector<double>   &a,
+                     int                          centring,
+                     const std::array<double, 3> &q) const;
 
       std::unique_ptr<dealii::FunctionParser<dim>>
-      make_function(const std::string &expressions, unsigned int components, const std::string &name) const;
+      make_function(const std::string &expressions,
+                    unsigned int       components,
+                    const std::string &name) const;
       std::array<double, 3>
       position(int centring, int i, int j, int k) const;
       dealii::Point<dim>
       point(int centring, int i, int j, int k) const;
-      /** a = f (component) at the owned points of a (centring)-centred array. */
+      /** a = f (component) at the owned points of a (centring)-centred array.
+       */
       void
-      sample(const dealii::Function<dim> &f, int centring, unsigned int component, std::vector<double> &a) const;
+      sample(const dealii::Function<dim> &f,
+             int                          centring,
+             unsigned int                 component,
+             std::vector<double>         &a) const;
       bool
       is_open(unsigned int side, const std::array<double, 3> &x) const;
       int
@@ -318,15 +356,22 @@ namespace ifed
       void
       pressure_planes(double time, Planes &p) const;
       void
-      fill_velocity_ghosts(std::array<std::vector<double>, 3> &u, const std::array<Planes, 3> *values,
-                           int width = -1);
+      fill_velocity_ghosts(std::array<std::vector<double>, 3> &u,
+                           const std::array<Planes, 3>        *values,
+                           int                                 width = -1);
       void
-      fill_pressure_ghosts(std::vector<double> &p, const Planes *values, int width = -1);
+      fill_pressure_ghosts(std::vector<double> &p,
+                           const Planes        *values,
+                           int                  width = -1);
 
       void
-      convection(const std::array<std::vector<double>, 3> &u, std::array<std::vector<double>, 3> &n);
+      convection(const std::array<std::vector<double>, 3> &u,
+                 std::array<std::vector<double>, 3>       &n);
       void
-      laplacian_add(const std::vector<double> &u, int c, double factor, std::vector<double> &y) const;
+      laplacian_add(const std::vector<double> &u,
+                    int                        c,
+                    double                     factor,
+                    std::vector<double>       &y) const;
       void
       apply_stokes(StokesVector &v, StokesVector &y, bool homogeneous);
       void
@@ -344,7 +389,10 @@ namespace ifed
        * One pass for a step of modified Gram-Schmidt and the next product.
        */
       double
-      add_and_local_dot(StokesVector &y, double a, const StokesVector &x, const StokesVector &z) const;
+      add_and_local_dot(StokesVector       &y,
+                        double              a,
+                        const StokesVector &x,
+                        const StokesVector &z) const;
       /** y = a x on the owned entries. */
       void
       scale_owned(StokesVector &y, double a, const StokesVector &x) const;
@@ -380,7 +428,9 @@ namespace ifed
       write_vtu(unsigned int number) const;
       /** The cell fields (u, p, vorticity, divergence) of one step. */
       void
-      cell_fields(std::vector<double> &u, std::vector<double> &p, std::vector<double> &vorticity,
+      cell_fields(std::vector<double> &u,
+                  std::vector<double> &p,
+                  std::vector<double> &vorticity,
                   std::vector<double> &divergence) const;
       void
       write_hdf5(unsigned int number) const;
@@ -394,21 +444,25 @@ namespace ifed
       double                h;
       double                dt = 0, dt_old = 0, t = 0, continuity_scale = 1;
       unsigned int          n_steps = 0;
-      // the last step, for its series row: size, FGMRES iterations, CFL, relative divergence
-      double                last_dt = 0, last_cfl = 0, last_div = 0;
-      unsigned int          last_its = 0;
-      bool                  have_history = false;
+      // the last step, for its series row: size, FGMRES iterations, CFL,
+      // relative divergence
+      double       last_dt = 0, last_cfl = 0, last_div = 0;
+      unsigned int last_its     = 0;
+      bool         have_history = false;
       // the state of a run (start_run() ... finish_run())
-      bool                  write_files = false, writer = false; ///< writer: rank 0 writes files
-      // the progress line on a terminal: shown at all, wall time of the start and the last refresh, width
-      bool                  progress = false;
-      double                progress_start = 0, progress_last = 0, progress_t0 = 0;
-      std::size_t           progress_width = 0;
-      /** Refresh the progress line (at most twice a second); @p done: clear it. */
+      bool write_files = false, writer = false; ///< writer: rank 0 writes files
+      // the progress line on a terminal: shown at all, wall time of the start
+      // and the last refresh, width
+      bool        progress       = false;
+      double      progress_start = 0, progress_last = 0, progress_t0 = 0;
+      std::size_t progress_width = 0;
+      /** Refresh the progress line (at most twice a second); @p done: clear it.
+       */
       void
-      show_progress(bool done);
-      unsigned int          vtu_count = 0;
-      double                eps = 0, umax = 0; ///< end-time tolerance; max |u| of the current state
+                   show_progress(bool done);
+      unsigned int vtu_count = 0;
+      double       eps       = 0,
+             umax = 0; ///< end-time tolerance; max |u| of the current state
 
       std::array<std::unique_ptr<Multigrid>, 3> helmholtz;
       std::unique_ptr<Multigrid>                poisson;
@@ -417,42 +471,50 @@ namespace ifed
       bool                                      pressure_singular = false;
 
       StokesVector                       x, F, work, scratch;
-      std::array<std::vector<double>, 3> u_n, n_now, n_old, explicit_part, force, scene_force;
-      std::vector<double>                source, scene_source;
-      std::vector<StokesVector>          V, Z;
-      std::vector<double>                tmp_p, phi;
-      std::vector<double>                p_old; // the pressure at the start of the last step
+      std::array<std::vector<double>, 3> u_n, n_now, n_old, explicit_part,
+        force, scene_force;
+      std::vector<double>       source, scene_source;
+      std::vector<StokesVector> V, Z;
+      std::vector<double>       tmp_p, phi;
+      std::vector<double> p_old; // the pressure at the start of the last step
 
       std::array<Planes, 3> bv_old, bv_new;
       double                bv_old_time = -1, bv_new_time = -1;
       Planes                p_planes;
       std::vector<double>   region_pressure;
       std::vector<bool>     region_overridden;
-      std::vector<std::unique_ptr<dealii::FunctionParser<dim>>> region_functions;
-      // the Windkessels of Fluid/Boundary/Windkessels: model, open region index, last outflow (m^3/s)
+      std::vector<std::unique_ptr<dealii::FunctionParser<dim>>>
+        region_functions;
+      // the Windkessels of Fluid/Boundary/Windkessels: model, open region
+      // index, last outflow (m^3/s)
       std::vector<Windkessel>   windkessels;
       std::vector<unsigned int> windkessel_region;
       std::vector<double>       windkessel_flow;
-      std::vector<StokesVector>        windkessel_response;  ///< per Windkessel (implicit coupling)
-      std::vector<std::vector<double>> windkessel_outflow;   ///< [v][w]: outflow at v per unit pressure at w
-      double                           windkessel_response_dt = 0;
+      std::vector<StokesVector>
+        windkessel_response; ///< per Windkessel (implicit coupling)
+      std::vector<std::vector<double>>
+        windkessel_outflow; ///< [v][w]: outflow at v per unit pressure at w
+      double windkessel_response_dt = 0;
       // the pressure-driven sources of Fluid/Pressure sources: model, owned
       // cells of their ball with the normalised weight (sum w h^dim = 1), the
       // last sampled pressure (Pa)
-      std::vector<PressureSource>                                source_models;
-      std::vector<std::vector<std::pair<std::size_t, double>>>   source_cells;
-      std::vector<double>                                        source_pressure;
-      std::vector<FlowMeter>                                     meters; ///< Fluid/Output/Flow meters
-      std::array<std::unique_ptr<dealii::FunctionParser<dim>>, 6> wall_functions;
-      std::unique_ptr<dealii::FunctionParser<dim>> force_function, source_function;
-      std::map<std::string, double>               constants;
+      std::vector<PressureSource>                              source_models;
+      std::vector<std::vector<std::pair<std::size_t, double>>> source_cells;
+      std::vector<double>                                      source_pressure;
+      std::vector<FlowMeter> meters; ///< Fluid/Output/Flow meters
+      std::array<std::unique_ptr<dealii::FunctionParser<dim>>, 6>
+                                                   wall_functions;
+      std::unique_ptr<dealii::FunctionParser<dim>> force_function,
+        source_function;
+      std::map<std::string, double> constants;
 
       // statistics
       unsigned int krylov_total = 0, krylov_max = 0, solves = 0;
-      double       steady_seconds = 0;
-      double       max_rel_divergence = 0, max_cfl_seen = 0, max_net_flux = 0, max_gross_flux = 0;
-      std::array<double, 2> profile_errors{{-1, -1}};
-      CsvSeries    series;
+      double       steady_seconds     = 0;
+      double       max_rel_divergence = 0, max_cfl_seen = 0, max_net_flux = 0,
+             max_gross_flux = 0;
+      std::array<double, 2>                       profile_errors{{-1, -1}};
+      CsvSeries                                   series;
       std::vector<std::pair<double, std::string>> pvd_entries;
     };
   } // namespace fluid

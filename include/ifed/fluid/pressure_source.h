@@ -22,8 +22,13 @@ namespace ifed
     class PressureSource
     {
     public:
-      PressureSource(const std::string &name, const std::array<double, 3> &centre, double radius, double R, double L,
-                     double p_source, double Q0);
+      PressureSource(const std::string           &name,
+                     const std::array<double, 3> &centre,
+                     double                       radius,
+                     double                       R,
+                     double                       L,
+                     double                       p_source,
+                     double                       Q0);
 
       /**
        * Q at the end of a step of @p dt from the pressure @p p_sampled by

@@ -19,14 +19,18 @@ namespace ifed
     class Windkessel
     {
     public:
-      Windkessel(const std::string &region, double R_c, double R_p, double C, double p0);
+      Windkessel(const std::string &region,
+                 double             R_c,
+                 double             R_p,
+                 double             C,
+                 double             p0);
 
       /**
        * Advance p over @p dt with Q varying linearly from @p Q_old to
        * @p Q_new over the step: the exact solution for such a Q,
-       *   p(dt) = R_p Q_new + (p - R_p Q_old) a + R_p (Q_new - Q_old) (a - 1) tau / dt,
-       * a = exp(-dt / tau), tau = R_p C (no stability limit on dt; second
-       * order in dt for a smooth Q).
+       *   p(dt) = R_p Q_new + (p - R_p Q_old) a + R_p (Q_new - Q_old) (a - 1)
+       * tau / dt, a = exp(-dt / tau), tau = R_p C (no stability limit on dt;
+       * second order in dt for a smooth Q).
        */
       void
       advance(double dt, double Q_old, double Q_new);
@@ -53,7 +57,8 @@ namespace ifed
         p = p_restored;
       }
 
-      /** The pressure of the region when the outflow is @p Q: p + R_c Q (Pa). */
+      /** The pressure of the region when the outflow is @p Q: p + R_c Q (Pa).
+       */
       double
       boundary_pressure(double Q) const
       {

@@ -2,10 +2,10 @@
 #ifndef ifed_scene_application_h
 #define ifed_scene_application_h
 
-#include <mpi.h>
-
 #include <string>
 #include <vector>
+
+#include <mpi.h>
 
 namespace ifed
 {

@@ -4,22 +4,24 @@
 
 #include <ifed/scene/component.h>
 
-#include <mpi.h>
-
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <mpi.h>
 
 namespace ifed
 {
   /** What a checkpoint says of itself (checkpoint/checkpoint.info). */
   struct CheckpointInfo
   {
-    unsigned long long step          = 0; ///< the scene's steps (rounds of advances) done
-    unsigned int       ranks         = 0;
-    std::uint64_t      fingerprint   = 0; ///< of the scene's parameters
-    std::string        scene_directory;   ///< where the scene's relative file names point
+    unsigned long long step =
+      0; ///< the scene's steps (rounds of advances) done
+    unsigned int  ranks       = 0;
+    std::uint64_t fingerprint = 0; ///< of the scene's parameters
+    std::string
+      scene_directory; ///< where the scene's relative file names point
   };
 
   /**
@@ -31,12 +33,13 @@ namespace ifed
    * rank's file in bytes.
    */
   std::size_t
-  write_checkpoint(const std::string                             &output_directory,
+  write_checkpoint(const std::string &output_directory,
                    const std::vector<std::unique_ptr<Component>> &components,
                    const CheckpointInfo                          &info,
                    MPI_Comm                                       comm);
 
-  /** The info of the checkpoint in @p output_directory (throws InputError naming what is wrong). */
+  /** The info of the checkpoint in @p output_directory (throws InputError
+   * naming what is wrong). */
   CheckpointInfo
   read_checkpoint_info(const std::string &output_directory);
 
@@ -46,7 +49,7 @@ namespace ifed
    * checksum. Collective.
    */
   void
-  read_checkpoint(const std::string                             &output_directory,
+  read_checkpoint(const std::string &output_directory,
                   const std::vector<std::unique_ptr<Component>> &components,
                   const CheckpointInfo                          &expected,
                   MPI_Comm                                       comm);

@@ -8,13 +8,13 @@
 
 #include <ifed/base/summary.h>
 
-#include <mpi.h>
-
 #include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <mpi.h>
 
 namespace ifed
 {
@@ -22,9 +22,9 @@ namespace ifed
   struct SceneContext
   {
     MPI_Comm                    comm;
-    dealii::ConditionalOStream *log;             ///< rank 0 only
-    std::string                 output_directory; ///< the scene's Output directory
-    std::string                 input_directory;  ///< the .prm file's folder
+    dealii::ConditionalOStream *log; ///< rank 0 only
+    std::string output_directory;    ///< the scene's Output directory
+    std::string input_directory;     ///< the .prm file's folder
   };
 
   /**
@@ -44,12 +44,14 @@ namespace ifed
     setup() = 0;
     virtual bool
     finished() const = 0;
-    /** One step of the component (a time step; the whole solve of a quasi-static one). */
+    /** One step of the component (a time step; the whole solve of a
+     * quasi-static one). */
     virtual void
     advance() = 0;
     virtual void
     finish()
-    {}
+    {
+    }
     virtual void
     fill_summary(Summary &summary) const = 0;
     /**
@@ -63,7 +65,8 @@ namespace ifed
       return "";
     }
 
-    /** Whether save() and load() work (a scene with checkpoints needs every component to). */
+    /** Whether save() and load() work (a scene with checkpoints needs every
+     * component to). */
     virtual bool
     can_checkpoint() const
     {
@@ -72,11 +75,14 @@ namespace ifed
     /** This rank's state after an advance(), in raw bytes. */
     virtual void
     save(std::ostream &) const
-    {}
-    /** Restore the state of save() after setup(): the advances that follow repeat the original run's. */
+    {
+    }
+    /** Restore the state of save() after setup(): the advances that follow
+     * repeat the original run's. */
     virtual void
     load(std::istream &)
-    {}
+    {
+    }
   };
 
   /** A registered kind of component. */
@@ -84,10 +90,16 @@ namespace ifed
   {
     std::string name;
     std::string description;
-    /** Declare the component's subsection (material ids: see StructureParameters). */
-    std::function<void(dealii::ParameterHandler &, const std::vector<unsigned int> &)> declare;
-    /** Parse its subsection (throws InputError naming the parameter) and construct it. */
-    std::function<std::unique_ptr<Component>(dealii::ParameterHandler &, const SceneContext &)> create;
+    /** Declare the component's subsection (material ids: see
+     * StructureParameters). */
+    std::function<void(dealii::ParameterHandler &,
+                       const std::vector<unsigned int> &)>
+      declare;
+    /** Parse its subsection (throws InputError naming the parameter) and
+     * construct it. */
+    std::function<std::unique_ptr<Component>(dealii::ParameterHandler &,
+                                             const SceneContext &)>
+      create;
   };
 
   /** The registered kinds, in the order a scene builds and advances them. */
@@ -101,7 +113,8 @@ namespace ifed
   void
   check_component_combination(const std::vector<std::string> &names);
 
-  /** The kinds a scene constructs for the names it gives (the coupling builds structure and fluid itself). */
+  /** The kinds a scene constructs for the names it gives (the coupling builds
+   * structure and fluid itself). */
   std::vector<std::string>
   components_to_build(const std::vector<std::string> &names);
 } // namespace ifed

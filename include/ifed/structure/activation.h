@@ -15,12 +15,12 @@ namespace ifed
      * with tau = (t mod T) - t_delay:
      *   0                                        tau < 0
      *   1/2 - 1/2 cos(pi tau / t_peak)           0 <= tau < t_peak
-     *   1                                        t_peak <= tau <= t_peak + t_plateau
-     *   1/2 + 1/2 cos(pi (tau - t_peak - t_plateau) / t_drop)   for the next t_drop
-     *   0                                        afterwards.
-     * The fibre active strain is gamma_f(t) = -gamma_max g(t): the paper prints
-     * F_A = I + gamma_f e_f (x) e_f with gamma_f = +0.3, which would lengthen
-     * the fibres; contraction (fibres shorten) needs the minus sign.
+     *   1                                        t_peak <= tau <= t_peak +
+     * t_plateau 1/2 + 1/2 cos(pi (tau - t_peak - t_plateau) / t_drop)   for the
+     * next t_drop 0                                        afterwards. The
+     * fibre active strain is gamma_f(t) = -gamma_max g(t): the paper prints F_A
+     * = I + gamma_f e_f (x) e_f with gamma_f = +0.3, which would lengthen the
+     * fibres; contraction (fibres shorten) needs the minus sign.
      */
     struct ActivationWaveform
     {

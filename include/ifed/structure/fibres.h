@@ -6,7 +6,6 @@
 #include <deal.II/base/quadrature.h>
 
 #include <deal.II/dofs/dof_handler.h>
-
 #include <deal.II/fe/mapping.h>
 
 #include <ifed/structure/material.h>

@@ -2,11 +2,11 @@
 #ifndef ifed_structure_force_h
 #define ifed_structure_force_h
 
-#include <deal.II/fe/fe_values.h>
-
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
+
+#include <deal.II/fe/fe_values.h>
 
 #include <ifed/base/collective_error.h>
 #include <ifed/structure/part.h>
@@ -70,9 +70,12 @@ namespace ifed
     public:
       virtual ~ForceContribution() = default;
 
-      /** Add this cell's terms to @p b and, if @p K is not null, -db/du to @p K. */
+      /** Add this cell's terms to @p b and, if @p K is not null, -db/du to @p
+       * K. */
       virtual void
-      add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K) = 0;
+      add_cell(const CellState<dim> &state,
+               Vector<double>       &b,
+               FullMatrix<double>   *K) = 0;
     };
 
     /**
@@ -95,23 +98,38 @@ namespace ifed
      */
     template <int dim>
     void
-    mesh_stress(const Material &mat, const Tensor<2, dim> &F, const Tensor<2, dim> *G, const FibreFrame &frame,
-                double gamma_f, double Ta, Tensor<2, 3> &P, Tensor<4, 3> *A, bool in_plane_only = false);
+    mesh_stress(const Material       &mat,
+                const Tensor<2, dim> &F,
+                const Tensor<2, dim> *G,
+                const FibreFrame     &frame,
+                double                gamma_f,
+                double                Ta,
+                Tensor<2, 3>         &P,
+                Tensor<4, 3>         *A,
+                bool                  in_plane_only = false);
 
-    /** grad u at quadrature point @p q of @p fev from the cell's DoF values @p u (@p comp: their components). */
+    /** grad u at quadrature point @p q of @p fev from the cell's DoF values @p
+     * u (@p comp: their components). */
     template <int dim>
     Tensor<2, dim>
-    cell_gradient(const FEValues<dim> &fev, const std::vector<unsigned int> &comp, const Vector<double> &u,
-                  unsigned int q);
+    cell_gradient(const FEValues<dim>             &fev,
+                  const std::vector<unsigned int> &comp,
+                  const Vector<double>            &u,
+                  unsigned int                     q);
 
     template <int dim>
     class ElasticForce : public ForceContribution<dim>
     {
     public:
-      ElasticForce(const Part<dim> &part, double active_tension, bool mean_dilatation, bool isochoric_only);
+      ElasticForce(const Part<dim> &part,
+                   double           active_tension,
+                   bool             mean_dilatation,
+                   bool             isochoric_only);
 
       void
-      add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K) override;
+      add_cell(const CellState<dim> &state,
+               Vector<double>       &b,
+               FullMatrix<double>   *K) override;
 
       /**
        * The tangent moduli dP/dF at the quadrature points of the last cell
@@ -162,10 +180,13 @@ namespace ifed
     class FollowerPressure : public ForceContribution<dim>
     {
     public:
-      FollowerPressure(const Part<dim> &part, const std::map<unsigned int, double> &pressure);
+      FollowerPressure(const Part<dim>                      &part,
+                       const std::map<unsigned int, double> &pressure);
 
       void
-      add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K) override;
+      add_cell(const CellState<dim> &state,
+               Vector<double>       &b,
+               FullMatrix<double>   *K) override;
 
     private:
       const Part<dim>                     &part;
@@ -181,10 +202,13 @@ namespace ifed
     class NormalSprings : public ForceContribution<dim>
     {
     public:
-      NormalSprings(const Part<dim> &part, const std::map<unsigned int, double> &stiffness);
+      NormalSprings(const Part<dim>                      &part,
+                    const std::map<unsigned int, double> &stiffness);
 
       void
-      add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K) override;
+      add_cell(const CellState<dim> &state,
+               Vector<double>       &b,
+               FullMatrix<double>   *K) override;
 
     private:
       const Part<dim>                     &part;
@@ -202,10 +226,14 @@ namespace ifed
     class Tether : public ForceContribution<dim>
     {
     public:
-      Tether(const Part<dim> &part, const std::map<unsigned int, double> &kappa, const Tensor<1, dim> &offset);
+      Tether(const Part<dim>                      &part,
+             const std::map<unsigned int, double> &kappa,
+             const Tensor<1, dim>                 &offset);
 
       void
-      add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K) override;
+      add_cell(const CellState<dim> &state,
+               Vector<double>       &b,
+               FullMatrix<double>   *K) override;
 
     private:
       const Part<dim>                     &part;
@@ -223,10 +251,13 @@ namespace ifed
     class BodyDamping : public ForceContribution<dim>
     {
     public:
-      BodyDamping(const Part<dim> &part, const std::map<unsigned int, double> &eta);
+      BodyDamping(const Part<dim>                      &part,
+                  const std::map<unsigned int, double> &eta);
 
       void
-      add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K) override;
+      add_cell(const CellState<dim> &state,
+               Vector<double>       &b,
+               FullMatrix<double>   *K) override;
 
     private:
       const Part<dim>                     &part;
@@ -263,21 +294,27 @@ namespace ifed
                     double                               load,
                     TrilinosWrappers::MPI::Vector       &b);
 
-      /** Add every contribution's terms on one cell (for the Newton driver's own assembly). */
+      /** Add every contribution's terms on one cell (for the Newton driver's
+       * own assembly). */
       void
-      add_cell(const CellState<dim> &state, Vector<double> &b, FullMatrix<double> *K)
+      add_cell(const CellState<dim> &state,
+               Vector<double>       &b,
+               FullMatrix<double>   *K)
       {
         for (auto &c : contributions)
           c->add_cell(state, b, K);
       }
 
     private:
-      /** Whether @p v has the layout of the part's reference positions (a local check). */
+      /** Whether @p v has the layout of the part's reference positions (a local
+       * check). */
       static bool
-      has_part_layout(const Part<dim> &part, const TrilinosWrappers::MPI::Vector &v);
+      has_part_layout(const Part<dim>                     &part,
+                      const TrilinosWrappers::MPI::Vector &v);
 
       std::vector<std::unique_ptr<ForceContribution<dim>>> contributions;
-      /** The cells' loads summed on the part's ghosted layout (Part::local), then exported to the owners. */
+      /** The cells' loads summed on the part's ghosted layout (Part::local),
+       * then exported to the owners. */
       std::unique_ptr<Epetra_Vector> sums;
     };
 

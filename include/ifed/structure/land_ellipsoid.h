@@ -48,7 +48,8 @@ namespace ifed
         const double rho2 = X[0] * X[0] + X[1] * X[1];
         if (std::abs(X[2] - base_z) < 1e-9 * c)
           {
-            const double s = a * std::sqrt(1 - X[2] * X[2] / (c * c)) / std::sqrt(rho2);
+            const double s =
+              a * std::sqrt(1 - X[2] * X[2] / (c * c)) / std::sqrt(rho2);
             X[0] *= s;
             X[1] *= s;
           }

@@ -40,8 +40,10 @@ namespace ifed
       augustin,        ///< transversely isotropic HO with dispersion (atria)
       hgo_murdock,     ///< two fibre families at +-theta_f (valves)
       chordae,         ///< a/2 (I1bar-3) + a_f/3 (I4f* - 1)^3
-      linear_fibres,   ///< a/2 (I1 - 3) + a_f/2 (I4f - 1), unmodified: P = a F + a_f F f (x) f
-      st_venant_kirchhoff ///< a tr(E^2) + lambda/2 (tr E)^2, E = (C - I)/2: S = lambda tr(E) I + 2 a E
+      linear_fibres, ///< a/2 (I1 - 3) + a_f/2 (I4f - 1), unmodified: P = a F +
+                     ///< a_f F f (x) f
+      st_venant_kirchhoff ///< a tr(E^2) + lambda/2 (tr E)^2, E = (C - I)/2: S =
+                          ///< lambda tr(E) I + 2 a E
     };
 
     /**
@@ -50,7 +52,7 @@ namespace ifed
      */
     struct MaterialParameters
     {
-      Law         law = Law::neo_hookean;
+      Law         law      = Law::neo_hookean;
       std::string law_name = "neo_hookean";
       std::string preset   = "none";
       double      a        = 0;
@@ -65,11 +67,12 @@ namespace ifed
       double      a_fs     = 0;
       double      b_fs     = 0;
       double      b_t      = 0; ///< Guccione transverse exponent
-      double      lambda   = 0; ///< Lame's first constant (st_venant_kirchhoff), Pa
-      double      beta     = 4.0e7; ///< volumetric modulus of U(J), Pa
-      bool        tension_only = true;
-      double      prestrain_gamma_f = 0; ///< constant active-strain-like fibre stretch - 1
-      std::string activation = "none";  ///< none | ventricles | atria
+      double lambda = 0; ///< Lame's first constant (st_venant_kirchhoff), Pa
+      double beta   = 4.0e7; ///< volumetric modulus of U(J), Pa
+      bool   tension_only = true;
+      double prestrain_gamma_f =
+        0; ///< constant active-strain-like fibre stretch - 1
+      std::string activation = "none"; ///< none | ventricles | atria
 
       /** Small-strain shear modulus of the isotropic part (Pa). */
       double
@@ -148,7 +151,8 @@ namespace ifed
                          Tensor<4, 3>       &A) const;
 
     private:
-      /** The closed-form P of st_venant_kirchhoff and neo_hookean without active strain or stress. */
+      /** The closed-form P of st_venant_kirchhoff and neo_hookean without
+       * active strain or stress. */
       Tensor<2, 3>
       closed_form_stress(const Tensor<2, 3> &F, bool in_plane_only) const;
 

@@ -7,14 +7,12 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature.h>
 
+#include <deal.II/lac/trilinos_vector.h>
+
 #include <deal.II/distributed/fully_distributed_tria.h>
-
 #include <deal.II/dofs/dof_handler.h>
-
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping.h>
-
-#include <deal.II/lac/trilinos_vector.h>
 
 #include <ifed/structure/fibres.h>
 #include <ifed/structure/material.h>
@@ -74,7 +72,8 @@ namespace ifed
         return current_time;
       }
 
-      /** Active fibre strain gamma_f of material @p id at the part's time (prestrain included). */
+      /** Active fibre strain gamma_f of material @p id at the part's time
+       * (prestrain included). */
       double
       active_fibre_strain(unsigned int material_id) const
       {
@@ -90,9 +89,11 @@ namespace ifed
 
       /** Fibre frames at the quadrature points of a locally owned cell. */
       const std::vector<FibreFrame> &
-      fibre_frames(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+      fibre_frames(
+        const typename DoFHandler<dim>::active_cell_iterator &cell) const
       {
-        return dim == 3 ? fibres.at(cell->active_cell_index()) : frames[cell->active_cell_index()];
+        return dim == 3 ? fibres.at(cell->active_cell_index())
+                        : frames[cell->active_cell_index()];
       }
 
       /**
@@ -101,19 +102,23 @@ namespace ifed
        * stress-free reference.
        */
       const std::vector<Tensor<2, dim>> &
-      reference_gradients(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+      reference_gradients(
+        const typename DoFHandler<dim>::active_cell_iterator &cell) const
       {
         static const std::vector<Tensor<2, dim>> none;
         return gradients.empty() ? none : gradients[cell->active_cell_index()];
       }
 
-      /** G at mesh points @p X (m) of Structure/Mesh/Reference gradient; empty when there is none. */
+      /** G at mesh points @p X (m) of Structure/Mesh/Reference gradient; empty
+       * when there is none. */
       std::vector<Tensor<2, dim>>
       reference_gradients_at(const std::vector<Point<dim>> &X) const;
 
-      /** The mean fibre direction of a locally owned cell, normalised (for output). */
+      /** The mean fibre direction of a locally owned cell, normalised (for
+       * output). */
       Tensor<1, 3>
-      mean_fibre_direction(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+      mean_fibre_direction(
+        const typename DoFHandler<dim>::active_cell_iterator &cell) const
       {
         Tensor<1, 3> f;
         for (const auto &frame : fibre_frames(cell))
@@ -121,7 +126,8 @@ namespace ifed
         return f.norm() > 0 ? f / f.norm() : f;
       }
 
-      /** The deformed measure of the part (area in 2D, volume in 3D), its centroid and the smallest det F. */
+      /** The deformed measure of the part (area in 2D, volume in 3D), its
+       * centroid and the smallest det F. */
       struct DeformedMeasure
       {
         double     measure = 0;
@@ -129,7 +135,8 @@ namespace ifed
         double     min_J = 0;
       };
 
-      /** DeformedMeasure at the ghosted displacement @p u, by quadrature() (collective). */
+      /** DeformedMeasure at the ghosted displacement @p u, by quadrature()
+       * (collective). */
       DeformedMeasure
       deformed_measure(const TrilinosWrappers::MPI::Vector &u) const;
 
@@ -174,9 +181,11 @@ namespace ifed
        * Owned entries.
        */
       TrilinosWrappers::MPI::Vector lumped_mass;
-      /** The component of each local shape function (fe->system_to_component_index). */
+      /** The component of each local shape function
+       * (fe->system_to_component_index). */
       std::vector<unsigned int> component;
-      /** The fibre field of a 3D part (every rule); a 2D part has constant frames. */
+      /** The fibre field of a 3D part (every rule); a 2D part has constant
+       * frames. */
       FibreField fibres;
 
       /**
@@ -202,17 +211,22 @@ namespace ifed
       void
       assemble_cell_sums(
         const Quadrature<dim> &rule,
-        const std::function<void(const typename DoFHandler<dim>::active_cell_iterator &,
-                                 const FEValues<dim, dim> &,
-                                 Vector<double> &)>                                   &cell_term,
-        TrilinosWrappers::MPI::Vector                                                &v) const;
+        const std::function<
+          void(const typename DoFHandler<dim>::active_cell_iterator &,
+               const FEValues<dim, dim> &,
+               Vector<double> &)>     &cell_term,
+        TrilinosWrappers::MPI::Vector &v) const;
 
-      /** @p ghosted = @p owned with the ghost entries from their owners (one import plan for all vectors). */
+      /** @p ghosted = @p owned with the ghost entries from their owners (one
+       * import plan for all vectors). */
       void
-      import_ghosts(const TrilinosWrappers::MPI::Vector &owned, TrilinosWrappers::MPI::Vector &ghosted) const;
-      /** @p owned = the sums over the ranks of @p ghosted_sums (on the ghosted layout), entry by entry. */
+      import_ghosts(const TrilinosWrappers::MPI::Vector &owned,
+                    TrilinosWrappers::MPI::Vector       &ghosted) const;
+      /** @p owned = the sums over the ranks of @p ghosted_sums (on the ghosted
+       * layout), entry by entry. */
       void
-      export_sums(const Epetra_Vector &ghosted_sums, TrilinosWrappers::MPI::Vector &owned) const;
+      export_sums(const Epetra_Vector           &ghosted_sums,
+                  TrilinosWrappers::MPI::Vector &owned) const;
 
     private:
       void
@@ -226,16 +240,18 @@ namespace ifed
       void
       setup_local_indices();
 
-      std::unique_ptr<Quadrature<dim>>       cell_quadrature;
-      std::unique_ptr<Quadrature<dim - 1>>   boundary_quadrature;
-      std::map<unsigned int, Material>       materials, isochoric_materials;
-      std::map<unsigned int, double>         gamma_f;
-      std::vector<std::vector<FibreFrame>>   frames;
-      std::vector<std::vector<Tensor<2, dim>>> gradients; ///< by active cell (owned cells filled)
-      std::unique_ptr<FunctionParser<dim>>      gradient_function; ///< G(X / length unit), row by row
-      double                                 current_time = 0;
-      std::unique_ptr<Epetra_Import>         owned_to_ghosted;
-      std::unique_ptr<Epetra_Export>         ghosted_to_owned;
+      std::unique_ptr<Quadrature<dim>>     cell_quadrature;
+      std::unique_ptr<Quadrature<dim - 1>> boundary_quadrature;
+      std::map<unsigned int, Material>     materials, isochoric_materials;
+      std::map<unsigned int, double>       gamma_f;
+      std::vector<std::vector<FibreFrame>> frames;
+      std::vector<std::vector<Tensor<2, dim>>>
+        gradients; ///< by active cell (owned cells filled)
+      std::unique_ptr<FunctionParser<dim>>
+             gradient_function; ///< G(X / length unit), row by row
+      double current_time = 0;
+      std::unique_ptr<Epetra_Import> owned_to_ghosted;
+      std::unique_ptr<Epetra_Export> ghosted_to_owned;
     };
   } // namespace structure
 } // namespace ifed

@@ -4,6 +4,7 @@
 #define ifed_structure_part_output_h
 
 #include <deal.II/lac/trilinos_vector.h>
+
 #include <deal.II/numerics/data_out.h>
 
 #include <ifed/structure/part.h>
@@ -33,10 +34,11 @@ namespace ifed
     public:
       PartOutput(const Part<dim> &part, const std::string &directory);
 
-      /** A nodal field of the part's displacement space (ghosted), written as a vector. */
+      /** A nodal field of the part's displacement space (ghosted), written as a
+       * vector. */
       struct NodalField
       {
-        std::string                                 name;
+        std::string                                  name;
         const dealii::TrilinosWrappers::MPI::Vector *values;
       };
 
@@ -47,24 +49,29 @@ namespace ifed
        * data of other DoF handlers before the patches are built.
        */
       void
-      write(const dealii::TrilinosWrappers::MPI::Vector &u,
-            double                                       time,
-            unsigned int                                 index,
-            bool                                         deformed,
-            double                                       load,
-            double                                       active_tension,
-            const std::vector<NodalField>               &fields = {},
-            const std::function<void(dealii::DataOut<dim> &)> &extra = {});
+      write(const dealii::TrilinosWrappers::MPI::Vector       &u,
+            double                                             time,
+            unsigned int                                       index,
+            bool                                               deformed,
+            double                                             load,
+            double                                             active_tension,
+            const std::vector<NodalField>                     &fields = {},
+            const std::function<void(dealii::DataOut<dim> &)> &extra  = {});
 
-      /** Per active cell (the owned ones filled): the mean J and the mean Cauchy stress. */
+      /** Per active cell (the owned ones filled): the mean J and the mean
+       * Cauchy stress. */
       struct CellFields
       {
-        dealii::Vector<double>              J;
-        std::array<dealii::Vector<double>, 6> stress; ///< xx, yy, zz, xy, xz, yz
+        dealii::Vector<double> J;
+        std::array<dealii::Vector<double>, 6>
+          stress; ///< xx, yy, zz, xy, xz, yz
       };
-      /** The cell fields write() adds, at the ghosted displacement @p u (arguments as there). */
+      /** The cell fields write() adds, at the ghosted displacement @p u
+       * (arguments as there). */
       CellFields
-      cell_fields(const dealii::TrilinosWrappers::MPI::Vector &u, double load, double active_tension) const;
+      cell_fields(const dealii::TrilinosWrappers::MPI::Vector &u,
+                  double                                       load,
+                  double active_tension) const;
 
       /** The (time, file) of every file written (kept in checkpoints). */
       std::vector<std::pair<double, std::string>> records;

@@ -34,7 +34,8 @@ namespace ifed
         return n_probes;
       }
 
-      /** The displacement u(X) of every probe (m), on every rank; @p u ghosted. Collective. */
+      /** The displacement u(X) of every probe (m), on every rank; @p u ghosted.
+       * Collective. */
       std::vector<Tensor<1, dim>>
       displacements(const TrilinosWrappers::MPI::Vector &u) const;
 
@@ -47,10 +48,11 @@ namespace ifed
 
     private:
       struct Located;
-      const Part<dim>                      &part;
-      const unsigned int                    n_probes;
-      std::vector<std::unique_ptr<Located>> here; ///< the probes this rank evaluates
-      std::vector<Point<dim>>               reference;
+      const Part<dim>   &part;
+      const unsigned int n_probes;
+      std::vector<std::unique_ptr<Located>>
+                              here; ///< the probes this rank evaluates
+      std::vector<Point<dim>> reference;
     };
   } // namespace structure
 } // namespace ifed

@@ -6,17 +6,15 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
 
-#include <deal.II/distributed/fully_distributed_tria.h>
-
-#include <deal.II/dofs/dof_handler.h>
-
-#include <deal.II/fe/fe_system.h>
-#include <deal.II/fe/fe_values.h>
-#include <deal.II/fe/mapping.h>
-
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
+
+#include <deal.II/distributed/fully_distributed_tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping.h>
 
 #include <ifed/base/summary.h>
 #include <ifed/structure/force.h>
@@ -39,9 +37,9 @@ namespace ifed
     /** Results of one recorded load level. */
     struct LoadLevelResult
     {
-      double              load;
-      double              cavity_volume;   ///< m^3, NaN without a cavity
-      double              cavity_pressure; ///< Pa on the cavity surface, NaN without one
+      double load;
+      double cavity_volume;   ///< m^3, NaN without a cavity
+      double cavity_pressure; ///< Pa on the cavity surface, NaN without one
       std::vector<Point<3>> probe_positions; ///< deformed, m
     };
 
@@ -131,12 +129,11 @@ namespace ifed
 
       /** The cell of the pressure DoFHandler that is @p cell. */
       typename DoFHandler<dim>::active_cell_iterator
-      pressure_cell(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+      pressure_cell(
+        const typename DoFHandler<dim>::active_cell_iterator &cell) const
       {
-        return typename DoFHandler<dim>::active_cell_iterator(&part.tria,
-                                                   cell->level(),
-                                                   cell->index(),
-                                                   &pressure_dof_handler);
+        return typename DoFHandler<dim>::active_cell_iterator(
+          &part.tria, cell->level(), cell->index(), &pressure_dof_handler);
       }
       void
       setup_system();
@@ -159,14 +156,15 @@ namespace ifed
        * Schur model @p S for AMG), added to the cell's @p r, @p K.
        */
       void
-      add_mixed_terms(const typename DoFHandler<dim>::active_cell_iterator &cell,
-                      const Vector<double>                     &u_local,
-                      const std::vector<double>                &p_local,
-                      bool                                      with_matrix,
-                      bool                                      amg_blocks,
-                      Vector<double>                           &r,
-                      FullMatrix<double>                       &K,
-                      FullMatrix<double>                       &S);
+      add_mixed_terms(
+        const typename DoFHandler<dim>::active_cell_iterator &cell,
+        const Vector<double>                                 &u_local,
+        const std::vector<double>                            &p_local,
+        bool                                                  with_matrix,
+        bool                                                  amg_blocks,
+        Vector<double>                                       &r,
+        FullMatrix<double>                                   &K,
+        FullMatrix<double>                                   &S);
       /**
        * Norm of the residual at the state @p x_owned (system layout) and,
        * under volume control, the cavity pressure @p cavity_p: the force rows
@@ -177,7 +175,8 @@ namespace ifed
       residual_norm(const TrilinosWrappers::MPI::Vector &x_owned,
                     const double                         load,
                     const double                         cavity_p);
-      /** Solve K x_k = b_k for each right-hand side with one factorisation or preconditioner. */
+      /** Solve K x_k = b_k for each right-hand side with one factorisation or
+       * preconditioner. */
       unsigned int
       solve_linear(const std::vector<const TrilinosWrappers::MPI::Vector *> &b,
                    const std::vector<TrilinosWrappers::MPI::Vector *>       &x);
@@ -191,7 +190,8 @@ namespace ifed
        */
       void
       pack_state(TrilinosWrappers::MPI::Vector &x) const;
-      /** A cell's system indices: displacement @p ind, then pressure @p pind + n_u. */
+      /** A cell's system indices: displacement @p ind, then pressure @p pind +
+       * n_u. */
       void
       system_dof_indices(const std::vector<types::global_dof_index> &ind,
                          const std::vector<types::global_dof_index> &pind,
@@ -209,7 +209,8 @@ namespace ifed
       current_result(const double load) const;
       void
       record_level(const double load);
-      /** Structure/Measurements/Thick sphere: the levels against the closed form. */
+      /** Structure/Measurements/Thick sphere: the levels against the closed
+       * form. */
       void
       fill_thick_sphere_summary(Summary &summary) const;
       /** The l2 norm of the current displacement vector (m). */
@@ -231,72 +232,75 @@ namespace ifed
       ConditionalOStream       &log;
 
       // mesh, FE, reference geometry, fibres and materials
-      Part<dim>                                      part;
+      Part<dim> part;
       // the displacement terms of the residual and tangent: elastic (the
       // isochoric law with the mixed formulation), follower pressure, springs
-      ForceSet<dim>                                  forces;
-      ElasticForce<dim>                             *elastic = nullptr;
-      std::unique_ptr<FEValues<dim>>                 mixed_fev; ///< add_mixed_terms()
-      std::unique_ptr<MeshProbes<dim>>               probes;    ///< Structure/Measurements/Probes, located at setup
-      AffineConstraints<double>                    constraints;
-      TrilinosWrappers::SparseMatrix               matrix;
-      TrilinosWrappers::MPI::Vector                rhs;
-      TrilinosWrappers::MPI::Vector                solution; ///< ghosted
+      ForceSet<dim>                  forces;
+      ElasticForce<dim>             *elastic = nullptr;
+      std::unique_ptr<FEValues<dim>> mixed_fev; ///< add_mixed_terms()
+      std::unique_ptr<MeshProbes<dim>>
+        probes; ///< Structure/Measurements/Probes, located at setup
+      AffineConstraints<double>      constraints;
+      TrilinosWrappers::SparseMatrix matrix;
+      TrilinosWrappers::MPI::Vector  rhs;
+      TrilinosWrappers::MPI::Vector  solution; ///< ghosted
       // The mixed formulation (Taylor-Hood P2-P1): a P1 pressure on its own
       // DoFHandler; the system numbers displacement DoFs first, then the
       // pressure DoFs + n_u. Without it, system_owned == owned.
-      bool                                         mixed = false;
-      std::unique_ptr<FiniteElement<dim>>            pressure_fe;
-      DoFHandler<dim>                                pressure_dof_handler;
-      IndexSet                                     pressure_owned, pressure_relevant;
-      IndexSet                                     system_owned, system_relevant;
-      TrilinosWrappers::MPI::Vector                pressure; ///< ghosted, Pa
-      double                                       pressure_scale = 1; ///< Pa per unit of q
-      TrilinosWrappers::SparseMatrix               displacement_matrix; ///< K_uu for AMG (mixed)
-      TrilinosWrappers::SparseMatrix               schur_matrix; ///< weighted pressure mass (mixed)
-      std::vector<std::vector<bool>>               constant_modes;
-      std::unique_ptr<Epetra_MultiVector>          rigid_body_modes;
-      static constexpr unsigned int                n_rigid_body_modes = dim == 3 ? 6 : 3;
+      bool                                mixed = false;
+      std::unique_ptr<FiniteElement<dim>> pressure_fe;
+      DoFHandler<dim>                     pressure_dof_handler;
+      IndexSet                            pressure_owned, pressure_relevant;
+      IndexSet                            system_owned, system_relevant;
+      TrilinosWrappers::MPI::Vector       pressure; ///< ghosted, Pa
+      double pressure_scale = 1;                    ///< Pa per unit of q
+      TrilinosWrappers::SparseMatrix
+        displacement_matrix; ///< K_uu for AMG (mixed)
+      TrilinosWrappers::SparseMatrix
+        schur_matrix; ///< weighted pressure mass (mixed)
+      std::vector<std::vector<bool>>      constant_modes;
+      std::unique_ptr<Epetra_MultiVector> rigid_body_modes;
+      static constexpr unsigned int       n_rigid_body_modes = dim == 3 ? 6 : 3;
       // the direct solver: MUMPS analysis (ordering, symbolic factorisation)
       // once for the matrix's fixed sparsity, a numeric factorisation per
       // Newton step
-      std::unique_ptr<Epetra_LinearProblem>        direct_problem;
-      std::unique_ptr<Amesos_BaseSolver>           direct_solver;
-      double                                       reference_residual = 0;
-      double                                       reference_volume = 0;
+      std::unique_ptr<Epetra_LinearProblem> direct_problem;
+      std::unique_ptr<Amesos_BaseSolver>    direct_solver;
+      double                                reference_residual = 0;
+      double                                reference_volume   = 0;
       // Volume control: the cavity pressure (Pa) is a scalar unknown beside
       // the Newton vector, the cavity's follower pressure at unit pressure
       // gives both its load and the volume's gradient g = dV/du.
-      bool                                         volume_control  = false;
-      double                                       cavity_pressure = 0;
-      std::unique_ptr<FollowerPressure<dim>>         cavity_force;
-      TrilinosWrappers::MPI::Vector                cavity_gradient; ///< system layout
-      double                                       volume_residual = 0; ///< V - V*, m^3
-      double                                       volume_weight   = 0; ///< N per m^3 in the residual norm
+      bool                                   volume_control  = false;
+      double                                 cavity_pressure = 0;
+      std::unique_ptr<FollowerPressure<dim>> cavity_force;
+      TrilinosWrappers::MPI::Vector          cavity_gradient; ///< system layout
+      double volume_residual = 0;                             ///< V - V*, m^3
+      double volume_weight   = 0; ///< N per m^3 in the residual norm
 
       std::vector<LoadLevelResult> results;
       // the failure report: why the last Newton solve failed, the converged
       // (load, |u|) path, and what was known when the run stopped
       std::string                            newton_failure;
       std::vector<std::pair<double, double>> load_path;
-      bool                                   run_failed        = false;
-      double                                 failed_load       = 0;
+      bool                                   run_failed  = false;
+      double                                 failed_load = 0;
       LoadLevelResult                        last_converged;
       double                                 last_min_jacobian = 0;
       double                                 load_slope_ratio  = 0;
       bool                                   limit_suspected   = false;
-      CsvSeries                    step_series;
-      CsvSeries                    level_series;
-      unsigned int                 n_load_steps      = 0;
-      unsigned int                 n_cuts            = 0;
-      unsigned int                 total_newton      = 0;
-      unsigned int                 total_linear      = 0;
-      unsigned int                 max_linear_newton = 0;
-      double                       assembly_seconds  = 0;
-      unsigned int                 n_assemblies      = 0;
-      double                       solve_seconds     = 0;
-      double                       setup_seconds     = 0;
-      PartOutput<dim>                             output;
+      CsvSeries                              step_series;
+      CsvSeries                              level_series;
+      unsigned int                           n_load_steps      = 0;
+      unsigned int                           n_cuts            = 0;
+      unsigned int                           total_newton      = 0;
+      unsigned int                           total_linear      = 0;
+      unsigned int                           max_linear_newton = 0;
+      double                                 assembly_seconds  = 0;
+      unsigned int                           n_assemblies      = 0;
+      double                                 solve_seconds     = 0;
+      double                                 setup_seconds     = 0;
+      PartOutput<dim>                        output;
     };
   } // namespace structure
 } // namespace ifed

@@ -28,37 +28,43 @@ namespace ifed
     struct StructureParameters
     {
       // Mesh
-      std::string           mesh_source = "beam"; ///< beam|lv_ellipsoid|file
-      std::string           mesh_file;            ///< resolved path (.msh or .geo)
-      std::string           reference_gradient;   ///< G = dX_mesh/dX_ref expressions; empty: identity
+      std::string mesh_source = "beam"; ///< beam|lv_ellipsoid|file
+      std::string mesh_file;            ///< resolved path (.msh or .geo)
+      std::string
+        reference_gradient; ///< G = dX_mesh/dX_ref expressions; empty: identity
       double                gmsh_mesh_size = 2.0; ///< in mesh length units
       std::array<double, 3> beam_size{{10, 1, 1}};
       std::array<unsigned int, 3> beam_subdivisions{{10, 1, 1}};
-      std::array<double, 3> beam_origin{{0, 0, 0}}; ///< lower corner, in mesh units
-      /** (material id, expression of x, y[, z] in mesh units): cells whose centre makes it nonzero get the id. */
+      std::array<double, 3>       beam_origin{
+        {0, 0, 0}}; ///< lower corner, in mesh units
+      /** (material id, expression of x, y[, z] in mesh units): cells whose
+       * centre makes it nonzero get the id. */
       std::vector<std::pair<unsigned int, std::string>> material_regions;
-      std::array<double, 2> annulus_radii{{1, 2}};
+      std::array<double, 2>                             annulus_radii{{1, 2}};
       std::array<unsigned int, 2> annulus_subdivisions{{4, 8}};
-      std::string           ring_layers = "aligned"; ///< ring: aligned | staggered circles of vertices
+      std::string                 ring_layers =
+        "aligned"; ///< ring: aligned | staggered circles of vertices
       std::array<double, 3> annulus_centre{{0, 0, 0}}; ///< in mesh units
-      unsigned int          shell_cells = 6;
+      unsigned int          shell_cells        = 6;
       unsigned int          global_refinements = 0;
-      unsigned int          layered_refinements = 1; ///< lv_layered: 2^r hexahedral layers through the wall
-      double                length_unit = 1e-3; ///< metres per mesh unit
-      std::string           length_unit_name = "mm";
+      unsigned int          layered_refinements =
+        1; ///< lv_layered: 2^r hexahedral layers through the wall
+      double      length_unit      = 1e-3; ///< metres per mesh unit
+      std::string length_unit_name = "mm";
 
       // Discretisation
       unsigned int degree            = 1;
       unsigned int quadrature_points = 0; ///< QGaussSimplex order, 0: degree+1
       bool         curved_geometry   = true; ///< P2: project boundary nodes
-      bool         mean_dilatation   = false; ///< U(J) of the element's volume ratio
-      bool         mixed_pressure    = false; ///< Taylor-Hood P2-P1 with a pressure field
+      bool mean_dilatation = false; ///< U(J) of the element's volume ratio
+      bool mixed_pressure  = false; ///< Taylor-Hood P2-P1 with a pressure field
 
       // Materials, by material id
       std::map<unsigned int, MaterialParameters> materials;
 
       // Fibres
-      std::string  fibre_rule = "constant"; ///< constant|land_ellipsoid|laplace_transmural|file
+      std::string fibre_rule =
+        "constant"; ///< constant|land_ellipsoid|laplace_transmural|file
       Tensor<1, 3> fibre_direction;
       Tensor<1, 3> sheet_direction;
       double       helix_endo = 90; ///< degrees
@@ -67,18 +73,21 @@ namespace ifed
       unsigned int epi_id     = 2;
       Tensor<1, 3> long_axis;
       std::string  fibre_file; ///< write the per-cell frames here if not empty
-      std::string  fibre_input_file; ///< resolved path of the frames to read (Rule = file)
+      std::string
+        fibre_input_file; ///< resolved path of the frames to read (Rule = file)
 
       // Boundary conditions
       std::map<unsigned int, std::array<bool, 3>> dirichlet;
       std::map<unsigned int, double>              pressure; ///< Pa at load 1
       std::map<unsigned int, double>              springs;  ///< Pa/m
-      std::map<unsigned int, double>              tethers;      ///< per material id, Pa/m^2
-      std::map<unsigned int, double>              body_damping; ///< per material id, Pa s/m^2
-      /** Volume control: the cavity volume at load 1, or at each load level (ratios or m^3); empty: pressure control. */
+      std::map<unsigned int, double> tethers; ///< per material id, Pa/m^2
+      std::map<unsigned int, double>
+        body_damping; ///< per material id, Pa s/m^2
+      /** Volume control: the cavity volume at load 1, or at each load level
+       * (ratios or m^3); empty: pressure control. */
       std::vector<double> cavity_volumes;
       bool                cavity_volume_is_ratio = true;
-      double pressure_unit = 1e3; ///< Pa per unit of the pressure values
+      double      pressure_unit = 1e3; ///< Pa per unit of the pressure values
       std::string pressure_unit_name = "kPa";
 
       // Active contraction
@@ -87,22 +96,22 @@ namespace ifed
 
       // Nonlinear solver
       std::vector<double> load_levels{1.0};
-      unsigned int        initial_load_steps = 10;
-      double              minimum_load_step  = 1e-4;
-      unsigned int        max_newton         = 25;
-      double              residual_tolerance = 1e-9;
+      unsigned int        initial_load_steps     = 10;
+      double              minimum_load_step      = 1e-4;
+      unsigned int        max_newton             = 25;
+      double              residual_tolerance     = 1e-9;
       double              displacement_tolerance = 1e-10;
-      bool                line_search        = true;
-      std::string         linear_solver      = "amg"; ///< amg|direct
-      double              linear_tolerance   = 1e-8;
-      unsigned int        max_linear         = 2000;
-      bool                verbose            = false;
+      bool                line_search            = true;
+      std::string         linear_solver          = "amg"; ///< amg|direct
+      double              linear_tolerance       = 1e-8;
+      unsigned int        max_linear             = 2000;
+      bool                verbose                = false;
 
       // Measurements
       std::vector<Probe> probes;
-      int                cavity_id   = -1;
-      double             cavity_base = 0; ///< z of the base plane, m
-      bool               klotz       = false;
+      int                cavity_id      = -1;
+      double             cavity_base    = 0; ///< z of the base plane, m
+      bool               klotz          = false;
       bool               thick_cylinder = false;
       bool               thick_sphere   = false;
 
@@ -112,16 +121,18 @@ namespace ifed
 
       unsigned int file_dimension = 3; ///< of a Source = file mesh
 
-      /** 2 for the plane-strain mesh sources (rectangle, annulus, ring, disk, polar_disk, turek_hron), else 3. */
+      /** 2 for the plane-strain mesh sources (rectangle, annulus, ring, disk,
+       * polar_disk, turek_hron), else 3. */
       unsigned int
       dimension() const
       {
         if (mesh_source == "file")
           return file_dimension;
-        return (mesh_source == "rectangle" || mesh_source == "annulus" || mesh_source == "ring" ||
-                mesh_source == "disk" || mesh_source == "polar_disk" || mesh_source == "turek_hron") ?
-                 2 :
-                 3;
+        return (mesh_source == "rectangle" || mesh_source == "annulus" ||
+                mesh_source == "ring" || mesh_source == "disk" ||
+                mesh_source == "polar_disk" || mesh_source == "turek_hron")
+                 ? 2
+                 : 3;
       }
 
       /** Declare subsection "Structure" for the given material ids. */

@@ -18,29 +18,36 @@ namespace ifed
      * lambda_phi = r/R = lambda_r^(-1/2), and radial equilibrium
      * d sigma_rr/dr = 2 (sigma_tt - sigma_rr)/r = 2 mu (lambda^2 - lambda^-4)/r
      * integrates, with dr/r = -d lambda / (lambda (lambda^3 - 1)), to
-     *   p(a) = 2 mu [1/lambda_b + 1/(4 lambda_b^4) - 1/lambda_a - 1/(4 lambda_a^4)],
-     * lambda_a = a/A, lambda_b = b/B, b^3 = B^3 + a^3 - A^3. p rises to a
-     * maximum (the limit pressure) and falls towards 0 as a grows: past it no
-     * pressure-controlled equilibrium exists. doc/verification.md has the
-     * derivation.
+     *   p(a) = 2 mu [1/lambda_b + 1/(4 lambda_b^4) - 1/lambda_a - 1/(4
+     * lambda_a^4)], lambda_a = a/A, lambda_b = b/B, b^3 = B^3 + a^3 - A^3. p
+     * rises to a maximum (the limit pressure) and falls towards 0 as a grows:
+     * past it no pressure-controlled equilibrium exists. doc/verification.md
+     * has the derivation.
      */
     namespace thick_sphere
     {
       inline double
-      inner_pressure(const double a, const double A, const double B, const double mu)
+      inner_pressure(const double a,
+                     const double A,
+                     const double B,
+                     const double mu)
       {
-        const double la = a / A, lb = std::cbrt(B * B * B + a * a * a - A * A * A) / B;
-        return 2 * mu * (1 / lb + 0.25 / std::pow(lb, 4) - 1 / la - 0.25 / std::pow(la, 4));
+        const double la = a / A,
+                     lb = std::cbrt(B * B * B + a * a * a - A * A * A) / B;
+        return 2 * mu *
+               (1 / lb + 0.25 / std::pow(lb, 4) - 1 / la -
+                0.25 / std::pow(la, 4));
       }
 
-      /** The inner radius of the limit pressure (dp/da = 0), by golden-section search. */
+      /** The inner radius of the limit pressure (dp/da = 0), by golden-section
+       * search. */
       inline double
       limit_radius(const double A, const double B, const double mu)
       {
         // p(a) is unimodal: it rises from p(A) = 0 to one maximum and falls;
         // 100 A bounds the maximum for any B > A of interest
         double       lo = A, hi = 100 * A;
-        const double g  = 0.5 * (std::sqrt(5.0) - 1);
+        const double g = 0.5 * (std::sqrt(5.0) - 1);
         for (unsigned int it = 0; it < 200; ++it)
           {
             const double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
@@ -52,12 +59,19 @@ namespace ifed
         return 0.5 * (lo + hi);
       }
 
-      /** The inner radius a <= limit_radius() at a pressure p below the limit pressure; bisection. */
+      /** The inner radius a <= limit_radius() at a pressure p below the limit
+       * pressure; bisection. */
       inline double
-      inner_radius(const double p, const double A, const double B, const double mu)
+      inner_radius(const double p,
+                   const double A,
+                   const double B,
+                   const double mu)
       {
-        return bisect_increasing([&](const double a) { return inner_pressure(a, A, B, mu); }, p, A,
-                                 limit_radius(A, B, mu));
+        return bisect_increasing(
+          [&](const double a) { return inner_pressure(a, A, B, mu); },
+          p,
+          A,
+          limit_radius(A, B, mu));
       }
     } // namespace thick_sphere
   }   // namespace structure
