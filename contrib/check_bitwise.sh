@@ -50,20 +50,26 @@ build "$candidate" candidate
 scenes=$(cd "$source_dir" && git show "$candidate:tests/scenes" | grep '\.prm\.in$' | sed 's/\.prm\.in$//' |
   grep -E "$pattern" || true)
 status=0
-for scene in $scenes land_beam; do
+for scene in $scenes shipped_land_beam; do
   for n in $ranks; do
     for name in base candidate; do
-      if [ "$scene" = land_beam ]; then
+      rm -rf "$work/runs/$name/$scene.$n"
+    done
+    for name in base candidate; do
+      if [ "$scene" = shipped_land_beam ]; then
         file="$work/$name/parameters/land_beam.prm"
       else
         file="$work/$name/tests/scenes/$scene.prm.in"
       fi
       [ -f "$file" ] || continue
-      rm -rf "$work/runs/$name/$scene.$n"
       run "$name" "$file" "$n" "$work/runs/$name/$scene.$n"
     done
+    if [ ! -d "$work/runs/base/$scene.$n" ]; then
+      echo "new     $scene on $n rank(s): not in $base"
+      continue
+    fi
     python3 "$source_dir/contrib/compare_runs.py" "$work/runs/base/$scene.$n" \
-      "$work/runs/candidate/$scene.$n" "$scene on $n rank(s)" || status=1
+      "$work/runs/candidate/$scene.$n" "$scene on $n rank(s)" "$work/base" "$work/candidate" || status=1
   done
 done
 [ $status -eq 0 ] && echo "check_bitwise: every run of $candidate equals $base bit for bit"

@@ -7,6 +7,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -28,31 +29,49 @@ namespace ifed_tests
     return n;
   }
 
+  /** Whether this process opened the file "output" (rank 0 in MPI tests). */
+  inline bool &
+  output_opened()
+  {
+    static bool opened = false;
+    return opened;
+  }
+
   /** The file "output", which the harness compares. */
   inline std::ofstream &
   output_file()
   {
     static std::ofstream out("output");
+    output_opened() = true;
     return out;
   }
 
   /**
-   * At exit: a process that recorded a failed verdict ends with status 1, so
-   * that the harness fails the test whatever the golden holds (a golden with
-   * a failure in it cannot pass). The output is flushed first.
+   * At exit after a failed verdict: the process ends with status 1, so that
+   * the harness fails the test whatever the golden holds (a golden with a
+   * failure in it cannot pass). Every stream is flushed first.
    */
   inline void
   exit_with_verdicts()
   {
-    if (failures() == 0)
-      return;
-    output_file().flush();
+    if (output_opened())
+      output_file().flush();
+    std::cout.flush();
     std::cerr << failures() << " verdict(s) failed\n";
     std::cerr.flush();
+    std::fflush(nullptr);
     std::_Exit(1);
   }
 
-  /** deallog to the file "output"; failed verdicts set the exit status. */
+  /** Count a failed verdict; the first one sets the exit status. */
+  inline void
+  record_failure()
+  {
+    if (failures()++ == 0)
+      std::atexit(exit_with_verdicts);
+  }
+
+  /** deallog to the file "output". */
   inline std::ofstream &
   initlog()
   {
@@ -60,25 +79,24 @@ namespace ifed_tests
     dealii::deallog.attach(out, false);
     dealii::deallog.depth_console(0);
     dealii::deallog << std::setprecision(6);
-    std::atexit(exit_with_verdicts);
     return out;
   }
 
-  /** "yes" or "NO"; a NO is counted and fails the test at exit. */
+  /** "yes" or "NO"; a NO fails the test at exit, on any rank. */
   inline const char *
   yes(const bool pass)
   {
     if (!pass)
-      ++failures();
+      record_failure();
     return pass ? "yes" : "NO";
   }
 
-  /** "ok" or "FAILED"; a FAILED is counted and fails the test at exit. */
+  /** "ok" or "FAILED"; a FAILED fails the test at exit, on any rank. */
   inline const char *
   ok(const bool pass)
   {
     if (!pass)
-      ++failures();
+      record_failure();
     return pass ? "ok" : "FAILED";
   }
 

@@ -5,7 +5,9 @@ deal.II's harness compares a test's output with <name>.output and with any
 file <name>.output.<anything> (a variant). A golden regenerated from a run
 that failed a check or a verdict would hold FAIL, FAILED or NO and pass from
 then on; a stray backup such as x.output.orig would be accepted as a second
-golden. This test refuses both.
+golden. This test refuses both, and a scene golden (tests/scenes) holding an
+error message: a scene test that stops with an error is broken, not blessed
+(the expected errors live in tests/errors).
 Usage: goldens.py <tests source dir>
 """
 import os
@@ -31,7 +33,8 @@ def main():
             goldens += 1
             with open(path, errors="replace") as f:
                 for number, line in enumerate(f, 1):
-                    if FAILURE.search(line):
+                    scene = os.path.basename(folder) == "scenes"
+                    if FAILURE.search(line) or (scene and line.startswith("error:")):
                         problems.append("%s:%d: %s" % (shown, number, line.strip()))
     for p in problems:
         print(p)

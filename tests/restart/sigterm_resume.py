@@ -81,7 +81,7 @@ def write_scene(work, src, name, extra):
 
 def run(cmd, log, what):
     with open(log, "w") as f:
-        rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, timeout=600).returncode
+        rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, timeout=120).returncode
     text = open(log).read()
     if rc != 0:
         fail("%s: exit status %d, expected 0; its output ends:\n%s" % (what, rc, text[-2000:]))
