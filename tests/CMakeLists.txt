@@ -7,7 +7,8 @@ SET(TEST_TIME_LIMIT 900)
 ADD_SUBDIRECTORY(unit)
 ADD_SUBDIRECTORY(scenes)
 ADD_SUBDIRECTORY(errors)
-# No golden holds FAIL, FAILED or NO, and no variant golden exists.
+# No golden holds FAIL, FAILED or NO (nor a scene golden an error), and no
+# variant golden exists.
 ADD_TEST(NAME lint/goldens COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/lint/goldens.py ${CMAKE_CURRENT_SOURCE_DIR})
 SET_TESTS_PROPERTIES(lint/goldens PROPERTIES
   PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL:" TIMEOUT 60)
@@ -63,8 +64,9 @@ FOREACH(_ranks 1 2)
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/summary/exit_status.ranks=${_ranks})
   SET_TESTS_PROPERTIES(summary/exit_status.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
-  # SIGTERM after the first checkpoint (to mpirun on 2 ranks): exit 0, status
-  # stopped; --resume ends bit for bit as the uninterrupted run
+  # SIGTERM after the first checkpoint (to the ranks; on 2 ranks once more to
+  # mpirun): exit 0, status stopped; --resume ends bit for bit as the
+  # uninterrupted run
   ADD_TEST(NAME restart/sigterm_resume.ranks=${_ranks}
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart/sigterm_resume.py $<TARGET_FILE:ifed> ${_ranks}
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart/sigterm.ranks=${_ranks})
