@@ -64,9 +64,8 @@ FOREACH(_ranks 1 2)
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/summary/exit_status.ranks=${_ranks})
   SET_TESTS_PROPERTIES(summary/exit_status.ranks=${_ranks} PROPERTIES
     PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS ${_ranks} TIMEOUT 300)
-  # SIGTERM after the first checkpoint (to the ranks; on 2 ranks once more to
-  # mpirun): exit 0, status stopped; --resume ends bit for bit as the
-  # uninterrupted run
+  # SIGTERM to the ranks after the first checkpoint: exit 0, status stopped;
+  # --resume ends bit for bit as the uninterrupted run
   ADD_TEST(NAME restart/sigterm_resume.ranks=${_ranks}
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart/sigterm_resume.py $<TARGET_FILE:ifed> ${_ranks}
       ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart/sigterm.ranks=${_ranks})
