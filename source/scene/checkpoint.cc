@@ -2,6 +2,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <ifed/base/binary_io.h>
+#include <ifed/base/collective_error.h>
 #include <ifed/base/exceptions.h>
 #include <ifed/scene/checkpoint.h>
 
@@ -162,23 +163,12 @@ namespace ifed
       {
         problem = e.what();
       }
-    // every rank learns of the first rank's problem
-    const int bad = dealii::Utilities::MPI::min(
-      problem.empty() ? int(dealii::Utilities::MPI::n_mpi_processes(comm))
-                      : int(rank),
-      comm);
-    if (bad < int(dealii::Utilities::MPI::n_mpi_processes(comm)))
-      {
-        std::vector<char> text(problem.begin(), problem.end());
-        unsigned long     n = text.size();
-        MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG, bad, comm);
-        text.resize(n);
-        MPI_Bcast(text.data(), int(n), MPI_CHAR, bad, comm);
-        throw InputError(
-          "--resume " + output_directory + ": the checkpoint file of rank " +
-          std::to_string(bad) + " (" +
-          rank_file(output_directory + "/checkpoint", bad) +
-          ") cannot be used: " + std::string(text.begin(), text.end()));
-      }
+    // every rank stops with the first failing rank's problem
+    if (!problem.empty())
+      problem = "--resume " + output_directory +
+                ": the checkpoint file of rank " + std::to_string(rank) + " (" +
+                rank_file(output_directory + "/checkpoint", rank) +
+                ") cannot be used: " + problem;
+    throw_on_every_rank<InputError>(problem, comm);
   }
 } // namespace ifed

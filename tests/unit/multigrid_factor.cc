@@ -23,9 +23,10 @@ using namespace ifed::fluid;
  * The bound of each case: the measured factor (the largest over the grid
  * sizes of the case: 32, 64, 128 in 2D, 16, 32 in 3D; the same to 6 digits
  * on 1 and 2 ranks) + 30 %, rounded up to 2 significant digits; measured
- * with this test (its stdout) on 1 and 2 ranks. A case's factor above its
- * bound is a regression of the multigrid (or a change of it that needs new
- * measurements).
+ * with this test (its stdout) on 1 and 2 ranks. The V-cycle in single
+ * precision measures the same factors to 1e-6 and has the same bound. A
+ * case's factor above its bound is a regression of the multigrid (or a
+ * change of it that needs new measurements).
  */
 struct Bound
 {
@@ -33,35 +34,34 @@ struct Bound
   const char  *bc;
   int          centring; // -1 pressure, 0 velocity
   double       alpha;
-  double       factor, single; // in double, in single precision
+  double       factor;
 };
 
 //                      measured (largest over N), double | single
-const Bound bounds[] = {
-  {2, "wall", -1, 0.0, 0.043, 0.043},     // 0.032579 | 0.032579
-  {2, "wall", -1, 1e4, 0.038, 0.038},     // 0.028619 | 0.028619
-  {2, "wall", 0, 0.0, 0.076, 0.076},      // 0.058284 | 0.058284
-  {2, "wall", 0, 1e4, 0.037, 0.037},      // 0.027904 | 0.027904
-  {2, "open", -1, 0.0, 0.080, 0.080},     // 0.060977 | 0.060977
-  {2, "open", -1, 1e4, 0.037, 0.037},     // 0.027894 | 0.027893
-  {2, "open", 0, 0.0, 0.029, 0.029},      // 0.022190 | 0.022190
-  {2, "open", 0, 1e4, 0.037, 0.037},      // 0.028374 | 0.028374
-  {2, "periodic", -1, 0.0, 0.053, 0.053}, // 0.040530 | 0.040530
-  {2, "periodic", -1, 1e4, 0.038, 0.038}, // 0.028857 | 0.028857
-  {2, "periodic", 0, 0.0, 0.039, 0.039},  // 0.029550 | 0.029550
-  {2, "periodic", 0, 1e4, 0.038, 0.038},  // 0.028857 | 0.028857
-  {3, "wall", -1, 0.0, 0.071, 0.071},     // 0.054109 | 0.054109
-  {3, "wall", -1, 1e4, 0.032, 0.032},     // 0.024287 | 0.024287
-  {3, "wall", 0, 0.0, 0.15, 0.15},        // 0.110793 | 0.110793
-  {3, "wall", 0, 1e4, 0.032, 0.032},      // 0.023932 | 0.023932
-  {3, "open", -1, 0.0, 0.15, 0.15},       // 0.108935 | 0.108935
-  {3, "open", -1, 1e4, 0.032, 0.032},     // 0.023900 | 0.023900
-  {3, "open", 0, 0.0, 0.13, 0.13},        // 0.098755 | 0.098756
-  {3, "open", 0, 1e4, 0.032, 0.032},      // 0.024369 | 0.024369
-  {3, "periodic", -1, 0.0, 0.085, 0.085}, // 0.064988 | 0.064987
-  {3, "periodic", -1, 1e4, 0.033, 0.033}, // 0.025338 | 0.025338
-  {3, "periodic", 0, 0.0, 0.085, 0.085},  // 0.064985 | 0.064985
-  {3, "periodic", 0, 1e4, 0.033, 0.033}}; // 0.025338 | 0.025338
+const Bound bounds[] = {{2, "wall", -1, 0.0, 0.043},     // 0.032579 | 0.032579
+                        {2, "wall", -1, 1e4, 0.038},     // 0.028619 | 0.028619
+                        {2, "wall", 0, 0.0, 0.076},      // 0.058284 | 0.058284
+                        {2, "wall", 0, 1e4, 0.037},      // 0.027904 | 0.027904
+                        {2, "open", -1, 0.0, 0.080},     // 0.060977 | 0.060977
+                        {2, "open", -1, 1e4, 0.037},     // 0.027894 | 0.027893
+                        {2, "open", 0, 0.0, 0.029},      // 0.022190 | 0.022190
+                        {2, "open", 0, 1e4, 0.037},      // 0.028374 | 0.028374
+                        {2, "periodic", -1, 0.0, 0.053}, // 0.040530 | 0.040530
+                        {2, "periodic", -1, 1e4, 0.038}, // 0.028857 | 0.028857
+                        {2, "periodic", 0, 0.0, 0.039},  // 0.029550 | 0.029550
+                        {2, "periodic", 0, 1e4, 0.038},  // 0.028857 | 0.028857
+                        {3, "wall", -1, 0.0, 0.071},     // 0.054109 | 0.054109
+                        {3, "wall", -1, 1e4, 0.032},     // 0.024287 | 0.024287
+                        {3, "wall", 0, 0.0, 0.15},       // 0.110793 | 0.110793
+                        {3, "wall", 0, 1e4, 0.032},      // 0.023932 | 0.023932
+                        {3, "open", -1, 0.0, 0.15},      // 0.108935 | 0.108935
+                        {3, "open", -1, 1e4, 0.032},     // 0.023900 | 0.023900
+                        {3, "open", 0, 0.0, 0.13},       // 0.098755 | 0.098756
+                        {3, "open", 0, 1e4, 0.032},      // 0.024369 | 0.024369
+                        {3, "periodic", -1, 0.0, 0.085}, // 0.064988 | 0.064987
+                        {3, "periodic", -1, 1e4, 0.033}, // 0.025338 | 0.025338
+                        {3, "periodic", 0, 0.0, 0.085},  // 0.064985 | 0.064985
+                        {3, "periodic", 0, 1e4, 0.033}}; // 0.025338 | 0.025338
 
 /** The bound of a case from the table (0, which no factor meets, if it has
  * none). */
@@ -69,13 +69,12 @@ double
 bound(const unsigned int dim,
       const std::string &bc,
       const int          centring,
-      const double       alpha,
-      const bool         single)
+      const double       alpha)
 {
   for (const Bound &b : bounds)
     if (b.dim == dim && b.bc == bc && b.centring == centring &&
         b.alpha == alpha)
-      return single ? b.single : b.factor;
+      return b.factor;
   return 0;
 }
 
@@ -126,7 +125,7 @@ main(int argc, char **argv)
         for (const double alpha : {0.0, 1e4})
           for (const bool single : {false, true})
             {
-              const double bound_f = bound(dim, bc, centring, alpha, single);
+              const double bound_f = bound(dim, bc, centring, alpha);
               bool         ok      = bound_f > 0;
               std::string  values;
               for (const int N : dim == 2 ? std::vector<int>{32, 64, 128}
