@@ -9,7 +9,8 @@
 #   contrib/check_bitwise.sh <base commit> [candidate commit, default HEAD]
 #
 # Environment: WORK (default /tmp/ifed-bitwise) holds the two builds and the
-# runs; RANKS (default "1 2 3"); SCENES, a grep -E pattern on the scene
+# runs (a build and the base's runs are reused while their commit is the
+# same); RANKS (default "1 2 3"); SCENES, a grep -E pattern on the scene
 # names (default: all); JOBS (default 2) for the builds.
 # Prints one line per scene and rank count, and exits 1 if any differs.
 set -e
@@ -24,12 +25,17 @@ mkdir -p "$work"
 
 build() { # build <commit> <name>: a Release build of ifed from a clean export
   tree="$work/$2"
-  rm -rf "$tree"
+  sha=$(git -C "$source_dir" rev-parse "$1")
+  if [ -x "$tree/build/ifed" ] && [ "$(cat "$tree/commit" 2>/dev/null)" = "$sha" ]; then
+    return # built before from the same commit
+  fi
+  rm -rf "$tree" "$work/runs/$2"
   mkdir -p "$tree"
   git -C "$source_dir" archive "$1" | tar -x -C "$tree"
   cmake -S "$tree" -B "$tree/build" -DCMAKE_BUILD_TYPE=Release > "$tree/cmake.log" 2>&1
   cmake --build "$tree/build" -j"$jobs" --target ifed > "$tree/build.log" 2>&1 ||
     { echo "check_bitwise: the build of $1 failed, see $tree/build.log"; exit 1; }
+  echo "$sha" > "$tree/commit"
 }
 
 run() { # run <name> <scene file> <ranks> <run dir>
@@ -52,10 +58,10 @@ scenes=$(cd "$source_dir" && git show "$candidate:tests/scenes" | grep '\.prm\.i
 status=0
 for scene in $scenes shipped_land_beam; do
   for n in $ranks; do
+    rm -rf "$work/runs/candidate/$scene.$n"
     for name in base candidate; do
-      rm -rf "$work/runs/$name/$scene.$n"
-    done
-    for name in base candidate; do
+      # the base's runs are kept for the next candidate of the same base
+      [ -f "$work/runs/$name/$scene.$n/run.log" ] && continue
       if [ "$scene" = shipped_land_beam ]; then
         file="$work/$name/parameters/land_beam.prm"
       else

@@ -55,6 +55,9 @@ ENDFOREACH()
 # Pressure and volume control on the same levels of Land problem 2 and the
 # Klotz scene (the bordered Newton on 2 ranks; the thick sphere's scene tests
 # cover 1 and 2).
+# Linear solver = direct: three runs on 3 ranks, the same bits
+IFED_SCRIPT_TEST(structure/direct_reproducible.ranks=3 3 structure/direct_reproducible.ranks=3
+  python3 structure/direct_reproducible.py)
 ADD_TEST(NAME structure/volume_control_agrees.ranks=2
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/structure/volume_control_agrees.py $<TARGET_FILE:ifed> 2
     ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/structure/volume_control_agrees.ranks=2)

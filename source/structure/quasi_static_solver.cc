@@ -23,6 +23,7 @@
 #include <ifed/base/exceptions.h>
 #include <ifed/base/units.h>
 #include <ifed/structure/activation.h>
+#include <ifed/structure/direct_solver.h>
 #include <ifed/structure/mesh.h>
 #include <ifed/structure/quasi_static_solver.h>
 #include <ifed/structure/thick_cylinder.h>
@@ -33,10 +34,7 @@
 #include <limits>
 #include <sstream>
 
-#include <Amesos.h>
-#include <Amesos_BaseSolver.h>
 #include <Epetra_CrsMatrix.h>
-#include <Epetra_LinearProblem.h>
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
 
@@ -333,7 +331,7 @@ namespace ifed
         }
       constraints.close();
       const unsigned int rank = Utilities::MPI::this_mpi_process(comm);
-      const bool         amg  = parameters.linear_solver != "direct";
+      const bool         amg  = parameters.linear_solver == "amg";
       // a matrix on one DoFHandler with the sparsity of its cells' couplings
       const auto reinit_matrix =
         [&](TrilinosWrappers::SparseMatrix  &A,
@@ -442,7 +440,7 @@ namespace ifed
     {
       Timer      timer;
       const bool amg_blocks =
-        mixed && with_matrix && parameters.linear_solver != "direct";
+        mixed && with_matrix && parameters.linear_solver == "amg";
       if (with_matrix)
         matrix = 0;
       if (amg_blocks)
@@ -776,41 +774,22 @@ namespace ifed
       for (auto *xk : x)
         *xk = 0;
       unsigned int its = 0;
-      if (parameters.linear_solver == "direct")
+      if (parameters.linear_solver != "amg")
         {
-          // MUMPS through Amesos: the analysis (fill-reducing ordering and
-          // symbolic factorisation) once, since the sparsity pattern never
-          // changes; a numeric factorisation for every Newton matrix.
           if (!direct_solver)
-            {
-              direct_problem = std::make_unique<Epetra_LinearProblem>();
-              direct_problem->SetOperator(
-                const_cast<Epetra_CrsMatrix *>(&matrix.trilinos_matrix()));
-              Amesos factory;
-              direct_solver.reset(
-                factory.Create("Amesos_Mumps", *direct_problem));
-              require(direct_solver != nullptr,
-                      "Structure/Nonlinear solver/Linear solver = direct: this "
-                      "Trilinos has no MUMPS "
-                      "(Amesos_Mumps); use Linear solver = amg");
-              require(direct_solver->SymbolicFactorization() == 0,
-                      "Structure/Nonlinear solver/Linear solver = direct: the "
-                      "MUMPS analysis failed");
-            }
+            direct_solver =
+              std::make_unique<DirectSolver>(matrix.trilinos_matrix(),
+                                             parameters.linear_solver ==
+                                               "direct distributed",
+                                             comm);
           // a singular matrix (e.g. a deformation past the limit point)
           // fails this Newton step like a linear solver that does not
           // converge, on every rank together
-          int failed = direct_solver->NumericFactorization() != 0 ? 1 : 0;
-          for (unsigned int k = 0; k < b.size(); ++k)
-            {
-              direct_problem->SetLHS(&x[k]->trilinos_vector());
-              direct_problem->SetRHS(const_cast<Epetra_MultiVector *>(
-                static_cast<const Epetra_MultiVector *>(
-                  &b[k]->trilinos_vector())));
-              if (Utilities::MPI::max(failed, comm) == 0)
-                failed = direct_solver->Solve() != 0 ? 1 : 0;
-            }
-          if (Utilities::MPI::max(failed, comm) > 0)
+          bool solved = direct_solver->factorize();
+          for (unsigned int k = 0; k < b.size() && solved; ++k)
+            solved = direct_solver->solve(b[k]->trilinos_vector(),
+                                          x[k]->trilinos_vector());
+          if (!solved)
             throw SolverControl::NoConvergence(0, 0);
           its = 1;
         }
@@ -1147,7 +1126,7 @@ namespace ifed
                            "dilatation (P1 locks at a large Beta)");
       if (!mixed && !limit_suspected)
         remedies.push_back("lower Beta");
-      if (linear_failed && parameters.linear_solver != "direct")
+      if (linear_failed && parameters.linear_solver == "amg")
         remedies.push_back(
           "set Structure/Nonlinear solver/Linear solver = direct");
       if (!limit_suspected && parameters.minimum_load_step > 1e-6)

@@ -459,9 +459,12 @@ namespace ifed
         prm.declare_entry(
           "Linear solver",
           "amg",
-          Patterns::Selection("amg|direct"),
+          Patterns::Selection("amg|direct|direct distributed"),
           "amg: GMRES with Trilinos ML and the rigid-body "
-          "near-null space; direct: MUMPS (through Amesos), parallel.");
+          "near-null space; direct: MUMPS (through Amesos) on rank 0, the "
+          "matrix gathered there, the same bits on any number of ranks; "
+          "direct distributed: MUMPS on all ranks, faster on large meshes "
+          "but its dynamic scheduling changes the round-off run to run.");
         prm.declare_entry("Linear tolerance",
                           "1e-8",
                           Patterns::Double(0),

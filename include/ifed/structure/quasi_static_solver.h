@@ -17,6 +17,7 @@
 #include <deal.II/fe/mapping.h>
 
 #include <ifed/base/summary.h>
+#include <ifed/structure/direct_solver.h>
 #include <ifed/structure/force.h>
 #include <ifed/structure/part.h>
 #include <ifed/structure/part_output.h>
@@ -27,8 +28,6 @@
 #include <vector>
 
 class Epetra_MultiVector;
-class Epetra_LinearProblem;
-class Amesos_BaseSolver;
 
 namespace ifed
 {
@@ -261,13 +260,9 @@ namespace ifed
       std::vector<std::vector<bool>>      constant_modes;
       std::unique_ptr<Epetra_MultiVector> rigid_body_modes;
       static constexpr unsigned int       n_rigid_body_modes = dim == 3 ? 6 : 3;
-      // the direct solver: MUMPS analysis (ordering, symbolic factorisation)
-      // once for the matrix's fixed sparsity, a numeric factorisation per
-      // Newton step
-      std::unique_ptr<Epetra_LinearProblem> direct_problem;
-      std::unique_ptr<Amesos_BaseSolver>    direct_solver;
-      double                                reference_residual = 0;
-      double                                reference_volume   = 0;
+      std::unique_ptr<DirectSolver>       direct_solver;
+      double                              reference_residual = 0;
+      double                              reference_volume   = 0;
       // Volume control: the cavity pressure (Pa) is a scalar unknown beside
       // the Newton vector, the cavity's follower pressure at unit pressure
       // gives both its load and the volume's gradient g = dV/du.
