@@ -11,7 +11,10 @@
 # Environment: WORK (default /tmp/ifed-bitwise) holds the two builds and the
 # runs (a build and the base's runs are reused while their commit is the
 # same); RANKS (default "1 2 3"); SCENES, a grep -E pattern on the scene
-# names (default: all); JOBS (default 2) for the builds.
+# names (default: all); JOBS (default 2) for the builds. On a 2-core machine
+# the 3-rank runs are oversubscribed and slow: RANKS="1 2" for every scene,
+# then RANKS=3 with SCENES naming those where the routing between ranks
+# matters, keeps a check under an hour.
 # Prints one line per scene and rank count, and exits 1 if any differs.
 set -e
 base=${1:?usage: check_bitwise.sh <base commit> [candidate commit]}
@@ -48,6 +51,7 @@ run() { # run <name> <scene file> <ranks> <run dir>
     launcher=""
   fi
   (cd "$4" && $launcher "$tree/build/ifed" scene.prm > run.log 2>&1) || true
+  touch "$4/.finished"
 }
 
 build "$base" base
@@ -61,15 +65,20 @@ for scene in $scenes shipped_land_beam; do
     rm -rf "$work/runs/candidate/$scene.$n"
     for name in base candidate; do
       # the base's runs are kept for the next candidate of the same base
-      [ -f "$work/runs/$name/$scene.$n/run.log" ] && continue
+      [ -f "$work/runs/$name/$scene.$n/.finished" ] && continue
       if [ "$scene" = shipped_land_beam ]; then
         file="$work/$name/parameters/land_beam.prm"
       else
         file="$work/$name/tests/scenes/$scene.prm.in"
       fi
       [ -f "$file" ] || continue
-      run "$name" "$file" "$n" "$work/runs/$name/$scene.$n"
+      if [ "$n" -eq 1 ]; then # the two 1-rank runs side by side
+        run "$name" "$file" "$n" "$work/runs/$name/$scene.$n" &
+      else
+        run "$name" "$file" "$n" "$work/runs/$name/$scene.$n"
+      fi
     done
+    wait
     if [ ! -d "$work/runs/base/$scene.$n" ]; then
       echo "new     $scene on $n rank(s): not in $base"
       continue

@@ -73,6 +73,14 @@ namespace ifed
     CouplingParameters::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("Coupling");
+      declare_interaction_parameters(prm);
+      declare_structure_and_recording_parameters(prm);
+      prm.leave_subsection();
+    }
+
+    void
+    CouplingParameters::declare_interaction_parameters(ParameterHandler &prm)
+    {
       prm.declare_entry(
         "Kernel",
         "BSPLINE_3",
@@ -144,6 +152,12 @@ namespace ifed
         "P). Sharper pressure jumps at the structure's surface. Pointwise "
         "volumetric law only; the "
         "fibre frame of a boundary point is its element's first.");
+    }
+
+    void
+    CouplingParameters::declare_structure_and_recording_parameters(
+      ParameterHandler &prm)
+    {
       prm.declare_entry("Initial displacement",
                         "",
                         Patterns::Anything(),
@@ -226,7 +240,6 @@ namespace ifed
                         "The area (2D) or volume (3D) inside this boundary of "
                         "the structure (e.g. the inner "
                         "surface of a ring) is recorded each step; -1: none.");
-      prm.leave_subsection();
     }
 
     void

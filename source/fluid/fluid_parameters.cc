@@ -72,8 +72,21 @@ namespace ifed
     void
     FluidParameters::declare_parameters(dealii::ParameterHandler &prm)
     {
-      using namespace dealii;
       prm.enter_subsection("Fluid");
+      declare_fluid_entries(prm);
+      declare_time_parameters(prm);
+      declare_boundary_parameters(prm);
+      declare_solver_parameters(prm);
+      declare_output_parameters(prm);
+      declare_refinement_parameters(prm);
+      declare_exact_solution_parameters(prm);
+      prm.leave_subsection();
+    }
+
+    void
+    FluidParameters::declare_fluid_entries(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
       prm.declare_entry("Dimension", "2", Patterns::Integer(2, 3), "2 or 3.");
       prm.declare_entry(
         "Domain lower",
@@ -155,7 +168,12 @@ namespace ifed
         Patterns::Integer(2, 8),
         "Ghost cells around each rank's box (>= 3 for cui; the delta "
         "kernels of the coupling need up to 4).");
+    }
 
+    void
+    FluidParameters::declare_time_parameters(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
       prm.enter_subsection("Time");
       prm.declare_entry("Time step control",
                         "fixed",
@@ -188,7 +206,12 @@ namespace ifed
                         Patterns::Integer(0),
                         "Stop after this many steps (0: no limit).");
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::declare_boundary_parameters(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
       prm.enter_subsection("Boundary");
       for (unsigned int s = 0; s < 6; ++s)
         {
@@ -261,7 +284,12 @@ namespace ifed
                         Patterns::Double(0),
                         "Width of the backflow stabilisation zone [cells].");
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::declare_solver_parameters(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
       prm.enter_subsection("Solver");
       prm.declare_entry(
         "Tolerance",
@@ -329,7 +357,12 @@ namespace ifed
         "viscosity or time step) stay double. Measured costs: "
         "doc/performance.md.");
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::declare_output_parameters(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
       prm.enter_subsection("Output");
       prm.declare_entry(
         "Write VTU",
@@ -412,7 +445,13 @@ namespace ifed
                         Patterns::Anything(),
                         "Column of Reference profiles to compare with.");
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::declare_refinement_parameters(
+      dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
       prm.enter_subsection("Refinement");
       prm.declare_entry("Ratio",
                         "1",
@@ -436,7 +475,13 @@ namespace ifed
                         "Upper corner of the refined box (m, dim numbers on "
                         "faces of the coarse grid).");
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::declare_exact_solution_parameters(
+      dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
       prm.enter_subsection("Exact solution");
       prm.declare_entry("Velocity",
                         "",
@@ -449,7 +494,6 @@ namespace ifed
                         "Exact p(x, y, z, t) (compared up to a constant when "
                         "no boundary is open).");
       prm.leave_subsection();
-      prm.leave_subsection();
     }
 
     void
@@ -457,6 +501,23 @@ namespace ifed
                                       const std::string        &scene_directory)
     {
       prm.enter_subsection("Fluid");
+      parse_fluid_entries(prm);
+      parse_time_parameters(prm);
+      parse_boundary_parameters(prm);
+      parse_solver_parameters(prm);
+      parse_output_parameters(prm, scene_directory);
+
+      // pressure sources (after the time step, which L may refer to)
+      parse_pressure_sources(prm.get("Pressure sources"));
+
+      parse_refinement_parameters(prm);
+      parse_exact_solution_parameters(prm);
+      prm.leave_subsection();
+    }
+
+    void
+    FluidParameters::parse_fluid_entries(dealii::ParameterHandler &prm)
+    {
       dim           = prm.get_integer("Dimension");
       const auto lo = numbers(prm.get("Domain lower"), "Fluid/Domain lower");
       const auto hi = numbers(prm.get("Domain upper"), "Fluid/Domain upper");
@@ -491,20 +552,23 @@ namespace ifed
       density   = prm.get_double("Density");
       viscosity = prm.get_double("Viscosity");
       require(density > 0, "Fluid/Density must be positive");
-      constants                               = prm.get("Constants");
-      initial_velocity                        = prm.get("Initial velocity");
-      body_force                              = prm.get("Body force");
-      source                                  = prm.get("Source");
-      const std::string pressure_sources_text = prm.get("Pressure sources");
-      convection_name                         = prm.get("Convection");
-      convection = convection_name == "none"      ? Convection::none
-                   : convection_name == "centred" ? Convection::centred
-                   : convection_name == "upwind"  ? Convection::upwind
-                                                  : Convection::cui;
-      ghost      = prm.get_integer("Ghost width");
+      constants        = prm.get("Constants");
+      initial_velocity = prm.get("Initial velocity");
+      body_force       = prm.get("Body force");
+      source           = prm.get("Source");
+      convection_name  = prm.get("Convection");
+      convection       = convection_name == "none"      ? Convection::none
+                         : convection_name == "centred" ? Convection::centred
+                         : convection_name == "upwind"  ? Convection::upwind
+                                                        : Convection::cui;
+      ghost            = prm.get_integer("Ghost width");
       require(convection != Convection::cui || ghost >= 3,
               "Fluid/Ghost width must be >= 3 with Convection = cui");
+    }
 
+    void
+    FluidParameters::parse_time_parameters(dealii::ParameterHandler &prm)
+    {
       prm.enter_subsection("Time");
       cfl_control   = prm.get("Time step control") == "cfl";
       time_step     = prm.get_double("Time step");
@@ -520,8 +584,30 @@ namespace ifed
               "Fluid/Time/CFL number exceeds Maximum CFL, the stability limit "
               "of the explicit convection");
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::parse_boundary_parameters(dealii::ParameterHandler &prm)
+    {
       prm.enter_subsection("Boundary");
+      parse_sides(prm);
+      for (const auto &entry :
+           dealii::Utilities::split_string_list(prm.get("Open regions"), ';'))
+        {
+          if (trim(entry).empty())
+            continue;
+          regions.push_back(parse_open_region(entry));
+        }
+      parse_open_region_pressures(prm.get("Open region pressures"));
+      windkessel_coupling = prm.get("Windkessel coupling");
+      parse_windkessels(prm.get("Windkessels"));
+      backflow_width = prm.get_double("Backflow width");
+      prm.leave_subsection();
+    }
+
+    void
+    FluidParameters::parse_sides(dealii::ParameterHandler &prm)
+    {
       for (unsigned int s = 0; s < 6; ++s)
         {
           side_type[s]     = prm.get(side_name(s));
@@ -549,129 +635,143 @@ namespace ifed
                     side_name(2 * d + 1) + " must both be periodic or neither");
           periodic[d] = p0;
         }
-      for (const auto &entry :
-           dealii::Utilities::split_string_list(prm.get("Open regions"), ';'))
+    }
+
+    OpenRegion
+    FluidParameters::parse_open_region(const std::string &entry) const
+    {
+      const auto parts = dealii::Utilities::split_string_list(entry, ':');
+      require(parts.size() >= 3 && parts.size() <= 4,
+              "Fluid/Boundary/Open regions: <" + entry +
+                "> is not 'name: side: shape [: backflow]'");
+      OpenRegion r;
+      r.name         = trim(parts[0]);
+      const int side = side_index(trim(parts[1]), dim);
+      require(side >= 0,
+              "Fluid/Boundary/Open regions: unknown side <" + trim(parts[1]) +
+                ">; allowed: x-, x+, y-, y+" + (dim == 3 ? ", z-, z+" : ""));
+      r.side = unsigned(side);
+      require(side_type[r.side] == "wall",
+              "Fluid/Boundary/Open regions: region <" + r.name +
+                "> lies on side " + side_name(r.side) +
+                ", which is not a wall side");
+      const std::string shape = trim(parts[2]);
+      parse_open_region_shape(shape, r);
+      if (parts.size() == 4)
         {
-          if (trim(entry).empty())
-            continue;
-          const auto parts = dealii::Utilities::split_string_list(entry, ':');
-          require(parts.size() >= 3 && parts.size() <= 4,
-                  "Fluid/Boundary/Open regions: <" + entry +
-                    "> is not 'name: side: shape [: backflow]'");
-          OpenRegion r;
-          r.name         = trim(parts[0]);
-          const int side = side_index(trim(parts[1]), dim);
-          require(side >= 0,
-                  "Fluid/Boundary/Open regions: unknown side <" +
-                    trim(parts[1]) + ">; allowed: x-, x+, y-, y+" +
-                    (dim == 3 ? ", z-, z+" : ""));
-          r.side = unsigned(side);
-          require(side_type[r.side] == "wall",
-                  "Fluid/Boundary/Open regions: region <" + r.name +
-                    "> lies on side " + side_name(r.side) +
-                    ", which is not a wall side");
-          const std::string shape = trim(parts[2]);
-          const auto        sp    = shape.find(' ');
-          const std::string kind  = shape.substr(0, sp);
-          const auto        v =
-            numbers(sp == std::string::npos ? "" : shape.substr(sp + 1),
-                    "Fluid/Boundary/Open regions (" + r.name + ")");
-          if (kind == "disc")
-            {
-              require(v.size() == dim + 1,
-                      "Fluid/Boundary/Open regions: disc <" + r.name +
-                        "> needs " + std::to_string(dim) +
-                        " centre coordinates and a radius");
-              r.shape = OpenRegion::disc;
-              for (unsigned int d = 0; d < dim; ++d)
-                r.centre[d] = v[d];
-              r.radius = v[dim];
-              require(r.radius > 0,
-                      "Fluid/Boundary/Open regions: disc <" + r.name +
-                        "> needs a positive radius");
-            }
-          else if (kind == "rectangle")
-            {
-              require(v.size() == 2 * dim,
-                      "Fluid/Boundary/Open regions: rectangle <" + r.name +
-                        "> needs " + std::to_string(dim) +
-                        " centre coordinates and " + std::to_string(dim) +
-                        " half widths");
-              r.shape = OpenRegion::rectangle;
-              for (unsigned int d = 0; d < dim; ++d)
-                {
-                  r.centre[d]     = v[d];
-                  r.half_width[d] = v[dim + d];
-                }
-            }
-          else if (kind == "polygon")
-            {
-              require(dim == 3,
-                      "Fluid/Boundary/Open regions: polygon <" + r.name +
-                        "> needs a 3D box (in 2D a region on a side is an "
-                        "interval: use disc or rectangle)");
-              require(v.size() >= 6 && v.size() % 2 == 0,
-                      "Fluid/Boundary/Open regions: polygon <" + r.name +
-                        "> needs at least 3 vertices 'a1, b1, a2, b2, ...' in "
-                        "the side's two tangential coordinates");
-              r.shape = OpenRegion::polygon;
-              for (std::size_t q = 0; q < v.size(); q += 2)
-                r.vertices.push_back({{v[q], v[q + 1]}});
-            }
-          else
-            throw InputError("Fluid/Boundary/Open regions: unknown shape <" +
-                             kind + "> of region <" + r.name +
-                             ">; allowed: disc, rectangle, polygon");
-          if (parts.size() == 4)
-            {
-              require(trim(parts[3]) == "backflow",
-                      "Fluid/Boundary/Open regions: <" + parts[3] +
-                        "> is not 'backflow'");
-              r.backflow_stabilization = true;
-            }
-          // the region must lie inside its face
-          const unsigned int nd = r.side / 2;
-          if (r.shape == OpenRegion::polygon)
-            {
-              const unsigned int a = nd == 0 ? 1 : 0, b = nd == 2 ? 1 : 2;
-              double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-              for (const auto &p : r.vertices)
-                for (unsigned int q = 0; q < 2; ++q)
-                  {
-                    lo[q] = std::min(lo[q], p[q]);
-                    hi[q] = std::max(hi[q], p[q]);
-                  }
-              r.centre[a]     = 0.5 * (lo[0] + hi[0]);
-              r.centre[b]     = 0.5 * (lo[1] + hi[1]);
-              r.half_width[a] = 0.5 * (hi[0] - lo[0]);
-              r.half_width[b] = 0.5 * (hi[1] - lo[1]);
-            }
-          r.centre[nd] = r.side % 2 ? upper[nd] : lower[nd];
-          for (unsigned int e = 0; e < dim; ++e)
-            if (e != nd)
-              {
-                const double w =
-                  r.shape == OpenRegion::disc ? r.radius : r.half_width[e];
-                if (r.centre[e] - w < lower[e] - 1e-12 * h ||
-                    r.centre[e] + w > upper[e] + 1e-12 * h)
-                  {
-                    std::ostringstream s;
-                    s << "Fluid/Boundary/Open regions: region <" << r.name
-                      << "> leaves its face " << side_name(r.side)
-                      << " in direction " << e << " ([" << r.centre[e] - w
-                      << ", " << r.centre[e] + w << "] is not inside ["
-                      << lower[e] << ", " << upper[e] << "])";
-                    throw InputError(s.str());
-                  }
-              }
-          for (const auto &other : regions)
-            require(other.name != r.name,
-                    "Fluid/Boundary/Open regions: two regions are named <" +
-                      r.name + ">");
-          regions.push_back(r);
+          require(trim(parts[3]) == "backflow",
+                  "Fluid/Boundary/Open regions: <" + parts[3] +
+                    "> is not 'backflow'");
+          r.backflow_stabilization = true;
         }
-      for (const auto &entry : dealii::Utilities::split_string_list(
-             prm.get("Open region pressures"), ';'))
+      place_open_region(r);
+      for (const auto &other : regions)
+        require(other.name != r.name,
+                "Fluid/Boundary/Open regions: two regions are named <" +
+                  r.name + ">");
+      return r;
+    }
+
+    void
+    FluidParameters::parse_open_region_shape(const std::string &shape,
+                                             OpenRegion        &r) const
+    {
+      const auto        sp   = shape.find(' ');
+      const std::string kind = shape.substr(0, sp);
+      const auto        v =
+        numbers(sp == std::string::npos ? "" : shape.substr(sp + 1),
+                "Fluid/Boundary/Open regions (" + r.name + ")");
+      if (kind == "disc")
+        {
+          require(v.size() == dim + 1,
+                  "Fluid/Boundary/Open regions: disc <" + r.name + "> needs " +
+                    std::to_string(dim) + " centre coordinates and a radius");
+          r.shape = OpenRegion::disc;
+          for (unsigned int d = 0; d < dim; ++d)
+            r.centre[d] = v[d];
+          r.radius = v[dim];
+          require(r.radius > 0,
+                  "Fluid/Boundary/Open regions: disc <" + r.name +
+                    "> needs a positive radius");
+        }
+      else if (kind == "rectangle")
+        {
+          require(v.size() == 2 * dim,
+                  "Fluid/Boundary/Open regions: rectangle <" + r.name +
+                    "> needs " + std::to_string(dim) +
+                    " centre coordinates and " + std::to_string(dim) +
+                    " half widths");
+          r.shape = OpenRegion::rectangle;
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              r.centre[d]     = v[d];
+              r.half_width[d] = v[dim + d];
+            }
+        }
+      else if (kind == "polygon")
+        {
+          require(dim == 3,
+                  "Fluid/Boundary/Open regions: polygon <" + r.name +
+                    "> needs a 3D box (in 2D a region on a side is an "
+                    "interval: use disc or rectangle)");
+          require(v.size() >= 6 && v.size() % 2 == 0,
+                  "Fluid/Boundary/Open regions: polygon <" + r.name +
+                    "> needs at least 3 vertices 'a1, b1, a2, b2, ...' in "
+                    "the side's two tangential coordinates");
+          r.shape = OpenRegion::polygon;
+          for (std::size_t q = 0; q < v.size(); q += 2)
+            r.vertices.push_back({{v[q], v[q + 1]}});
+        }
+      else
+        throw InputError("Fluid/Boundary/Open regions: unknown shape <" + kind +
+                         "> of region <" + r.name +
+                         ">; allowed: disc, rectangle, polygon");
+    }
+
+    void
+    FluidParameters::place_open_region(OpenRegion &r) const
+    {
+      // the region must lie inside its face
+      const unsigned int nd = r.side / 2;
+      if (r.shape == OpenRegion::polygon)
+        {
+          const unsigned int a = nd == 0 ? 1 : 0, b = nd == 2 ? 1 : 2;
+          double             lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+          for (const auto &p : r.vertices)
+            for (unsigned int q = 0; q < 2; ++q)
+              {
+                lo[q] = std::min(lo[q], p[q]);
+                hi[q] = std::max(hi[q], p[q]);
+              }
+          r.centre[a]     = 0.5 * (lo[0] + hi[0]);
+          r.centre[b]     = 0.5 * (lo[1] + hi[1]);
+          r.half_width[a] = 0.5 * (hi[0] - lo[0]);
+          r.half_width[b] = 0.5 * (hi[1] - lo[1]);
+        }
+      r.centre[nd] = r.side % 2 ? upper[nd] : lower[nd];
+      for (unsigned int e = 0; e < dim; ++e)
+        if (e != nd)
+          {
+            const double w =
+              r.shape == OpenRegion::disc ? r.radius : r.half_width[e];
+            if (r.centre[e] - w < lower[e] - 1e-12 * h ||
+                r.centre[e] + w > upper[e] + 1e-12 * h)
+              {
+                std::ostringstream s;
+                s << "Fluid/Boundary/Open regions: region <" << r.name
+                  << "> leaves its face " << side_name(r.side)
+                  << " in direction " << e << " ([" << r.centre[e] - w << ", "
+                  << r.centre[e] + w << "] is not inside [" << lower[e] << ", "
+                  << upper[e] << "])";
+                throw InputError(s.str());
+              }
+          }
+    }
+
+    void
+    FluidParameters::parse_open_region_pressures(const std::string &text)
+    {
+      for (const auto &entry : dealii::Utilities::split_string_list(text, ';'))
         {
           if (trim(entry).empty())
             continue;
@@ -692,9 +792,12 @@ namespace ifed
             "Fluid/Boundary/Open region pressures: no open region named <" +
               name + ">");
         }
-      windkessel_coupling = prm.get("Windkessel coupling");
-      for (const auto &entry :
-           dealii::Utilities::split_string_list(prm.get("Windkessels"), ';'))
+    }
+
+    void
+    FluidParameters::parse_windkessels(const std::string &text)
+    {
+      for (const auto &entry : dealii::Utilities::split_string_list(text, ';'))
         {
           if (trim(entry).empty())
             continue;
@@ -739,9 +842,11 @@ namespace ifed
           w.p0  = v.size() == 4 ? v[3] * units::mmHg : 0.0;
           windkessels.push_back(w);
         }
-      backflow_width = prm.get_double("Backflow width");
-      prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::parse_solver_parameters(dealii::ParameterHandler &prm)
+    {
       prm.enter_subsection("Solver");
       tolerance                  = prm.get_double("Tolerance");
       max_iterations             = prm.get_integer("Maximum iterations");
@@ -755,15 +860,29 @@ namespace ifed
       single_precision_helmholtz = prm.get("Multigrid precision") != "double";
       single_precision_poisson   = prm.get("Multigrid precision") == "single";
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::parse_output_parameters(dealii::ParameterHandler &prm,
+                                             const std::string &scene_directory)
+    {
       prm.enter_subsection("Output");
       write_vtu       = prm.get_bool("Write VTU");
       hdf5_output     = prm.get("Format") == "hdf5";
       vtu_interval    = prm.get_integer("VTU interval");
       series_interval = prm.get_integer("Series interval");
       progress_line   = prm.get("Progress") == "auto";
-      for (const auto &entry :
-           dealii::Utilities::split_string_list(prm.get("Probes"), ';'))
+      parse_probes(prm.get("Probes"));
+      parse_flow_meters(prm.get("Flow meters"));
+      parse_flux_regions(prm.get("Flux regions"));
+      parse_profiles(prm, scene_directory);
+      prm.leave_subsection();
+    }
+
+    void
+    FluidParameters::parse_probes(const std::string &text)
+    {
+      for (const auto &entry : dealii::Utilities::split_string_list(text, ';'))
         {
           if (trim(entry).empty())
             continue;
@@ -791,8 +910,12 @@ namespace ifed
           probes.push_back(x);
           probe_names.push_back(name);
         }
-      for (const auto &entry :
-           dealii::Utilities::split_string_list(prm.get("Flow meters"), ';'))
+    }
+
+    void
+    FluidParameters::parse_flow_meters(const std::string &text)
+    {
+      for (const auto &entry : dealii::Utilities::split_string_list(text, ';'))
         {
           if (trim(entry).empty())
             continue;
@@ -851,8 +974,12 @@ namespace ifed
                     where + ": the name " + m.name + " is used twice");
           flow_meters.push_back(m);
         }
-      for (const auto &entry :
-           dealii::Utilities::split_string_list(prm.get("Flux regions"), ';'))
+    }
+
+    void
+    FluidParameters::parse_flux_regions(const std::string &text)
+    {
+      for (const auto &entry : dealii::Utilities::split_string_list(text, ';'))
         {
           if (trim(entry).empty())
             continue;
@@ -864,6 +991,12 @@ namespace ifed
                     "> is neither an open region nor a side");
           flux_regions.push_back(trim(entry));
         }
+    }
+
+    void
+    FluidParameters::parse_profiles(dealii::ParameterHandler &prm,
+                                    const std::string        &scene_directory)
+    {
       centreline_profiles = prm.get_bool("Centreline profiles");
       require(!centreline_profiles || (cells[0] % 2 == 0 && cells[1] % 2 == 0),
               "Fluid/Output/Centreline profiles needs even Fluid/Cells in x "
@@ -881,11 +1014,12 @@ namespace ifed
             centreline_profiles,
             "Fluid/Output/Reference profiles needs Centreline profiles = true");
         }
-      prm.leave_subsection();
+    }
 
-      // pressure sources (after the time step, which L may refer to)
-      for (const auto &entry :
-           dealii::Utilities::split_string_list(pressure_sources_text, ';'))
+    void
+    FluidParameters::parse_pressure_sources(const std::string &text)
+    {
+      for (const auto &entry : dealii::Utilities::split_string_list(text, ';'))
         {
           if (trim(entry).empty())
             continue;
@@ -940,7 +1074,11 @@ namespace ifed
                     where + ": two sources are named <" + src.name + ">");
           pressure_sources.push_back(src);
         }
+    }
 
+    void
+    FluidParameters::parse_refinement_parameters(dealii::ParameterHandler &prm)
+    {
       prm.enter_subsection("Refinement");
       refinement.ratio = prm.get_integer("Ratio");
       if (refinement.ratio > 1)
@@ -959,11 +1097,15 @@ namespace ifed
             }
         }
       prm.leave_subsection();
+    }
 
+    void
+    FluidParameters::parse_exact_solution_parameters(
+      dealii::ParameterHandler &prm)
+    {
       prm.enter_subsection("Exact solution");
       exact_velocity = prm.get("Velocity");
       exact_pressure = prm.get("Pressure");
-      prm.leave_subsection();
       prm.leave_subsection();
     }
   } // namespace fluid

@@ -813,145 +813,172 @@ namespace ifed
         "Empty: the preset's (ventricles and atria presets contract).");
     }
 
+    namespace
+    {
+      void
+      parse_preset_and_law(ParameterHandler   &prm,
+                           const std::string  &where,
+                           MaterialParameters &p)
+      {
+        const std::string preset = prm.get("Preset");
+        if (preset != "none")
+          Material::apply_preset(preset, p);
+
+        const std::string law = prm.get("Law");
+        if (!law.empty())
+          {
+            const auto               it = law_names().find(law);
+            std::vector<std::string> laws;
+            for (const auto &l : law_names())
+              laws.push_back(l.first);
+            require(it != law_names().end(),
+                    where + "/Law: unknown law <" + law +
+                      ">; allowed: " + joined_keys(laws));
+            p.law      = it->second;
+            p.law_name = law;
+          }
+        require(preset != "none" || !law.empty(),
+                where + ": neither <Preset> nor <Law> is set; set one of them");
+      }
+
+      /** The constants, Beta, Fibres tension only and Activation. */
+      void
+      parse_constants(ParameterHandler   &prm,
+                      const std::string  &where,
+                      MaterialParameters &p)
+      {
+        auto read_double =
+          [&](const std::string &key, double &target, const double scale) {
+            const std::string v = prm.get(key);
+            if (v.empty())
+              return;
+            std::istringstream in(v);
+            double             x;
+            in >> x;
+            require(!in.fail() && in.eof() && std::isfinite(x),
+                    where + "/" + key + ": <" + v + "> is not a number");
+            target = x * scale;
+          };
+        read_double("a", p.a, units::kPa);
+        read_double("b", p.b, 1);
+        read_double("a_f", p.a_f, units::kPa);
+        read_double("b_f", p.b_f, 1);
+        read_double("kappa_f", p.kappa_f, 1);
+        read_double("theta_f", p.theta_f, 1);
+        read_double("a_s", p.a_s, units::kPa);
+        read_double("b_s", p.b_s, 1);
+        read_double("kappa_s", p.kappa_s, 1);
+        read_double("a_fs", p.a_fs, units::kPa);
+        read_double("b_fs", p.b_fs, 1);
+        read_double("b_t", p.b_t, 1);
+        read_double("lambda", p.lambda, units::kPa);
+        read_double("Prestrain gamma_f", p.prestrain_gamma_f, 1);
+        p.beta = prm.get_double("Beta") * units::kPa;
+
+        const std::string t = prm.get("Fibres tension only");
+        if (!t.empty())
+          {
+            require(t == "true" || t == "false",
+                    where + "/Fibres tension only: <" + t +
+                      "> is not true|false");
+            p.tension_only = (t == "true");
+          }
+        const std::string act = prm.get("Activation");
+        if (!act.empty())
+          {
+            require(act == "none" || act == "ventricles" || act == "atria",
+                    where + "/Activation: <" + act +
+                      "> is not one of none|ventricles|atria");
+            p.activation = act;
+          }
+      }
+
+      void
+      check_admissibility(const MaterialParameters &p, const std::string &where)
+      {
+        // Physical admissibility: each law's stiffness and exponent must be
+        // positive where the law divides by or exponentiates with them.
+        auto positive = [&](const double v, const char *name) {
+          require(v > 0.0,
+                  where + "/" + name + ": must be > 0 for law " + p.law_name);
+        };
+        if (p.law == Law::st_venant_kirchhoff)
+          {
+            positive(p.a, "a (kPa)");
+            require(
+              p.lambda >= 0,
+              where +
+                "/lambda (kPa): must be >= 0 for law st_venant_kirchhoff");
+            require(p.beta == 0,
+                    where +
+                      "/Beta (kPa): must be 0 for law st_venant_kirchhoff "
+                      "(lambda is its bulk "
+                      "response; U(J) would add to it)");
+          }
+        else if (p.law == Law::linear_fibres)
+          {
+            // no volumetric energy needed (Beta = 0), and either part may be
+            // off
+            require(
+              p.a >= 0 && p.a_f >= 0 && p.a + p.a_f > 0,
+              where +
+                ": law linear_fibres needs a >= 0 and a_f >= 0, not both 0");
+            require(p.beta >= 0,
+                    where + "/Beta (kPa): must be >= 0 for law linear_fibres");
+          }
+        else
+          {
+            positive(p.a, "a (kPa)");
+            positive(p.beta, "Beta (kPa)");
+          }
+        switch (p.law)
+          {
+            case Law::linear_fibres:
+            case Law::st_venant_kirchhoff:
+              break;
+            case Law::guccione:
+              positive(p.b_f, "b_f");
+              positive(p.b_t, "b_t");
+              positive(p.b_fs, "b_fs");
+              break;
+            case Law::holzapfel_ogden:
+              positive(p.b_s, "b_s");
+              positive(p.b_fs, "b_fs");
+              require(p.a_s >= 0 && p.a_fs >= 0,
+                      where + ": a_s and a_fs must be >= 0");
+              require(p.kappa_s >= 0 && p.kappa_s <= 1.0 / 3.0,
+                      where + "/kappa_s must lie in [0, 1/3]");
+              [[fallthrough]];
+            case Law::augustin:
+              positive(p.b, "b");
+              positive(p.b_f, "b_f");
+              require(p.a_f >= 0, where + "/a_f must be >= 0");
+              require(p.kappa_f >= 0 && p.kappa_f <= 1.0 / 3.0,
+                      where + "/kappa_f must lie in [0, 1/3]");
+              break;
+            case Law::hgo_murdock:
+              positive(p.b, "b");
+              positive(p.b_f, "b_f");
+              require(p.a_f >= 0, where + "/a_f must be >= 0");
+              break;
+            case Law::chordae:
+              require(p.a_f >= 0, where + "/a_f must be >= 0");
+              break;
+            case Law::neo_hookean:
+              break;
+          }
+        require(p.prestrain_gamma_f > -1.0,
+                where + "/Prestrain gamma_f must be > -1");
+      }
+    } // namespace
+
     MaterialParameters
     Material::parse_parameters(ParameterHandler &prm, const std::string &where)
     {
       MaterialParameters p;
-      const std::string  preset = prm.get("Preset");
-      if (preset != "none")
-        apply_preset(preset, p);
-
-      const std::string law = prm.get("Law");
-      if (!law.empty())
-        {
-          const auto               it = law_names().find(law);
-          std::vector<std::string> laws;
-          for (const auto &l : law_names())
-            laws.push_back(l.first);
-          require(it != law_names().end(),
-                  where + "/Law: unknown law <" + law +
-                    ">; allowed: " + joined_keys(laws));
-          p.law      = it->second;
-          p.law_name = law;
-        }
-      require(preset != "none" || !law.empty(),
-              where + ": neither <Preset> nor <Law> is set; set one of them");
-
-      auto read_double =
-        [&](const std::string &key, double &target, const double scale) {
-          const std::string v = prm.get(key);
-          if (v.empty())
-            return;
-          std::istringstream in(v);
-          double             x;
-          in >> x;
-          require(!in.fail() && in.eof() && std::isfinite(x),
-                  where + "/" + key + ": <" + v + "> is not a number");
-          target = x * scale;
-        };
-      read_double("a", p.a, units::kPa);
-      read_double("b", p.b, 1);
-      read_double("a_f", p.a_f, units::kPa);
-      read_double("b_f", p.b_f, 1);
-      read_double("kappa_f", p.kappa_f, 1);
-      read_double("theta_f", p.theta_f, 1);
-      read_double("a_s", p.a_s, units::kPa);
-      read_double("b_s", p.b_s, 1);
-      read_double("kappa_s", p.kappa_s, 1);
-      read_double("a_fs", p.a_fs, units::kPa);
-      read_double("b_fs", p.b_fs, 1);
-      read_double("b_t", p.b_t, 1);
-      read_double("lambda", p.lambda, units::kPa);
-      read_double("Prestrain gamma_f", p.prestrain_gamma_f, 1);
-      p.beta = prm.get_double("Beta") * units::kPa;
-
-      const std::string t = prm.get("Fibres tension only");
-      if (!t.empty())
-        {
-          require(t == "true" || t == "false",
-                  where + "/Fibres tension only: <" + t +
-                    "> is not true|false");
-          p.tension_only = (t == "true");
-        }
-      const std::string act = prm.get("Activation");
-      if (!act.empty())
-        {
-          require(act == "none" || act == "ventricles" || act == "atria",
-                  where + "/Activation: <" + act +
-                    "> is not one of none|ventricles|atria");
-          p.activation = act;
-        }
-
-      // Physical admissibility: each law's stiffness and exponent must be
-      // positive where the law divides by or exponentiates with them.
-      auto positive = [&](const double v, const char *name) {
-        require(v > 0.0,
-                where + "/" + name + ": must be > 0 for law " + p.law_name);
-      };
-      if (p.law == Law::st_venant_kirchhoff)
-        {
-          positive(p.a, "a (kPa)");
-          require(p.lambda >= 0,
-                  where +
-                    "/lambda (kPa): must be >= 0 for law st_venant_kirchhoff");
-          require(p.beta == 0,
-                  where + "/Beta (kPa): must be 0 for law st_venant_kirchhoff "
-                          "(lambda is its bulk "
-                          "response; U(J) would add to it)");
-        }
-      else if (p.law == Law::linear_fibres)
-        {
-          // no volumetric energy needed (Beta = 0), and either part may be off
-          require(
-            p.a >= 0 && p.a_f >= 0 && p.a + p.a_f > 0,
-            where +
-              ": law linear_fibres needs a >= 0 and a_f >= 0, not both 0");
-          require(p.beta >= 0,
-                  where + "/Beta (kPa): must be >= 0 for law linear_fibres");
-        }
-      else
-        {
-          positive(p.a, "a (kPa)");
-          positive(p.beta, "Beta (kPa)");
-        }
-      switch (p.law)
-        {
-          case Law::linear_fibres:
-          case Law::st_venant_kirchhoff:
-            break;
-          case Law::guccione:
-            positive(p.b_f, "b_f");
-            positive(p.b_t, "b_t");
-            positive(p.b_fs, "b_fs");
-            break;
-          case Law::holzapfel_ogden:
-            positive(p.b_s, "b_s");
-            positive(p.b_fs, "b_fs");
-            require(p.a_s >= 0 && p.a_fs >= 0,
-                    where + ": a_s and a_fs must be >= 0");
-            require(p.kappa_s >= 0 && p.kappa_s <= 1.0 / 3.0,
-                    where + "/kappa_s must lie in [0, 1/3]");
-            [[fallthrough]];
-          case Law::augustin:
-            positive(p.b, "b");
-            positive(p.b_f, "b_f");
-            require(p.a_f >= 0, where + "/a_f must be >= 0");
-            require(p.kappa_f >= 0 && p.kappa_f <= 1.0 / 3.0,
-                    where + "/kappa_f must lie in [0, 1/3]");
-            break;
-          case Law::hgo_murdock:
-            positive(p.b, "b");
-            positive(p.b_f, "b_f");
-            require(p.a_f >= 0, where + "/a_f must be >= 0");
-            break;
-          case Law::chordae:
-            require(p.a_f >= 0, where + "/a_f must be >= 0");
-            break;
-          case Law::neo_hookean:
-            break;
-        }
-      require(p.prestrain_gamma_f > -1.0,
-              where + "/Prestrain gamma_f must be > -1");
+      parse_preset_and_law(prm, where, p);
+      parse_constants(prm, where, p);
+      check_admissibility(p, where);
       return p;
     }
 

@@ -72,6 +72,18 @@ namespace ifed
       declare_parameters(dealii::ParameterHandler &prm);
       void
       parse_parameters(dealii::ParameterHandler &prm);
+
+    private:
+      /** Kernel to Split forces: how forces are spread and velocities
+       * interpolated. */
+      static void
+      declare_interaction_parameters(dealii::ParameterHandler &prm);
+
+      /** Initial displacement to Enclosed boundary id: the structure's
+       * initial state, density and walls, the time-step bound and what is
+       * recorded. */
+      static void
+      declare_structure_and_recording_parameters(dealii::ParameterHandler &prm);
     };
 
     /**

@@ -136,6 +136,69 @@ namespace ifed
       std::string                exact_velocity, exact_pressure;
       RefinementSpec             refinement;
       std::string                output_directory = "output";
+
+    private:
+      /** The entries directly in Fluid (the caller has entered it). */
+      static void
+      declare_fluid_entries(dealii::ParameterHandler &prm);
+      static void
+      declare_time_parameters(dealii::ParameterHandler &prm);
+      static void
+      declare_boundary_parameters(dealii::ParameterHandler &prm);
+      static void
+      declare_solver_parameters(dealii::ParameterHandler &prm);
+      static void
+      declare_output_parameters(dealii::ParameterHandler &prm);
+      static void
+      declare_refinement_parameters(dealii::ParameterHandler &prm);
+      static void
+      declare_exact_solution_parameters(dealii::ParameterHandler &prm);
+
+      /** The entries directly in Fluid (the caller has entered it). */
+      void
+      parse_fluid_entries(dealii::ParameterHandler &prm);
+      void
+      parse_time_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_boundary_parameters(dealii::ParameterHandler &prm);
+      /** Side types and velocities, open sides' regions, periodicity. */
+      void
+      parse_sides(dealii::ParameterHandler &prm);
+      /** One entry of Open regions; rejects a name used before. */
+      OpenRegion
+      parse_open_region(const std::string &entry) const;
+      /** Reads the disc, rectangle or polygon of @p r. */
+      void
+      parse_open_region_shape(const std::string &shape, OpenRegion &r) const;
+      /** Puts @p r on its face and checks that it lies inside the face. */
+      void
+      place_open_region(OpenRegion &r) const;
+      void
+      parse_open_region_pressures(const std::string &text);
+      void
+      parse_windkessels(const std::string &text);
+      void
+      parse_solver_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_output_parameters(dealii::ParameterHandler &prm,
+                              const std::string        &scene_directory);
+      void
+      parse_probes(const std::string &text);
+      void
+      parse_flow_meters(const std::string &text);
+      void
+      parse_flux_regions(const std::string &text);
+      /** Centreline profiles and the Reference profiles to compare with. */
+      void
+      parse_profiles(dealii::ParameterHandler &prm,
+                     const std::string        &scene_directory);
+      /** Fluid/Pressure sources (after Time: L may be in time steps). */
+      void
+      parse_pressure_sources(const std::string &text);
+      void
+      parse_refinement_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_exact_solution_parameters(dealii::ParameterHandler &prm);
     };
   } // namespace fluid
 } // namespace ifed

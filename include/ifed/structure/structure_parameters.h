@@ -151,6 +151,79 @@ namespace ifed
       /** The "Material ids" entry, read before the full declaration. */
       static std::vector<unsigned int>
       material_ids_from(ParameterHandler &prm);
+
+    private:
+      static void
+      declare_mesh_parameters(ParameterHandler &prm);
+
+      static void
+      declare_mesh_source_parameters(ParameterHandler &prm);
+
+      /** Mesh: the entries from Annulus centre to Mesh size (annulus, ring,
+       * lv_layered, gmsh file). */
+      static void
+      declare_annulus_and_file_parameters(ParameterHandler &prm);
+
+      /** Mesh: the entries from Beam size to Length unit. */
+      static void
+      declare_beam_and_reference_parameters(ParameterHandler &prm);
+
+      /** The entries of Structure itself, from Element degree to Curved
+       * geometry. */
+      static void
+      declare_discretisation_parameters(ParameterHandler &prm);
+
+      /** Materials and one subsection Material <id> per id. */
+      static void
+      declare_material_parameters(
+        ParameterHandler                &prm,
+        const std::vector<unsigned int> &material_ids);
+
+      static void
+      declare_fibre_parameters(ParameterHandler &prm);
+
+      static void
+      declare_boundary_condition_parameters(ParameterHandler &prm);
+
+      static void
+      declare_active_contraction_parameters(ParameterHandler &prm);
+
+      static void
+      declare_nonlinear_solver_parameters(ParameterHandler &prm);
+
+      static void
+      declare_measurement_parameters(ParameterHandler &prm);
+
+      void
+      parse_mesh_parameters(ParameterHandler  &prm,
+                            const std::string &input_directory);
+
+      /** The built-in .geo file of lv_ellipsoid and turek_hron, the length
+       * unit they need, and a readable mesh file where one is needed. */
+      void
+      complete_and_check_mesh_file();
+
+      void
+      parse_discretisation_parameters(ParameterHandler &prm);
+
+      void
+      parse_material_parameters(ParameterHandler &prm);
+
+      void
+      parse_fibre_parameters(ParameterHandler  &prm,
+                             const std::string &input_directory);
+
+      void
+      parse_boundary_condition_parameters(ParameterHandler &prm);
+
+      void
+      parse_active_contraction_parameters(ParameterHandler &prm);
+
+      void
+      parse_nonlinear_solver_parameters(ParameterHandler &prm);
+
+      void
+      parse_measurement_parameters(ParameterHandler &prm);
     };
   } // namespace structure
 } // namespace ifed
