@@ -13,6 +13,7 @@
 #include <deal.II/fe/fe_values.h>
 
 #include <ifed/base/summary.h>
+#include <ifed/coupling/coupling_parameters.h>
 #include <ifed/coupling/excess_mass.h>
 #include <ifed/coupling/mac_transfer.h>
 #include <ifed/coupling/mass_solver.h>
@@ -40,52 +41,6 @@ namespace ifed
 {
   namespace coupling
   {
-    /** Subsection Coupling. */
-    struct CouplingParameters
-    {
-      std::string kernel      = "BSPLINE_3";
-      std::string interaction = "nodal";
-      double      point_density =
-        2; ///< elemental: points per fluid cell along an element
-      bool points_by_spacing = false; ///< elemental: the rule by point count,
-                                      ///< not degree (Interaction points)
-      bool consistent_mass =
-        true; ///< elemental: consistent (CG) or lumped mass solves
-      bool split_forces =
-        false; ///< elemental: the boundary traction spread from the boundary
-      std::string
-        initial_displacement; ///< dim expressions in X, Y, Z (m); empty: none
-      unsigned int series_interval = 1;
-      double stability_constant    = 1.25; ///< C of dt <= C h sqrt(rho / beta)
-      int    enclosed_boundary_id =
-        -1; ///< the area/volume inside this boundary is recorded
-      std::array<bool, 6> wall_contact{
-        {false, false, false, false, false, false}}; ///< per side 2 d + upper
-      double average_from =
-        -1; ///< the net force is averaged from this time on (< 0: not)
-      std::map<unsigned int, double>
-        structure_density; ///< kg/m^3 per material id (others: the fluid's)
-      double excess_mass_frequency =
-        0; ///< Hz, of the springs that hold the excess mass
-
-      static void
-      declare_parameters(dealii::ParameterHandler &prm);
-      void
-      parse_parameters(dealii::ParameterHandler &prm);
-
-    private:
-      /** Kernel to Split forces: how forces are spread and velocities
-       * interpolated. */
-      static void
-      declare_interaction_parameters(dealii::ParameterHandler &prm);
-
-      /** Initial displacement to Enclosed boundary id: the structure's
-       * initial state, density and walls, the time-step bound and what is
-       * recorded. */
-      static void
-      declare_structure_and_recording_parameters(dealii::ParameterHandler &prm);
-    };
-
     /**
      * The IFED method with nodal coupling (Wells et al. 2023): the nodal load
      * vector b of the part's forces is spread from the node positions, the
