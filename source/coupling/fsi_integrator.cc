@@ -73,6 +73,68 @@ namespace ifed
     void
     FsiIntegrator<dim>::setup()
     {
+      check_time_step_stability();
+
+      const bool denser_than_fluid = check_excess_mass();
+      setup_part();
+      add_forces();
+      require(sp.dirichlet.empty(),
+              "Structure/Boundary conditions/Dirichlet: an immersed structure "
+              "has no fixed DoFs (hold it with "
+              "Tethers or Normal springs instead)");
+
+      find_owned_nodes();
+
+      levels.setup();
+      levels.start_run(true);
+      setup_transfer();
+      warn_if_kernel_unstable_at_walls();
+      for (unsigned int c = 0; c < dim; ++c)
+        mean_velocity[c].assign(fluid.layout().size, 0.0);
+
+      if (prm.interaction == "elemental" && prm.consistent_mass)
+        mass_solver.initialize(part, sp.degree + 1);
+
+      reinit_vectors();
+      if (prm.interaction == "elemental")
+        setup_elemental();
+      if (prm.split_forces)
+        {
+          require(!sp.mean_dilatation,
+                  "Coupling/Split forces = true: the boundary traction is the "
+                  "pointwise law's; "
+                  "set Structure/Volumetric formulation back to pointwise");
+          interior_load.reinit(part.owned, comm);
+          setup_boundary_faces();
+        }
+      if (!trim(prm.initial_displacement).empty())
+        interpolate_initial_displacement();
+
+      setup_series();
+      prepare_points(displacement, false, checked_node_positions(displacement));
+      interpolate_velocity(fluid.state().u, velocity, velocity_history);
+      if (denser_than_fluid)
+        excess_mass =
+          std::make_unique<ExcessMass<dim>>(part,
+                                            prm.structure_density,
+                                            fp.density,
+                                            prm.excess_mass_frequency,
+                                            displacement,
+                                            velocity);
+      initial_measure  = structure_measure();
+      initial_enclosed = enclosed_measure();
+
+      record();
+      write_structure(vtu_count++);
+      log << "Coupling: " << Utilities::MPI::sum(nodes.size(), comm)
+          << " nodes, " << prm.interaction << " coupling, kernel " << prm.kernel
+          << ", dt = " << fp.time_step << "\n";
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::check_time_step_stability() const
+    {
       // explicit coupling is stable only below the volumetric estimate
       double beta = 0;
       for (const auto &m : sp.materials)
@@ -90,15 +152,23 @@ namespace ifed
             << " s: use a Time step <= " << limit << " or a smaller Beta";
           throw InputError(s.str());
         }
+    }
 
-      const bool denser_than_fluid = check_excess_mass();
-      {
-        Triangulation<dim> serial;
-        structure::build_serial_mesh(sp, sp.output_directory, comm, serial);
-        structure::check_mesh_against_parameters(
-          serial, sp, sp.mesh_file.empty() ? sp.mesh_source : sp.mesh_file);
-        part.setup(serial);
-      }
+    template <int dim>
+    void
+    FsiIntegrator<dim>::setup_part()
+    {
+      Triangulation<dim> serial;
+      structure::build_serial_mesh(sp, sp.output_directory, comm, serial);
+      structure::check_mesh_against_parameters(
+        serial, sp, sp.mesh_file.empty() ? sp.mesh_source : sp.mesh_file);
+      part.setup(serial);
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::add_forces()
+    {
       forces.add(std::make_unique<structure::ElasticForce<dim>>(
         part, sp.active_tension, sp.mean_dilatation, false));
       if (!sp.pressure.empty())
@@ -115,53 +185,54 @@ namespace ifed
       if (!sp.body_damping.empty())
         forces.add(
           std::make_unique<structure::BodyDamping<dim>>(part, sp.body_damping));
-      require(sp.dirichlet.empty(),
-              "Structure/Boundary conditions/Dirichlet: an immersed structure "
-              "has no fixed DoFs (hold it with "
-              "Tethers or Normal springs instead)");
+    }
 
-      // the owned nodes and their dim DoFs
-      {
-        std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
-        std::set<types::global_dof_index>    seen;
-        const unsigned int                   n_nodes = ind.size() / dim;
-        for (const auto &cell : part.dof_handler.active_cell_iterators())
-          if (cell->is_locally_owned())
-            {
-              cell->get_dof_indices(ind);
-              for (unsigned int node = 0; node < n_nodes; ++node)
-                {
-                  std::array<types::global_dof_index, dim> dofs;
-                  for (unsigned int c = 0; c < dim; ++c)
-                    dofs[c] = ind[part.fe->component_to_system_index(c, node)];
-                  if (part.owned.is_element(dofs[0]) &&
-                      seen.insert(dofs[0]).second)
-                    nodes.push_back(dofs);
-                }
-            }
-        // their local indices in owned vectors (all of the part's owned
-        // layout) and in the ghosted reference positions
-        const TrilinosWrappers::MPI::Vector owned_layout(part.owned, comm);
-        const Epetra_BlockMap &owned_map = owned_layout.trilinos_partitioner(),
-                              &reference_map =
-                                part.reference_position.trilinos_partitioner();
-        for (const auto &dofs : nodes)
+    template <int dim>
+    void
+    FsiIntegrator<dim>::find_owned_nodes()
+    {
+      std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
+      std::set<types::global_dof_index>    seen;
+      const unsigned int                   n_nodes = ind.size() / dim;
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
           {
-            std::array<int, dim> o, r;
-            for (unsigned int c = 0; c < dim; ++c)
+            cell->get_dof_indices(ind);
+            for (unsigned int node = 0; node < n_nodes; ++node)
               {
-                o[c] = owned_map.LID(
-                  static_cast<TrilinosWrappers::types::int_type>(dofs[c]));
-                r[c] = reference_map.LID(
-                  static_cast<TrilinosWrappers::types::int_type>(dofs[c]));
+                std::array<types::global_dof_index, dim> dofs;
+                for (unsigned int c = 0; c < dim; ++c)
+                  dofs[c] = ind[part.fe->component_to_system_index(c, node)];
+                if (part.owned.is_element(dofs[0]) &&
+                    seen.insert(dofs[0]).second)
+                  nodes.push_back(dofs);
               }
-            node_owned_lids.push_back(o);
-            node_reference_lids.push_back(r);
           }
-      }
+      // their local indices in owned vectors (all of the part's owned
+      // layout) and in the ghosted reference positions
+      const TrilinosWrappers::MPI::Vector owned_layout(part.owned, comm);
+      const Epetra_BlockMap &owned_map = owned_layout.trilinos_partitioner(),
+                            &reference_map =
+                              part.reference_position.trilinos_partitioner();
+      for (const auto &dofs : nodes)
+        {
+          std::array<int, dim> o, r;
+          for (unsigned int c = 0; c < dim; ++c)
+            {
+              o[c] = owned_map.LID(
+                static_cast<TrilinosWrappers::types::int_type>(dofs[c]));
+              r[c] = reference_map.LID(
+                static_cast<TrilinosWrappers::types::int_type>(dofs[c]));
+            }
+          node_owned_lids.push_back(o);
+          node_reference_lids.push_back(r);
+        }
+    }
 
-      levels.setup();
-      levels.start_run(true);
+    template <int dim>
+    void
+    FsiIntegrator<dim>::setup_transfer()
+    {
       MacGrid grid{fluid.layout(), fluid.lower_corner(), fluid.cell_size()};
       for (unsigned int side = 0; side < 6; ++side)
         if (prm.wall_contact[side])
@@ -181,6 +252,12 @@ namespace ifed
             grid.contact[side] = true;
           }
       transfer = std::make_unique<MacTransfer<dim>>(grid, Kernel(prm.kernel));
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::warn_if_kernel_unstable_at_walls()
+    {
       const bool touches_wall =
         std::find(prm.wall_contact.begin(), prm.wall_contact.end(), true) !=
         prm.wall_contact.end();
@@ -197,12 +274,12 @@ namespace ifed
                     "stops, take one of those or a smaller Time step";
           log << "Coupling: warning: " << warning << "\n";
         }
-      for (unsigned int c = 0; c < dim; ++c)
-        mean_velocity[c].assign(fluid.layout().size, 0.0);
+    }
 
-      if (prm.interaction == "elemental" && prm.consistent_mass)
-        mass_solver.initialize(part, sp.degree + 1);
-
+    template <int dim>
+    void
+    FsiIntegrator<dim>::reinit_vectors()
+    {
       displacement.reinit(part.owned, comm);
       velocity.reinit(part.owned, comm);
       half_velocity.reinit(part.owned, comm);
@@ -213,39 +290,36 @@ namespace ifed
       ghosted_v.reinit(part.owned, part.relevant, comm);
       ghosted_work.reinit(part.owned, part.relevant, comm);
       load_scratch.reinit(part.owned, comm);
-      if (prm.interaction == "elemental")
-        setup_elemental();
-      if (prm.split_forces)
-        {
-          require(!sp.mean_dilatation,
-                  "Coupling/Split forces = true: the boundary traction is the "
-                  "pointwise law's; "
-                  "set Structure/Volumetric formulation back to pointwise");
-          interior_load.reinit(part.owned, comm);
-          setup_boundary_faces();
-        }
-      if (!trim(prm.initial_displacement).empty())
-        {
-          FunctionParser<dim> u0(dim);
-          try
-            {
-              u0.initialize(dim == 2 ? "x,y" : "x,y,z",
-                            prm.initial_displacement,
-                            {});
-            }
-          catch (...)
-            {
-              throw InputError("Coupling/Initial displacement: cannot parse <" +
-                               prm.initial_displacement + "> as " +
-                               std::to_string(dim) + " expressions in x, y" +
-                               (dim == 3 ? ", z" : ""));
-            }
-          VectorTools::interpolate(*part.mapping,
-                                   part.dof_handler,
-                                   u0,
-                                   displacement);
-        }
+    }
 
+    template <int dim>
+    void
+    FsiIntegrator<dim>::interpolate_initial_displacement()
+    {
+      FunctionParser<dim> u0(dim);
+      try
+        {
+          u0.initialize(dim == 2 ? "x,y" : "x,y,z",
+                        prm.initial_displacement,
+                        {});
+        }
+      catch (...)
+        {
+          throw InputError("Coupling/Initial displacement: cannot parse <" +
+                           prm.initial_displacement + "> as " +
+                           std::to_string(dim) + " expressions in x, y" +
+                           (dim == 3 ? ", z" : ""));
+        }
+      VectorTools::interpolate(*part.mapping,
+                               part.dof_handler,
+                               u0,
+                               displacement);
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::setup_series()
+    {
       std::vector<std::string> columns{"step",
                                        "t",
                                        dim == 2 ? "structure_area"
@@ -271,24 +345,6 @@ namespace ifed
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         series =
           CsvSeries(sp.output_directory + "/structure_series.csv", columns);
-      prepare_points(displacement, false, checked_node_positions(displacement));
-      interpolate_velocity(fluid.state().u, velocity, velocity_history);
-      if (denser_than_fluid)
-        excess_mass =
-          std::make_unique<ExcessMass<dim>>(part,
-                                            prm.structure_density,
-                                            fp.density,
-                                            prm.excess_mass_frequency,
-                                            displacement,
-                                            velocity);
-      initial_measure  = structure_measure();
-      initial_enclosed = enclosed_measure();
-
-      record();
-      write_structure(vtu_count++);
-      log << "Coupling: " << Utilities::MPI::sum(nodes.size(), comm)
-          << " nodes, " << prm.interaction << " coupling, kernel " << prm.kernel
-          << ", dt = " << fp.time_step << "\n";
     }
 
     template <int dim>
@@ -346,78 +402,18 @@ namespace ifed
       part.import_ghosts(velocity, ghosted_v);
       // 2. the forces at the midpoint
       Timer timer;
-      part.set_time(t + 0.5 * dt);
-      try
-        {
-          forces.compute_force(
-            part, ghosted_u, ghosted_v, t + 0.5 * dt, 1.0, load);
-          if (prm.split_forces)
-            split_boundary_forces(ghosted_u);
-        }
-      catch (const structure::NonPhysicalDeformation &e)
-        {
-          stop_run("Coupling: at step " + std::to_string(n_steps) +
-                   " (t = " + std::to_string(t) +
-                   ") the structure is inverted (" + e.what() +
-                   "); reduce Fluid/Time/Time step or raise the resolution "
-                   "(the series so far is kept)");
-        }
-      if (excess_mass)
-        excess_mass->step(half, dt, load);
-      force_seconds += timer.wall_time();
+      compute_midpoint_forces(half, t, dt, timer);
       // the net force of the structure on the fluid (0 for internal forces)
       load_size = 0;
       for (unsigned int c = 0; c < dim; ++c)
         last_total_force[c] = 0;
       const double *b = load.trilinos_vector()[0];
-      for (const auto &node : node_owned_lids)
-        for (unsigned int c = 0; c < dim; ++c)
-          {
-            last_total_force[c] += b[node[c]];
-            load_size += std::abs(b[node[c]]);
-          }
-      for (unsigned int c = 0; c < dim; ++c)
-        last_total_force[c] = Utilities::MPI::sum(last_total_force[c], comm);
-      load_size       = Utilities::MPI::sum(load_size, comm);
-      max_total_force = std::max(max_total_force, last_total_force.norm());
-      max_load        = std::max(max_load, load.linfty_norm());
-      if (prm.average_from >= 0 && t + 0.5 * dt >= prm.average_from)
-        {
-          force_integral += dt * last_total_force;
-          averaged_time += dt;
-        }
+      sum_net_force(b, t, dt);
       // 3. spread the nodal loads from the midpoint positions (their
       // routing and stencils also serve the corrector's interpolation)
-      timer.restart();
-      prepare_points(half, prm.split_forces);
-      routing_seconds += timer.wall_time();
-      timer.restart();
-      auto &f = fluid.body_force();
-      for (unsigned int c = 0; c < dim; ++c)
-        std::fill(f[c].begin(), f[c].end(), 0.0);
-      if (prm.interaction == "elemental")
-        spread_elemental();
-      else
-        {
-          std::vector<Tensor<1, dim>> V(nodes.size());
-          for (std::size_t q = 0; q < nodes.size(); ++q)
-            for (unsigned int c = 0; c < dim; ++c)
-              V[q][c] = b[node_owned_lids[q][c]];
-          transfer->spread(V, f);
-        }
-      spread_seconds += timer.wall_time();
-      record_spread_error(f);
+      spread_midpoint_load(half, b, timer);
       // 4. the fluid
-      timer.restart();
-      try
-        {
-          levels.advance(dt);
-        }
-      catch (const InputError &e)
-        {
-          stop_run(e.what());
-        }
-      fluid_seconds += timer.wall_time();
+      advance_fluid(dt, timer);
       // 5. U^{n+1/2} at the midpoint, the corrector
       const auto &v0 = fluid.start_of_step_velocity();
       const auto &v1 = fluid.state().u;
@@ -437,6 +433,113 @@ namespace ifed
       recent_kinetic_energy.push_back(kinetic_energy());
       if (recent_kinetic_energy.size() > 16)
         recent_kinetic_energy.pop_front();
+      update_traction(momentum_start, t, dt);
+      write_step_outputs();
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::compute_midpoint_forces(
+      const TrilinosWrappers::MPI::Vector &half,
+      const double                         t,
+      const double                         dt,
+      Timer                               &timer)
+    {
+      part.set_time(t + 0.5 * dt);
+      try
+        {
+          forces.compute_force(
+            part, ghosted_u, ghosted_v, t + 0.5 * dt, 1.0, load);
+          if (prm.split_forces)
+            split_boundary_forces(ghosted_u);
+        }
+      catch (const structure::NonPhysicalDeformation &e)
+        {
+          stop_run("Coupling: at step " + std::to_string(n_steps) +
+                   " (t = " + std::to_string(t) +
+                   ") the structure is inverted (" + e.what() +
+                   "); reduce Fluid/Time/Time step or raise the resolution "
+                   "(the series so far is kept)");
+        }
+      if (excess_mass)
+        excess_mass->step(half, dt, load);
+      force_seconds += timer.wall_time();
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::sum_net_force(const double *b,
+                                      const double  t,
+                                      const double  dt)
+    {
+      for (const auto &node : node_owned_lids)
+        for (unsigned int c = 0; c < dim; ++c)
+          {
+            last_total_force[c] += b[node[c]];
+            load_size += std::abs(b[node[c]]);
+          }
+      for (unsigned int c = 0; c < dim; ++c)
+        last_total_force[c] = Utilities::MPI::sum(last_total_force[c], comm);
+      load_size       = Utilities::MPI::sum(load_size, comm);
+      max_total_force = std::max(max_total_force, last_total_force.norm());
+      max_load        = std::max(max_load, load.linfty_norm());
+      if (prm.average_from >= 0 && t + 0.5 * dt >= prm.average_from)
+        {
+          force_integral += dt * last_total_force;
+          averaged_time += dt;
+        }
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::spread_midpoint_load(
+      const TrilinosWrappers::MPI::Vector &half,
+      const double                        *b,
+      Timer                               &timer)
+    {
+      timer.restart();
+      prepare_points(half, prm.split_forces);
+      routing_seconds += timer.wall_time();
+      timer.restart();
+      auto &f = fluid.body_force();
+      for (unsigned int c = 0; c < dim; ++c)
+        std::fill(f[c].begin(), f[c].end(), 0.0);
+      if (prm.interaction == "elemental")
+        spread_elemental();
+      else
+        {
+          std::vector<Tensor<1, dim>> V(nodes.size());
+          for (std::size_t q = 0; q < nodes.size(); ++q)
+            for (unsigned int c = 0; c < dim; ++c)
+              V[q][c] = b[node_owned_lids[q][c]];
+          transfer->spread(V, f);
+        }
+      spread_seconds += timer.wall_time();
+      record_spread_error(f);
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::advance_fluid(const double dt, Timer &timer)
+    {
+      timer.restart();
+      try
+        {
+          levels.advance(dt);
+        }
+      catch (const InputError &e)
+        {
+          stop_run(e.what());
+        }
+      fluid_seconds += timer.wall_time();
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::update_traction(const Tensor<1, dim> &momentum_start,
+                                        const double          t,
+                                        const double          dt)
+    {
       // the structure's momentum balance over the step: the fluid's force on it
       // is its momentum rate less the net force it exerts on the fluid
       // (tethers, loads)
@@ -445,6 +548,12 @@ namespace ifed
       last_traction = (end_momentum - momentum_start) / dt - last_total_force;
       if (prm.average_from >= 0 && t + 0.5 * dt >= prm.average_from)
         traction_integral += dt * last_traction;
+    }
+
+    template <int dim>
+    void
+    FsiIntegrator<dim>::write_step_outputs()
+    {
       if (n_steps % prm.series_interval == 0 || levels.finished())
         record();
       if (fp.vtu_interval > 0 && n_steps % fp.vtu_interval == 0)

@@ -42,7 +42,17 @@ namespace ifed
     unsigned int
     NavierStokes<dim>::step(const double dt_)
     {
-      const double t_step = seconds();
+      begin_step(dt_);
+      const unsigned int its = solve_step();
+      end_step(its);
+      return its;
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::begin_step(const double dt_)
+    {
+      step_start = seconds();
       if (dt_ != dt)
         for (unsigned int c = 0; c < dim; ++c)
           helmholtz[c]->set_coefficients(prm.density / dt_,
@@ -53,7 +63,21 @@ namespace ifed
       // right-hand side bounds h |div u| / |u| by about the same tolerance.
       continuity_scale   = prm.density * h / dt;
       const double t_new = t + dt;
-      // boundary data at t^n (from the previous step) and t^{n+1}
+      set_boundary_data(t_new);
+      set_initial_guess();
+      fill_velocity_ghosts(u_n, &bv_old);
+      convection(u_n, n_now);
+
+      const double alpha = prm.density / dt;
+      sample_scene_forces(alpha);
+      assemble_explicit_part(alpha);
+    }
+
+    // boundary data at t^n (from the previous step) and t^{n+1}
+    template <int dim>
+    void
+    NavierStokes<dim>::set_boundary_data(const double t_new)
+    {
       if (bv_new_time == t)
         {
           std::swap(bv_old, bv_new);
@@ -67,7 +91,12 @@ namespace ifed
       boundary_values(t_new, bv_new);
       bv_new_time = t_new;
       pressure_planes(t + 0.5 * dt, p_planes);
+    }
 
+    template <int dim>
+    void
+    NavierStokes<dim>::set_initial_guess()
+    {
       // u_n = u^n; the initial guess of FGMRES: u^n and p^{n-1/2}, or,
       // extrapolated linearly in time from the last two steps (Solver/
       // Extrapolated initial guess), 2 u^n - u^{n-1} and 2 p^{n-1/2} -
@@ -106,11 +135,13 @@ namespace ifed
           if (prm.extrapolate_guess) // needed from the third step on
             p_old = x.p;
         }
-      fill_velocity_ghosts(u_n, &bv_old);
-      convection(u_n, n_now);
+    }
 
+    template <int dim>
+    void
+    NavierStokes<dim>::sample_scene_forces(const double alpha)
+    {
       // body force and source at t + dt/2
-      const double alpha = prm.density / dt;
       for (unsigned int c = 0; c < dim; ++c)
         {
           std::fill(scene_force[c].begin(), scene_force[c].end(), 0.0);
@@ -160,7 +191,12 @@ namespace ifed
           sample(*source_function, -1, 0, scene_source);
         }
       add_pressure_sources(scene_source);
+    }
 
+    template <int dim>
+    void
+    NavierStokes<dim>::assemble_explicit_part(const double alpha)
+    {
       // explicit part: rho/dt u^n + mu/2 L u^n + f
       for (unsigned int c = 0; c < dim; ++c)
         {
@@ -171,7 +207,12 @@ namespace ifed
         }
       for (std::size_t m = 0; m < grid.size; ++m)
         F.p[m] = -(source[m] + scene_source[m]) * continuity_scale;
+    }
 
+    template <int dim>
+    unsigned int
+    NavierStokes<dim>::solve_step()
+    {
       // initial guess: see above (boundary values: the new ones, filled by the
       // solve)
       const unsigned int cycles = have_history ? 1 : 2;
@@ -203,6 +244,14 @@ namespace ifed
           zero_fixed(F);
           its += solve(F, x, residual);
         }
+      return its;
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::end_step(const unsigned int its)
+    {
+      const double t_new = t + dt;
       for (unsigned int c = 0; c < dim; ++c)
         std::swap(n_old[c], n_now[c]);
       have_history = true;
@@ -214,10 +263,9 @@ namespace ifed
       krylov_total += its;
       krylov_max = std::max(krylov_max, its);
       ++solves;
-      times.step += seconds() - t_step;
+      times.step += seconds() - step_start;
       if (n_steps > 2)
-        steady_seconds += seconds() - t_step;
-      return its;
+        steady_seconds += seconds() - step_start;
     }
 
     template <int dim>
@@ -554,6 +602,20 @@ namespace ifed
     template unsigned int
     NavierStokes<2>::step(const double dt_);
     template void
+    NavierStokes<2>::begin_step(const double dt_);
+    template void
+    NavierStokes<2>::set_boundary_data(const double t_new);
+    template void
+    NavierStokes<2>::set_initial_guess();
+    template void
+    NavierStokes<2>::sample_scene_forces(const double alpha);
+    template void
+    NavierStokes<2>::assemble_explicit_part(const double alpha);
+    template unsigned int
+    NavierStokes<2>::solve_step();
+    template void
+    NavierStokes<2>::end_step(const unsigned int its);
+    template void
     NavierStokes<2>::start_run(const bool write_files_);
     template bool
     NavierStokes<2>::finished() const;
@@ -576,6 +638,20 @@ namespace ifed
     NavierStokes<3>::max_velocity() const;
     template unsigned int
     NavierStokes<3>::step(const double dt_);
+    template void
+    NavierStokes<3>::begin_step(const double dt_);
+    template void
+    NavierStokes<3>::set_boundary_data(const double t_new);
+    template void
+    NavierStokes<3>::set_initial_guess();
+    template void
+    NavierStokes<3>::sample_scene_forces(const double alpha);
+    template void
+    NavierStokes<3>::assemble_explicit_part(const double alpha);
+    template unsigned int
+    NavierStokes<3>::solve_step();
+    template void
+    NavierStokes<3>::end_step(const unsigned int its);
     template void
     NavierStokes<3>::start_run(const bool write_files_);
     template bool

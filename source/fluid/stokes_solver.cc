@@ -19,18 +19,9 @@ namespace ifed
                              StokesVector       &sol,
                              double             &residual)
     {
-      const double t0 = seconds();
-      // r = F - A x (inhomogeneous)
-      StokesVector &r = work;
-      apply_stokes(sol, r, false);
-      for (unsigned int c = 0; c < dim; ++c)
-        for (std::size_t m = 0; m < grid.size; ++m)
-          r.u[c][m] = rhs.u[c][m] - r.u[c][m];
-      for (std::size_t m = 0; m < grid.size; ++m)
-        r.p[m] = rhs.p[m] - r.p[m];
-      zero_fixed(r);
-      if (pressure_singular)
-        poisson->remove_mean(grid, r.p.data());
+      const double  t0 = seconds();
+      StokesVector &r  = work;
+      stokes_residual(rhs, sol, r);
       // relative to the right-hand side, or to the initial residual when the
       // forcing is all in the boundary data (F = 0)
       double             beta   = std::sqrt(dot(r, r));
@@ -70,39 +61,9 @@ namespace ifed
               apply_stokes(Z[j], V[j + 1], true);
               if (pressure_singular)
                 poisson->remove_mean(grid, V[j + 1].p.data());
-              // modified Gram-Schmidt; each subtraction computes the next
-              // product (the last one the squared norm) in the same pass
-              H[0][j] = dot(V[j + 1], V[0]);
-              for (unsigned int i = 0; i <= j; ++i)
-                {
-                  double next = add_and_local_dot(V[j + 1],
-                                                  -H[i][j],
-                                                  V[i],
-                                                  i < j ? V[i + 1] : V[j + 1]);
-                  if (grid.distributed)
-                    MPI_Allreduce(
-                      MPI_IN_PLACE, &next, 1, MPI_DOUBLE, MPI_SUM, grid.comm);
-                  if (i < j)
-                    H[i + 1][j] = next;
-                  else
-                    H[j + 1][j] = std::sqrt(next);
-                }
-              if (H[j + 1][j] > 0)
-                scale_owned(V[j + 1], 1.0 / H[j + 1][j], V[j + 1]);
-              for (unsigned int i = 0; i < j; ++i)
-                {
-                  const double a = cs[i] * H[i][j] + sn[i] * H[i + 1][j];
-                  H[i + 1][j]    = -sn[i] * H[i][j] + cs[i] * H[i + 1][j];
-                  H[i][j]        = a;
-                }
-              const double rho = std::hypot(H[j][j], H[j + 1][j]);
-              cs[j]            = H[j][j] / rho;
-              sn[j]            = H[j + 1][j] / rho;
-              H[j][j]          = rho;
-              H[j + 1][j]      = 0;
-              g[j + 1]         = -sn[j] * g[j];
-              g[j]             = cs[j] * g[j];
-              residual         = std::abs(g[j + 1]);
+              orthonormalize(j, H);
+              rotate(j, H, cs, sn, g);
+              residual = std::abs(g[j + 1]);
               if (!std::isfinite(residual))
                 break;
               if (residual <= target)
@@ -111,36 +72,118 @@ namespace ifed
                   break;
                 }
             }
-          // y = H^{-1} g, x += Z y
-          std::vector<double> y(j, 0.0);
-          for (int i = int(j) - 1; i >= 0; --i)
-            {
-              double s = g[i];
-              for (unsigned int k = i + 1; k < j; ++k)
-                s -= H[i][k] * y[k];
-              y[i] = s / H[i][i];
-            }
-          for (unsigned int i = 0; i < j; ++i)
-            add(sol, y[i], Z[i]);
+          add_krylov_correction(j, H, g, sol);
           if (!std::isfinite(residual) || residual <= target ||
               its >= prm.max_iterations)
             break;
           // restart: true residual
-          apply_stokes(sol, r, false);
-          for (unsigned int c = 0; c < dim; ++c)
-            for (std::size_t q = 0; q < grid.size; ++q)
-              r.u[c][q] = rhs.u[c][q] - r.u[c][q];
-          for (std::size_t q = 0; q < grid.size; ++q)
-            r.p[q] = rhs.p[q] - r.p[q];
-          zero_fixed(r);
-          if (pressure_singular)
-            poisson->remove_mean(grid, r.p.data());
+          stokes_residual(rhs, sol, r);
           beta     = std::sqrt(dot(r, r));
           residual = beta;
         }
       if (pressure_singular)
         poisson->remove_mean(grid, sol.p.data());
       times.krylov += seconds() - t0;
+      check_krylov_result(residual, target, norm_F);
+      return its;
+    }
+
+    // r = F - A x (inhomogeneous)
+    template <int dim>
+    void
+    NavierStokes<dim>::stokes_residual(const StokesVector &rhs,
+                                       StokesVector       &sol,
+                                       StokesVector       &r)
+    {
+      apply_stokes(sol, r, false);
+      for (unsigned int c = 0; c < dim; ++c)
+        for (std::size_t m = 0; m < grid.size; ++m)
+          r.u[c][m] = rhs.u[c][m] - r.u[c][m];
+      for (std::size_t m = 0; m < grid.size; ++m)
+        r.p[m] = rhs.p[m] - r.p[m];
+      zero_fixed(r);
+      if (pressure_singular)
+        poisson->remove_mean(grid, r.p.data());
+    }
+
+    // V[j + 1] orthogonal to V[0..j] and normalised, H's column j
+    template <int dim>
+    void
+    NavierStokes<dim>::orthonormalize(const unsigned int                j,
+                                      std::vector<std::vector<double>> &H)
+    {
+      // modified Gram-Schmidt; each subtraction computes the next
+      // product (the last one the squared norm) in the same pass
+      H[0][j] = dot(V[j + 1], V[0]);
+      for (unsigned int i = 0; i <= j; ++i)
+        {
+          double next = add_and_local_dot(V[j + 1],
+                                          -H[i][j],
+                                          V[i],
+                                          i < j ? V[i + 1] : V[j + 1]);
+          if (grid.distributed)
+            MPI_Allreduce(
+              MPI_IN_PLACE, &next, 1, MPI_DOUBLE, MPI_SUM, grid.comm);
+          if (i < j)
+            H[i + 1][j] = next;
+          else
+            H[j + 1][j] = std::sqrt(next);
+        }
+      if (H[j + 1][j] > 0)
+        scale_owned(V[j + 1], 1.0 / H[j + 1][j], V[j + 1]);
+    }
+
+    // the Givens rotations of H's column j, applied to g as well
+    template <int dim>
+    void
+    NavierStokes<dim>::rotate(const unsigned int                j,
+                              std::vector<std::vector<double>> &H,
+                              std::vector<double>              &cs,
+                              std::vector<double>              &sn,
+                              std::vector<double>              &g) const
+    {
+      for (unsigned int i = 0; i < j; ++i)
+        {
+          const double a = cs[i] * H[i][j] + sn[i] * H[i + 1][j];
+          H[i + 1][j]    = -sn[i] * H[i][j] + cs[i] * H[i + 1][j];
+          H[i][j]        = a;
+        }
+      const double rho = std::hypot(H[j][j], H[j + 1][j]);
+      cs[j]            = H[j][j] / rho;
+      sn[j]            = H[j + 1][j] / rho;
+      H[j][j]          = rho;
+      H[j + 1][j]      = 0;
+      g[j + 1]         = -sn[j] * g[j];
+      g[j]             = cs[j] * g[j];
+    }
+
+    // y = H^{-1} g, x += Z y
+    template <int dim>
+    void
+    NavierStokes<dim>::add_krylov_correction(
+      const unsigned int                      j,
+      const std::vector<std::vector<double>> &H,
+      const std::vector<double>              &g,
+      StokesVector                           &sol) const
+    {
+      std::vector<double> y(j, 0.0);
+      for (int i = int(j) - 1; i >= 0; --i)
+        {
+          double s = g[i];
+          for (unsigned int k = i + 1; k < j; ++k)
+            s -= H[i][k] * y[k];
+          y[i] = s / H[i][i];
+        }
+      for (unsigned int i = 0; i < j; ++i)
+        add(sol, y[i], Z[i]);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::check_krylov_result(const double residual,
+                                           const double target,
+                                           const double norm_F) const
+    {
       if (!std::isfinite(residual))
         {
           std::ostringstream msg;
@@ -161,17 +204,62 @@ namespace ifed
             << "); raise Maximum iterations or reduce Fluid/Time/Time step";
           throw InputError(s.str());
         }
-      return its;
     }
 
     template unsigned int
     NavierStokes<2>::solve(const StokesVector &rhs,
                            StokesVector       &sol,
                            double             &residual);
+    template void
+    NavierStokes<2>::stokes_residual(const StokesVector &rhs,
+                                     StokesVector       &sol,
+                                     StokesVector       &r);
+    template void
+    NavierStokes<2>::orthonormalize(const unsigned int                j,
+                                    std::vector<std::vector<double>> &H);
+    template void
+    NavierStokes<2>::rotate(const unsigned int                j,
+                            std::vector<std::vector<double>> &H,
+                            std::vector<double>              &cs,
+                            std::vector<double>              &sn,
+                            std::vector<double>              &g) const;
+    template void
+    NavierStokes<2>::add_krylov_correction(
+      const unsigned int                      j,
+      const std::vector<std::vector<double>> &H,
+      const std::vector<double>              &g,
+      StokesVector                           &sol) const;
+    template void
+    NavierStokes<2>::check_krylov_result(const double residual,
+                                         const double target,
+                                         const double norm_F) const;
 
     template unsigned int
     NavierStokes<3>::solve(const StokesVector &rhs,
                            StokesVector       &sol,
                            double             &residual);
+    template void
+    NavierStokes<3>::stokes_residual(const StokesVector &rhs,
+                                     StokesVector       &sol,
+                                     StokesVector       &r);
+    template void
+    NavierStokes<3>::orthonormalize(const unsigned int                j,
+                                    std::vector<std::vector<double>> &H);
+    template void
+    NavierStokes<3>::rotate(const unsigned int                j,
+                            std::vector<std::vector<double>> &H,
+                            std::vector<double>              &cs,
+                            std::vector<double>              &sn,
+                            std::vector<double>              &g) const;
+    template void
+    NavierStokes<3>::add_krylov_correction(
+      const unsigned int                      j,
+      const std::vector<std::vector<double>> &H,
+      const std::vector<double>              &g,
+      StokesVector                           &sol) const;
+    template void
+    NavierStokes<3>::check_krylov_result(const double residual,
+                                         const double target,
+                                         const double norm_F) const;
   } // namespace fluid
 } // namespace ifed

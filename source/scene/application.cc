@@ -320,6 +320,408 @@ namespace ifed
             with_origin(b == std::string::npos ? msg : msg.substr(b), scene));
         }
     }
+
+    /** A checkpoint to resume from must be of as many ranks, next to its
+     * used_parameters.prm. */
+    void
+    check_resumable(const CheckpointInfo &resumed,
+                    const std::string    &resume_directory,
+                    const std::string    &file,
+                    const unsigned int    n_ranks)
+    {
+      require(resumed.ranks == n_ranks,
+              "--resume " + resume_directory +
+                ": the checkpoint was written by " +
+                std::to_string(resumed.ranks) +
+                " ranks; resume with mpirun -np " +
+                std::to_string(resumed.ranks));
+      require(std::ifstream(file).good(),
+              "--resume " + resume_directory + ": " + file + " is missing");
+    }
+
+    /** The Output directory, checked and created (by rank 0), without an
+     * earlier run's verdict. */
+    std::string
+    prepare_output_directory(const dealii::ParameterHandler &prm,
+                             const bool                      resuming,
+                             const unsigned int              rank,
+                             const MPI_Comm                  comm)
+    {
+      const std::string out_dir = prm.get("Output directory");
+      require(!out_dir.empty(), "Output directory is empty");
+      if (!prm.get_bool("Overwrite output") && !resuming)
+        require(!std::ifstream(out_dir + "/summary.json").good(),
+                "Output directory <" + out_dir +
+                  "> holds the results of an earlier run (summary.json); "
+                  "choose another folder or set Overwrite output = true");
+      int dir_ok = 1;
+      if (rank == 0)
+        {
+          try
+            {
+              make_directory(out_dir);
+            }
+          catch (...)
+            {
+              dir_ok = 0;
+            }
+        }
+      require(dealii::Utilities::MPI::min(dir_ok, comm) == 1,
+              "Output directory: cannot create <" + out_dir + ">");
+      // a new run over an earlier one's folder: that run's verdict goes
+      // first, so that a run stopped by bad input leaves no summary that is
+      // not its own
+      if (rank == 0 && !resuming)
+        {
+          std::remove((out_dir + "/summary.json").c_str());
+          std::remove((out_dir + "/checks.txt").c_str());
+        }
+      return out_dir;
+    }
+
+    /** Verification/Checks and its Regression pins. */
+    std::vector<Check>
+    read_checks(dealii::ParameterHandler &prm)
+    {
+      prm.enter_subsection("Verification");
+      std::vector<Check> checks =
+        parse_checks(prm.get("Checks"), "Verification/Checks");
+      for (Check &c : parse_checks(prm.get("Regression pins"),
+                                   "Verification/Regression pins"))
+        {
+          c.pin = true;
+          checks.push_back(c);
+        }
+      prm.leave_subsection();
+      return checks;
+    }
+
+    /**
+     * One run of a scene: the phases of run_scene(), in the order it calls
+     * them, and the state they share (declared in the order the phases set
+     * it, so that the components go before the context and the log they use).
+     */
+    class SceneRun
+    {
+    public:
+      SceneRun(const std::string &scene_file,
+               const MPI_Comm     comm,
+               const std::string &resume_directory);
+      /** The parameters (a resumed run's from its first run), the Output
+       * directory and the checks. */
+      void
+      read_scene();
+      /** summary.json's first keys, the log's header, used_parameters.prm and
+       * the components. */
+      void
+      build_components();
+      /** The Checkpoint subsection and its checks; the signal handlers. */
+      void
+      setup_checkpoints();
+      /**
+       * Every component's setup, the checkpoint read when resuming, the time
+       * loop and every component's finish; after a failure, summary.json with
+       * status failed and the error rethrown.
+       */
+      void
+      run_components();
+      /** summary.json, checks.txt and @p report of the checks. */
+      void
+      report_results(std::string &report, bool &checks_passed);
+
+    private:
+      /** The scene's loop: every component that is not finished advances. */
+      void
+      run_time_loop();
+      /** What the checkpoints cost (rank 0's clock: writing ends with a
+       * barrier). */
+      void
+      fill_checkpoint_summary();
+      /** summary.json's keys of a failure (in a catch block). */
+      void
+      fill_failure_summary();
+
+      const MPI_Comm                          comm;
+      const std::string                      &resume_directory;
+      dealii::Timer                           wall;
+      const unsigned int                      rank;
+      const unsigned int                      n_ranks;
+      dealii::ConditionalOStream              log;
+      dealii::ParameterHandler                prm;
+      const bool                              resuming;
+      const std::string                       file;
+      CheckpointInfo                          resumed;
+      std::string                             out_dir;
+      std::vector<Check>                      checks;
+      std::string                             components;
+      Summary                                 summary;
+      std::string                             scene_directory;
+      SceneContext                            context;
+      std::vector<std::unique_ptr<Component>> parts;
+      unsigned long long                      interval_steps   = 0;
+      double                                  interval_seconds = 0;
+      unsigned long long                      kill_after       = 0;
+      bool                                    checkpointable   = true;
+      CheckpointInfo                          info;
+      bool                                    stopped             = false;
+      unsigned int                            checkpoints_written = 0;
+      double                                  checkpoint_seconds  = 0;
+      std::size_t                             checkpoint_bytes    = 0;
+      // the stage a failure happened in, for summary.json: setup, or the last
+      // completed step
+      std::string        stage = "setup";
+      unsigned long long step  = 0;
+    };
+
+    SceneRun::SceneRun(const std::string &scene_file,
+                       const MPI_Comm     comm,
+                       const std::string &resume_directory)
+        : comm(comm)
+        , resume_directory(resume_directory)
+        , rank(dealii::Utilities::MPI::this_mpi_process(comm))
+        , n_ranks(dealii::Utilities::MPI::n_mpi_processes(comm))
+        , log(std::cout, rank == 0)
+        , resuming(!resume_directory.empty())
+        // a resumed run reads the parameters its first run wrote, and writes
+        // where it did
+        , file(resuming ? resume_directory + "/used_parameters.prm"
+                        : scene_file)
+    {
+    }
+
+    void
+    SceneRun::read_scene()
+    {
+      if (resuming)
+        {
+          resumed = read_checkpoint_info(resume_directory);
+          check_resumable(resumed, resume_directory, file, n_ranks);
+        }
+      parse_scene(file, prm);
+      if (resuming)
+        prm.set("Output directory", resume_directory);
+
+      out_dir = prepare_output_directory(prm, resuming, rank, comm);
+
+      checks = read_checks(prm);
+    }
+
+    void
+    SceneRun::build_components()
+    {
+      components = prm.get("Components");
+      const std::vector<std::string> selected =
+        dealii::Utilities::split_string_list(components);
+      summary.set("scene", file.substr(file.find_last_of('/') + 1));
+      summary.set("mpi_ranks",
+                  double(dealii::Utilities::MPI::n_mpi_processes(comm)));
+
+      log << version << "\nScene " << file << ": components " << components
+          << ", " << dealii::Utilities::MPI::n_mpi_processes(comm)
+          << " MPI rank(s), output in " << out_dir << "/\n";
+      if (rank == 0)
+        {
+          std::ofstream used(out_dir + "/used_parameters.prm");
+          prm.print_parameters(used, dealii::ParameterHandler::ShortPRM);
+        }
+
+      // Every component is constructed (its parameters parsed and checked)
+      // before any of them runs, so that a bad Fluid subsection does not stop
+      // a scene after a long structure solve.
+      std::vector<std::string> names;
+      for (const auto &kind : component_kinds())
+        if (std::find(selected.begin(), selected.end(), kind.name) !=
+            selected.end())
+          names.push_back(kind.name);
+      check_component_combination(names);
+      names           = components_to_build(names);
+      scene_directory = resuming ? resumed.scene_directory : directory_of(file);
+      context         = SceneContext{comm, &log, out_dir, scene_directory};
+      for (const auto &kind : component_kinds())
+        if (std::find(names.begin(), names.end(), kind.name) != names.end())
+          parts.push_back(kind.create(prm, context));
+    }
+
+    void
+    SceneRun::setup_checkpoints()
+    {
+      // Checkpoints: every component must be able to write one
+      prm.enter_subsection("Checkpoint");
+      interval_steps   = prm.get_integer("Interval steps");
+      interval_seconds = prm.get_double("Interval wall seconds");
+      kill_after       = resuming ? 0 : prm.get_integer("Kill after step");
+      const bool stop_on_signal = prm.get_bool("Stop on signal");
+      prm.leave_subsection();
+      for (const auto &c : parts)
+        checkpointable = checkpointable && c->can_checkpoint();
+      require(
+        checkpointable ||
+          (interval_steps == 0 && interval_seconds == 0 && !resuming),
+        (resuming ? "--resume" : "Checkpoint/Interval steps") +
+          std::string(": the components of this scene (") + components +
+          ") cannot write checkpoints yet (fluid and coupled scenes can)");
+      info =
+        CheckpointInfo{0, n_ranks, scene_fingerprint(prm), scene_directory};
+      require(
+        !resuming || info.fingerprint == resumed.fingerprint,
+        "--resume " + resume_directory +
+          ": the checkpoint belongs to another scene (its parameters differ "
+          "from " +
+          file + ")");
+      if (checkpointable && stop_on_signal)
+        {
+          std::signal(SIGTERM, request_stop);
+          std::signal(SIGINT, request_stop);
+        }
+    }
+
+    void
+    SceneRun::run_components()
+    {
+      try
+        {
+          for (auto &c : parts)
+            c->setup();
+          stage = "time loop";
+          if (resuming)
+            {
+              dealii::Timer reading;
+              read_checkpoint(out_dir, parts, resumed, comm);
+              summary.set("checkpoint_read_seconds", reading.wall_time());
+              step = resumed.step;
+              log << "Resumed from the checkpoint of step " << step << " in "
+                  << out_dir << "/checkpoint\n";
+            }
+          run_time_loop();
+          for (auto &c : parts)
+            c->finish();
+        }
+      catch (...)
+        {
+          // A component that stops keeps what is known: summary.json with
+          // status failed (a failure while summarising must not hide the
+          // original error).
+          fill_failure_summary();
+          summary.set("wall_seconds", wall.wall_time());
+          if (rank == 0)
+            summary.write(out_dir);
+          throw;
+        }
+    }
+
+    void
+    SceneRun::run_time_loop()
+    {
+      double last_checkpoint = wall.wall_time();
+      bool   running         = true;
+      while (running)
+        {
+          running = false;
+          for (auto &c : parts)
+            if (!c->finished())
+              {
+                c->advance();
+                running = true;
+              }
+          if (!running)
+            break;
+          ++step;
+          if (checkpointable)
+            {
+              // rank 0's clock and any rank's signal decide for all
+              int due[2] = {interval_steps > 0 && step % interval_steps == 0,
+                            int(stop_requested)};
+              if (rank == 0 && interval_seconds > 0 &&
+                  wall.wall_time() - last_checkpoint >= interval_seconds)
+                due[0] = 1;
+              MPI_Allreduce(MPI_IN_PLACE, due, 2, MPI_INT, MPI_MAX, comm);
+              if (due[0] || due[1])
+                {
+                  CheckpointInfo now   = info;
+                  now.step             = step;
+                  const double started = wall.wall_time();
+                  checkpoint_bytes =
+                    write_checkpoint(out_dir, parts, now, comm);
+                  last_checkpoint = wall.wall_time();
+                  checkpoint_seconds += last_checkpoint - started;
+                  ++checkpoints_written;
+                }
+              if (due[1])
+                {
+                  stopped = true;
+                  log << "Stopped by a signal after step " << step
+                      << " with a checkpoint; continue with: "
+                      << "ifed --resume " << out_dir << "\n";
+                  break;
+                }
+            }
+          if (kill_after > 0 && step == kill_after)
+            std::raise(SIGKILL);
+        }
+    }
+
+    void
+    SceneRun::report_results(std::string &report, bool &checks_passed)
+    {
+      for (auto &c : parts)
+        c->fill_summary(summary);
+      fill_checkpoint_summary();
+
+      summary.set("wall_seconds", wall.wall_time());
+      if (stopped)
+        {
+          summary.set("status", "stopped");
+          if (rank == 0)
+            summary.write(out_dir);
+          checks_passed = true;
+          return;
+        }
+      std::string log_text;
+      report = evaluate_checks(checks, summary, checks_passed, log_text);
+      summary.set("status", checks_passed ? "ok" : "checks_failed");
+      if (rank == 0)
+        {
+          summary.write(out_dir);
+          write_file_atomically(out_dir + "/checks.txt", report);
+        }
+      log << log_text << "Wall time " << wall.wall_time() << " s\n";
+    }
+
+    void
+    SceneRun::fill_checkpoint_summary()
+    {
+      if (checkpoints_written == 0)
+        return;
+      summary.set("checkpoints_written", double(checkpoints_written));
+      summary.set("checkpoint_write_seconds_mean",
+                  checkpoint_seconds / checkpoints_written);
+      summary.set("checkpoint_megabytes_per_rank_max",
+                  dealii::Utilities::MPI::max(double(checkpoint_bytes), comm) /
+                    1e6);
+    }
+
+    void
+    SceneRun::fill_failure_summary()
+    {
+      for (auto &c : parts)
+        try
+          {
+            c->fill_summary(summary);
+          }
+        catch (...)
+          {
+          }
+      for (auto &c : parts)
+        {
+          const std::string own = c->failure_stage(step);
+          if (!own.empty())
+            stage = own;
+        }
+      summary.set("status", "failed");
+      summary.set("error", current_error_message());
+      summary.set("failed_in", stage);
+      summary.set("failed_after_step", double(step));
+    }
   } // namespace
 
   void
@@ -339,273 +741,12 @@ namespace ifed
             bool              &checks_passed,
             const std::string &resume_directory)
   {
-    dealii::Timer      wall;
-    const unsigned int rank    = dealii::Utilities::MPI::this_mpi_process(comm);
-    const unsigned int n_ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
-    dealii::ConditionalOStream log(std::cout, rank == 0);
-    dealii::ParameterHandler   prm;
-    const bool                 resuming = !resume_directory.empty();
-    // a resumed run reads the parameters its first run wrote, and writes where
-    // it did
-    const std::string file =
-      resuming ? resume_directory + "/used_parameters.prm" : scene_file;
-    CheckpointInfo resumed;
-    if (resuming)
-      {
-        resumed = read_checkpoint_info(resume_directory);
-        require(resumed.ranks == n_ranks,
-                "--resume " + resume_directory +
-                  ": the checkpoint was written by " +
-                  std::to_string(resumed.ranks) +
-                  " ranks; resume with mpirun -np " +
-                  std::to_string(resumed.ranks));
-        require(std::ifstream(file).good(),
-                "--resume " + resume_directory + ": " + file + " is missing");
-      }
-    parse_scene(file, prm);
-    if (resuming)
-      prm.set("Output directory", resume_directory);
-
-    const std::string out_dir = prm.get("Output directory");
-    require(!out_dir.empty(), "Output directory is empty");
-    if (!prm.get_bool("Overwrite output") && !resuming)
-      require(!std::ifstream(out_dir + "/summary.json").good(),
-              "Output directory <" + out_dir +
-                "> holds the results of an earlier run (summary.json); "
-                "choose another folder or set Overwrite output = true");
-    int dir_ok = 1;
-    if (rank == 0)
-      {
-        try
-          {
-            make_directory(out_dir);
-          }
-        catch (...)
-          {
-            dir_ok = 0;
-          }
-      }
-    require(dealii::Utilities::MPI::min(dir_ok, comm) == 1,
-            "Output directory: cannot create <" + out_dir + ">");
-    // a new run over an earlier one's folder: that run's verdict goes first, so
-    // that a run stopped by bad input leaves no summary that is not its own
-    if (rank == 0 && !resuming)
-      {
-        std::remove((out_dir + "/summary.json").c_str());
-        std::remove((out_dir + "/checks.txt").c_str());
-      }
-
-    prm.enter_subsection("Verification");
-    std::vector<Check> checks =
-      parse_checks(prm.get("Checks"), "Verification/Checks");
-    for (Check &c : parse_checks(prm.get("Regression pins"),
-                                 "Verification/Regression pins"))
-      {
-        c.pin = true;
-        checks.push_back(c);
-      }
-    prm.leave_subsection();
-
-    const std::string              components = prm.get("Components");
-    const std::vector<std::string> selected =
-      dealii::Utilities::split_string_list(components);
-    Summary summary;
-    summary.set("scene", file.substr(file.find_last_of('/') + 1));
-    summary.set("mpi_ranks",
-                double(dealii::Utilities::MPI::n_mpi_processes(comm)));
-
-    log << version << "\nScene " << file << ": components " << components
-        << ", " << dealii::Utilities::MPI::n_mpi_processes(comm)
-        << " MPI rank(s), output in " << out_dir << "/\n";
-    if (rank == 0)
-      {
-        std::ofstream used(out_dir + "/used_parameters.prm");
-        prm.print_parameters(used, dealii::ParameterHandler::ShortPRM);
-      }
-
-    // Every component is constructed (its parameters parsed and checked)
-    // before any of them runs, so that a bad Fluid subsection does not stop
-    // a scene after a long structure solve.
-    std::vector<std::string> names;
-    for (const auto &kind : component_kinds())
-      if (std::find(selected.begin(), selected.end(), kind.name) !=
-          selected.end())
-        names.push_back(kind.name);
-    check_component_combination(names);
-    names = components_to_build(names);
-    const std::string scene_directory =
-      resuming ? resumed.scene_directory : directory_of(file);
-    const SceneContext context{comm, &log, out_dir, scene_directory};
-    std::vector<std::unique_ptr<Component>> parts;
-    for (const auto &kind : component_kinds())
-      if (std::find(names.begin(), names.end(), kind.name) != names.end())
-        parts.push_back(kind.create(prm, context));
-
-    // Checkpoints: every component must be able to write one
-    prm.enter_subsection("Checkpoint");
-    const unsigned long long interval_steps = prm.get_integer("Interval steps");
-    const double interval_seconds = prm.get_double("Interval wall seconds");
-    const unsigned long long kill_after =
-      resuming ? 0 : prm.get_integer("Kill after step");
-    const bool stop_on_signal = prm.get_bool("Stop on signal");
-    prm.leave_subsection();
-    bool checkpointable = true;
-    for (const auto &c : parts)
-      checkpointable = checkpointable && c->can_checkpoint();
-    require(checkpointable ||
-              (interval_steps == 0 && interval_seconds == 0 && !resuming),
-            (resuming ? "--resume" : "Checkpoint/Interval steps") +
-              std::string(": the components of this scene (") + components +
-              ") cannot write checkpoints yet (fluid and coupled scenes can)");
-    const CheckpointInfo info{0,
-                              n_ranks,
-                              scene_fingerprint(prm),
-                              scene_directory};
-    require(
-      !resuming || info.fingerprint == resumed.fingerprint,
-      "--resume " + resume_directory +
-        ": the checkpoint belongs to another scene (its parameters differ "
-        "from " +
-        file + ")");
-    if (checkpointable && stop_on_signal)
-      {
-        std::signal(SIGTERM, request_stop);
-        std::signal(SIGINT, request_stop);
-      }
-
-    // The scene's loop: every component that is not finished advances.
-    bool         stopped             = false;
-    unsigned int checkpoints_written = 0;
-    double       checkpoint_seconds  = 0;
-    std::size_t  checkpoint_bytes    = 0;
-    // what the checkpoints cost (rank 0's clock: writing ends with a barrier)
-    const auto fill_checkpoint_summary = [&]() {
-      if (checkpoints_written == 0)
-        return;
-      summary.set("checkpoints_written", double(checkpoints_written));
-      summary.set("checkpoint_write_seconds_mean",
-                  checkpoint_seconds / checkpoints_written);
-      summary.set("checkpoint_megabytes_per_rank_max",
-                  dealii::Utilities::MPI::max(double(checkpoint_bytes), comm) /
-                    1e6);
-    };
-    // the stage a failure happened in, for summary.json: setup, or the last
-    // completed step
-    std::string        stage = "setup";
-    unsigned long long step  = 0;
-    try
-      {
-        for (auto &c : parts)
-          c->setup();
-        stage = "time loop";
-        if (resuming)
-          {
-            dealii::Timer reading;
-            read_checkpoint(out_dir, parts, resumed, comm);
-            summary.set("checkpoint_read_seconds", reading.wall_time());
-            step = resumed.step;
-            log << "Resumed from the checkpoint of step " << step << " in "
-                << out_dir << "/checkpoint\n";
-          }
-        double last_checkpoint = wall.wall_time();
-        bool   running         = true;
-        while (running)
-          {
-            running = false;
-            for (auto &c : parts)
-              if (!c->finished())
-                {
-                  c->advance();
-                  running = true;
-                }
-            if (!running)
-              break;
-            ++step;
-            if (checkpointable)
-              {
-                // rank 0's clock and any rank's signal decide for all
-                int due[2] = {interval_steps > 0 && step % interval_steps == 0,
-                              int(stop_requested)};
-                if (rank == 0 && interval_seconds > 0 &&
-                    wall.wall_time() - last_checkpoint >= interval_seconds)
-                  due[0] = 1;
-                MPI_Allreduce(MPI_IN_PLACE, due, 2, MPI_INT, MPI_MAX, comm);
-                if (due[0] || due[1])
-                  {
-                    CheckpointInfo now   = info;
-                    now.step             = step;
-                    const double started = wall.wall_time();
-                    checkpoint_bytes =
-                      write_checkpoint(out_dir, parts, now, comm);
-                    last_checkpoint = wall.wall_time();
-                    checkpoint_seconds += last_checkpoint - started;
-                    ++checkpoints_written;
-                  }
-                if (due[1])
-                  {
-                    stopped = true;
-                    log << "Stopped by a signal after step " << step
-                        << " with a checkpoint; continue with: "
-                        << "ifed --resume " << out_dir << "\n";
-                    break;
-                  }
-              }
-            if (kill_after > 0 && step == kill_after)
-              std::raise(SIGKILL);
-          }
-        for (auto &c : parts)
-          c->finish();
-      }
-    catch (...)
-      {
-        // A component that stops keeps what is known: summary.json with
-        // status failed (a failure while summarising must not hide the
-        // original error).
-        for (auto &c : parts)
-          try
-            {
-              c->fill_summary(summary);
-            }
-          catch (...)
-            {
-            }
-        for (auto &c : parts)
-          {
-            const std::string own = c->failure_stage(step);
-            if (!own.empty())
-              stage = own;
-          }
-        summary.set("status", "failed");
-        summary.set("error", current_error_message());
-        summary.set("failed_in", stage);
-        summary.set("failed_after_step", double(step));
-        summary.set("wall_seconds", wall.wall_time());
-        if (rank == 0)
-          summary.write(out_dir);
-        throw;
-      }
-    for (auto &c : parts)
-      c->fill_summary(summary);
-    fill_checkpoint_summary();
-
-    summary.set("wall_seconds", wall.wall_time());
-    if (stopped)
-      {
-        summary.set("status", "stopped");
-        if (rank == 0)
-          summary.write(out_dir);
-        checks_passed = true;
-        return;
-      }
-    std::string log_text;
-    report = evaluate_checks(checks, summary, checks_passed, log_text);
-    summary.set("status", checks_passed ? "ok" : "checks_failed");
-    if (rank == 0)
-      {
-        summary.write(out_dir);
-        write_file_atomically(out_dir + "/checks.txt", report);
-      }
-    log << log_text << "Wall time " << wall.wall_time() << " s\n";
+    SceneRun run(scene_file, comm, resume_directory);
+    run.read_scene();
+    run.build_components();
+    run.setup_checkpoints();
+    run.run_components();
+    run.report_results(report, checks_passed);
   }
 
   int

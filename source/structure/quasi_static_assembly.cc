@@ -35,95 +35,13 @@ namespace ifed
       if (volume_control)
         cavity_gradient = 0;
 
-      const unsigned int n = part.fe->n_dofs_per_cell();
-      // mixed: m pressure DoFs per cell after the n displacement DoFs of
-      // the local system
-      const unsigned int m = mixed ? pressure_fe->n_dofs_per_cell() : 0;
-      FullMatrix<double> K(n + m, n + m), K_uu(n, n), S(m, m);
-      FullMatrix<double> K_cavity(volume_control ? n : 0,
-                                  volume_control ? n : 0);
-      Vector<double> r(n + m), r_u(n), g_cell(volume_control ? n : 0);
-      std::vector<types::global_dof_index> ind(n), pind(m), all(n + m);
-      std::vector<double>                  p_local(m);
-      CellState<dim>                       state;
-      state.displacement.reinit(n);
-      state.load = load;
       // A cell with det F <= 0 ends this rank's loop; every rank still takes
       // part in the compress() calls below, then all throw together.
       int         failed = 0;
       std::string failure;
       try
         {
-          for (const auto &cell : part.dof_handler.active_cell_iterators())
-            if (cell->is_locally_owned())
-              {
-                // the displacement terms: the part's force contributions
-                state.cell = cell;
-                cell->get_dof_values(u, state.displacement);
-                K_uu = 0;
-                r_u  = 0;
-                forces.add_cell(state, r_u, with_matrix ? &K_uu : nullptr);
-                cell->get_dof_indices(ind);
-                if (volume_control)
-                  {
-                    // the cavity's load g at unit pressure (= dV/du), scaled by
-                    // cavity_p
-                    g_cell     = 0;
-                    K_cavity   = 0;
-                    state.load = 1.0;
-                    cavity_force->add_cell(state,
-                                           g_cell,
-                                           with_matrix ? &K_cavity : nullptr);
-                    state.load = load;
-                    r_u.add(cavity_p, g_cell);
-                    if (with_matrix)
-                      K_uu.add(cavity_p, K_cavity);
-                    constraints.distribute_local_to_global(g_cell,
-                                                           ind,
-                                                           cavity_gradient);
-                  }
-                K = 0;
-                r = 0;
-                for (unsigned int i = 0; i < n; ++i)
-                  {
-                    r(i) = r_u(i);
-                    if (with_matrix)
-                      for (unsigned int j = 0; j < n; ++j)
-                        K(i, j) = K_uu(i, j);
-                  }
-                if (mixed)
-                  {
-                    pressure_cell(cell)->get_dof_indices(pind);
-                    for (unsigned int k = 0; k < m; ++k)
-                      p_local[k] = p_field(pind[k]);
-                    if (amg_blocks)
-                      S = 0;
-                    add_mixed_terms(cell,
-                                    state.displacement,
-                                    p_local,
-                                    with_matrix,
-                                    amg_blocks,
-                                    r,
-                                    K,
-                                    S);
-                  }
-                system_dof_indices(ind, pind, all);
-                if (with_matrix)
-                  constraints.distribute_local_to_global(
-                    K, r, all, matrix, rhs);
-                else
-                  constraints.distribute_local_to_global(r, all, rhs);
-                if (amg_blocks)
-                  {
-                    for (unsigned int i = 0; i < n; ++i)
-                      for (unsigned int j = 0; j < n; ++j)
-                        K_uu(i, j) = K(i, j);
-                    constraints.distribute_local_to_global(K_uu,
-                                                           ind,
-                                                           displacement_matrix);
-                    schur_matrix.add(pind, S);
-                  }
-              }
+          assemble_cells(u, p_field, load, cavity_p, with_matrix, amg_blocks);
         }
       catch (const NonPhysicalDeformation &e)
         {
@@ -148,6 +66,100 @@ namespace ifed
           assembly_seconds += timer.wall_time();
           ++n_assemblies;
         }
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::assemble_cells(
+      const TrilinosWrappers::MPI::Vector &u,
+      const TrilinosWrappers::MPI::Vector &p_field,
+      const double                         load,
+      const double                         cavity_p,
+      const bool                           with_matrix,
+      const bool                           amg_blocks)
+    {
+      const unsigned int n = part.fe->n_dofs_per_cell();
+      // mixed: m pressure DoFs per cell after the n displacement DoFs of
+      // the local system
+      const unsigned int m = mixed ? pressure_fe->n_dofs_per_cell() : 0;
+      FullMatrix<double> K(n + m, n + m), K_uu(n, n), S(m, m);
+      FullMatrix<double> K_cavity(volume_control ? n : 0,
+                                  volume_control ? n : 0);
+      Vector<double> r(n + m), r_u(n), g_cell(volume_control ? n : 0);
+      std::vector<types::global_dof_index> ind(n), pind(m), all(n + m);
+      std::vector<double>                  p_local(m);
+      CellState<dim>                       state;
+      state.displacement.reinit(n);
+      state.load = load;
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            // the displacement terms: the part's force contributions
+            state.cell = cell;
+            cell->get_dof_values(u, state.displacement);
+            K_uu = 0;
+            r_u  = 0;
+            forces.add_cell(state, r_u, with_matrix ? &K_uu : nullptr);
+            cell->get_dof_indices(ind);
+            if (volume_control)
+              {
+                // the cavity's load g at unit pressure (= dV/du), scaled by
+                // cavity_p
+                g_cell     = 0;
+                K_cavity   = 0;
+                state.load = 1.0;
+                cavity_force->add_cell(state,
+                                       g_cell,
+                                       with_matrix ? &K_cavity : nullptr);
+                state.load = load;
+                r_u.add(cavity_p, g_cell);
+                if (with_matrix)
+                  K_uu.add(cavity_p, K_cavity);
+                constraints.distribute_local_to_global(g_cell,
+                                                       ind,
+                                                       cavity_gradient);
+              }
+            K = 0;
+            r = 0;
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                r(i) = r_u(i);
+                if (with_matrix)
+                  for (unsigned int j = 0; j < n; ++j)
+                    K(i, j) = K_uu(i, j);
+              }
+            if (mixed)
+              {
+                pressure_cell(cell)->get_dof_indices(pind);
+                for (unsigned int k = 0; k < m; ++k)
+                  p_local[k] = p_field(pind[k]);
+                if (amg_blocks)
+                  S = 0;
+                add_mixed_terms(cell,
+                                state.displacement,
+                                p_local,
+                                with_matrix,
+                                amg_blocks,
+                                r,
+                                K,
+                                S);
+              }
+            system_dof_indices(ind, pind, all);
+            if (with_matrix)
+              constraints.distribute_local_to_global(K, r, all, matrix, rhs);
+            else
+              constraints.distribute_local_to_global(r, all, rhs);
+            if (amg_blocks)
+              {
+                for (unsigned int i = 0; i < n; ++i)
+                  for (unsigned int j = 0; j < n; ++j)
+                    K_uu(i, j) = K(i, j);
+                constraints.distribute_local_to_global(K_uu,
+                                                       ind,
+                                                       displacement_matrix);
+                schur_matrix.add(pind, S);
+              }
+          }
     }
 
     template <int dim>
@@ -275,6 +287,14 @@ namespace ifed
                                    const double cavity_p,
                                    const bool   with_matrix);
     template void
+    QuasiStaticSolver<2>::assemble_cells(
+      const TrilinosWrappers::MPI::Vector &u,
+      const TrilinosWrappers::MPI::Vector &p_field,
+      const double                         load,
+      const double                         cavity_p,
+      const bool                           with_matrix,
+      const bool                           amg_blocks);
+    template void
     QuasiStaticSolver<2>::add_mixed_terms(
       const typename DoFHandler<2>::active_cell_iterator &cell,
       const Vector<double>                               &u_local,
@@ -296,6 +316,14 @@ namespace ifed
                                    const double                         load,
                                    const double cavity_p,
                                    const bool   with_matrix);
+    template void
+    QuasiStaticSolver<3>::assemble_cells(
+      const TrilinosWrappers::MPI::Vector &u,
+      const TrilinosWrappers::MPI::Vector &p_field,
+      const double                         load,
+      const double                         cavity_p,
+      const bool                           with_matrix,
+      const bool                           amg_blocks);
     template void
     QuasiStaticSolver<3>::add_mixed_terms(
       const typename DoFHandler<3>::active_cell_iterator &cell,

@@ -237,52 +237,11 @@ namespace ifed
               stats.residual = r;
               return true;
             }
-          {
-            TrilinosWrappers::MPI::Vector ug, pg;
-            unpack_state(u, ug, pg);
-            int failed = 0;
-            try
-              {
-                assemble(ug, pg, load, P, true);
-              }
-            catch (const NonPhysicalDeformation &)
-              {
-                failed = 1;
-              }
-            if (Utilities::MPI::max(failed, comm) > 0)
-              {
-                newton_failure = "the deformation became non-physical (det F "
-                                 "<= 0 at a quadrature point)";
-                return false;
-              }
-          }
-          // Volume control: the bordered system [K -g; g^T 0] [du; dP] =
-          // [b; -(V - V*)] by its Schur complement on the scalar: K a = b,
-          // K w = g, dP = -(V - V* + g.a) / (g.w), du = a + dP w.
+          if (!assemble_newton_system(u, load, P))
+            return false;
           double dP = 0;
-          try
-            {
-              const unsigned int its =
-                volume_control
-                  ? solve_linear({&rhs, &cavity_gradient}, {&du, &w})
-                  : solve_linear({&rhs}, {&du});
-              stats.linear_iterations += its;
-              max_linear_newton = std::max(max_linear_newton, its);
-              if (volume_control)
-                {
-                  const double gw = cavity_gradient * w;
-                  if (!(std::abs(gw) > 0) || !std::isfinite(gw))
-                    throw SolverControl::NoConvergence(0, 0);
-                  dP = -(volume_residual + cavity_gradient * du) / gw;
-                  du.add(dP, w);
-                }
-            }
-          catch (const SolverControl::NoConvergence &)
-            {
-              log << "    linear solver did not converge\n";
-              newton_failure = "the linear solver did not converge";
-              return false;
-            }
+          if (!solve_newton_step(du, w, dP, stats))
+            return false;
           ++stats.newton_iterations;
 
           // Line search on the directional derivative of the energy,
@@ -350,6 +309,68 @@ namespace ifed
         }
       stats.residual = r;
       return r <= tolerance;
+    }
+
+    template <int dim>
+    bool
+    QuasiStaticSolver<dim>::assemble_newton_system(
+      const TrilinosWrappers::MPI::Vector &u,
+      const double                         load,
+      const double                         P)
+    {
+      TrilinosWrappers::MPI::Vector ug, pg;
+      unpack_state(u, ug, pg);
+      int failed = 0;
+      try
+        {
+          assemble(ug, pg, load, P, true);
+        }
+      catch (const NonPhysicalDeformation &)
+        {
+          failed = 1;
+        }
+      if (Utilities::MPI::max(failed, comm) > 0)
+        {
+          newton_failure = "the deformation became non-physical (det F "
+                           "<= 0 at a quadrature point)";
+          return false;
+        }
+      return true;
+    }
+
+    template <int dim>
+    bool
+    QuasiStaticSolver<dim>::solve_newton_step(TrilinosWrappers::MPI::Vector &du,
+                                              TrilinosWrappers::MPI::Vector &w,
+                                              double                        &dP,
+                                              StepStats &stats)
+    {
+      // Volume control: the bordered system [K -g; g^T 0] [du; dP] =
+      // [b; -(V - V*)] by its Schur complement on the scalar: K a = b,
+      // K w = g, dP = -(V - V* + g.a) / (g.w), du = a + dP w.
+      try
+        {
+          const unsigned int its =
+            volume_control ? solve_linear({&rhs, &cavity_gradient}, {&du, &w})
+                           : solve_linear({&rhs}, {&du});
+          stats.linear_iterations += its;
+          max_linear_newton = std::max(max_linear_newton, its);
+          if (volume_control)
+            {
+              const double gw = cavity_gradient * w;
+              if (!(std::abs(gw) > 0) || !std::isfinite(gw))
+                throw SolverControl::NoConvergence(0, 0);
+              dP = -(volume_residual + cavity_gradient * du) / gw;
+              du.add(dP, w);
+            }
+        }
+      catch (const SolverControl::NoConvergence &)
+        {
+          log << "    linear solver did not converge\n";
+          newton_failure = "the linear solver did not converge";
+          return false;
+        }
+      return true;
     }
 
     template <int dim>
@@ -431,6 +452,16 @@ namespace ifed
       const std::vector<TrilinosWrappers::MPI::Vector *>       &x);
     template bool
     QuasiStaticSolver<2>::newton(const double load, StepStats &stats);
+    template bool
+    QuasiStaticSolver<2>::assemble_newton_system(
+      const TrilinosWrappers::MPI::Vector &u,
+      const double                         load,
+      const double                         P);
+    template bool
+    QuasiStaticSolver<2>::solve_newton_step(TrilinosWrappers::MPI::Vector &du,
+                                            TrilinosWrappers::MPI::Vector &w,
+                                            double                        &dP,
+                                            StepStats &stats);
     template std::string
     QuasiStaticSolver<2>::failure_message(const double from, const double to);
 
@@ -442,6 +473,16 @@ namespace ifed
       const std::vector<TrilinosWrappers::MPI::Vector *>       &x);
     template bool
     QuasiStaticSolver<3>::newton(const double load, StepStats &stats);
+    template bool
+    QuasiStaticSolver<3>::assemble_newton_system(
+      const TrilinosWrappers::MPI::Vector &u,
+      const double                         load,
+      const double                         P);
+    template bool
+    QuasiStaticSolver<3>::solve_newton_step(TrilinosWrappers::MPI::Vector &du,
+                                            TrilinosWrappers::MPI::Vector &w,
+                                            double                        &dP,
+                                            StepStats &stats);
     template std::string
     QuasiStaticSolver<3>::failure_message(const double from, const double to);
   } // namespace structure

@@ -173,6 +173,34 @@ namespace ifed
     void
     QuasiStaticSolver<dim>::fill_summary(Summary &s) const
     {
+      summarize_discretization(s);
+      summarize_costs(s);
+      if (dim == 3)
+        s.set("fibre_orthonormality_error",
+              part.fibres.orthonormality_error(comm));
+      summarize_body_volume_change(s);
+      if (parameters.fibre_rule == "laplace_transmural")
+        {
+          s.set("transmural_phi_min", part.fibres.phi_min);
+          s.set("transmural_phi_max", part.fibres.phi_max);
+          if (part.fibres.land_rule_angle_mean >= 0)
+            s.set("fibre_angle_to_land_rule_mean_deg",
+                  part.fibres.land_rule_angle_mean);
+        }
+      summarize_last_level(s);
+      if (parameters.thick_sphere)
+        fill_thick_sphere_summary(s);
+      if (parameters.thick_cylinder)
+        fill_thick_cylinder_summary(s);
+      if (parameters.klotz)
+        fill_klotz_summary(s);
+      s.set("structure_state_checksum", state_checksum());
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::summarize_discretization(Summary &s) const
+    {
       s.set("structure_cells", double(part.tria.n_global_active_cells()));
       s.set("structure_dofs",
             double(part.dof_handler.n_dofs() +
@@ -180,6 +208,12 @@ namespace ifed
       if (mixed)
         s.set("structure_pressure_dofs", double(pressure_dof_handler.n_dofs()));
       s.set("element_degree", double(parameters.degree));
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::summarize_costs(Summary &s) const
+    {
       s.set("load_steps", double(n_load_steps));
       s.set("load_step_cuts", double(n_cuts));
       s.set("newton_iterations", double(total_newton));
@@ -195,45 +229,43 @@ namespace ifed
               : 0.0);
       s.set("linear_solve_seconds", solve_seconds);
       s.set("setup_seconds", setup_seconds);
-      if (dim == 3)
-        s.set("fibre_orthonormality_error",
-              part.fibres.orthonormality_error(comm));
-      {
-        // The relative volume change of the whole body, int (J - 1) dX /
-        // int dX (0 for an incompressible material; the mixed formulation
-        // makes it int (exp(p/Beta) - 1) dX / int dX exactly).
-        const QGaussSimplex<dim>    quad(parameters.quadrature_points + 1);
-        FEValues<dim>               fev(*part.mapping,
-                          *part.fe,
-                          quad,
-                          update_gradients | update_JxW_values);
-        std::vector<Tensor<2, dim>> g(quad.size());
-        double                      V = 0, dV = 0;
-        for (const auto &cell : part.dof_handler.active_cell_iterators())
-          if (cell->is_locally_owned())
-            {
-              fev.reinit(cell);
-              fev[FEValuesExtractors::Vector(0)].get_function_gradients(
-                solution, g);
-              for (unsigned int q = 0; q < quad.size(); ++q)
-                {
-                  V += fev.JxW(q);
-                  dV +=
-                    (determinant(unit_symmetric_tensor<dim>() + g[q]) - 1.0) *
-                    fev.JxW(q);
-                }
-            }
-        s.set("body_volume_change",
-              Utilities::MPI::sum(dV, comm) / Utilities::MPI::sum(V, comm));
-      }
-      if (parameters.fibre_rule == "laplace_transmural")
-        {
-          s.set("transmural_phi_min", part.fibres.phi_min);
-          s.set("transmural_phi_max", part.fibres.phi_max);
-          if (part.fibres.land_rule_angle_mean >= 0)
-            s.set("fibre_angle_to_land_rule_mean_deg",
-                  part.fibres.land_rule_angle_mean);
-        }
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::summarize_body_volume_change(Summary &s) const
+    {
+      // The relative volume change of the whole body, int (J - 1) dX /
+      // int dX (0 for an incompressible material; the mixed formulation
+      // makes it int (exp(p/Beta) - 1) dX / int dX exactly).
+      const QGaussSimplex<dim>    quad(parameters.quadrature_points + 1);
+      FEValues<dim>               fev(*part.mapping,
+                        *part.fe,
+                        quad,
+                        update_gradients | update_JxW_values);
+      std::vector<Tensor<2, dim>> g(quad.size());
+      double                      V = 0, dV = 0;
+      for (const auto &cell : part.dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fev.reinit(cell);
+            fev[FEValuesExtractors::Vector(0)].get_function_gradients(solution,
+                                                                      g);
+            for (unsigned int q = 0; q < quad.size(); ++q)
+              {
+                V += fev.JxW(q);
+                dV += (determinant(unit_symmetric_tensor<dim>() + g[q]) - 1.0) *
+                      fev.JxW(q);
+              }
+          }
+      s.set("body_volume_change",
+            Utilities::MPI::sum(dV, comm) / Utilities::MPI::sum(V, comm));
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::summarize_last_level(Summary &s) const
+    {
       const LoadLevelResult &last = results.back();
       for (unsigned int i = 0; i < parameters.probes.size(); ++i)
         {
@@ -253,107 +285,115 @@ namespace ifed
               s.set("cavity_pressure_level_" + std::to_string(k) + "_kpa",
                     results[k].cavity_pressure / units::kPa);
         }
-      if (parameters.thick_sphere)
-        fill_thick_sphere_summary(s);
-      if (parameters.thick_cylinder)
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::fill_thick_cylinder_summary(Summary &s) const
+    {
+      // the inner radius at every level against the closed form
+      const double A     = parameters.annulus_radii[0] * parameters.length_unit;
+      const double B     = parameters.annulus_radii[1] * parameters.length_unit;
+      const double mu    = parameters.materials.at(0).a;
+      double       worst = 0, a = A, a_exact = A;
+      for (const auto &r : results)
         {
-          // the inner radius at every level against the closed form
-          const double A = parameters.annulus_radii[0] * parameters.length_unit;
-          const double B = parameters.annulus_radii[1] * parameters.length_unit;
-          const double mu    = parameters.materials.at(0).a;
-          double       worst = 0, a = A, a_exact = A;
-          for (const auto &r : results)
-            {
-              if (r.load <= 0)
-                continue;
-              const Point<3> O(parameters.annulus_centre[0] *
-                                 parameters.length_unit,
-                               parameters.annulus_centre[1] *
-                                 parameters.length_unit,
-                               0);
-              a       = (r.probe_positions[0] - O).norm();
-              a_exact = thick_cylinder::inner_radius(
-                r.load * parameters.pressure.at(1), A, B, mu);
-              worst = std::max(worst, std::abs(a - a_exact) / (a_exact - A));
-            }
-          s.set("thick_cylinder_radius_error_max", worst);
-          s.set("thick_cylinder_inner_radius_mm", a / units::mm);
-          s.set("thick_cylinder_inner_radius_exact_mm", a_exact / units::mm);
+          if (r.load <= 0)
+            continue;
+          const Point<3> O(parameters.annulus_centre[0] *
+                             parameters.length_unit,
+                           parameters.annulus_centre[1] *
+                             parameters.length_unit,
+                           0);
+          a       = (r.probe_positions[0] - O).norm();
+          a_exact = thick_cylinder::inner_radius(
+            r.load * parameters.pressure.at(1), A, B, mu);
+          worst = std::max(worst, std::abs(a - a_exact) / (a_exact - A));
         }
-      if (parameters.klotz)
+      s.set("thick_cylinder_radius_error_max", worst);
+      s.set("thick_cylinder_inner_radius_mm", a / units::mm);
+      s.set("thick_cylinder_inner_radius_exact_mm", a_exact / units::mm);
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::fill_klotz_summary(Summary &s) const
+    {
+      // Klotz et al. 2006: EDP = A_n EDV_n^B_n, EDV_n = (V-V0)/(V30-V0),
+      // with V0 the unloaded model volume (the seed paper's convention).
+      // Under volume control V30 is interpolated linearly between the
+      // levels whose pressures bracket 30 mmHg.
+      const double An = 27.78, Bn = 2.76;
+      require(volume_control ||
+                parameters.pressure.count(
+                  static_cast<unsigned int>(parameters.cavity_id)) > 0,
+              "Structure/Measurements/Klotz: the cavity boundary carries "
+              "no Pressure and no Cavity volume");
+      const double V30   = klotz_volume_at_30_mmhg();
+      double       e_all = 0, e_525 = 0;
+      unsigned int n_all = 0, n_525 = 0;
+      CsvSeries    klotz(parameters.output_directory + "/klotz.csv",
+                      {"pressure_mmhg",
+                          "volume_ml",
+                          "edv_normalized",
+                          "klotz_pressure_mmhg"});
+      for (const auto &r : results)
         {
-          // Klotz et al. 2006: EDP = A_n EDV_n^B_n, EDV_n = (V-V0)/(V30-V0),
-          // with V0 the unloaded model volume (the seed paper's convention).
-          // Under volume control V30 is interpolated linearly between the
-          // levels whose pressures bracket 30 mmHg.
-          const double An = 27.78, Bn = 2.76;
-          require(volume_control ||
-                    parameters.pressure.count(
-                      static_cast<unsigned int>(parameters.cavity_id)) > 0,
-                  "Structure/Measurements/Klotz: the cavity boundary carries "
-                  "no Pressure and no Cavity volume");
-          double V30 = nan;
-          for (unsigned int k = 0; k < results.size() && !std::isfinite(V30);
-               ++k)
+          const double p = r.cavity_pressure / units::mmHg;
+          const double En =
+            (r.cavity_volume - reference_volume) / (V30 - reference_volume);
+          const double pk = An * std::pow(std::max(En, 0.0), Bn);
+          klotz.add_row({p, r.cavity_volume / units::mL, En, pk});
+          // 1e-4 mmHg: the pressures of volume-controlled levels (see
+          // klotz_volume_at_30_mmhg())
+          if (p < 5.0 - 1e-4)
+            continue;
+          e_all += (p - pk) * (p - pk);
+          ++n_all;
+          if (p <= 25.0 + 1e-4)
             {
-              const double p1 = results[k].cavity_pressure / units::mmHg;
-              // under volume control the pressure is solved for: to the
-              // Newton tolerance (about 1e-7 relative), well inside 1e-4 mmHg
-              if (std::abs(p1 - 30.0) < (volume_control ? 1e-4 : 1e-6))
-                V30 = results[k].cavity_volume;
-              else if (volume_control && k > 0 &&
-                       results[k - 1].cavity_pressure / units::mmHg < 30.0 &&
-                       p1 > 30.0)
-                {
-                  const double p0 =
-                    results[k - 1].cavity_pressure / units::mmHg;
-                  V30 =
-                    results[k - 1].cavity_volume +
+              e_525 += (p - pk) * (p - pk);
+              ++n_525;
+            }
+          if (!volume_control)
+            s.set("volume_at_" + std::to_string(int(std::round(p))) +
+                    "_mmhg_ml",
+                  r.cavity_volume / units::mL);
+        }
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        klotz.flush();
+      s.set("klotz_rmse_mmhg", std::sqrt(e_all / std::max(1u, n_all)));
+      s.set("klotz_rmse_5_25_mmhg", std::sqrt(e_525 / std::max(1u, n_525)));
+    }
+
+    template <int dim>
+    double
+    QuasiStaticSolver<dim>::klotz_volume_at_30_mmhg() const
+    {
+      double V30 = nan;
+      for (unsigned int k = 0; k < results.size() && !std::isfinite(V30); ++k)
+        {
+          const double p1 = results[k].cavity_pressure / units::mmHg;
+          // under volume control the pressure is solved for: to the
+          // Newton tolerance (about 1e-7 relative), well inside 1e-4 mmHg
+          if (std::abs(p1 - 30.0) < (volume_control ? 1e-4 : 1e-6))
+            V30 = results[k].cavity_volume;
+          else if (volume_control && k > 0 &&
+                   results[k - 1].cavity_pressure / units::mmHg < 30.0 &&
+                   p1 > 30.0)
+            {
+              const double p0 = results[k - 1].cavity_pressure / units::mmHg;
+              V30             = results[k - 1].cavity_volume +
                     (30.0 - p0) / (p1 - p0) *
                       (results[k].cavity_volume - results[k - 1].cavity_volume);
-                }
             }
-          require(
-            std::isfinite(V30),
-            volume_control
-              ? "Structure/Measurements/Klotz: no load level reaches 30 mmHg "
-                "(raise Cavity volume)"
-              : "Structure/Measurements/Klotz: no load level gives 30 mmHg");
-          double       e_all = 0, e_525 = 0;
-          unsigned int n_all = 0, n_525 = 0;
-          CsvSeries    klotz(parameters.output_directory + "/klotz.csv",
-                          {"pressure_mmhg",
-                              "volume_ml",
-                              "edv_normalized",
-                              "klotz_pressure_mmhg"});
-          for (const auto &r : results)
-            {
-              const double p = r.cavity_pressure / units::mmHg;
-              const double En =
-                (r.cavity_volume - reference_volume) / (V30 - reference_volume);
-              const double pk = An * std::pow(std::max(En, 0.0), Bn);
-              klotz.add_row({p, r.cavity_volume / units::mL, En, pk});
-              // 1e-4 mmHg: the pressures of volume-controlled levels (above)
-              if (p < 5.0 - 1e-4)
-                continue;
-              e_all += (p - pk) * (p - pk);
-              ++n_all;
-              if (p <= 25.0 + 1e-4)
-                {
-                  e_525 += (p - pk) * (p - pk);
-                  ++n_525;
-                }
-              if (!volume_control)
-                s.set("volume_at_" + std::to_string(int(std::round(p))) +
-                        "_mmhg_ml",
-                      r.cavity_volume / units::mL);
-            }
-          if (Utilities::MPI::this_mpi_process(comm) == 0)
-            klotz.flush();
-          s.set("klotz_rmse_mmhg", std::sqrt(e_all / std::max(1u, n_all)));
-          s.set("klotz_rmse_5_25_mmhg", std::sqrt(e_525 / std::max(1u, n_525)));
         }
-      s.set("structure_state_checksum", state_checksum());
+      require(std::isfinite(V30),
+              volume_control
+                ? "Structure/Measurements/Klotz: no load level reaches 30 mmHg "
+                  "(raise Cavity volume)"
+                : "Structure/Measurements/Klotz: no load level gives 30 mmHg");
+      return V30;
     }
 
     template <int dim>
@@ -476,6 +516,20 @@ namespace ifed
     QuasiStaticSolver<2>::fill_failure_summary(Summary &s) const;
     template void
     QuasiStaticSolver<2>::fill_thick_sphere_summary(Summary &s) const;
+    template void
+    QuasiStaticSolver<2>::summarize_discretization(Summary &s) const;
+    template void
+    QuasiStaticSolver<2>::summarize_costs(Summary &s) const;
+    template void
+    QuasiStaticSolver<2>::summarize_body_volume_change(Summary &s) const;
+    template void
+    QuasiStaticSolver<2>::summarize_last_level(Summary &s) const;
+    template void
+    QuasiStaticSolver<2>::fill_thick_cylinder_summary(Summary &s) const;
+    template void
+    QuasiStaticSolver<2>::fill_klotz_summary(Summary &s) const;
+    template double
+    QuasiStaticSolver<2>::klotz_volume_at_30_mmhg() const;
 
     template double
     QuasiStaticSolver<3>::cavity_volume(
@@ -497,5 +551,19 @@ namespace ifed
     QuasiStaticSolver<3>::fill_failure_summary(Summary &s) const;
     template void
     QuasiStaticSolver<3>::fill_thick_sphere_summary(Summary &s) const;
+    template void
+    QuasiStaticSolver<3>::summarize_discretization(Summary &s) const;
+    template void
+    QuasiStaticSolver<3>::summarize_costs(Summary &s) const;
+    template void
+    QuasiStaticSolver<3>::summarize_body_volume_change(Summary &s) const;
+    template void
+    QuasiStaticSolver<3>::summarize_last_level(Summary &s) const;
+    template void
+    QuasiStaticSolver<3>::fill_thick_cylinder_summary(Summary &s) const;
+    template void
+    QuasiStaticSolver<3>::fill_klotz_summary(Summary &s) const;
+    template double
+    QuasiStaticSolver<3>::klotz_volume_at_30_mmhg() const;
   } // namespace structure
 } // namespace ifed

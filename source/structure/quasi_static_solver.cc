@@ -47,65 +47,97 @@ namespace ifed
     QuasiStaticSolver<dim>::setup()
     {
       Timer timer;
-      {
-        Triangulation<dim> serial;
-        build_serial_mesh(parameters,
-                          parameters.output_directory,
-                          comm,
-                          serial);
-        check_mesh_against_parameters(serial,
-                                      parameters,
-                                      parameters.mesh_file.empty()
-                                        ? parameters.mesh_source
-                                        : parameters.mesh_file);
-        part.setup(serial);
-      }
+      setup_part();
       system_owned    = part.owned;
       system_relevant = part.relevant;
       mixed           = parameters.mixed_pressure;
       if (mixed)
-        {
-          pressure_fe = std::make_unique<FE_SimplexP<dim>>(1);
-          pressure_dof_handler.reinit(part.tria);
-          pressure_dof_handler.distribute_dofs(*pressure_fe);
-          pressure_owned = pressure_dof_handler.locally_owned_dofs();
-          DoFTools::extract_locally_relevant_dofs(pressure_dof_handler,
-                                                  pressure_relevant);
-          const types::global_dof_index n_u = part.dof_handler.n_dofs();
-          const types::global_dof_index n_p = pressure_dof_handler.n_dofs();
-          system_owned                      = IndexSet(n_u + n_p);
-          system_owned.add_indices(part.owned);
-          system_owned.add_indices(pressure_owned, n_u);
-          system_relevant = IndexSet(n_u + n_p);
-          system_relevant.add_indices(part.relevant);
-          system_relevant.add_indices(pressure_relevant, n_u);
-          // The Newton unknown is q = p / pressure_scale with pressure_scale
-          // = mu / h (mu: the smallest shear modulus, h: the mean cell size),
-          // so that q is a length like u and the pressure rows of the
-          // residual are forces like the displacement rows: norms, the line
-          // search and the Krylov tolerance then weigh both blocks alike.
-          double volume = 0;
-          for (const auto &cell : part.tria.active_cell_iterators())
-            if (cell->is_locally_owned())
-              {
-                Tensor<2, dim> M;
-                for (unsigned int k = 0; k < dim; ++k)
-                  for (unsigned int d = 0; d < dim; ++d)
-                    M[k][d] = cell->vertex(k + 1)[d] - cell->vertex(0)[d];
-                volume += std::abs(determinant(M)) / (dim == 3 ? 6.0 : 2.0);
-              }
-          volume    = Utilities::MPI::sum(volume, comm);
-          double mu = std::numeric_limits<double>::max();
-          for (const auto &m : parameters.materials)
-            mu = std::min(mu, m.second.shear_modulus());
-          const double h =
-            dim == 3
-              ? std::cbrt(volume / double(part.tria.n_global_active_cells()))
-              : std::sqrt(volume / double(part.tria.n_global_active_cells()));
-          pressure_scale = mu / h;
-        }
+        setup_pressure_space();
 
       setup_system();
+      setup_forces();
+
+      if constexpr (dim == 3)
+        if (!parameters.fibre_file.empty())
+          part.fibres.write_csv(parameters.output_directory + "/" +
+                                  parameters.fibre_file,
+                                part.dof_handler,
+                                comm);
+
+      if (parameters.active_strain_time >= 0)
+        log << "Active strain at t = " << parameters.active_strain_time
+            << " s\n";
+
+      setup_reference_residual();
+      setup_seconds = timer.wall_time();
+
+      log_discretization();
+
+      setup_probes_and_csv_series();
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::setup_part()
+    {
+      Triangulation<dim> serial;
+      build_serial_mesh(parameters, parameters.output_directory, comm, serial);
+      check_mesh_against_parameters(serial,
+                                    parameters,
+                                    parameters.mesh_file.empty()
+                                      ? parameters.mesh_source
+                                      : parameters.mesh_file);
+      part.setup(serial);
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::setup_pressure_space()
+    {
+      pressure_fe = std::make_unique<FE_SimplexP<dim>>(1);
+      pressure_dof_handler.reinit(part.tria);
+      pressure_dof_handler.distribute_dofs(*pressure_fe);
+      pressure_owned = pressure_dof_handler.locally_owned_dofs();
+      DoFTools::extract_locally_relevant_dofs(pressure_dof_handler,
+                                              pressure_relevant);
+      const types::global_dof_index n_u = part.dof_handler.n_dofs();
+      const types::global_dof_index n_p = pressure_dof_handler.n_dofs();
+      system_owned                      = IndexSet(n_u + n_p);
+      system_owned.add_indices(part.owned);
+      system_owned.add_indices(pressure_owned, n_u);
+      system_relevant = IndexSet(n_u + n_p);
+      system_relevant.add_indices(part.relevant);
+      system_relevant.add_indices(pressure_relevant, n_u);
+      // The Newton unknown is q = p / pressure_scale with pressure_scale
+      // = mu / h (mu: the smallest shear modulus, h: the mean cell size),
+      // so that q is a length like u and the pressure rows of the
+      // residual are forces like the displacement rows: norms, the line
+      // search and the Krylov tolerance then weigh both blocks alike.
+      double volume = 0;
+      for (const auto &cell : part.tria.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            Tensor<2, dim> M;
+            for (unsigned int k = 0; k < dim; ++k)
+              for (unsigned int d = 0; d < dim; ++d)
+                M[k][d] = cell->vertex(k + 1)[d] - cell->vertex(0)[d];
+            volume += std::abs(determinant(M)) / (dim == 3 ? 6.0 : 2.0);
+          }
+      volume    = Utilities::MPI::sum(volume, comm);
+      double mu = std::numeric_limits<double>::max();
+      for (const auto &m : parameters.materials)
+        mu = std::min(mu, m.second.shear_modulus());
+      const double h =
+        dim == 3
+          ? std::cbrt(volume / double(part.tria.n_global_active_cells()))
+          : std::sqrt(volume / double(part.tria.n_global_active_cells()));
+      pressure_scale = mu / h;
+    }
+
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::setup_forces()
+    {
       {
         auto e  = std::make_unique<ElasticForce<dim>>(part,
                                                      parameters.active_tension,
@@ -133,18 +165,12 @@ namespace ifed
         forces.add(std::make_unique<Tether<dim>>(part,
                                                  parameters.tethers,
                                                  Tensor<1, dim>()));
+    }
 
-      if constexpr (dim == 3)
-        if (!parameters.fibre_file.empty())
-          part.fibres.write_csv(parameters.output_directory + "/" +
-                                  parameters.fibre_file,
-                                part.dof_handler,
-                                comm);
-
-      if (parameters.active_strain_time >= 0)
-        log << "Active strain at t = " << parameters.active_strain_time
-            << " s\n";
-
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::setup_reference_residual()
+    {
       // The reference residual: the full external load at u = 0.
       solution = 0;
       if (mixed)
@@ -177,8 +203,12 @@ namespace ifed
         }
       if (!(reference_residual > 0))
         reference_residual = 1.0;
-      setup_seconds = timer.wall_time();
+    }
 
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::log_discretization() const
+    {
       log << "Structure: " << part.tria.n_global_active_cells()
           << (dim == 3 ? " tetrahedra, P" : " triangles (plane strain), P")
           << parameters.degree << ", " << part.dof_handler.n_dofs()
@@ -196,7 +226,12 @@ namespace ifed
                 ? ", curved P2 geometry"
                 : "")
           << "\n";
+    }
 
+    template <int dim>
+    void
+    QuasiStaticSolver<dim>::setup_probes_and_csv_series()
+    {
       step_series = CsvSeries(parameters.output_directory + "/load_steps.csv",
                               {"step",
                                "load",

@@ -5,6 +5,7 @@
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/timer.h>
 
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
@@ -258,6 +259,62 @@ namespace ifed
       add_oscillation_statistics(Summary &s) const;
       void
       write_structure(unsigned int index);
+
+      // the stages of setup()
+      /** Refuse a Time step above the volumetric stability estimate. */
+      void
+      check_time_step_stability() const;
+      /** The serial mesh, checked against the parameters, into the part. */
+      void
+      setup_part();
+      void
+      add_forces();
+      /** nodes, node_owned_lids and node_reference_lids. */
+      void
+      find_owned_nodes();
+      /** The MacTransfer on the fluid's grid, with the Wall contact sides. */
+      void
+      setup_transfer();
+      void
+      warn_if_kernel_unstable_at_walls();
+      /** The vectors on the part's layouts, and the momentum weights. */
+      void
+      reinit_vectors();
+      void
+      interpolate_initial_displacement();
+      /** The probes and structure_series.csv (opened on rank 0). */
+      void
+      setup_series();
+
+      // the stages of advance()
+      /** Step 2: the load at the midpoint (ghosted_u, ghosted_v, t + dt/2)
+       * and the excess mass's. */
+      void
+      compute_midpoint_forces(const dealii::TrilinosWrappers::MPI::Vector &half,
+                              const double                                 t,
+                              const double                                 dt,
+                              dealii::Timer &timer);
+      /** last_total_force and load_size from the owned load values @p b (over
+       * the ranks), their maxima and the averaged force integral. */
+      void
+      sum_net_force(const double *b, const double t, const double dt);
+      /** Step 3: route the points at @p half and spread the load @p b into the
+       * fluid's body force. */
+      void
+      spread_midpoint_load(const dealii::TrilinosWrappers::MPI::Vector &half,
+                           const double                                *b,
+                           dealii::Timer                               &timer);
+      /** Step 4; the fluid's InputError stops the run. */
+      void
+      advance_fluid(const double dt, dealii::Timer &timer);
+      /** last_traction and its integral from the step's momentum balance. */
+      void
+      update_traction(const Tensor<1, dim> &momentum_start,
+                      const double          t,
+                      const double          dt);
+      /** The series row and the VTU output, when due. */
+      void
+      write_step_outputs();
 
       const structure::StructureParameters sp;
       const fluid::FluidParameters         fp;

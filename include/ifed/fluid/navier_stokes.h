@@ -107,9 +107,24 @@ namespace ifed
       finish_run();
 
       /** One step of size @p dt without checks; returns the FGMRES iterations
-       * it took. */
+       * it took. The same as begin_step(), solve_step(), end_step(). */
       unsigned int
       step(double dt);
+      /** The part of a step known at its start: boundary data at t^n and
+       * t^{n+1}, the initial guess, the convection of u^n, the scene's
+       * forces and sources, and the explicit part of the right-hand side with
+       * the body force (set body_force() before this). */
+      void
+      begin_step(double dt);
+      /** The Stokes solves of the step begun (two in the first step, the
+       * convection predicted and corrected); returns the FGMRES iterations.
+       * The state x holds the new velocity and pressure, while time and
+       * history stay at t^n until end_step(). */
+      unsigned int
+      solve_step();
+      /** Commits the step: time, history, ghosts and the Krylov counters. */
+      void
+      end_step(unsigned int iterations);
 
       void
       fill_summary(Summary &summary) const;
@@ -352,6 +367,15 @@ namespace ifed
       region_of(unsigned int side, const std::array<double, 3> &x) const;
 
       void
+      set_boundary_data(double t_new);
+      void
+      set_initial_guess();
+      void
+      sample_scene_forces(double alpha);
+      void
+      assemble_explicit_part(double alpha);
+
+      void
       boundary_values(double time, std::array<Planes, 3> &velocity) const;
       void
       pressure_planes(double time, Planes &p) const;
@@ -378,6 +402,24 @@ namespace ifed
       precondition(StokesVector &r, StokesVector &z);
       unsigned int
       solve(const StokesVector &F, StokesVector &x, double &residual);
+      void
+      stokes_residual(const StokesVector &F, StokesVector &x, StokesVector &r);
+      void
+      orthonormalize(unsigned int j, std::vector<std::vector<double>> &H);
+      void
+      rotate(unsigned int                      j,
+             std::vector<std::vector<double>> &H,
+             std::vector<double>              &cs,
+             std::vector<double>              &sn,
+             std::vector<double>              &g) const;
+      void
+      add_krylov_correction(unsigned int                            j,
+                            const std::vector<std::vector<double>> &H,
+                            const std::vector<double>              &g,
+                            StokesVector                           &x) const;
+      /** Throws if FGMRES diverged or missed its target. */
+      void
+      check_krylov_result(double residual, double target, double norm_F) const;
 
       double
       dot(const StokesVector &a, const StokesVector &b) const;
@@ -511,6 +553,7 @@ namespace ifed
       // statistics
       unsigned int krylov_total = 0, krylov_max = 0, solves = 0;
       double       steady_seconds     = 0;
+      double       step_start         = 0; ///< MPI_Wtime at begin_step()
       double       max_rel_divergence = 0, max_cfl_seen = 0, max_net_flux = 0,
              max_gross_flux = 0;
       std::array<double, 2>                       profile_errors{{-1, -1}};

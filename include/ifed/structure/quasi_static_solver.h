@@ -134,6 +134,22 @@ namespace ifed
         return typename DoFHandler<dim>::active_cell_iterator(
           &part.tria, cell->level(), cell->index(), &pressure_dof_handler);
       }
+      /** Build the serial mesh, check it and distribute it into part. */
+      void
+      setup_part();
+      /** The P1 pressure DoFs, the system index sets and pressure_scale. */
+      void
+      setup_pressure_space();
+      void
+      setup_forces();
+      /** The residual norm's reference_residual (under volume control also
+       * reference_volume and volume_weight) at u = 0. */
+      void
+      setup_reference_residual();
+      void
+      log_discretization() const;
+      void
+      setup_probes_and_csv_series();
       void
       setup_system();
       /**
@@ -149,6 +165,15 @@ namespace ifed
                const double                         load,
                const double                         cavity_p,
                const bool                           with_matrix);
+      /** assemble()'s loop over the owned cells; throws
+       * NonPhysicalDeformation at det F <= 0. */
+      void
+      assemble_cells(const TrilinosWrappers::MPI::Vector &u_ghosted,
+                     const TrilinosWrappers::MPI::Vector &p_ghosted,
+                     const double                         load,
+                     const double                         cavity_p,
+                     const bool                           with_matrix,
+                     const bool                           amg_blocks);
       /**
        * The mixed formulation's terms of one cell: the pressure's internal
        * forces, the volume constraint rows and their tangents (and the
@@ -203,6 +228,19 @@ namespace ifed
       /** Newton at load @p load from the current state; false on failure. */
       bool
       newton(const double load, StepStats &stats);
+      /** Residual and tangent at the state @p x_owned; false (with
+       * newton_failure) when det F <= 0 on any rank. */
+      bool
+      assemble_newton_system(const TrilinosWrappers::MPI::Vector &x_owned,
+                             const double                         load,
+                             const double                         cavity_p);
+      /** The Newton direction @p du (and under volume control @p dP, with
+       * @p w = K^-1 g); false (with newton_failure) if the solver fails. */
+      bool
+      solve_newton_step(TrilinosWrappers::MPI::Vector &du,
+                        TrilinosWrappers::MPI::Vector &w,
+                        double                        &dP,
+                        StepStats                     &stats);
       /** The key results of the current state at load @p load. */
       LoadLevelResult
       current_result(const double load) const;
@@ -212,6 +250,28 @@ namespace ifed
        * form. */
       void
       fill_thick_sphere_summary(Summary &summary) const;
+      void
+      summarize_discretization(Summary &summary) const;
+      void
+      summarize_costs(Summary &summary) const;
+      void
+      summarize_body_volume_change(Summary &summary) const;
+      /** The probes and cavity of the last level (and the cavity pressure at
+       * every level under volume control). */
+      void
+      summarize_last_level(Summary &summary) const;
+      /** Structure/Measurements/Thick cylinder: the inner radius against the
+       * closed form. */
+      void
+      fill_thick_cylinder_summary(Summary &summary) const;
+      /** Structure/Measurements/Klotz: the levels against the Klotz curve,
+       * klotz.csv. */
+      void
+      fill_klotz_summary(Summary &summary) const;
+      /** V30 of the Klotz curve (m^3): at the level of 30 mmHg, interpolated
+       * under volume control. */
+      double
+      klotz_volume_at_30_mmhg() const;
       /** The l2 norm of the current displacement vector (m). */
       double
       displacement_norm() const;
