@@ -201,6 +201,158 @@ namespace ifed
 
     template <typename Number>
     void
+    Layout::pack_slab(const Number *data,
+                      const Index3 &sa,
+                      const Index3 &sb,
+                      Number       *buffer) const
+    {
+      std::size_t m = 0;
+      for (int k = sa[2]; k < sb[2]; ++k)
+        for (int j = sa[1]; j < sb[1]; ++j)
+          {
+            const std::size_t len = sb[0] - sa[0];
+            std::memcpy(&buffer[m],
+                        data + index(sa[0], j, k),
+                        len * sizeof(Number));
+            m += len;
+          }
+    }
+
+    template <typename Number>
+    void
+    Layout::unpack_slab(Number       *data,
+                        const Index3 &sa,
+                        const Index3 &sb,
+                        const Number *buffer) const
+    {
+      std::size_t m = 0;
+      for (int k = sa[2]; k < sb[2]; ++k)
+        for (int j = sa[1]; j < sb[1]; ++j)
+          {
+            const std::size_t len = sb[0] - sa[0];
+            std::memcpy(data + index(sa[0], j, k),
+                        &buffer[m],
+                        len * sizeof(Number));
+            m += len;
+          }
+    }
+
+    template <typename Number, typename Slab>
+    void
+    Layout::copy_periodic_slabs(Number            *data,
+                                const unsigned int d,
+                                const int          g,
+                                const Slab        &slab) const
+    {
+      Index3 sa, sb;
+      // periodic onto itself: copy the owned slabs into the ghost bands
+      const std::ptrdiff_t shift =
+        std::ptrdiff_t(end[d] - begin[d]) * std::ptrdiff_t(stride[d]);
+      if (d == 0)
+        {
+          // the g entries at both ends of every row, in one pass
+          // over the rows (a memmove call per g entries costs more
+          // than the copy)
+          for (int k = lo[2]; k < lo[2] + ext[2]; ++k)
+            for (int j = lo[1]; j < lo[1] + ext[1]; ++j)
+              {
+                Number *upper = data + index(end[0], j, k),
+                       *lower = data + index(begin[0] - g, j, k);
+                for (int m = 0; m < g; ++m)
+                  {
+                    upper[m] = upper[m - shift];
+                    lower[m] = lower[m + shift];
+                  }
+              }
+          return;
+        }
+      for (int dir = 0; dir < 2; ++dir)
+        {
+          slab(dir == 0 ? end[d] : begin[d] - g, sa, sb); // destination
+          const std::ptrdiff_t from = dir == 0 ? -shift : shift;
+          for (int k = sa[2]; k < sb[2]; ++k)
+            for (int j = sa[1]; j < sb[1]; ++j)
+              {
+                Number *dst = data + index(sa[0], j, k);
+                std::memmove(dst,
+                             dst + from,
+                             std::size_t(sb[0] - sa[0]) * sizeof(Number));
+              }
+        }
+    }
+
+    template <typename Number, typename Slab>
+    void
+    Layout::exchange_slabs(Number            *data,
+                           const unsigned int d,
+                           const int          g,
+                           const std::size_t  count,
+                           const Slab        &slab) const
+    {
+      Index3 sa, sb;
+      // Both directions at once: the lower owned slab goes down and the
+      // upper ghost band comes from above (dir 0), and the reverse (dir
+      // 1). A slab across the slowest direction is one contiguous block
+      // of the array and is sent from and received into place; the
+      // others go through buffers.
+      ++message_rounds;
+      const bool  contiguous = (d == dim - 1);
+      MPI_Request requests[4];
+      int         n_requests = 0;
+      for (int dir = 0; dir < 2; ++dir)
+        {
+          const int from = neighbours[d][dir == 0 ? 1 : 0];
+          if (from == MPI_PROC_NULL)
+            continue;
+          slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
+          Number *target = data + index(sa[0], sa[1], sa[2]);
+          if (!contiguous)
+            target = buffer_of<Number>(recv_buffer[dir], count);
+          MPI_Irecv(target,
+                    int(count),
+                    mpi_datatype(data),
+                    from,
+                    17 + dir,
+                    comm,
+                    &requests[n_requests++]);
+        }
+      for (int dir = 0; dir < 2; ++dir)
+        {
+          const int to = neighbours[d][dir == 0 ? 0 : 1];
+          if (to == MPI_PROC_NULL)
+            continue;
+          slab(dir == 0 ? begin[d] : end[d] - g, sa, sb);
+          const Number *source = data + index(sa[0], sa[1], sa[2]);
+          if (!contiguous)
+            {
+              Number *buffer = buffer_of<Number>(send_buffer[dir], count);
+              pack_slab(data, sa, sb, buffer);
+              source = buffer;
+            }
+          MPI_Isend(source,
+                    int(count),
+                    mpi_datatype(data),
+                    to,
+                    17 + dir,
+                    comm,
+                    &requests[n_requests++]);
+        }
+      MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
+      if (!contiguous)
+        for (int dir = 0; dir < 2; ++dir)
+          if (neighbours[d][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
+            {
+              slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
+              unpack_slab(data,
+                          sa,
+                          sb,
+                          reinterpret_cast<const Number *>(
+                            recv_buffer[dir].data()));
+            }
+    }
+
+    template <typename Number>
+    void
     Layout::exchange_direction(Number            *data,
                                const unsigned int d,
                                const int          width) const
@@ -222,128 +374,12 @@ namespace ifed
         };
         const std::size_t count = std::size_t(g) * (d == 0 ? 1 : ext[0]) *
                                   (d == 1 ? 1 : ext[1]) * (d == 2 ? 1 : ext[2]);
-        auto pack = [&](const Index3 &sa, const Index3 &sb, Number *buffer) {
-          std::size_t m = 0;
-          for (int k = sa[2]; k < sb[2]; ++k)
-            for (int j = sa[1]; j < sb[1]; ++j)
-              {
-                const std::size_t len = sb[0] - sa[0];
-                std::memcpy(&buffer[m],
-                            data + index(sa[0], j, k),
-                            len * sizeof(Number));
-                m += len;
-              }
-        };
-        auto unpack =
-          [&](const Index3 &sa, const Index3 &sb, const Number *buffer) {
-            std::size_t m = 0;
-            for (int k = sa[2]; k < sb[2]; ++k)
-              for (int j = sa[1]; j < sb[1]; ++j)
-                {
-                  const std::size_t len = sb[0] - sa[0];
-                  std::memcpy(data + index(sa[0], j, k),
-                              &buffer[m],
-                              len * sizeof(Number));
-                  m += len;
-                }
-          };
-        Index3 sa, sb;
         if (neighbours[d][0] == rank && neighbours[d][1] == rank)
           {
-            // periodic onto itself: copy the owned slabs into the ghost bands
-            const std::ptrdiff_t shift =
-              std::ptrdiff_t(end[d] - begin[d]) * std::ptrdiff_t(stride[d]);
-            if (d == 0)
-              {
-                // the g entries at both ends of every row, in one pass
-                // over the rows (a memmove call per g entries costs more
-                // than the copy)
-                for (int k = lo[2]; k < lo[2] + ext[2]; ++k)
-                  for (int j = lo[1]; j < lo[1] + ext[1]; ++j)
-                    {
-                      Number *upper = data + index(end[0], j, k),
-                             *lower = data + index(begin[0] - g, j, k);
-                      for (int m = 0; m < g; ++m)
-                        {
-                          upper[m] = upper[m - shift];
-                          lower[m] = lower[m + shift];
-                        }
-                    }
-                return;
-              }
-            for (int dir = 0; dir < 2; ++dir)
-              {
-                slab(dir == 0 ? end[d] : begin[d] - g, sa, sb); // destination
-                const std::ptrdiff_t from = dir == 0 ? -shift : shift;
-                for (int k = sa[2]; k < sb[2]; ++k)
-                  for (int j = sa[1]; j < sb[1]; ++j)
-                    {
-                      Number *dst = data + index(sa[0], j, k);
-                      std::memmove(dst,
-                                   dst + from,
-                                   std::size_t(sb[0] - sa[0]) * sizeof(Number));
-                    }
-              }
+            copy_periodic_slabs(data, d, g, slab);
             return;
           }
-        // Both directions at once: the lower owned slab goes down and the
-        // upper ghost band comes from above (dir 0), and the reverse (dir
-        // 1). A slab across the slowest direction is one contiguous block
-        // of the array and is sent from and received into place; the
-        // others go through buffers.
-        ++message_rounds;
-        const bool  contiguous = (d == dim - 1);
-        MPI_Request requests[4];
-        int         n_requests = 0;
-        for (int dir = 0; dir < 2; ++dir)
-          {
-            const int from = neighbours[d][dir == 0 ? 1 : 0];
-            if (from == MPI_PROC_NULL)
-              continue;
-            slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
-            Number *target = data + index(sa[0], sa[1], sa[2]);
-            if (!contiguous)
-              target = buffer_of<Number>(recv_buffer[dir], count);
-            MPI_Irecv(target,
-                      int(count),
-                      mpi_datatype(data),
-                      from,
-                      17 + dir,
-                      comm,
-                      &requests[n_requests++]);
-          }
-        for (int dir = 0; dir < 2; ++dir)
-          {
-            const int to = neighbours[d][dir == 0 ? 0 : 1];
-            if (to == MPI_PROC_NULL)
-              continue;
-            slab(dir == 0 ? begin[d] : end[d] - g, sa, sb);
-            const Number *source = data + index(sa[0], sa[1], sa[2]);
-            if (!contiguous)
-              {
-                Number *buffer = buffer_of<Number>(send_buffer[dir], count);
-                pack(sa, sb, buffer);
-                source = buffer;
-              }
-            MPI_Isend(source,
-                      int(count),
-                      mpi_datatype(data),
-                      to,
-                      17 + dir,
-                      comm,
-                      &requests[n_requests++]);
-          }
-        MPI_Waitall(n_requests, requests, MPI_STATUSES_IGNORE);
-        if (!contiguous)
-          for (int dir = 0; dir < 2; ++dir)
-            if (neighbours[d][dir == 0 ? 1 : 0] != MPI_PROC_NULL)
-              {
-                slab(dir == 0 ? end[d] : begin[d] - g, sa, sb);
-                unpack(sa,
-                       sb,
-                       reinterpret_cast<const Number *>(
-                         recv_buffer[dir].data()));
-              }
+        exchange_slabs(data, d, g, count, slab);
       }
     }
 

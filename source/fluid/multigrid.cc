@@ -246,6 +246,64 @@ namespace ifed
         build_fixes(level);
     }
 
+    namespace
+    {
+      int
+      colour_of(const Layout &L, const std::size_t id)
+      {
+        // recover the global index to know the colour
+        const int i = int(id % L.stride[1]) + L.lo[0];
+        const int j = int((id / L.stride[1]) % L.ext[1]) + L.lo[1];
+        const int k = int(id / L.stride[2]) + L.lo[2];
+        return (i + j + k) & 1;
+      }
+    } // namespace
+
+    Multigrid::BoundaryPoints
+    Multigrid::collect_boundary_points(const Level  &level,
+                                       const Index3 &b,
+                                       const Index3 &e,
+                                       const int     skip,
+                                       const double  c,
+                                       const double  D0) const
+    {
+      const Layout  &L = level.layout;
+      BoundaryPoints special;
+      for (unsigned int d = 0; d < L.dim; ++d)
+        for (unsigned int hi = 0; hi < 2; ++hi)
+          {
+            if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)) ||
+                int(d) == skip)
+              continue;
+            const unsigned int side = 2 * d + hi;
+            unsigned int       a, bb;
+            other_directions(d, a, bb);
+            const bool node = (centring == int(d));
+            for (int ib = b[bb]; ib < e[bb]; ++ib)
+              for (int ia = b[a]; ia < e[a]; ++ia)
+                {
+                  const double s =
+                    level.signs.sign(side, ia - L.lo[a], ib - L.lo[bb]);
+                  Index3 p;
+                  p[a]                 = ia;
+                  p[bb]                = ib;
+                  p[d]                 = hi ? (node ? L.n[d] : L.n[d] - 1) : 0;
+                  const std::size_t id = L.index(p[0], p[1], p[2]);
+                  auto              it = special.find(id);
+                  if (it == special.end())
+                    it = special.emplace(id, std::make_pair(D0, false)).first;
+                  if (node)
+                    {
+                      if (s < 0)
+                        it->second.second = true;
+                    }
+                  else
+                    it->second.first -= s * c;
+                }
+          }
+      return special;
+    }
+
     void
     Multigrid::build_fixes(Level &level)
     {
@@ -256,68 +314,42 @@ namespace ifed
       // For the finest level of a gathered hierarchy, only the owned points.
       Index3 b, e;
       L.owned_range(centring, b, e);
-      // points of the box [b, e) next to a boundary side (not normal to
-      // direction `skip`): index -> (diagonal, fixed)
-      using Special = std::map<std::size_t, std::pair<double, bool>>;
-      auto collect  = [&](const Index3 &b,
-                         const Index3 &e,
-                         const int     skip,
-                         Special      &special) {
-        for (unsigned int d = 0; d < L.dim; ++d)
-          for (unsigned int hi = 0; hi < 2; ++hi)
-            {
-              if (!(hi ? L.upper_boundary(d) : L.lower_boundary(d)) ||
-                  int(d) == skip)
-                continue;
-              const unsigned int side = 2 * d + hi;
-              unsigned int       a, bb;
-              other_directions(d, a, bb);
-              const bool node = (centring == int(d));
-              for (int ib = b[bb]; ib < e[bb]; ++ib)
-                for (int ia = b[a]; ia < e[a]; ++ia)
-                  {
-                    const double s =
-                      level.signs.sign(side, ia - L.lo[a], ib - L.lo[bb]);
-                    Index3 p;
-                    p[a]  = ia;
-                    p[bb] = ib;
-                    p[d]  = hi ? (node ? L.n[d] : L.n[d] - 1) : 0;
-                    const std::size_t id = L.index(p[0], p[1], p[2]);
-                    auto              it = special.find(id);
-                    if (it == special.end())
-                      it = special.emplace(id, std::make_pair(D0, false)).first;
-                    if (node)
-                      {
-                        if (s < 0)
-                          it->second.second = true;
-                      }
-                    else
-                      it->second.first -= s * c;
-                  }
-            }
-      };
-      // recover the global index to know the colour
-      auto colour_of = [&](const std::size_t id) {
-        const int i = int(id % L.stride[1]) + L.lo[0];
-        const int j = int((id / L.stride[1]) % L.ext[1]) + L.lo[1];
-        const int k = int(id / L.stride[2]) + L.lo[2];
-        return (i + j + k) & 1;
-      };
-      Special special;
-      collect(b, e, -1, special);
+      const BoundaryPoints special =
+        collect_boundary_points(level, b, e, -1, c, D0);
       level.fixes[0].clear();
       level.fixes[1].clear();
       for (const auto &entry : special)
         {
           const double factor =
             entry.second.second ? 0.0 : D0 / entry.second.first;
-          level.fixes[colour_of(entry.first)].emplace_back(entry.first, factor);
+          level.fixes[colour_of(L, entry.first)].emplace_back(entry.first,
+                                                              factor);
         }
 
+      const unsigned int s = L.dim - 1;
+      build_shell_fixes(level, b, e, s, c, D0);
+      const std::size_t n_saved = std::max({level.fixes[0].size(),
+                                            level.fixes[1].size(),
+                                            level.shell_fixes.size()});
+      level.data<float>().saved.resize(prm.single_precision ? n_saved : 0);
+      level.data<double>().saved.resize(
+        n_saved); // (smoother-only cycles are double)
+
+      build_deferred(level, b, e, s);
+    }
+
+    void
+    Multigrid::build_shell_fixes(Level             &level,
+                                 const Index3      &b,
+                                 const Index3      &e,
+                                 const unsigned int s,
+                                 const double       c,
+                                 const double       D0) const
+    {
       // The ghost planes across the slowest direction with another rank
       // (see Level::shell_lower): their red points and boundary factors.
-      const unsigned int s          = L.dim - 1;
-      auto               other_rank = [&](const int nb) {
+      const Layout &L          = level.layout;
+      auto          other_rank = [&](const int nb) {
         return nb != MPI_PROC_NULL && nb != L.rank;
       };
       const bool shell_ok = prm.fused_smoothing && prm.overlap_exchange &&
@@ -333,28 +365,30 @@ namespace ifed
           Index3 sb = b, se = e;
           sb[s] = q;
           se[s] = q + 1;
-          Special shell;
-          collect(sb, se, int(s), shell);
+          const BoundaryPoints shell =
+            collect_boundary_points(level, sb, se, int(s), c, D0);
           for (const auto &entry : shell)
-            if (colour_of(entry.first) == 0)
+            if (colour_of(L, entry.first) == 0)
               level.shell_fixes.emplace_back(entry.first,
                                              entry.second.second
                                                ? 0.0
                                                : D0 / entry.second.first);
         }
       std::sort(level.shell_fixes.begin(), level.shell_fixes.end());
-      const std::size_t n_saved = std::max({level.fixes[0].size(),
-                                            level.fixes[1].size(),
-                                            level.shell_fixes.size()});
-      level.data<float>().saved.resize(prm.single_precision ? n_saved : 0);
-      level.data<double>().saved.resize(
-        n_saved); // (smoother-only cycles are double)
+    }
 
+    void
+    Multigrid::build_deferred(Level             &level,
+                              const Index3      &b,
+                              const Index3      &e,
+                              const unsigned int s) const
+    {
       // Black points next to a side whose ghosts hold red values (see
       // smooth()), with their boundary factor if they have one: sides filled
       // by an exchange, and the sides normal to the centring direction,
       // where the ghost beyond a boundary node mirrors the point on the
       // other side of the node (of the other colour; open boundaries).
+      const Layout &L = level.layout;
       level.deferred.clear();
       for (unsigned int d = 0; d < 3; ++d)
         {

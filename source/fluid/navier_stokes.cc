@@ -147,7 +147,26 @@ namespace ifed
     void
     NavierStokes<dim>::setup()
     {
-      // constants of the expressions
+      set_constants();
+
+      Index3 n{{prm.cells[0], prm.cells[1], dim == 3 ? prm.cells[2] : 1}};
+      grid = decompose(comm, dim, n, prm.periodic, prm.ghost);
+
+      setup_multigrids();
+      setup_boundary_functions();
+      setup_pressure_sources();
+      setup_windkessels();
+      setup_force_and_source_functions();
+
+      allocate_fields();
+      set_initial_state();
+      log_grid();
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::set_constants()
+    {
       constants["rho"] = prm.density;
       constants["mu"]  = prm.viscosity;
       constants["nu"]  = prm.viscosity / prm.density;
@@ -164,10 +183,12 @@ namespace ifed
           constants[trim(entry.substr(0, eq))] =
             to_double(trim(entry.substr(eq + 1)), "Fluid/Constants");
         }
+    }
 
-      Index3 n{{prm.cells[0], prm.cells[1], dim == 3 ? prm.cells[2] : 1}};
-      grid = decompose(comm, dim, n, prm.periodic, prm.ghost);
-
+    template <int dim>
+    void
+    NavierStokes<dim>::setup_multigrids()
+    {
       const OpenTest open = [this](unsigned int                 side,
                                    const std::array<double, 3> &p) {
         return is_open(side, p);
@@ -188,8 +209,12 @@ namespace ifed
       pressure_signs = poisson->fine_signs();
       poisson->set_coefficients(0.0, 1.0);
       pressure_singular = poisson->singular();
+    }
 
-      // boundary functions
+    template <int dim>
+    void
+    NavierStokes<dim>::setup_boundary_functions()
+    {
       for (unsigned int s = 0; s < 2 * dim; ++s)
         if (prm.side_type[s] == "wall")
           wall_functions[s] = make_function(prm.side_velocity[s],
@@ -204,6 +229,12 @@ namespace ifed
                         1,
                         "Fluid/Boundary: pressure of open region <" + r.name +
                           ">"));
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::setup_pressure_sources()
+    {
       for (const auto &src : prm.pressure_sources)
         {
           source_models.emplace_back(src.name,
@@ -238,6 +269,12 @@ namespace ifed
       require(prm.pressure_sources.empty() || !pressure_singular,
               "Fluid/Pressure sources: the flow of a source must leave the "
               "box, but it has no open side or region");
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::setup_windkessels()
+    {
       for (const auto &w : prm.windkessels)
         {
           windkessels.emplace_back(w.region, w.R_c, w.R_p, w.C, w.p0);
@@ -246,6 +283,12 @@ namespace ifed
               windkessel_region.push_back(r);
           windkessel_flow.push_back(0.0);
         }
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::setup_force_and_source_functions()
+    {
       if (!trim(prm.body_force).empty())
         force_function = make_function(prm.body_force, dim, "Fluid/Body force");
       if (!trim(prm.source).empty())
@@ -258,7 +301,12 @@ namespace ifed
       if (!trim(prm.exact_pressure).empty())
         exact_p =
           make_function(prm.exact_pressure, 1, "Fluid/Exact solution/Pressure");
+    }
 
+    template <int dim>
+    void
+    NavierStokes<dim>::allocate_fields()
+    {
       allocate(x);
       allocate(F);
       allocate(work);
@@ -275,7 +323,12 @@ namespace ifed
       scene_source.assign(grid.size, 0.0);
       tmp_p.assign(grid.size, 0.0);
       phi.assign(grid.size, 0.0);
+    }
 
+    template <int dim>
+    void
+    NavierStokes<dim>::set_initial_state()
+    {
       // initial velocity at the faces
       const auto u0 =
         make_function(prm.initial_velocity, dim, "Fluid/Initial velocity");
@@ -284,7 +337,12 @@ namespace ifed
       boundary_values(0.0, bv_new);
       bv_new_time = 0.0;
       fill_velocity_ghosts(x.u, &bv_new);
+    }
 
+    template <int dim>
+    void
+    NavierStokes<dim>::log_grid() const
+    {
       std::size_t cells = 1;
       for (unsigned int d = 0; d < dim; ++d)
         cells *= prm.cells[d];
@@ -363,6 +421,17 @@ namespace ifed
     {
       if (!poisson)
         return; // setup() did not get that far
+      fill_run_summary(summary);
+      fill_error_summary(summary);
+      fill_field_summary(summary);
+      fill_time_summary(summary);
+      fill_circulation_summary(summary);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::fill_run_summary(Summary &summary) const
+    {
       std::size_t cells = 1;
       for (unsigned int d = 0; d < dim; ++d)
         cells *= prm.cells[d];
@@ -384,6 +453,12 @@ namespace ifed
           summary.set("profile_u_max_error", profile_errors[0]);
           summary.set("profile_v_max_error", profile_errors[1]);
         }
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::fill_error_summary(Summary &summary) const
+    {
       double u_l2, u_linf, p_l2, p_linf, u_l1, p_l1;
       errors(u_l2, u_linf, p_l2, p_linf, &u_l1, &p_l1);
       if (!trim(prm.exact_velocity).empty())
@@ -398,6 +473,12 @@ namespace ifed
           summary.set("pressure_error_l2", p_l2);
           summary.set("pressure_error_linf", p_linf);
         }
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::fill_field_summary(Summary &summary) const
+    {
       double ke = 0;
       for (unsigned int c = 0; c < dim; ++c)
         ke += grid.local_dot(int(c), x.u[c].data(), x.u[c].data());
@@ -422,6 +503,12 @@ namespace ifed
           summary.set("meter_" + m.name() + "_Q", m.flow());
           summary.set("meter_" + m.name() + "_volume", m.volume());
         }
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::fill_time_summary(Summary &summary) const
+    {
       // time split (max over ranks)
       double tm[7] = {times.step,
                       times.convection,
@@ -464,6 +551,12 @@ namespace ifed
       MPI_Allreduce(MPI_IN_PLACE, &rounds, 1, MPI_UNSIGNED_LONG, MPI_MAX, comm);
       summary.set("fluid_message_rounds_per_step",
                   n_steps ? double(rounds) / n_steps : 0.0);
+    }
+
+    template <int dim>
+    void
+    NavierStokes<dim>::fill_circulation_summary(Summary &summary) const
+    {
       for (unsigned int src = 0; src < source_models.size(); ++src)
         {
           const std::string key = "source_" + source_models[src].name();

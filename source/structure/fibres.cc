@@ -124,6 +124,154 @@ namespace ifed
         phi_ghosted.reinit(owned, relevant, comm);
         phi_ghosted = x;
       }
+
+      double
+      largest_cell_diameter(const Triangulation<3> &tria, const MPI_Comm comm)
+      {
+        double size = 0;
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned())
+            size = std::max(size, cell->diameter());
+        return Utilities::MPI::max(size, comm);
+      }
+
+      /** Whether @p text is comma-separated numbers (into @p v). */
+      bool
+      parse_numbers(const std::string &text, std::vector<double> &v)
+      {
+        bool              numbers = true;
+        std::stringstream ss(text);
+        for (std::string item; std::getline(ss, item, ',');)
+          {
+            try
+              {
+                std::size_t used = 0;
+                v.push_back(std::stod(trim(item), &used));
+                numbers = numbers && used == trim(item).size();
+              }
+            catch (...)
+              {
+                numbers = false;
+              }
+          }
+        return numbers;
+      }
+
+      /** Rule = file: the frames of the rows of the Input file by the key of
+       * their cell centre. */
+      template <typename Key>
+      void
+      read_frames_file(
+        const StructureParameters                      &p,
+        const Triangulation<3>                         &tria,
+        const Key                                      &key,
+        std::map<std::array<long long, 3>, FibreFrame> &from_file)
+      {
+        std::ifstream     in(p.fibre_input_file);
+        std::string       line;
+        unsigned int      line_number = 0, rows = 0;
+        const std::string where =
+          "Structure/Fibres/Input file <" + p.fibre_input_file + ">";
+        while (std::getline(in, line))
+          {
+            ++line_number;
+            const std::string text = trim(line);
+            if (text.empty())
+              continue;
+            std::vector<double> v;
+            const bool          numbers = parse_numbers(text, v);
+            if (line_number == 1 && !numbers)
+              continue; // the header line
+            require(numbers && v.size() == 12,
+                    where + ": line " + std::to_string(line_number) +
+                      " is not 12 numbers (x,y,z,f,s,n)");
+            bool finite = true;
+            for (const double x : v)
+              finite = finite && std::isfinite(x);
+            require(finite,
+                    where + ": line " + std::to_string(line_number) +
+                      " holds a value that is not finite");
+            const Tensor<1, 3> f({v[3], v[4], v[5]}), sh({v[6], v[7], v[8]});
+            require(f.norm() > 0 &&
+                      (sh - (sh * f) / (f * f) * f).norm() >
+                        1e-12 * sh.norm() &&
+                      sh.norm() > 0,
+                    where + ": line " + std::to_string(line_number) +
+                      ": the fibre direction is zero or the sheet direction "
+                      "is parallel to it");
+            const Point<3> x(v[0], v[1], v[2]);
+            require(
+              from_file.emplace(key(x, 0, 0, 0), complete_frame(f, sh)).second,
+              where + ": line " + std::to_string(line_number) +
+                " repeats the cell centre of an earlier line");
+            ++rows;
+          }
+        require(rows == tria.n_global_active_cells(),
+                where + " has " + std::to_string(rows) +
+                  " frames but the mesh has " +
+                  std::to_string(tria.n_global_active_cells()) +
+                  " cells: was it written for this mesh and refinement?");
+      }
+
+      template <typename Key>
+      const FibreFrame *
+      find_file_frame(
+        const std::map<std::array<long long, 3>, FibreFrame> &from_file,
+        const Key                                            &key,
+        const Point<3>                                       &c)
+      {
+        const FibreFrame *found = nullptr;
+        for (int dz = -1; dz <= 1 && !found; ++dz)
+          for (int dy = -1; dy <= 1 && !found; ++dy)
+            for (int dx = -1; dx <= 1 && !found; ++dx)
+              {
+                const auto it = from_file.find(key(c, dx, dy, dz));
+                if (it != from_file.end())
+                  found = &it->second;
+              }
+        return found;
+      }
+
+      std::string
+      missing_frame_message(const StructureParameters &p, const Point<3> &c)
+      {
+        std::ostringstream msg;
+        msg << "Structure/Fibres/Input file: <" << p.fibre_input_file
+            << "> has no frame for the cell centred at (" << c[0] << ", "
+            << c[1] << ", " << c[2]
+            << ") m; was it written for this mesh and "
+               "refinement?";
+        return msg.str();
+      }
+
+      FibreFrame
+      transmural_frame(const StructureParameters &p,
+                       const Tensor<1, 3>        &grad_phi,
+                       const double               phi)
+      {
+        const Tensor<1, 3> et = unit(grad_phi);
+        require(grad_phi.norm() > 0,
+                "Structure/Fibres: the transmural Laplace field "
+                "has a zero gradient; are the endo- and "
+                "epicardium boundary ids right?");
+        const Tensor<1, 3> el = unit(p.long_axis - (p.long_axis * et) * et);
+        const Tensor<1, 3> ec = cross_product_3d(el, et);
+        const double       alpha =
+          (p.helix_endo + (p.helix_epi - p.helix_endo) * phi) * pi / 180.0;
+        return complete_frame(std::cos(alpha) * ec + std::sin(alpha) * el, et);
+      }
+
+      /** The angle (degrees) between the fibre of @p fr and that of Land's
+       * analytic rule at @p x. */
+      double
+      angle_to_land_rule(const StructureParameters &p,
+                         const FibreFrame          &fr,
+                         const Point<3>            &x)
+      {
+        const FibreFrame land =
+          land_ellipsoid_frame(x, p.helix_endo, p.helix_epi);
+        return std::acos(std::min(1.0, std::abs(fr.f * land.f))) * 180.0 / pi;
+      }
     } // namespace
 
     FibreFrame
@@ -200,70 +348,8 @@ namespace ifed
         };
       if (p.fibre_rule == "file")
         {
-          double size = 0;
-          for (const auto &cell : tria.active_cell_iterators())
-            if (cell->is_locally_owned())
-              size = std::max(size, cell->diameter());
-          size  = Utilities::MPI::max(size, comm);
-          key_h = 1e-6 * size;
-          std::ifstream     in(p.fibre_input_file);
-          std::string       line;
-          unsigned int      line_number = 0, rows = 0;
-          const std::string where =
-            "Structure/Fibres/Input file <" + p.fibre_input_file + ">";
-          while (std::getline(in, line))
-            {
-              ++line_number;
-              const std::string text = trim(line);
-              if (text.empty())
-                continue;
-              std::vector<double> v;
-              bool                numbers = true;
-              std::stringstream   ss(text);
-              for (std::string item; std::getline(ss, item, ',');)
-                {
-                  try
-                    {
-                      std::size_t used = 0;
-                      v.push_back(std::stod(trim(item), &used));
-                      numbers = numbers && used == trim(item).size();
-                    }
-                  catch (...)
-                    {
-                      numbers = false;
-                    }
-                }
-              if (line_number == 1 && !numbers)
-                continue; // the header line
-              require(numbers && v.size() == 12,
-                      where + ": line " + std::to_string(line_number) +
-                        " is not 12 numbers (x,y,z,f,s,n)");
-              bool finite = true;
-              for (const double x : v)
-                finite = finite && std::isfinite(x);
-              require(finite,
-                      where + ": line " + std::to_string(line_number) +
-                        " holds a value that is not finite");
-              const Tensor<1, 3> f({v[3], v[4], v[5]}), sh({v[6], v[7], v[8]});
-              require(f.norm() > 0 &&
-                        (sh - (sh * f) / (f * f) * f).norm() >
-                          1e-12 * sh.norm() &&
-                        sh.norm() > 0,
-                      where + ": line " + std::to_string(line_number) +
-                        ": the fibre direction is zero or the sheet direction "
-                        "is parallel to it");
-              const Point<3> x(v[0], v[1], v[2]);
-              require(from_file.emplace(key(x, 0, 0, 0), complete_frame(f, sh))
-                        .second,
-                      where + ": line " + std::to_string(line_number) +
-                        " repeats the cell centre of an earlier line");
-              ++rows;
-            }
-          require(rows == tria.n_global_active_cells(),
-                  where + " has " + std::to_string(rows) +
-                    " frames but the mesh has " +
-                    std::to_string(tria.n_global_active_cells()) +
-                    " cells: was it written for this mesh and refinement?");
+          key_h = 1e-6 * largest_cell_diameter(tria, comm);
+          read_frames_file(p, tria, key, from_file);
         }
 
       const FE_SimplexP<3>      fe1(1);
@@ -300,28 +386,11 @@ namespace ifed
             if (p.fibre_rule == "file")
               {
                 const Point<3>    c     = cell->center();
-                const FibreFrame *found = nullptr;
-                for (int dz = -1; dz <= 1 && !found; ++dz)
-                  for (int dy = -1; dy <= 1 && !found; ++dy)
-                    for (int dx = -1; dx <= 1 && !found; ++dx)
-                      {
-                        const auto it = from_file.find(key(c, dx, dy, dz));
-                        if (it != from_file.end())
-                          found = &it->second;
-                      }
+                const FibreFrame *found = find_file_frame(from_file, key, c);
                 if (!found)
                   {
                     if (missing.empty())
-                      {
-                        std::ostringstream msg;
-                        msg << "Structure/Fibres/Input file: <"
-                            << p.fibre_input_file
-                            << "> has no frame for the cell centred at ("
-                            << c[0] << ", " << c[1] << ", " << c[2]
-                            << ") m; was it written for this mesh and "
-                               "refinement?";
-                        missing = msg.str();
-                      }
+                      missing = missing_frame_message(p, c);
                     continue;
                   }
                 for (unsigned int q = 0; q < quadrature.size(); ++q)
@@ -338,31 +407,13 @@ namespace ifed
                                                p.helix_epi);
                 else
                   {
-                    const Tensor<1, 3> et = unit(grad_q[q]);
-                    require(grad_q[q].norm() > 0,
-                            "Structure/Fibres: the transmural Laplace field "
-                            "has a zero gradient; are the endo- and "
-                            "epicardium boundary ids right?");
-                    const Tensor<1, 3> el =
-                      unit(p.long_axis - (p.long_axis * et) * et);
-                    const Tensor<1, 3> ec = cross_product_3d(el, et);
-                    const double       alpha =
-                      (p.helix_endo + (p.helix_epi - p.helix_endo) * phi_q[q]) *
-                      pi / 180.0;
-                    fr[q] = complete_frame(std::cos(alpha) * ec +
-                                             std::sin(alpha) * el,
-                                           et);
+                    fr[q] = transmural_frame(p, grad_q[q], phi_q[q]);
                     lo    = std::min(lo, phi_q[q]);
                     hi    = std::max(hi, phi_q[q]);
                     if (compare_land)
                       {
-                        const FibreFrame land =
-                          land_ellipsoid_frame(fev.quadrature_point(q),
-                                               p.helix_endo,
-                                               p.helix_epi);
                         land_angle_sum +=
-                          std::acos(std::min(1.0, std::abs(fr[q].f * land.f))) *
-                          180.0 / pi;
+                          angle_to_land_rule(p, fr[q], fev.quadrature_point(q));
                         land_points += 1;
                       }
                   }

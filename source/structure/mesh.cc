@@ -237,6 +237,370 @@ namespace ifed
                 cell->set_material_id(id);
           }
       }
+      void
+      build_shell(const StructureParameters &p, Triangulation<3> &tria)
+      {
+        // a cube-sphere shell of hexahedra, refined on its spheres, then
+        // 24 tetrahedra per hexahedron; the ids from the vertex radii
+        const Point<3>   centre(p.annulus_centre[0],
+                              p.annulus_centre[1],
+                              p.annulus_centre[2]);
+        const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+        Triangulation<3> hex;
+        GridGenerator::hyper_shell(hex, centre, Ri, Ro, p.shell_cells);
+        hex.refine_global(p.global_refinements);
+        GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            cell->set_material_id(0);
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  // nearer the inner sphere than the outer one (the face
+                  // centres the conversion adds lie a little inside)
+                  bool inner = true;
+                  for (const auto v : cell->face(f)->vertex_indices())
+                    inner =
+                      inner && (cell->face(f)->vertex(v) - centre).norm() <
+                                 0.5 * (Ri + Ro);
+                  cell->face(f)->set_boundary_id(inner ? 1 : 2);
+                }
+          }
+      }
+
+      void
+      build_shell_octant(const StructureParameters &p, Triangulation<3> &tria)
+      {
+        // the octant x, y, z >= 0 of the shell, three cube-sphere
+        // hexahedra refined on the spheres, 24 tetrahedra per hexahedron;
+        // the face-centre vertices the conversion adds on the spheres moved
+        // onto them, the ids from the vertices
+        const Point<3>   centre(p.annulus_centre[0],
+                              p.annulus_centre[1],
+                              p.annulus_centre[2]);
+        const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+        Triangulation<3> hex;
+        GridGenerator::quarter_hyper_shell(hex, centre, Ri, Ro);
+        hex.refine_global(p.global_refinements);
+        GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
+        tria.reset_all_manifolds();
+        tria.set_all_manifold_ids(numbers::flat_manifold_id);
+        const double tol = 1e-10 * Ro;
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            cell->set_material_id(0);
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  const auto face = cell->face(f);
+                  // a symmetry plane x = 0 (id 3), y = 0 (4) or z = 0 (5)
+                  int plane = -1;
+                  for (unsigned int d = 0; d < 3; ++d)
+                    {
+                      bool on = true;
+                      for (const auto v : face->vertex_indices())
+                        on =
+                          on && std::abs(face->vertex(v)[d] - centre[d]) < tol;
+                      if (on)
+                        plane = d;
+                    }
+                  if (plane >= 0)
+                    {
+                      face->set_boundary_id(3 + plane);
+                      continue;
+                    }
+                  bool inner = true;
+                  for (const auto v : face->vertex_indices())
+                    inner = inner &&
+                            (face->vertex(v) - centre).norm() < 0.5 * (Ri + Ro);
+                  face->set_boundary_id(inner ? 1 : 2);
+                  const double R = inner ? Ri : Ro;
+                  for (const auto v : face->vertex_indices())
+                    face->vertex(v) =
+                      centre + (face->vertex(v) - centre) *
+                                 (R / (face->vertex(v) - centre).norm());
+                }
+          }
+      }
+
+      void
+      build_ball(const StructureParameters &p, Triangulation<3> &tria)
+      {
+        // deal.II's ball refined on its sphere, 24 tetrahedra per
+        // hexahedron, boundary id 2 (the outer radius)
+        const Point<3>   centre(p.annulus_centre[0],
+                              p.annulus_centre[1],
+                              p.annulus_centre[2]);
+        Triangulation<3> hex;
+        GridGenerator::hyper_ball(hex, centre, p.annulus_radii[1]);
+        hex.refine_global(p.global_refinements);
+        GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            cell->set_material_id(0);
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                cell->face(f)->set_boundary_id(2);
+          }
+      }
+
+      void
+      move_curved_boundary_vertices_onto_spheres(Triangulation<3> &tria)
+      {
+        std::vector<bool> moved(tria.n_vertices(), false);
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                const auto face        = cell->face(f);
+                bool       base        = true;
+                double     mean_radius = 0;
+                for (const auto v : face->vertex_indices())
+                  {
+                    base = base && std::abs(face->vertex(v)[0]) < 1e-12;
+                    mean_radius += face->vertex(v).norm() / face->n_vertices();
+                  }
+                if (base)
+                  continue;
+                const double radius = mean_radius < 1.5 ? 1.0 : 2.0;
+                for (const auto v : face->vertex_indices())
+                  if (!moved[face->vertex_index(v)])
+                    {
+                      Point<3> &q = face->vertex(v);
+                      q *= radius / q.norm();
+                      moved[face->vertex_index(v)] = true;
+                    }
+              }
+      }
+
+      void
+      map_half_shell_onto_land_ellipsoid(Triangulation<3> &tria)
+      {
+        GridTools::transform(
+          [](const Point<3> &q) {
+            const double r  = q.norm();
+            const double t  = std::min(std::max(r - 1.0, 0.0), 1.0);
+            const double rs = land_ellipsoid::short_axis_mm(t),
+                         rl = land_ellipsoid::long_axis_mm(t);
+            const double dx = std::min(std::max(q[0] / r, -1.0), 1.0);
+            const double s  = std::acos(dx); // 0 at the apex, pi/2 at the base
+            const double pi = 3.14159265358979323846;
+            const double u =
+              -pi +
+              (s / (pi / 2)) * (pi - std::acos(land_ellipsoid::base_z_mm / rl));
+            const double sn = std::sin(s);
+            // sin(u)/sin(s) stays finite at the apex (both vanish linearly)
+            const double ratio =
+              sn > 1e-12
+                ? std::sin(u) / sn
+                : -(pi - std::acos(land_ellipsoid::base_z_mm / rl)) / (pi / 2);
+            // (q[2], q[1]) rather than (q[1], q[2]): keeps the orientation
+            // positive
+            return Point<3>(rs * ratio * q[2] / r,
+                            rs * ratio * q[1] / r,
+                            rl * std::cos(u));
+          },
+          tria);
+      }
+
+      void
+      set_land_ellipsoid_boundary_ids(Triangulation<3> &tria)
+      {
+        // boundary ids from the vertices, which lie exactly on the two
+        // ellipsoids (they came from the two spheres) or on the base plane
+        auto on = [](const Point<3> &v, const double a, const double c) {
+          return std::abs(std::sqrt((v[0] * v[0] + v[1] * v[1]) / (a * a) +
+                                    v[2] * v[2] / (c * c)) -
+                          1) < 1e-9;
+        };
+        for (const auto &cell : tria.active_cell_iterators())
+          {
+            cell->set_material_id(0);
+            for (const auto f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  bool endo = true, epi = true;
+                  for (const auto v : cell->face(f)->vertex_indices())
+                    {
+                      endo = endo && on(cell->face(f)->vertex(v),
+                                        land_ellipsoid::short_axis_mm(0),
+                                        land_ellipsoid::long_axis_mm(0));
+                      epi  = epi && on(cell->face(f)->vertex(v),
+                                      land_ellipsoid::short_axis_mm(1),
+                                      land_ellipsoid::long_axis_mm(1));
+                    }
+                  cell->face(f)->set_boundary_id(endo ? 1 : epi ? 2 : 3);
+                }
+          }
+      }
+
+      void
+      build_lv_layered(const StructureParameters &p, Triangulation<3> &tria)
+      {
+        // The Land 2015 truncated ellipsoid, structured: a half shell
+        // (x >= 0, radii 1 and 2, SphericalManifold) refined, then mapped
+        // onto the ellipsoidal shell: radius r -> transmural t = r - 1,
+        // angle s from +x -> u from -pi (apex) to the base z = 5 mm,
+        // x = rs(t) sin u cos(phi), y = rs(t) sin u sin(phi), z = rl(t) cos u
+        // with rs = 7 + 3t, rl = 17 + 3t (mm); then 24 tets per hex.
+        Triangulation<3> hex;
+        GridGenerator::half_hyper_shell(hex, Point<3>(), 1.0, 2.0, 0, false);
+        hex.refine_global(p.layered_refinements);
+        // 24 tets per hex. The conversion puts some new face-centre
+        // vertices on the straight hex face, up to 1.6 % inside the
+        // sphere: move every vertex of a curved boundary face back onto
+        // its sphere (radius 1 or 2; the base faces lie in the plane
+        // x = 0 and stay there), so that the endo- and epicardial
+        // vertices lie exactly on their ellipsoids after the map below.
+        GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
+        tria.reset_all_manifolds();
+        tria.set_all_manifold_ids(numbers::flat_manifold_id);
+        move_curved_boundary_vertices_onto_spheres(tria);
+        map_half_shell_onto_land_ellipsoid(tria);
+        set_land_ellipsoid_boundary_ids(tria);
+      }
+
+      void
+      build_annulus(const StructureParameters &p, Triangulation<2> &tria)
+      {
+        // a polar grid (r, theta) in [R_i, R_o] x [0, pi/2], 2 triangles per
+        // quadrilateral, mapped to (r cos theta, r sin theta): the vertices
+        // lie on the circles (P2 nodes are moved onto them by the part)
+        const double pi = 3.14159265358979323846;
+        // (Global refinements multiply the subdivisions, so that new
+        // vertices lie on the circles too.)
+        const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+        const unsigned int k = 1u << p.global_refinements;
+        GridGenerator::subdivided_hyper_rectangle_with_simplices(
+          tria,
+          {k * p.annulus_subdivisions[0], k * p.annulus_subdivisions[1]},
+          Point<2>(Ri, 0),
+          Point<2>(Ro, pi / 2));
+        const Point<2> centre(p.annulus_centre[0], p.annulus_centre[1]);
+        GridTools::transform(
+          [&](const Point<2> &q) {
+            return centre +
+                   Point<2>(q[0] * std::cos(q[1]), q[0] * std::sin(q[1]));
+          },
+          tria);
+        const double tol = 1e-10 * Ro;
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                const Tensor<1, 2> a  = cell->face(f)->vertex(0) - centre,
+                                   b  = cell->face(f)->vertex(1) - centre;
+                types::boundary_id id = 0;
+                if (std::abs(a.norm() - Ri) < tol &&
+                    std::abs(b.norm() - Ri) < tol)
+                  id = 1;
+                else if (std::abs(a.norm() - Ro) < tol &&
+                         std::abs(b.norm() - Ro) < tol)
+                  id = 2;
+                else if (std::abs(a[1]) < tol && std::abs(b[1]) < tol)
+                  id = 3;
+                else if (std::abs(a[0]) < tol && std::abs(b[0]) < tol)
+                  id = 4;
+                cell->face(f)->set_boundary_id(id);
+              }
+      }
+
+      void
+      set_ring_boundary_ids(Triangulation<2> &tria,
+                            const Point<2>   &centre,
+                            const double      Ri,
+                            const double      Ro)
+      {
+        const double tol = 1e-10 * Ro;
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                const double ra = (cell->face(f)->vertex(0) - centre).norm();
+                cell->face(f)->set_boundary_id(std::abs(ra - Ri) < tol ? 1 : 2);
+              }
+      }
+
+      void
+      build_ring(const StructureParameters &p, Triangulation<2> &tria)
+      {
+        // the polar grid of the whole annulus, its vertices shared across
+        // theta = 0 = 2 pi: built from vertex and cell lists
+        const double       pi = 3.14159265358979323846;
+        const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
+        const unsigned int k  = 1u << p.global_refinements;
+        const unsigned int nr = k * p.annulus_subdivisions[0],
+                           nt = k * p.annulus_subdivisions[1];
+        require(nt >= 3,
+                "Structure/Mesh/Annulus subdivisions: a ring needs at least "
+                "3 along the circle");
+        const Point<2>        centre(p.annulus_centre[0], p.annulus_centre[1]);
+        std::vector<Point<2>> vertices;
+        std::vector<CellData<2>> cells;
+        if (p.ring_layers == "staggered")
+          {
+            // circle ir turned by half a cell for odd ir: near-equilateral
+            // triangles when the radial spacing is ~0.87 of the arc
+            for (unsigned int ir = 0; ir <= nr; ++ir)
+              for (unsigned int it = 0; it < nt; ++it)
+                {
+                  const double r = Ri + (Ro - Ri) * ir / nr,
+                               t = 2 * pi * (it + 0.5 * (ir % 2)) / nt;
+                  vertices.push_back(
+                    centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+                }
+            for (unsigned int ir = 0; ir < nr; ++ir)
+              triangulate_band(vertices, ir * nt, nt, (ir + 1) * nt, nt, cells);
+          }
+        else
+          {
+            for (unsigned int it = 0; it < nt; ++it)
+              for (unsigned int ir = 0; ir <= nr; ++ir)
+                {
+                  const double r = Ri + (Ro - Ri) * ir / nr,
+                               t = 2 * pi * it / nt;
+                  vertices.push_back(
+                    centre + Point<2>(r * std::cos(t), r * std::sin(t)));
+                }
+            const auto index = [&](unsigned int ir, unsigned int it) {
+              return (it % nt) * (nr + 1) + ir;
+            };
+            for (unsigned int it = 0; it < nt; ++it)
+              for (unsigned int ir = 0; ir < nr; ++ir)
+                {
+                  // two triangles per quadrilateral, counter-clockwise
+                  CellData<2> a(3), b(3);
+                  a.vertices = {index(ir, it),
+                                index(ir + 1, it),
+                                index(ir + 1, it + 1)};
+                  b.vertices = {index(ir, it),
+                                index(ir + 1, it + 1),
+                                index(ir, it + 1)};
+                  cells.push_back(a);
+                  cells.push_back(b);
+                }
+          }
+        tria.create_triangulation(vertices, cells, SubCellData());
+        set_ring_boundary_ids(tria, centre, Ri, Ro);
+      }
+
+      void
+      build_disk(const StructureParameters &p, Triangulation<2> &tria)
+      {
+        // deal.II's ball, refined on its circle, 8 triangles per
+        // quadrilateral; the P2 nodes on the circle are moved onto it by
+        // the part (boundary id 2: the outer radius)
+        const Point<2>   centre(p.annulus_centre[0], p.annulus_centre[1]);
+        Triangulation<2> quads;
+        GridGenerator::hyper_ball(quads, centre, p.annulus_radii[1]);
+        quads.refine_global(p.global_refinements);
+        GridGenerator::convert_hypercube_to_simplex_mesh(quads, tria);
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              cell->face(f)->set_boundary_id(2);
+      }
+
     } // namespace
 
     template <int dim>
@@ -262,205 +626,13 @@ namespace ifed
           build_box(p, tria);
         }
       else if (p.mesh_source == "shell")
-        {
-          // a cube-sphere shell of hexahedra, refined on its spheres, then
-          // 24 tetrahedra per hexahedron; the ids from the vertex radii
-          const Point<3>   centre(p.annulus_centre[0],
-                                p.annulus_centre[1],
-                                p.annulus_centre[2]);
-          const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
-          Triangulation<3> hex;
-          GridGenerator::hyper_shell(hex, centre, Ri, Ro, p.shell_cells);
-          hex.refine_global(p.global_refinements);
-          GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
-          for (const auto &cell : tria.active_cell_iterators())
-            {
-              cell->set_material_id(0);
-              for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary())
-                  {
-                    // nearer the inner sphere than the outer one (the face
-                    // centres the conversion adds lie a little inside)
-                    bool inner = true;
-                    for (const auto v : cell->face(f)->vertex_indices())
-                      inner =
-                        inner && (cell->face(f)->vertex(v) - centre).norm() <
-                                   0.5 * (Ri + Ro);
-                    cell->face(f)->set_boundary_id(inner ? 1 : 2);
-                  }
-            }
-        }
+        build_shell(p, tria);
       else if (p.mesh_source == "shell_octant")
-        {
-          // the octant x, y, z >= 0 of the shell, three cube-sphere
-          // hexahedra refined on the spheres, 24 tetrahedra per hexahedron;
-          // the face-centre vertices the conversion adds on the spheres moved
-          // onto them, the ids from the vertices
-          const Point<3>   centre(p.annulus_centre[0],
-                                p.annulus_centre[1],
-                                p.annulus_centre[2]);
-          const double     Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
-          Triangulation<3> hex;
-          GridGenerator::quarter_hyper_shell(hex, centre, Ri, Ro);
-          hex.refine_global(p.global_refinements);
-          GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
-          tria.reset_all_manifolds();
-          tria.set_all_manifold_ids(numbers::flat_manifold_id);
-          const double tol = 1e-10 * Ro;
-          for (const auto &cell : tria.active_cell_iterators())
-            {
-              cell->set_material_id(0);
-              for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary())
-                  {
-                    const auto face = cell->face(f);
-                    // a symmetry plane x = 0 (id 3), y = 0 (4) or z = 0 (5)
-                    int plane = -1;
-                    for (unsigned int d = 0; d < 3; ++d)
-                      {
-                        bool on = true;
-                        for (const auto v : face->vertex_indices())
-                          on = on &&
-                               std::abs(face->vertex(v)[d] - centre[d]) < tol;
-                        if (on)
-                          plane = d;
-                      }
-                    if (plane >= 0)
-                      {
-                        face->set_boundary_id(3 + plane);
-                        continue;
-                      }
-                    bool inner = true;
-                    for (const auto v : face->vertex_indices())
-                      inner = inner && (face->vertex(v) - centre).norm() <
-                                         0.5 * (Ri + Ro);
-                    face->set_boundary_id(inner ? 1 : 2);
-                    const double R = inner ? Ri : Ro;
-                    for (const auto v : face->vertex_indices())
-                      face->vertex(v) =
-                        centre + (face->vertex(v) - centre) *
-                                   (R / (face->vertex(v) - centre).norm());
-                  }
-            }
-        }
+        build_shell_octant(p, tria);
       else if (p.mesh_source == "ball")
-        {
-          // deal.II's ball refined on its sphere, 24 tetrahedra per
-          // hexahedron, boundary id 2 (the outer radius)
-          const Point<3>   centre(p.annulus_centre[0],
-                                p.annulus_centre[1],
-                                p.annulus_centre[2]);
-          Triangulation<3> hex;
-          GridGenerator::hyper_ball(hex, centre, p.annulus_radii[1]);
-          hex.refine_global(p.global_refinements);
-          GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
-          for (const auto &cell : tria.active_cell_iterators())
-            {
-              cell->set_material_id(0);
-              for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary())
-                  cell->face(f)->set_boundary_id(2);
-            }
-        }
+        build_ball(p, tria);
       else if (p.mesh_source == "lv_layered")
-        {
-          // The Land 2015 truncated ellipsoid, structured: a half shell
-          // (x >= 0, radii 1 and 2, SphericalManifold) refined, then mapped
-          // onto the ellipsoidal shell: radius r -> transmural t = r - 1,
-          // angle s from +x -> u from -pi (apex) to the base z = 5 mm,
-          // x = rs(t) sin u cos(phi), y = rs(t) sin u sin(phi), z = rl(t) cos u
-          // with rs = 7 + 3t, rl = 17 + 3t (mm); then 24 tets per hex.
-          Triangulation<3> hex;
-          GridGenerator::half_hyper_shell(hex, Point<3>(), 1.0, 2.0, 0, false);
-          hex.refine_global(p.layered_refinements);
-          // 24 tets per hex. The conversion puts some new face-centre
-          // vertices on the straight hex face, up to 1.6 % inside the
-          // sphere: move every vertex of a curved boundary face back onto
-          // its sphere (radius 1 or 2; the base faces lie in the plane
-          // x = 0 and stay there), so that the endo- and epicardial
-          // vertices lie exactly on their ellipsoids after the map below.
-          GridGenerator::convert_hypercube_to_simplex_mesh(hex, tria);
-          tria.reset_all_manifolds();
-          tria.set_all_manifold_ids(numbers::flat_manifold_id);
-          {
-            std::vector<bool> moved(tria.n_vertices(), false);
-            for (const auto &cell : tria.active_cell_iterators())
-              for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary())
-                  {
-                    const auto face        = cell->face(f);
-                    bool       base        = true;
-                    double     mean_radius = 0;
-                    for (const auto v : face->vertex_indices())
-                      {
-                        base = base && std::abs(face->vertex(v)[0]) < 1e-12;
-                        mean_radius +=
-                          face->vertex(v).norm() / face->n_vertices();
-                      }
-                    if (base)
-                      continue;
-                    const double radius = mean_radius < 1.5 ? 1.0 : 2.0;
-                    for (const auto v : face->vertex_indices())
-                      if (!moved[face->vertex_index(v)])
-                        {
-                          Point<3> &q = face->vertex(v);
-                          q *= radius / q.norm();
-                          moved[face->vertex_index(v)] = true;
-                        }
-                  }
-          }
-          GridTools::transform(
-            [](const Point<3> &q) {
-              const double r  = q.norm();
-              const double t  = std::min(std::max(r - 1.0, 0.0), 1.0);
-              const double rs = land_ellipsoid::short_axis_mm(t),
-                           rl = land_ellipsoid::long_axis_mm(t);
-              const double dx = std::min(std::max(q[0] / r, -1.0), 1.0);
-              const double s = std::acos(dx); // 0 at the apex, pi/2 at the base
-              const double pi = 3.14159265358979323846;
-              const double u =
-                -pi + (s / (pi / 2)) *
-                        (pi - std::acos(land_ellipsoid::base_z_mm / rl));
-              const double sn = std::sin(s);
-              // sin(u)/sin(s) stays finite at the apex (both vanish linearly)
-              const double ratio =
-                sn > 1e-12 ? std::sin(u) / sn
-                           : -(pi - std::acos(land_ellipsoid::base_z_mm / rl)) /
-                               (pi / 2);
-              // (q[2], q[1]) rather than (q[1], q[2]): keeps the orientation
-              // positive
-              return Point<3>(rs * ratio * q[2] / r,
-                              rs * ratio * q[1] / r,
-                              rl * std::cos(u));
-            },
-            tria);
-          // boundary ids from the vertices, which lie exactly on the two
-          // ellipsoids (they came from the two spheres) or on the base plane
-          auto on = [](const Point<3> &v, const double a, const double c) {
-            return std::abs(std::sqrt((v[0] * v[0] + v[1] * v[1]) / (a * a) +
-                                      v[2] * v[2] / (c * c)) -
-                            1) < 1e-9;
-          };
-          for (const auto &cell : tria.active_cell_iterators())
-            {
-              cell->set_material_id(0);
-              for (const auto f : cell->face_indices())
-                if (cell->face(f)->at_boundary())
-                  {
-                    bool endo = true, epi = true;
-                    for (const auto v : cell->face(f)->vertex_indices())
-                      {
-                        endo = endo && on(cell->face(f)->vertex(v),
-                                          land_ellipsoid::short_axis_mm(0),
-                                          land_ellipsoid::long_axis_mm(0));
-                        epi  = epi && on(cell->face(f)->vertex(v),
-                                        land_ellipsoid::short_axis_mm(1),
-                                        land_ellipsoid::long_axis_mm(1));
-                      }
-                    cell->face(f)->set_boundary_id(endo ? 1 : epi ? 2 : 3);
-                  }
-            }
-        }
+        build_lv_layered(p, tria);
       else
         read_gmsh(p, output_directory, comm, tria);
       if (p.length_unit != 1.0)
@@ -484,133 +656,11 @@ namespace ifed
       else if (p.mesh_source == "file" || p.mesh_source == "turek_hron")
         read_gmsh(p, output_directory, comm, tria);
       else if (p.mesh_source == "annulus")
-        {
-          // a polar grid (r, theta) in [R_i, R_o] x [0, pi/2], 2 triangles per
-          // quadrilateral, mapped to (r cos theta, r sin theta): the vertices
-          // lie on the circles (P2 nodes are moved onto them by the part)
-          const double pi = 3.14159265358979323846;
-          // (Global refinements multiply the subdivisions, so that new
-          // vertices lie on the circles too.)
-          const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
-          const unsigned int k = 1u << p.global_refinements;
-          GridGenerator::subdivided_hyper_rectangle_with_simplices(
-            tria,
-            {k * p.annulus_subdivisions[0], k * p.annulus_subdivisions[1]},
-            Point<2>(Ri, 0),
-            Point<2>(Ro, pi / 2));
-          const Point<2> centre(p.annulus_centre[0], p.annulus_centre[1]);
-          GridTools::transform(
-            [&](const Point<2> &q) {
-              return centre +
-                     Point<2>(q[0] * std::cos(q[1]), q[0] * std::sin(q[1]));
-            },
-            tria);
-          const double tol = 1e-10 * Ro;
-          for (const auto &cell : tria.active_cell_iterators())
-            for (const auto f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                {
-                  const Tensor<1, 2> a  = cell->face(f)->vertex(0) - centre,
-                                     b  = cell->face(f)->vertex(1) - centre;
-                  types::boundary_id id = 0;
-                  if (std::abs(a.norm() - Ri) < tol &&
-                      std::abs(b.norm() - Ri) < tol)
-                    id = 1;
-                  else if (std::abs(a.norm() - Ro) < tol &&
-                           std::abs(b.norm() - Ro) < tol)
-                    id = 2;
-                  else if (std::abs(a[1]) < tol && std::abs(b[1]) < tol)
-                    id = 3;
-                  else if (std::abs(a[0]) < tol && std::abs(b[0]) < tol)
-                    id = 4;
-                  cell->face(f)->set_boundary_id(id);
-                }
-        }
+        build_annulus(p, tria);
       else if (p.mesh_source == "ring")
-        {
-          // the polar grid of the whole annulus, its vertices shared across
-          // theta = 0 = 2 pi: built from vertex and cell lists
-          const double       pi = 3.14159265358979323846;
-          const double       Ri = p.annulus_radii[0], Ro = p.annulus_radii[1];
-          const unsigned int k  = 1u << p.global_refinements;
-          const unsigned int nr = k * p.annulus_subdivisions[0],
-                             nt = k * p.annulus_subdivisions[1];
-          require(nt >= 3,
-                  "Structure/Mesh/Annulus subdivisions: a ring needs at least "
-                  "3 along the circle");
-          const Point<2> centre(p.annulus_centre[0], p.annulus_centre[1]);
-          std::vector<Point<2>>    vertices;
-          std::vector<CellData<2>> cells;
-          if (p.ring_layers == "staggered")
-            {
-              // circle ir turned by half a cell for odd ir: near-equilateral
-              // triangles when the radial spacing is ~0.87 of the arc
-              for (unsigned int ir = 0; ir <= nr; ++ir)
-                for (unsigned int it = 0; it < nt; ++it)
-                  {
-                    const double r = Ri + (Ro - Ri) * ir / nr,
-                                 t = 2 * pi * (it + 0.5 * (ir % 2)) / nt;
-                    vertices.push_back(
-                      centre + Point<2>(r * std::cos(t), r * std::sin(t)));
-                  }
-              for (unsigned int ir = 0; ir < nr; ++ir)
-                triangulate_band(
-                  vertices, ir * nt, nt, (ir + 1) * nt, nt, cells);
-            }
-          else
-            {
-              for (unsigned int it = 0; it < nt; ++it)
-                for (unsigned int ir = 0; ir <= nr; ++ir)
-                  {
-                    const double r = Ri + (Ro - Ri) * ir / nr,
-                                 t = 2 * pi * it / nt;
-                    vertices.push_back(
-                      centre + Point<2>(r * std::cos(t), r * std::sin(t)));
-                  }
-              const auto index = [&](unsigned int ir, unsigned int it) {
-                return (it % nt) * (nr + 1) + ir;
-              };
-              for (unsigned int it = 0; it < nt; ++it)
-                for (unsigned int ir = 0; ir < nr; ++ir)
-                  {
-                    // two triangles per quadrilateral, counter-clockwise
-                    CellData<2> a(3), b(3);
-                    a.vertices = {index(ir, it),
-                                  index(ir + 1, it),
-                                  index(ir + 1, it + 1)};
-                    b.vertices = {index(ir, it),
-                                  index(ir + 1, it + 1),
-                                  index(ir, it + 1)};
-                    cells.push_back(a);
-                    cells.push_back(b);
-                  }
-            }
-          tria.create_triangulation(vertices, cells, SubCellData());
-          const double tol = 1e-10 * Ro;
-          for (const auto &cell : tria.active_cell_iterators())
-            for (const auto f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                {
-                  const double ra = (cell->face(f)->vertex(0) - centre).norm();
-                  cell->face(f)->set_boundary_id(std::abs(ra - Ri) < tol ? 1
-                                                                         : 2);
-                }
-        }
+        build_ring(p, tria);
       else if (p.mesh_source == "disk")
-        {
-          // deal.II's ball, refined on its circle, 8 triangles per
-          // quadrilateral; the P2 nodes on the circle are moved onto it by
-          // the part (boundary id 2: the outer radius)
-          const Point<2>   centre(p.annulus_centre[0], p.annulus_centre[1]);
-          Triangulation<2> quads;
-          GridGenerator::hyper_ball(quads, centre, p.annulus_radii[1]);
-          quads.refine_global(p.global_refinements);
-          GridGenerator::convert_hypercube_to_simplex_mesh(quads, tria);
-          for (const auto &cell : tria.active_cell_iterators())
-            for (const auto f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                cell->face(f)->set_boundary_id(2);
-        }
+        build_disk(p, tria);
       else if (p.mesh_source == "polar_disk")
         build_polar_disk(p, tria);
       else

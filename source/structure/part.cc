@@ -28,6 +28,107 @@ namespace ifed
 {
   namespace structure
   {
+    namespace
+    {
+      bool
+      has_curved_boundary(const StructureParameters &parameters)
+      {
+        return parameters.degree == 2 && parameters.curved_geometry &&
+               (parameters.mesh_source == "lv_ellipsoid" ||
+                parameters.mesh_source == "lv_layered" ||
+                parameters.mesh_source == "annulus" ||
+                parameters.mesh_source == "ring" ||
+                parameters.mesh_source == "disk" ||
+                parameters.mesh_source == "polar_disk" ||
+                parameters.mesh_source == "shell" ||
+                parameters.mesh_source == "shell_octant" ||
+                parameters.mesh_source == "ball");
+      }
+
+      /** x[dof] = component @p c of node @p X moved onto the circle of a
+       * boundary face (ids 1, 2) of @p cell that holds the node, if any. */
+      template <int dim, typename CellIterator>
+      void
+      project_node_onto_circle(const StructureParameters     &parameters,
+                               const CellIterator            &cell,
+                               const Point<dim>              &X,
+                               const unsigned int             c,
+                               const types::global_dof_index  dof,
+                               TrilinosWrappers::MPI::Vector &x)
+      {
+        for (const auto f : cell->face_indices())
+          {
+            // annulus: nodes on the inner (1) and outer (2)
+            // circle
+            const auto face = cell->face(f);
+            if (!face->at_boundary() || face->boundary_id() < 1 ||
+                face->boundary_id() > 2)
+              continue;
+            const Tensor<1, 2> e = face->vertex(1) - face->vertex(0),
+                               w = X - face->vertex(0);
+            if (std::abs(e[0] * w[1] - e[1] * w[0]) > 1e-8 * e.norm_square())
+              continue;
+            const double R = parameters.annulus_radii[face->boundary_id() - 1] *
+                             parameters.length_unit;
+            const Point<dim> O(parameters.annulus_centre[0] *
+                                 parameters.length_unit,
+                               parameters.annulus_centre[1] *
+                                 parameters.length_unit);
+            x[dof] = O[c] + (X[c] - O[c]) * R / (X - O).norm();
+            break;
+          }
+      }
+
+      /** The same onto the sphere or Land ellipsoid of an endo- or
+       * epicardial face of @p cell. */
+      template <int dim, typename CellIterator>
+      void
+      project_node_onto_surface(const StructureParameters     &parameters,
+                                const CellIterator            &cell,
+                                const Point<dim>              &X,
+                                const unsigned int             c,
+                                const types::global_dof_index  dof,
+                                TrilinosWrappers::MPI::Vector &x)
+      {
+        for (const auto f : cell->face_indices())
+          {
+            const auto face = cell->face(f);
+            if (!face->at_boundary())
+              continue;
+            const unsigned int id = face->boundary_id();
+            if (id != parameters.endo_id && id != parameters.epi_id)
+              continue;
+            // Is node X on face f? (FiniteElement::
+            // has_support_on_face() is not reliable for
+            // FESystem(FE_SimplexP) in 9.4.1: test
+            // geometrically.)
+            const Tensor<1, 3> nrm =
+              cross_product_3d(face->vertex(1) - face->vertex(0),
+                               face->vertex(2) - face->vertex(0));
+            if (std::abs(nrm * (X - face->vertex(0))) >
+                1e-8 * nrm.norm() * face->diameter())
+              continue;
+            if (parameters.mesh_source == "shell" ||
+                parameters.mesh_source == "shell_octant" ||
+                parameters.mesh_source == "ball")
+              {
+                // the inner (endo id) or outer sphere
+                const double R =
+                  parameters.annulus_radii[id == parameters.endo_id ? 0 : 1] *
+                  parameters.length_unit;
+                Point<dim> O;
+                for (unsigned int d = 0; d < dim; ++d)
+                  O[d] = parameters.annulus_centre[d] * parameters.length_unit;
+                x[dof] = O[c] + (X[c] - O[c]) * R / (X - O).norm();
+                break;
+              }
+            const double t = id == parameters.endo_id ? 0.0 : 1.0;
+            x[dof] = land_ellipsoid::project(X, t, parameters.cavity_base)[c];
+            break;
+          }
+      }
+    } // namespace
+
     template <int dim>
     Part<dim>::Part(const StructureParameters &parameters, const MPI_Comm comm)
         : parameters(parameters)
@@ -201,16 +302,7 @@ namespace ifed
       const MappingFE<dim>  linear_mapping(FE_SimplexP<dim>(1));
       const Quadrature<dim> support(fe->get_unit_support_points());
       FEValues<dim> fev(linear_mapping, *fe, support, update_quadrature_points);
-      const bool    curve =
-        parameters.degree == 2 && parameters.curved_geometry &&
-        (parameters.mesh_source == "lv_ellipsoid" ||
-         parameters.mesh_source == "lv_layered" ||
-         parameters.mesh_source == "annulus" ||
-         parameters.mesh_source == "ring" || parameters.mesh_source == "disk" ||
-         parameters.mesh_source == "polar_disk" ||
-         parameters.mesh_source == "shell" ||
-         parameters.mesh_source == "shell_octant" ||
-         parameters.mesh_source == "ball");
+      const bool    curve = has_curved_boundary(parameters);
       TrilinosWrappers::MPI::Vector        x(owned, comm);
       std::vector<types::global_dof_index> ind(fe->n_dofs_per_cell());
       // Two passes over owned and ghost cells (every cell that shares an
@@ -238,75 +330,11 @@ namespace ifed
                         continue;
                       }
                     if constexpr (dim == 2)
-                      for (const auto f : cell->face_indices())
-                        {
-                          // annulus: nodes on the inner (1) and outer (2)
-                          // circle
-                          const auto face = cell->face(f);
-                          if (!face->at_boundary() || face->boundary_id() < 1 ||
-                              face->boundary_id() > 2)
-                            continue;
-                          const Tensor<1, 2> e = face->vertex(1) -
-                                                 face->vertex(0),
-                                             w = X - face->vertex(0);
-                          if (std::abs(e[0] * w[1] - e[1] * w[0]) >
-                              1e-8 * e.norm_square())
-                            continue;
-                          const double R =
-                            parameters.annulus_radii[face->boundary_id() - 1] *
-                            parameters.length_unit;
-                          const Point<dim> O(parameters.annulus_centre[0] *
-                                               parameters.length_unit,
-                                             parameters.annulus_centre[1] *
-                                               parameters.length_unit);
-                          x[ind[i]] = O[c] + (X[c] - O[c]) * R / (X - O).norm();
-                          break;
-                        }
+                      project_node_onto_circle(
+                        parameters, cell, X, c, ind[i], x);
                     else
-                      for (const auto f : cell->face_indices())
-                        {
-                          const auto face = cell->face(f);
-                          if (!face->at_boundary())
-                            continue;
-                          const unsigned int id = face->boundary_id();
-                          if (id != parameters.endo_id &&
-                              id != parameters.epi_id)
-                            continue;
-                          // Is node i on face f? (FiniteElement::
-                          // has_support_on_face() is not reliable for
-                          // FESystem(FE_SimplexP) in 9.4.1: test
-                          // geometrically.)
-                          const Tensor<1, 3> nrm =
-                            cross_product_3d(face->vertex(1) - face->vertex(0),
-                                             face->vertex(2) - face->vertex(0));
-                          if (std::abs(nrm * (X - face->vertex(0))) >
-                              1e-8 * nrm.norm() * face->diameter())
-                            continue;
-                          if (parameters.mesh_source == "shell" ||
-                              parameters.mesh_source == "shell_octant" ||
-                              parameters.mesh_source == "ball")
-                            {
-                              // the inner (endo id) or outer sphere
-                              const double R =
-                                parameters
-                                  .annulus_radii[id == parameters.endo_id ? 0
-                                                                          : 1] *
-                                parameters.length_unit;
-                              Point<dim> O;
-                              for (unsigned int d = 0; d < dim; ++d)
-                                O[d] = parameters.annulus_centre[d] *
-                                       parameters.length_unit;
-                              x[ind[i]] =
-                                O[c] + (X[c] - O[c]) * R / (X - O).norm();
-                              break;
-                            }
-                          const double t = id == parameters.endo_id ? 0.0 : 1.0;
-                          x[ind[i]] =
-                            land_ellipsoid::project(X,
-                                                    t,
-                                                    parameters.cavity_base)[c];
-                          break;
-                        }
+                      project_node_onto_surface(
+                        parameters, cell, X, c, ind[i], x);
                   }
               }
         }

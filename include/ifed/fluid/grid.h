@@ -237,6 +237,38 @@ namespace ifed
       template <typename Number>
       void
       exchange_direction(Number *data, unsigned int d, int width) const;
+      // The parts of exchange_direction(): slab(s0, sa, sb) sets [sa, sb) to
+      // the slab [s0, s0 + g) in direction d.
+      /** Direction d periodic onto this rank: copies the owned slabs into the
+       * ghost bands. */
+      template <typename Number, typename Slab>
+      void
+      copy_periodic_slabs(Number      *data,
+                          unsigned int d,
+                          int          g,
+                          const Slab  &slab) const;
+      /** Direction d with other ranks: messages of @p count entries. */
+      template <typename Number, typename Slab>
+      void
+      exchange_slabs(Number      *data,
+                     unsigned int d,
+                     int          g,
+                     std::size_t  count,
+                     const Slab  &slab) const;
+      /** Copies the box [sa, sb) of @p data into @p buffer, row by row. */
+      template <typename Number>
+      void
+      pack_slab(const Number *data,
+                const Index3 &sa,
+                const Index3 &sb,
+                Number       *buffer) const;
+      /** The reverse of pack_slab(). */
+      template <typename Number>
+      void
+      unpack_slab(Number       *data,
+                  const Index3 &sa,
+                  const Index3 &sb,
+                  const Number *buffer) const;
 
       /** A buffer of at least @p count entries of Number (double storage,
        * reused). */

@@ -9,6 +9,7 @@
 #include <array>
 #include <functional>
 #include <initializer_list>
+#include <map>
 #include <memory>
 #include <tuple>
 #include <vector>
@@ -364,6 +365,29 @@ namespace ifed
       remove_mean_in(const Layout &layout, Number *x) const;
       void
       build_fixes(Level &level);
+      /** index -> (diagonal, fixed) */
+      using BoundaryPoints = std::map<std::size_t, std::pair<double, bool>>;
+      /** The points of the box [b, e) next to a boundary side (not normal to
+       * direction @p skip). */
+      BoundaryPoints
+      collect_boundary_points(const Level  &level,
+                              const Index3 &b,
+                              const Index3 &e,
+                              int           skip,
+                              double        c,
+                              double        D0) const;
+      void
+      build_shell_fixes(Level        &level,
+                        const Index3 &b,
+                        const Index3 &e,
+                        unsigned int  s,
+                        double        c,
+                        double        D0) const;
+      void
+      build_deferred(Level        &level,
+                     const Index3 &b,
+                     const Index3 &e,
+                     unsigned int  s) const;
 
       int                   centring;
       std::array<double, 3> lower;

@@ -366,6 +366,42 @@ namespace ifed
       int
       region_of(unsigned int side, const std::array<double, 3> &x) const;
 
+      // The steps of setup().
+      void
+      set_constants();
+      void
+      setup_multigrids();
+      void
+      setup_boundary_functions();
+      void
+      setup_pressure_sources();
+      void
+      setup_windkessels();
+      /** Body force and Source; the exact solution's expressions are only
+       * checked. */
+      void
+      setup_force_and_source_functions();
+      void
+      allocate_fields();
+      void
+      set_initial_state();
+      /** The log line of the grid (after a warning if the multigrid has few
+       * levels). */
+      void
+      log_grid() const;
+
+      // The parts of fill_summary().
+      void
+      fill_run_summary(Summary &summary) const;
+      void
+      fill_error_summary(Summary &summary) const;
+      void
+      fill_field_summary(Summary &summary) const;
+      void
+      fill_time_summary(Summary &summary) const;
+      void
+      fill_circulation_summary(Summary &summary) const;
+
       void
       set_boundary_data(double t_new);
       void
