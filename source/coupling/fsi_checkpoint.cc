@@ -112,18 +112,13 @@ namespace ifed
       return binary::checksum_over_ranks(h, comm);
     }
 
-    template void
-    FsiIntegrator<2>::save_state(std::ostream &out) const;
-    template void
-    FsiIntegrator<2>::load_state(std::istream &in);
-    template std::string
-    FsiIntegrator<2>::state_checksum() const;
+#define IFED_INSTANTIATE(dim)                                                   \
+  template void        FsiIntegrator<dim>::save_state(std::ostream &out) const; \
+  template void        FsiIntegrator<dim>::load_state(std::istream &in);        \
+  template std::string FsiIntegrator<dim>::state_checksum() const;
 
-    template void
-    FsiIntegrator<3>::save_state(std::ostream &out) const;
-    template void
-    FsiIntegrator<3>::load_state(std::istream &in);
-    template std::string
-    FsiIntegrator<3>::state_checksum() const;
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace coupling
 } // namespace ifed

@@ -427,64 +427,32 @@ namespace ifed
         max_spread_error = std::max(max_spread_error, d / load_size);
     }
 
-    template typename FsiIntegrator<2>::ElementRule
-    FsiIntegrator<2>::element_rule(
-      const typename DoFHandler<2>::active_cell_iterator &cell,
-      const double                                        size_in_cells);
-    template double
-    FsiIntegrator<2>::deformed_size(const double *x) const;
-    template void
-    FsiIntegrator<2>::setup_elemental();
-    template void
-    FsiIntegrator<2>::elemental_points(const TrilinosWrappers::MPI::Vector &u);
-    template void
-    FsiIntegrator<2>::mass_solve(const TrilinosWrappers::MPI::Vector &b,
-                                 TrilinosWrappers::MPI::Vector       &x,
-                                 SolveHistory                        &history);
-    template void
-    FsiIntegrator<2>::setup_boundary_faces();
-    template void
-    FsiIntegrator<2>::split_boundary_forces(
-      const TrilinosWrappers::MPI::Vector &u);
-    template void
-    FsiIntegrator<2>::spread_elemental();
-    template void
-    FsiIntegrator<2>::interpolate_elemental(
-      const std::array<std::vector<double>, 3> &v,
-      TrilinosWrappers::MPI::Vector            &U,
-      SolveHistory                             &history);
-    template void
-    FsiIntegrator<2>::record_spread_error(
-      const std::array<std::vector<double>, 3> &f);
+#define IFED_INSTANTIATE(dim)                                               \
+  template typename FsiIntegrator<dim>::ElementRule                         \
+  FsiIntegrator<dim>::element_rule(                                         \
+    const typename DoFHandler<dim>::active_cell_iterator &cell,             \
+    const double                                          size_in_cells);                                            \
+  template double FsiIntegrator<dim>::deformed_size(const double *x) const; \
+  template void   FsiIntegrator<dim>::setup_elemental();                    \
+  template void   FsiIntegrator<dim>::elemental_points(                     \
+    const TrilinosWrappers::MPI::Vector &u);                              \
+  template void FsiIntegrator<dim>::mass_solve(                             \
+    const TrilinosWrappers::MPI::Vector &b,                                 \
+    TrilinosWrappers::MPI::Vector       &x,                                 \
+    SolveHistory                        &history);                                                 \
+  template void FsiIntegrator<dim>::setup_boundary_faces();                 \
+  template void FsiIntegrator<dim>::split_boundary_forces(                  \
+    const TrilinosWrappers::MPI::Vector &u);                                \
+  template void FsiIntegrator<dim>::spread_elemental();                     \
+  template void FsiIntegrator<dim>::interpolate_elemental(                  \
+    const std::array<std::vector<double>, 3> &v,                            \
+    TrilinosWrappers::MPI::Vector            &U,                            \
+    SolveHistory                             &history);                                                 \
+  template void FsiIntegrator<dim>::record_spread_error(                    \
+    const std::array<std::vector<double>, 3> &f);
 
-    template typename FsiIntegrator<3>::ElementRule
-    FsiIntegrator<3>::element_rule(
-      const typename DoFHandler<3>::active_cell_iterator &cell,
-      const double                                        size_in_cells);
-    template double
-    FsiIntegrator<3>::deformed_size(const double *x) const;
-    template void
-    FsiIntegrator<3>::setup_elemental();
-    template void
-    FsiIntegrator<3>::elemental_points(const TrilinosWrappers::MPI::Vector &u);
-    template void
-    FsiIntegrator<3>::mass_solve(const TrilinosWrappers::MPI::Vector &b,
-                                 TrilinosWrappers::MPI::Vector       &x,
-                                 SolveHistory                        &history);
-    template void
-    FsiIntegrator<3>::setup_boundary_faces();
-    template void
-    FsiIntegrator<3>::split_boundary_forces(
-      const TrilinosWrappers::MPI::Vector &u);
-    template void
-    FsiIntegrator<3>::spread_elemental();
-    template void
-    FsiIntegrator<3>::interpolate_elemental(
-      const std::array<std::vector<double>, 3> &v,
-      TrilinosWrappers::MPI::Vector            &U,
-      SolveHistory                             &history);
-    template void
-    FsiIntegrator<3>::record_spread_error(
-      const std::array<std::vector<double>, 3> &f);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace coupling
 } // namespace ifed

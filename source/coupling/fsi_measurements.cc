@@ -382,56 +382,26 @@ namespace ifed
       s.set("fsi_mass_solve_seconds_per_step", t[5] / n);
     }
 
-    template double
-    FsiIntegrator<2>::structure_measure(Point<2> *centroid,
-                                        double   *smallest_J) const;
-    template double
-    FsiIntegrator<2>::enclosed_measure() const;
-    template void
-    FsiIntegrator<2>::setup_momentum_weights();
-    template double
-    FsiIntegrator<2>::kinetic_energy() const;
-    template std::string
-    FsiIntegrator<2>::instability_diagnosis() const;
-    template bool
-    FsiIntegrator<2>::exponential_growth() const;
-    template std::string
-    FsiIntegrator<2>::instability_remedy() const;
-    template Tensor<1, 2>
-    FsiIntegrator<2>::momentum(const TrilinosWrappers::MPI::Vector &U) const;
-    template void
-    FsiIntegrator<2>::record();
-    template void
-    FsiIntegrator<2>::write_structure(const unsigned int index);
-    template void
-    FsiIntegrator<2>::add_oscillation_statistics(Summary &s) const;
-    template void
-    FsiIntegrator<2>::fill_summary(Summary &s) const;
+#define IFED_INSTANTIATE(dim)                                                   \
+  template double FsiIntegrator<dim>::structure_measure(Point<dim> *centroid,   \
+                                                        double     *smallest_J) \
+    const;                                                                      \
+  template double         FsiIntegrator<dim>::enclosed_measure() const;         \
+  template void           FsiIntegrator<dim>::setup_momentum_weights();         \
+  template double         FsiIntegrator<dim>::kinetic_energy() const;           \
+  template std::string    FsiIntegrator<dim>::instability_diagnosis() const;    \
+  template bool           FsiIntegrator<dim>::exponential_growth() const;       \
+  template std::string    FsiIntegrator<dim>::instability_remedy() const;       \
+  template Tensor<1, dim> FsiIntegrator<dim>::momentum(                         \
+    const TrilinosWrappers::MPI::Vector &U) const;                              \
+  template void FsiIntegrator<dim>::record();                                   \
+  template void FsiIntegrator<dim>::write_structure(const unsigned int index);  \
+  template void FsiIntegrator<dim>::add_oscillation_statistics(Summary &s)      \
+    const;                                                                      \
+  template void FsiIntegrator<dim>::fill_summary(Summary &s) const;
 
-    template double
-    FsiIntegrator<3>::structure_measure(Point<3> *centroid,
-                                        double   *smallest_J) const;
-    template double
-    FsiIntegrator<3>::enclosed_measure() const;
-    template void
-    FsiIntegrator<3>::setup_momentum_weights();
-    template double
-    FsiIntegrator<3>::kinetic_energy() const;
-    template std::string
-    FsiIntegrator<3>::instability_diagnosis() const;
-    template bool
-    FsiIntegrator<3>::exponential_growth() const;
-    template std::string
-    FsiIntegrator<3>::instability_remedy() const;
-    template Tensor<1, 3>
-    FsiIntegrator<3>::momentum(const TrilinosWrappers::MPI::Vector &U) const;
-    template void
-    FsiIntegrator<3>::record();
-    template void
-    FsiIntegrator<3>::write_structure(const unsigned int index);
-    template void
-    FsiIntegrator<3>::add_oscillation_statistics(Summary &s) const;
-    template void
-    FsiIntegrator<3>::fill_summary(Summary &s) const;
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace coupling
 } // namespace ifed

@@ -119,38 +119,22 @@ namespace ifed
       return X;
     }
 
-    template std::vector<Point<2>>
-    FsiIntegrator<2>::node_positions(
-      const TrilinosWrappers::MPI::Vector &u) const;
-    template void
-    FsiIntegrator<2>::prepare_points(
-      const TrilinosWrappers::MPI::Vector &u,
-      const bool                           with_surface,
-      std::vector<Point<2>>              &&node_positions_known);
-    template void
-    FsiIntegrator<2>::interpolate_velocity(
-      const std::array<std::vector<double>, 3> &v,
-      TrilinosWrappers::MPI::Vector            &U,
-      SolveHistory                             &history);
-    template std::vector<Point<2>>
-    FsiIntegrator<2>::checked_node_positions(
-      const TrilinosWrappers::MPI::Vector &u);
+#define IFED_INSTANTIATE(dim)                                                  \
+  template std::vector<Point<dim>> FsiIntegrator<dim>::node_positions(         \
+    const TrilinosWrappers::MPI::Vector &u) const;                             \
+  template void FsiIntegrator<dim>::prepare_points(                            \
+    const TrilinosWrappers::MPI::Vector &u,                                    \
+    const bool                           with_surface,                         \
+    std::vector<Point<dim>>            &&node_positions_known);                           \
+  template void FsiIntegrator<dim>::interpolate_velocity(                      \
+    const std::array<std::vector<double>, 3> &v,                               \
+    TrilinosWrappers::MPI::Vector            &U,                               \
+    SolveHistory                             &history);                                                    \
+  template std::vector<Point<dim>> FsiIntegrator<dim>::checked_node_positions( \
+    const TrilinosWrappers::MPI::Vector &u);
 
-    template std::vector<Point<3>>
-    FsiIntegrator<3>::node_positions(
-      const TrilinosWrappers::MPI::Vector &u) const;
-    template void
-    FsiIntegrator<3>::prepare_points(
-      const TrilinosWrappers::MPI::Vector &u,
-      const bool                           with_surface,
-      std::vector<Point<3>>              &&node_positions_known);
-    template void
-    FsiIntegrator<3>::interpolate_velocity(
-      const std::array<std::vector<double>, 3> &v,
-      TrilinosWrappers::MPI::Vector            &U,
-      SolveHistory                             &history);
-    template std::vector<Point<3>>
-    FsiIntegrator<3>::checked_node_positions(
-      const TrilinosWrappers::MPI::Vector &u);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace coupling
 } // namespace ifed

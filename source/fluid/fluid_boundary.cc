@@ -220,68 +220,35 @@ namespace ifed
       pressure_signs.fill_ghosts(grid, p.data(), width, values, false);
     }
 
-    template void
-    NavierStokes<2>::boundary_values(const double           time,
-                                     std::array<Planes, 3> &velocity) const;
-    template dealii::Point<2>
-    NavierStokes<2>::plane_point(const unsigned int c,
-                                 const unsigned int side,
-                                 const int          ia,
-                                 const int          ib,
-                                 const bool         periodic_images) const;
-    template void
-    NavierStokes<2>::set_boundary_provider(
-      const std::array<std::array<bool, 6>, 3> &sides,
-      PlaneProvider                             provider);
-    template std::vector<std::array<double, 3>>
-    NavierStokes<2>::boundary_points(const unsigned int c,
-                                     const unsigned int side) const;
-    template void
-    NavierStokes<2>::add_owned_values(
-      const int                                 centring,
-      const std::vector<std::array<double, 3>> &points,
-      double                                   *values) const;
-    template void
-    NavierStokes<2>::pressure_planes(const double time, Planes &planes) const;
-    template void
-    NavierStokes<2>::fill_velocity_ghosts(std::array<std::vector<double>, 3> &u,
-                                          const std::array<Planes, 3> *values,
-                                          const int                    width);
-    template void
-    NavierStokes<2>::fill_pressure_ghosts(std::vector<double> &p,
-                                          const Planes        *values,
-                                          const int            width);
+#define IFED_INSTANTIATE(dim)                                                      \
+  template void NavierStokes<dim>::boundary_values(                                \
+    const double time, std::array<Planes, 3> &velocity) const;                     \
+  template dealii::Point<dim> NavierStokes<dim>::plane_point(                      \
+    const unsigned int c,                                                          \
+    const unsigned int side,                                                       \
+    const int          ia,                                                         \
+    const int          ib,                                                         \
+    const bool         periodic_images) const;                                             \
+  template void NavierStokes<dim>::set_boundary_provider(                          \
+    const std::array<std::array<bool, 6>, 3> &sides, PlaneProvider provider);      \
+  template std::vector<std::array<double, 3>>                                      \
+                NavierStokes<dim>::boundary_points(const unsigned int c,           \
+                                     const unsigned int side) const; \
+  template void NavierStokes<dim>::add_owned_values(                               \
+    const int                                 centring,                            \
+    const std::vector<std::array<double, 3>> &points,                              \
+    double                                   *values) const;                                                         \
+  template void NavierStokes<dim>::pressure_planes(const double time,              \
+                                                   Planes      &planes) const;          \
+  template void NavierStokes<dim>::fill_velocity_ghosts(                           \
+    std::array<std::vector<double>, 3> &u,                                         \
+    const std::array<Planes, 3>        *values,                                    \
+    const int                           width);                                                              \
+  template void NavierStokes<dim>::fill_pressure_ghosts(                           \
+    std::vector<double> &p, const Planes *values, const int width);
 
-    template void
-    NavierStokes<3>::boundary_values(const double           time,
-                                     std::array<Planes, 3> &velocity) const;
-    template dealii::Point<3>
-    NavierStokes<3>::plane_point(const unsigned int c,
-                                 const unsigned int side,
-                                 const int          ia,
-                                 const int          ib,
-                                 const bool         periodic_images) const;
-    template void
-    NavierStokes<3>::set_boundary_provider(
-      const std::array<std::array<bool, 6>, 3> &sides,
-      PlaneProvider                             provider);
-    template std::vector<std::array<double, 3>>
-    NavierStokes<3>::boundary_points(const unsigned int c,
-                                     const unsigned int side) const;
-    template void
-    NavierStokes<3>::add_owned_values(
-      const int                                 centring,
-      const std::vector<std::array<double, 3>> &points,
-      double                                   *values) const;
-    template void
-    NavierStokes<3>::pressure_planes(const double time, Planes &planes) const;
-    template void
-    NavierStokes<3>::fill_velocity_ghosts(std::array<std::vector<double>, 3> &u,
-                                          const std::array<Planes, 3> *values,
-                                          const int                    width);
-    template void
-    NavierStokes<3>::fill_pressure_ghosts(std::vector<double> &p,
-                                          const Planes        *values,
-                                          const int            width);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

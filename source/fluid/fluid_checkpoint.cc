@@ -149,18 +149,13 @@ namespace ifed
       return binary::checksum_over_ranks(h, comm);
     }
 
-    template void
-    NavierStokes<2>::save_state(std::ostream &out) const;
-    template void
-    NavierStokes<2>::load_state(std::istream &in);
-    template std::string
-    NavierStokes<2>::state_checksum() const;
+#define IFED_INSTANTIATE(dim)                                                  \
+  template void        NavierStokes<dim>::save_state(std::ostream &out) const; \
+  template void        NavierStokes<dim>::load_state(std::istream &in);        \
+  template std::string NavierStokes<dim>::state_checksum() const;
 
-    template void
-    NavierStokes<3>::save_state(std::ostream &out) const;
-    template void
-    NavierStokes<3>::load_state(std::istream &in);
-    template std::string
-    NavierStokes<3>::state_checksum() const;
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

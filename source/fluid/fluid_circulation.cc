@@ -147,26 +147,17 @@ namespace ifed
         }
     }
 
-    template void
-    NavierStokes<2>::update_pressure_sources(const double dt);
-    template void
-    NavierStokes<2>::add_pressure_sources(std::vector<double> &q) const;
-    template void
-    NavierStokes<2>::compute_windkessel_responses();
-    template void
-    NavierStokes<2>::correct_windkessel_pressures(const double dt);
-    template void
-    NavierStokes<2>::update_windkessels(const double dt);
+#define IFED_INSTANTIATE(dim)                                                \
+  template void NavierStokes<dim>::update_pressure_sources(const double dt); \
+  template void NavierStokes<dim>::add_pressure_sources(                     \
+    std::vector<double> &q) const;                                           \
+  template void NavierStokes<dim>::compute_windkessel_responses();           \
+  template void NavierStokes<dim>::correct_windkessel_pressures(             \
+    const double dt);                                                        \
+  template void NavierStokes<dim>::update_windkessels(const double dt);
 
-    template void
-    NavierStokes<3>::update_pressure_sources(const double dt);
-    template void
-    NavierStokes<3>::add_pressure_sources(std::vector<double> &q) const;
-    template void
-    NavierStokes<3>::compute_windkessel_responses();
-    template void
-    NavierStokes<3>::correct_windkessel_pressures(const double dt);
-    template void
-    NavierStokes<3>::update_windkessels(const double dt);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

@@ -241,62 +241,32 @@ namespace ifed
       return 0.5 * prm.density * s * std::pow(h, dim);
     }
 
-    template double
-    NavierStokes<2>::relative_divergence() const;
-    template double
-    NavierStokes<2>::relative_divergence(const double umax) const;
-    template bool
-    NavierStokes<2>::owns_point(const std::array<double, 3> &q) const;
-    template double
-    NavierStokes<2>::interpolate_at(const std::vector<double>   &a,
-                                    const int                    c,
-                                    const std::array<double, 3> &q) const;
-    template std::array<double, 4>
-    NavierStokes<2>::probe(const std::array<double, 3> &q) const;
-    template std::vector<double>
-    NavierStokes<2>::meter_flows() const;
-    template double
-    NavierStokes<2>::flux(const std::string &name) const;
-    template double
-    NavierStokes<2>::flux_of(const std::array<std::vector<double>, 3> &u,
-                             const std::string &name) const;
-    template void
-    NavierStokes<2>::errors(double &u_l2,
-                            double &u_linf,
-                            double &p_l2,
-                            double &p_linf,
-                            double *u_l1,
-                            double *p_l1) const;
-    template double
-    NavierStokes<2>::kinetic_energy() const;
+#define IFED_INSTANTIATE(dim)                                                  \
+  template double NavierStokes<dim>::relative_divergence() const;              \
+  template double NavierStokes<dim>::relative_divergence(const double umax)    \
+    const;                                                                     \
+  template bool NavierStokes<dim>::owns_point(const std::array<double, 3> &q)  \
+    const;                                                                     \
+  template double NavierStokes<dim>::interpolate_at(                           \
+    const std::vector<double> &a, const int c, const std::array<double, 3> &q) \
+    const;                                                                     \
+  template std::array<double, 4> NavierStokes<dim>::probe(                     \
+    const std::array<double, 3> &q) const;                                     \
+  template std::vector<double> NavierStokes<dim>::meter_flows() const;         \
+  template double NavierStokes<dim>::flux(const std::string &name) const;      \
+  template double NavierStokes<dim>::flux_of(                                  \
+    const std::array<std::vector<double>, 3> &u, const std::string &name)      \
+    const;                                                                     \
+  template void   NavierStokes<dim>::errors(double &u_l2,                      \
+                                          double &u_linf,                    \
+                                          double &p_l2,                      \
+                                          double &p_linf,                    \
+                                          double *u_l1,                      \
+                                          double *p_l1) const;               \
+  template double NavierStokes<dim>::kinetic_energy() const;
 
-    template double
-    NavierStokes<3>::relative_divergence() const;
-    template double
-    NavierStokes<3>::relative_divergence(const double umax) const;
-    template bool
-    NavierStokes<3>::owns_point(const std::array<double, 3> &q) const;
-    template double
-    NavierStokes<3>::interpolate_at(const std::vector<double>   &a,
-                                    const int                    c,
-                                    const std::array<double, 3> &q) const;
-    template std::array<double, 4>
-    NavierStokes<3>::probe(const std::array<double, 3> &q) const;
-    template std::vector<double>
-    NavierStokes<3>::meter_flows() const;
-    template double
-    NavierStokes<3>::flux(const std::string &name) const;
-    template double
-    NavierStokes<3>::flux_of(const std::array<std::vector<double>, 3> &u,
-                             const std::string &name) const;
-    template void
-    NavierStokes<3>::errors(double &u_l2,
-                            double &u_linf,
-                            double &p_l2,
-                            double &p_linf,
-                            double *u_l1,
-                            double *p_l1) const;
-    template double
-    NavierStokes<3>::kinetic_energy() const;
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

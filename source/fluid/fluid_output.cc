@@ -409,32 +409,20 @@ namespace ifed
         }
     }
 
-    template void
-    NavierStokes<2>::cell_fields(std::vector<double> &u,
-                                 std::vector<double> &p,
-                                 std::vector<double> &w,
-                                 std::vector<double> &divergence) const;
-    template void
-    NavierStokes<2>::write_hdf5(const unsigned int number) const;
-    template void
-    NavierStokes<2>::write_vtu(const unsigned int number) const;
-    template void
-    NavierStokes<2>::write_profiles();
-    template void
-    NavierStokes<2>::output(const bool force_vtu);
+#define IFED_INSTANTIATE(dim)                                                  \
+  template void NavierStokes<dim>::cell_fields(                                \
+    std::vector<double> &u,                                                    \
+    std::vector<double> &p,                                                    \
+    std::vector<double> &w,                                                    \
+    std::vector<double> &divergence) const;                                    \
+  template void NavierStokes<dim>::write_hdf5(const unsigned int number)       \
+    const;                                                                     \
+  template void NavierStokes<dim>::write_vtu(const unsigned int number) const; \
+  template void NavierStokes<dim>::write_profiles();                           \
+  template void NavierStokes<dim>::output(const bool force_vtu);
 
-    template void
-    NavierStokes<3>::cell_fields(std::vector<double> &u,
-                                 std::vector<double> &p,
-                                 std::vector<double> &w,
-                                 std::vector<double> &divergence) const;
-    template void
-    NavierStokes<3>::write_hdf5(const unsigned int number) const;
-    template void
-    NavierStokes<3>::write_vtu(const unsigned int number) const;
-    template void
-    NavierStokes<3>::write_profiles();
-    template void
-    NavierStokes<3>::output(const bool force_vtu);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

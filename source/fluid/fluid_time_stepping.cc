@@ -597,78 +597,28 @@ namespace ifed
       finish_run();
     }
 
-    template double
-    NavierStokes<2>::max_velocity() const;
-    template unsigned int
-    NavierStokes<2>::step(const double dt_);
-    template void
-    NavierStokes<2>::begin_step(const double dt_);
-    template void
-    NavierStokes<2>::set_boundary_data(const double t_new);
-    template void
-    NavierStokes<2>::set_initial_guess();
-    template void
-    NavierStokes<2>::sample_scene_forces(const double alpha);
-    template void
-    NavierStokes<2>::assemble_explicit_part(const double alpha);
-    template unsigned int
-    NavierStokes<2>::solve_step();
-    template void
-    NavierStokes<2>::end_step(const unsigned int its);
-    template void
-    NavierStokes<2>::start_run(const bool write_files_);
-    template bool
-    NavierStokes<2>::finished() const;
-    template double
-    NavierStokes<2>::next_time_step();
-    template void
-    NavierStokes<2>::advance(const double dt_n);
-    template void
-    NavierStokes<2>::advance_state(const double dt_n);
-    template void
-    NavierStokes<2>::record_step();
-    template void
-    NavierStokes<2>::show_progress(const bool done);
-    template void
-    NavierStokes<2>::finish_run();
-    template void
-    NavierStokes<2>::run(const bool write_files_);
+#define IFED_INSTANTIATE(dim)                                                  \
+  template double       NavierStokes<dim>::max_velocity() const;               \
+  template unsigned int NavierStokes<dim>::step(const double dt_);             \
+  template void         NavierStokes<dim>::begin_step(const double dt_);       \
+  template void NavierStokes<dim>::set_boundary_data(const double t_new);      \
+  template void NavierStokes<dim>::set_initial_guess();                        \
+  template void NavierStokes<dim>::sample_scene_forces(const double alpha);    \
+  template void NavierStokes<dim>::assemble_explicit_part(const double alpha); \
+  template unsigned int NavierStokes<dim>::solve_step();                       \
+  template void         NavierStokes<dim>::end_step(const unsigned int its);   \
+  template void         NavierStokes<dim>::start_run(const bool write_files_); \
+  template bool         NavierStokes<dim>::finished() const;                   \
+  template double       NavierStokes<dim>::next_time_step();                   \
+  template void         NavierStokes<dim>::advance(const double dt_n);         \
+  template void         NavierStokes<dim>::advance_state(const double dt_n);   \
+  template void         NavierStokes<dim>::record_step();                      \
+  template void         NavierStokes<dim>::show_progress(const bool done);     \
+  template void         NavierStokes<dim>::finish_run();                       \
+  template void         NavierStokes<dim>::run(const bool write_files_);
 
-    template double
-    NavierStokes<3>::max_velocity() const;
-    template unsigned int
-    NavierStokes<3>::step(const double dt_);
-    template void
-    NavierStokes<3>::begin_step(const double dt_);
-    template void
-    NavierStokes<3>::set_boundary_data(const double t_new);
-    template void
-    NavierStokes<3>::set_initial_guess();
-    template void
-    NavierStokes<3>::sample_scene_forces(const double alpha);
-    template void
-    NavierStokes<3>::assemble_explicit_part(const double alpha);
-    template unsigned int
-    NavierStokes<3>::solve_step();
-    template void
-    NavierStokes<3>::end_step(const unsigned int its);
-    template void
-    NavierStokes<3>::start_run(const bool write_files_);
-    template bool
-    NavierStokes<3>::finished() const;
-    template double
-    NavierStokes<3>::next_time_step();
-    template void
-    NavierStokes<3>::advance(const double dt_n);
-    template void
-    NavierStokes<3>::advance_state(const double dt_n);
-    template void
-    NavierStokes<3>::record_step();
-    template void
-    NavierStokes<3>::show_progress(const bool done);
-    template void
-    NavierStokes<3>::finish_run();
-    template void
-    NavierStokes<3>::run(const bool write_files_);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

@@ -370,68 +370,37 @@ namespace ifed
         component(int(c), y.u[c].data(), x.u[c].data());
     }
 
-    template void
-    NavierStokes<2>::laplacian_add(const std::vector<double> &uv,
-                                   const int                  c,
-                                   const double               factor,
-                                   std::vector<double>       &y) const;
-    template void
-    NavierStokes<2>::convection(const std::array<std::vector<double>, 3> &u,
-                                std::array<std::vector<double>, 3>       &n);
-    template void
-    NavierStokes<2>::zero_fixed(StokesVector &v) const;
-    template void
-    NavierStokes<2>::apply_stokes(StokesVector &v,
-                                  StokesVector &y,
-                                  const bool    homogeneous);
-    template void
-    NavierStokes<2>::precondition(StokesVector &r, StokesVector &z);
-    template double
-    NavierStokes<2>::dot(const StokesVector &a, const StokesVector &b) const;
-    template void
-    NavierStokes<2>::add(StokesVector       &y,
-                         const double        a,
-                         const StokesVector &v) const;
-    template double
-    NavierStokes<2>::add_and_local_dot(StokesVector       &y,
-                                       const double        a,
-                                       const StokesVector &x,
-                                       const StokesVector &z) const;
-    template void
-    NavierStokes<2>::scale_owned(StokesVector       &y,
-                                 const double        a,
-                                 const StokesVector &x) const;
+#define IFED_INSTANTIATE(dim)                                                 \
+  template void NavierStokes<dim>::laplacian_add(                             \
+    const std::vector<double> &uv,                                            \
+    const int                  c,                                             \
+    const double               factor,                                        \
+    std::vector<double>       &y) const;                                            \
+  template void NavierStokes<dim>::convection(                                \
+    const std::array<std::vector<double>, 3> &u,                              \
+    std::array<std::vector<double>, 3>       &n);                                   \
+  template void   NavierStokes<dim>::zero_fixed(StokesVector &v) const;       \
+  template void   NavierStokes<dim>::apply_stokes(StokesVector &v,            \
+                                                StokesVector &y,            \
+                                                const bool    homogeneous);    \
+  template void   NavierStokes<dim>::precondition(StokesVector &r,            \
+                                                StokesVector &z);           \
+  template double NavierStokes<dim>::dot(const StokesVector &a,               \
+                                         const StokesVector &b) const;        \
+  template void   NavierStokes<dim>::add(StokesVector       &y,               \
+                                       const double        a,               \
+                                       const StokesVector &v) const;        \
+  template double NavierStokes<dim>::add_and_local_dot(StokesVector       &y, \
+                                                       const double        a, \
+                                                       const StokesVector &x, \
+                                                       const StokesVector &z) \
+    const;                                                                    \
+  template void NavierStokes<dim>::scale_owned(StokesVector       &y,         \
+                                               const double        a,         \
+                                               const StokesVector &x) const;
 
-    template void
-    NavierStokes<3>::laplacian_add(const std::vector<double> &uv,
-                                   const int                  c,
-                                   const double               factor,
-                                   std::vector<double>       &y) const;
-    template void
-    NavierStokes<3>::convection(const std::array<std::vector<double>, 3> &u,
-                                std::array<std::vector<double>, 3>       &n);
-    template void
-    NavierStokes<3>::zero_fixed(StokesVector &v) const;
-    template void
-    NavierStokes<3>::apply_stokes(StokesVector &v,
-                                  StokesVector &y,
-                                  const bool    homogeneous);
-    template void
-    NavierStokes<3>::precondition(StokesVector &r, StokesVector &z);
-    template double
-    NavierStokes<3>::dot(const StokesVector &a, const StokesVector &b) const;
-    template void
-    NavierStokes<3>::add(StokesVector       &y,
-                         const double        a,
-                         const StokesVector &v) const;
-    template double
-    NavierStokes<3>::add_and_local_dot(StokesVector       &y,
-                                       const double        a,
-                                       const StokesVector &x,
-                                       const StokesVector &z) const;
-    template void
-    NavierStokes<3>::scale_owned(StokesVector       &y,
-                                 const double        a,
-                                 const StokesVector &x) const;
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

@@ -206,60 +206,32 @@ namespace ifed
         }
     }
 
-    template unsigned int
-    NavierStokes<2>::solve(const StokesVector &rhs,
-                           StokesVector       &sol,
-                           double             &residual);
-    template void
-    NavierStokes<2>::stokes_residual(const StokesVector &rhs,
-                                     StokesVector       &sol,
-                                     StokesVector       &r);
-    template void
-    NavierStokes<2>::orthonormalize(const unsigned int                j,
-                                    std::vector<std::vector<double>> &H);
-    template void
-    NavierStokes<2>::rotate(const unsigned int                j,
-                            std::vector<std::vector<double>> &H,
-                            std::vector<double>              &cs,
-                            std::vector<double>              &sn,
-                            std::vector<double>              &g) const;
-    template void
-    NavierStokes<2>::add_krylov_correction(
-      const unsigned int                      j,
-      const std::vector<std::vector<double>> &H,
-      const std::vector<double>              &g,
-      StokesVector                           &sol) const;
-    template void
-    NavierStokes<2>::check_krylov_result(const double residual,
-                                         const double target,
-                                         const double norm_F) const;
+#define IFED_INSTANTIATE(dim)                                                   \
+  template unsigned int NavierStokes<dim>::solve(const StokesVector &rhs,       \
+                                                 StokesVector       &sol,       \
+                                                 double             &residual);             \
+  template void NavierStokes<dim>::stokes_residual(const StokesVector &rhs,     \
+                                                   StokesVector       &sol,     \
+                                                   StokesVector       &r);            \
+  template void NavierStokes<dim>::orthonormalize(                              \
+    const unsigned int j, std::vector<std::vector<double>> &H);                 \
+  template void NavierStokes<dim>::rotate(const unsigned int                j,  \
+                                          std::vector<std::vector<double>> &H,  \
+                                          std::vector<double>              &cs, \
+                                          std::vector<double>              &sn, \
+                                          std::vector<double> &g) const;        \
+  template void NavierStokes<dim>::add_krylov_correction(                       \
+    const unsigned int                      j,                                  \
+    const std::vector<std::vector<double>> &H,                                  \
+    const std::vector<double>              &g,                                  \
+    StokesVector                           &sol) const;                                                   \
+  template void NavierStokes<dim>::check_krylov_result(const double residual,   \
+                                                       const double target,     \
+                                                       const double norm_F)     \
+    const;
 
-    template unsigned int
-    NavierStokes<3>::solve(const StokesVector &rhs,
-                           StokesVector       &sol,
-                           double             &residual);
-    template void
-    NavierStokes<3>::stokes_residual(const StokesVector &rhs,
-                                     StokesVector       &sol,
-                                     StokesVector       &r);
-    template void
-    NavierStokes<3>::orthonormalize(const unsigned int                j,
-                                    std::vector<std::vector<double>> &H);
-    template void
-    NavierStokes<3>::rotate(const unsigned int                j,
-                            std::vector<std::vector<double>> &H,
-                            std::vector<double>              &cs,
-                            std::vector<double>              &sn,
-                            std::vector<double>              &g) const;
-    template void
-    NavierStokes<3>::add_krylov_correction(
-      const unsigned int                      j,
-      const std::vector<std::vector<double>> &H,
-      const std::vector<double>              &g,
-      StokesVector                           &sol) const;
-    template void
-    NavierStokes<3>::check_krylov_result(const double residual,
-                                         const double target,
-                                         const double norm_F) const;
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace fluid
 } // namespace ifed

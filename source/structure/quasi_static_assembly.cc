@@ -280,64 +280,36 @@ namespace ifed
                        std::pow(volume_weight * volume_residual, 2));
     }
 
-    template void
-    QuasiStaticSolver<2>::assemble(const TrilinosWrappers::MPI::Vector &u,
-                                   const TrilinosWrappers::MPI::Vector &p_field,
-                                   const double                         load,
-                                   const double cavity_p,
-                                   const bool   with_matrix);
-    template void
-    QuasiStaticSolver<2>::assemble_cells(
-      const TrilinosWrappers::MPI::Vector &u,
-      const TrilinosWrappers::MPI::Vector &p_field,
-      const double                         load,
-      const double                         cavity_p,
-      const bool                           with_matrix,
-      const bool                           amg_blocks);
-    template void
-    QuasiStaticSolver<2>::add_mixed_terms(
-      const typename DoFHandler<2>::active_cell_iterator &cell,
-      const Vector<double>                               &u_local,
-      const std::vector<double>                          &p_local,
-      const bool                                          with_matrix,
-      const bool                                          amg_blocks,
-      Vector<double>                                     &r,
-      FullMatrix<double>                                 &K,
-      FullMatrix<double>                                 &S);
-    template double
-    QuasiStaticSolver<2>::residual_norm(
-      const TrilinosWrappers::MPI::Vector &x_owned,
-      const double                         load,
-      const double                         cavity_p);
+#define IFED_INSTANTIATE(dim)                                          \
+  template void QuasiStaticSolver<dim>::assemble(                      \
+    const TrilinosWrappers::MPI::Vector &u,                            \
+    const TrilinosWrappers::MPI::Vector &p_field,                      \
+    const double                         load,                         \
+    const double                         cavity_p,                     \
+    const bool                           with_matrix);                                           \
+  template void QuasiStaticSolver<dim>::assemble_cells(                \
+    const TrilinosWrappers::MPI::Vector &u,                            \
+    const TrilinosWrappers::MPI::Vector &p_field,                      \
+    const double                         load,                         \
+    const double                         cavity_p,                     \
+    const bool                           with_matrix,                  \
+    const bool                           amg_blocks);                                            \
+  template void QuasiStaticSolver<dim>::add_mixed_terms(               \
+    const typename DoFHandler<dim>::active_cell_iterator &cell,        \
+    const Vector<double>                                 &u_local,     \
+    const std::vector<double>                            &p_local,     \
+    const bool                                            with_matrix, \
+    const bool                                            amg_blocks,  \
+    Vector<double>                                       &r,           \
+    FullMatrix<double>                                   &K,           \
+    FullMatrix<double>                                   &S);                                            \
+  template double QuasiStaticSolver<dim>::residual_norm(               \
+    const TrilinosWrappers::MPI::Vector &x_owned,                      \
+    const double                         load,                         \
+    const double                         cavity_p);
 
-    template void
-    QuasiStaticSolver<3>::assemble(const TrilinosWrappers::MPI::Vector &u,
-                                   const TrilinosWrappers::MPI::Vector &p_field,
-                                   const double                         load,
-                                   const double cavity_p,
-                                   const bool   with_matrix);
-    template void
-    QuasiStaticSolver<3>::assemble_cells(
-      const TrilinosWrappers::MPI::Vector &u,
-      const TrilinosWrappers::MPI::Vector &p_field,
-      const double                         load,
-      const double                         cavity_p,
-      const bool                           with_matrix,
-      const bool                           amg_blocks);
-    template void
-    QuasiStaticSolver<3>::add_mixed_terms(
-      const typename DoFHandler<3>::active_cell_iterator &cell,
-      const Vector<double>                               &u_local,
-      const std::vector<double>                          &p_local,
-      const bool                                          with_matrix,
-      const bool                                          amg_blocks,
-      Vector<double>                                     &r,
-      FullMatrix<double>                                 &K,
-      FullMatrix<double>                                 &S);
-    template double
-    QuasiStaticSolver<3>::residual_norm(
-      const TrilinosWrappers::MPI::Vector &x_owned,
-      const double                         load,
-      const double                         cavity_p);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace structure
 } // namespace ifed

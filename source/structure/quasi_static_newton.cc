@@ -444,46 +444,28 @@ namespace ifed
       return m.str();
     }
 
-    template double
-    QuasiStaticSolver<2>::prescribed_volume(const double load) const;
-    template unsigned int
-    QuasiStaticSolver<2>::solve_linear(
-      const std::vector<const TrilinosWrappers::MPI::Vector *> &b,
-      const std::vector<TrilinosWrappers::MPI::Vector *>       &x);
-    template bool
-    QuasiStaticSolver<2>::newton(const double load, StepStats &stats);
-    template bool
-    QuasiStaticSolver<2>::assemble_newton_system(
-      const TrilinosWrappers::MPI::Vector &u,
-      const double                         load,
-      const double                         P);
-    template bool
-    QuasiStaticSolver<2>::solve_newton_step(TrilinosWrappers::MPI::Vector &du,
-                                            TrilinosWrappers::MPI::Vector &w,
-                                            double                        &dP,
-                                            StepStats &stats);
-    template std::string
-    QuasiStaticSolver<2>::failure_message(const double from, const double to);
+#define IFED_INSTANTIATE(dim)                                                  \
+  template double QuasiStaticSolver<dim>::prescribed_volume(const double load) \
+    const;                                                                     \
+  template unsigned int QuasiStaticSolver<dim>::solve_linear(                  \
+    const std::vector<const TrilinosWrappers::MPI::Vector *> &b,               \
+    const std::vector<TrilinosWrappers::MPI::Vector *>       &x);                    \
+  template bool QuasiStaticSolver<dim>::newton(const double load,              \
+                                               StepStats   &stats);              \
+  template bool QuasiStaticSolver<dim>::assemble_newton_system(                \
+    const TrilinosWrappers::MPI::Vector &u,                                    \
+    const double                         load,                                 \
+    const double                         P);                                                           \
+  template bool QuasiStaticSolver<dim>::solve_newton_step(                     \
+    TrilinosWrappers::MPI::Vector &du,                                         \
+    TrilinosWrappers::MPI::Vector &w,                                          \
+    double                        &dP,                                         \
+    StepStats                     &stats);                                                         \
+  template std::string QuasiStaticSolver<dim>::failure_message(                \
+    const double from, const double to);
 
-    template double
-    QuasiStaticSolver<3>::prescribed_volume(const double load) const;
-    template unsigned int
-    QuasiStaticSolver<3>::solve_linear(
-      const std::vector<const TrilinosWrappers::MPI::Vector *> &b,
-      const std::vector<TrilinosWrappers::MPI::Vector *>       &x);
-    template bool
-    QuasiStaticSolver<3>::newton(const double load, StepStats &stats);
-    template bool
-    QuasiStaticSolver<3>::assemble_newton_system(
-      const TrilinosWrappers::MPI::Vector &u,
-      const double                         load,
-      const double                         P);
-    template bool
-    QuasiStaticSolver<3>::solve_newton_step(TrilinosWrappers::MPI::Vector &du,
-                                            TrilinosWrappers::MPI::Vector &w,
-                                            double                        &dP,
-                                            StepStats &stats);
-    template std::string
-    QuasiStaticSolver<3>::failure_message(const double from, const double to);
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace structure
 } // namespace ifed

@@ -496,74 +496,36 @@ namespace ifed
       s.set("thick_sphere_limit_radius_mm", a_top / units::mm);
     }
 
-    template double
-    QuasiStaticSolver<2>::cavity_volume(
-      const TrilinosWrappers::MPI::Vector &u) const;
-    template std::vector<Point<3>>
-    QuasiStaticSolver<2>::probe_positions() const;
-    template double
-    QuasiStaticSolver<2>::displacement_norm() const;
-    template LoadLevelResult
-    QuasiStaticSolver<2>::current_result(const double load) const;
-    template void
-    QuasiStaticSolver<2>::record_level(const double load);
-    template void
-    QuasiStaticSolver<2>::write_output(const double       load,
-                                       const unsigned int index);
-    template void
-    QuasiStaticSolver<2>::fill_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::fill_failure_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::fill_thick_sphere_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::summarize_discretization(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::summarize_costs(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::summarize_body_volume_change(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::summarize_last_level(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::fill_thick_cylinder_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<2>::fill_klotz_summary(Summary &s) const;
-    template double
-    QuasiStaticSolver<2>::klotz_volume_at_30_mmhg() const;
+#define IFED_INSTANTIATE(dim)                                                   \
+  template double QuasiStaticSolver<dim>::cavity_volume(                        \
+    const TrilinosWrappers::MPI::Vector &u) const;                              \
+  template std::vector<Point<3>> QuasiStaticSolver<dim>::probe_positions()      \
+    const;                                                                      \
+  template double          QuasiStaticSolver<dim>::displacement_norm() const;   \
+  template LoadLevelResult QuasiStaticSolver<dim>::current_result(              \
+    const double load) const;                                                   \
+  template void QuasiStaticSolver<dim>::record_level(const double load);        \
+  template void QuasiStaticSolver<dim>::write_output(                           \
+    const double load, const unsigned int index);                               \
+  template void QuasiStaticSolver<dim>::fill_summary(Summary &s) const;         \
+  template void QuasiStaticSolver<dim>::fill_failure_summary(Summary &s)        \
+    const;                                                                      \
+  template void QuasiStaticSolver<dim>::fill_thick_sphere_summary(Summary &s)   \
+    const;                                                                      \
+  template void QuasiStaticSolver<dim>::summarize_discretization(Summary &s)    \
+    const;                                                                      \
+  template void QuasiStaticSolver<dim>::summarize_costs(Summary &s) const;      \
+  template void QuasiStaticSolver<dim>::summarize_body_volume_change(           \
+    Summary &s) const;                                                          \
+  template void QuasiStaticSolver<dim>::summarize_last_level(Summary &s)        \
+    const;                                                                      \
+  template void QuasiStaticSolver<dim>::fill_thick_cylinder_summary(            \
+    Summary &s) const;                                                          \
+  template void   QuasiStaticSolver<dim>::fill_klotz_summary(Summary &s) const; \
+  template double QuasiStaticSolver<dim>::klotz_volume_at_30_mmhg() const;
 
-    template double
-    QuasiStaticSolver<3>::cavity_volume(
-      const TrilinosWrappers::MPI::Vector &u) const;
-    template std::vector<Point<3>>
-    QuasiStaticSolver<3>::probe_positions() const;
-    template double
-    QuasiStaticSolver<3>::displacement_norm() const;
-    template LoadLevelResult
-    QuasiStaticSolver<3>::current_result(const double load) const;
-    template void
-    QuasiStaticSolver<3>::record_level(const double load);
-    template void
-    QuasiStaticSolver<3>::write_output(const double       load,
-                                       const unsigned int index);
-    template void
-    QuasiStaticSolver<3>::fill_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::fill_failure_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::fill_thick_sphere_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::summarize_discretization(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::summarize_costs(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::summarize_body_volume_change(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::summarize_last_level(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::fill_thick_cylinder_summary(Summary &s) const;
-    template void
-    QuasiStaticSolver<3>::fill_klotz_summary(Summary &s) const;
-    template double
-    QuasiStaticSolver<3>::klotz_volume_at_30_mmhg() const;
+    IFED_INSTANTIATE(2)
+    IFED_INSTANTIATE(3)
+#undef IFED_INSTANTIATE
   } // namespace structure
 } // namespace ifed
