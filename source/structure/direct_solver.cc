@@ -78,24 +78,6 @@ namespace ifed
                                                     columns.data());
                 }
               serial_matrix->FillComplete();
-              // gather_values() copies row by row: both rows must list the
-              // same global columns in the same order
-              for (int r = 0; r < n; ++r)
-                {
-                  int     length, serial_length;
-                  double *values, *serial_values;
-                  int    *columns, *serial_columns;
-                  rank0_matrix->ExtractMyRowView(r, length, values, columns);
-                  serial_matrix->ExtractMyRowView(r,
-                                                  serial_length,
-                                                  serial_values,
-                                                  serial_columns);
-                  Assert(serial_length == length, dealii::ExcInternalError());
-                  for (int k = 0; k < length; ++k)
-                    Assert(rank0_matrix->ColMap().GID(columns[k]) ==
-                             serial_matrix->ColMap().GID(serial_columns[k]),
-                           dealii::ExcInternalError());
-                }
             }
         }
 
@@ -139,9 +121,15 @@ namespace ifed
                                           serial_length,
                                           serial_values,
                                           serial_columns);
-          // the same global columns in the same order (checked at set-up)
+          // both rows list the same global columns in the same order
+          Assert(serial_length == length, dealii::ExcInternalError());
           for (int k = 0; k < length; ++k)
-            serial_values[k] = values[k];
+            {
+              Assert(rank0_matrix->ColMap().GID(columns[k]) ==
+                       serial_matrix->ColMap().GID(serial_columns[k]),
+                     dealii::ExcInternalError());
+              serial_values[k] = values[k];
+            }
         }
     }
 
