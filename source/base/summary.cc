@@ -45,9 +45,17 @@ namespace ifed
   void
   Summary::add_prefixed(const Summary &other, const std::string &prefix)
   {
+    add_renamed(other, [&](const std::string &key) { return prefix + key; });
+  }
+
+  void
+  Summary::add_renamed(
+    const Summary                                         &other,
+    const std::function<std::string(const std::string &)> &rename)
+  {
     for (const auto &[key, text] : other.entries)
       {
-        const std::string name = prefix + key;
+        const std::string name = rename(key);
         const auto        n    = other.numbers.find(key);
         if (n != other.numbers.end())
           numbers[name] = n->second;

@@ -2,7 +2,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <ifed/base/exceptions.h>
-#include <ifed/coupling/fsi_integrator.h>
+#include <ifed/coupling/immersed_scene.h>
 #include <ifed/fluid/fluid_parameters.h>
 #include <ifed/fluid/navier_stokes.h>
 #include <ifed/fluid/nested_grids.h>
@@ -134,39 +134,39 @@ namespace ifed
     class ImmersedStructure : public Component
     {
     public:
-      ImmersedStructure(const structure::StructureParameters &sp,
-                        const fluid::FluidParameters         &fp,
-                        const coupling::CouplingParameters   &cp,
-                        const SceneContext                   &context)
-          : integrator(sp, fp, cp, context.comm, *context.log)
+      ImmersedStructure(const std::vector<coupling::PartSpecification> &parts,
+                        const bool                                      named,
+                        const fluid::FluidParameters                   &fp,
+                        const SceneContext                             &context)
+          : scene(parts, named, fp, context.comm, *context.log)
       {
       }
       void
       setup() override
       {
-        integrator.setup();
+        scene.setup();
         started = true;
       }
       bool
       finished() const override
       {
-        return integrator.finished();
+        return scene.finished();
       }
       void
       advance() override
       {
-        integrator.advance();
+        scene.advance();
       }
       void
       finish() override
       {
-        integrator.finish();
+        scene.finish();
       }
       void
       fill_summary(Summary &summary) const override
       {
         if (started)
-          integrator.fill_summary(summary);
+          scene.fill_summary(summary);
       }
       bool
       can_checkpoint() const override
@@ -176,16 +176,16 @@ namespace ifed
       void
       save(std::ostream &out) const override
       {
-        integrator.save_state(out);
+        scene.save_state(out);
       }
       void
       load(std::istream &in) override
       {
-        integrator.load_state(in);
+        scene.load_state(in);
       }
 
     private:
-      coupling::FsiIntegrator<dim> integrator;
+      coupling::ImmersedScene<dim> scene;
       bool                         started = false;
     };
 
@@ -206,9 +206,14 @@ namespace ifed
                 "D structure (Structure/Mesh/Source = " + sp.mesh_source +
                 ") cannot be immersed in a " + std::to_string(fp.dim) +
                 "D fluid (Fluid/Dimension = " + std::to_string(fp.dim) + ")");
+      const std::vector<coupling::PartSpecification> parts{
+        {"structure", sp, cp}};
       if (fp.dim == 2)
-        return std::make_unique<ImmersedStructure<2>>(sp, fp, cp, context);
-      return std::make_unique<ImmersedStructure<3>>(sp, fp, cp, context);
+        return std::make_unique<ImmersedStructure<2>>(parts,
+                                                      false,
+                                                      fp,
+                                                      context);
+      return std::make_unique<ImmersedStructure<3>>(parts, false, fp, context);
     }
 
     std::unique_ptr<Component>

@@ -17,9 +17,11 @@ namespace ifed
 
     template <int dim>
     PartOutput<dim>::PartOutput(const Part<dim>   &part,
-                                const std::string &directory)
+                                const std::string &directory,
+                                const std::string &base_name)
         : part(part)
         , directory(directory)
+        , base_name(base_name)
     {
     }
 
@@ -99,11 +101,11 @@ namespace ifed
       data_out.build_patches(deformed ? *moved : *part.mapping,
                              part.parameters.degree);
       const std::string name = data_out.write_vtu_with_pvtu_record(
-        directory + "/", "structure", index, part.comm, 4);
+        directory + "/", base_name, index, part.comm, 4);
       records.emplace_back(time, name);
       if (Utilities::MPI::this_mpi_process(part.comm) == 0)
         {
-          std::ofstream pvd(directory + "/structure.pvd");
+          std::ofstream pvd(directory + "/" + base_name + ".pvd");
           DataOutBase::write_pvd_record(pvd, records);
         }
     }

@@ -2,6 +2,7 @@
 #ifndef ifed_base_summary_h
 #define ifed_base_summary_h
 
+#include <functional>
 #include <iosfwd>
 #include <map>
 #include <string>
@@ -26,6 +27,10 @@ namespace ifed
      * that name). */
     void
     add_prefixed(const Summary &other, const std::string &prefix);
+    /** Every key k of @p other as @p rename (k), in its order. */
+    void
+    add_renamed(const Summary                                         &other,
+                const std::function<std::string(const std::string &)> &rename);
 
     bool
     has(const std::string &key) const;

@@ -32,7 +32,10 @@ namespace ifed
     class PartOutput
     {
     public:
-      PartOutput(const Part<dim> &part, const std::string &directory);
+      /** Files <directory>/<base_name>_*.vtu and <base_name>.pvd. */
+      PartOutput(const Part<dim>   &part,
+                 const std::string &directory,
+                 const std::string &base_name = "structure");
 
       /** A nodal field of the part's displacement space (ghosted), written as a
        * vector. */
@@ -78,7 +81,7 @@ namespace ifed
 
     private:
       const Part<dim>  &part;
-      const std::string directory;
+      const std::string directory, base_name;
     };
   } // namespace structure
 } // namespace ifed

@@ -1,5 +1,5 @@
 #include <ifed/base/binary_io.h>
-#include <ifed/coupling/fsi_integrator.h>
+#include <ifed/coupling/immersed_part.h>
 
 #include <Epetra_Vector.h>
 
@@ -11,9 +11,9 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::save_state(std::ostream &out) const
+    ImmersedPart<dim>::save_state(std::ostream &out,
+                                  const double  spread_error) const
     {
-      levels.save_state(out);
       using binary::write;
       using binary::write_owned;
       for (const auto *v :
@@ -34,7 +34,7 @@ namespace ifed
                              initial_enclosed,
                              max_total_force,
                              max_load,
-                             max_spread_error,
+                             spread_error,
                              load_size,
                              max_measure_drift,
                              max_enclosed_drift,
@@ -53,10 +53,10 @@ namespace ifed
     }
 
     template <int dim>
-    void
-    FsiIntegrator<dim>::load_state(std::istream &in)
+    double
+    ImmersedPart<dim>::load_state(std::istream &in)
     {
-      levels.load_state(in);
+      double spread_error = 0;
       using binary::read;
       using binary::read_owned;
       for (auto *v : {&displacement, &velocity, &half_velocity, &force_density})
@@ -80,7 +80,7 @@ namespace ifed
                         &initial_enclosed,
                         &max_total_force,
                         &max_load,
-                        &max_spread_error,
+                        &spread_error,
                         &load_size,
                         &max_measure_drift,
                         &max_enclosed_drift,
@@ -97,11 +97,12 @@ namespace ifed
       std::vector<std::vector<double>> rows;
       binary::read_rows_and_records(in, rows, output.records);
       series.set_rows(rows);
+      return spread_error;
     }
 
     template <int dim>
     std::string
-    FsiIntegrator<dim>::state_checksum() const
+    ImmersedPart<dim>::state_checksum() const
     {
       // the owned entries of each rank, hashed in rank order
       std::uint64_t h = binary::fnv1a(nullptr, 0);
@@ -112,10 +113,12 @@ namespace ifed
       return binary::checksum_over_ranks(h, comm);
     }
 
-#define IFED_INSTANTIATE(dim)                                                   \
-  template void        FsiIntegrator<dim>::save_state(std::ostream &out) const; \
-  template void        FsiIntegrator<dim>::load_state(std::istream &in);        \
-  template std::string FsiIntegrator<dim>::state_checksum() const;
+#define IFED_INSTANTIATE(dim)                                             \
+  template void ImmersedPart<dim>::save_state(std::ostream &out,          \
+                                              const double  spread_error) \
+    const;                                                                \
+  template double      ImmersedPart<dim>::load_state(std::istream &in);   \
+  template std::string ImmersedPart<dim>::state_checksum() const;
 
     IFED_INSTANTIATE(2)
     IFED_INSTANTIATE(3)

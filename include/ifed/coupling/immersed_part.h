@@ -1,7 +1,7 @@
-// ifed-heart: the immersed coupling of a structure part and the fluid, one
-// explicit-midpoint step at a time.
-#ifndef ifed_coupling_fsi_integrator_h
-#define ifed_coupling_fsi_integrator_h
+// ifed-heart: one structure immersed in the fluid, the operations a coupling
+// scheme composes into a step.
+#ifndef ifed_coupling_immersed_part_h
+#define ifed_coupling_immersed_part_h
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/parameter_handler.h>
@@ -43,61 +43,136 @@ namespace ifed
   namespace coupling
   {
     /**
-     * The IFED method with nodal coupling (Wells et al. 2023): the nodal load
-     * vector b of the part's forces is spread from the node positions, the
-     * fluid velocity is interpolated at the nodes, no mass solve. One step
-     * (the explicit midpoint rule of IBAMR's IBExplicitHierarchyIntegrator,
-     * the paper's scheme), with u the displacement, U the structure velocity
-     * and v the fluid velocity:
-     *   1. u* = u^n + dt/2 U^n (chi^{n+1/2} = X + u*);
-     *   2. b = forces at chi^{n+1/2}, t^{n+1/2};
-     *   3. f = S[chi^{n+1/2}] b into the fluid's body force;
-     *   4. the fluid step: v^{n+1}, p^{n+1/2};
-     *   5. U^{n+1/2} = J[chi^{n+1/2}] (v^n + v^{n+1})/2, u^{n+1} = u^n + dt
-     * U^{n+1/2};
-     *   6. U^{n+1} = J[chi^{n+1}] v^{n+1} for the next predictor and the
-     * outputs. The structure keeps its own partition (METIS), the fluid its
-     * boxes; MacTransfer routes the nodes to the boxes and the velocities back.
+     * One structure immersed in the fluid: its mesh, laws and forces, its
+     * kernel and its coupling (nodal, Wells et al. 2023, or elemental,
+     * Griffith & Luo 2017), its measurements, outputs and checkpoint record.
+     * A CouplingScheme composes the operations below into a time step; the
+     * fluid belongs to the scene (ImmersedScene), which hands it to every
+     * part. With u the displacement, U the structure velocity, v the fluid
+     * velocity: predict_midpoint() sets X + u^n + dt/2 U^n, compute_forces()
+     * the nodal load b there, spread_forces() adds S b into the fluid's body
+     * force, correct() moves the part with J (v^n + v^{n+1})/2 and routes its
+     * points to their new positions, update_velocity() sets U^{n+1} = J
+     * v^{n+1}, finish_step() records. The structure keeps its own partition
+     * (METIS), the fluid its boxes; MacTransfer routes between them.
      */
     template <int dim>
-    class FsiIntegrator
+    class ImmersedPart
     {
     public:
-      FsiIntegrator(const structure::StructureParameters &structure_parameters,
-                    const fluid::FluidParameters         &fluid_parameters,
-                    const CouplingParameters             &parameters,
-                    MPI_Comm                              comm,
-                    dealii::ConditionalOStream           &log);
-      ~FsiIntegrator();
+      /** @p name names the files and summary keys of the part when @p named
+       * (a scene with Structure/Parts); otherwise they are
+       * structure_series.csv, structure.pvd and structure_* keys. */
+      ImmersedPart(const std::string                    &name,
+                   const bool                            named,
+                   const structure::StructureParameters &structure_parameters,
+                   const fluid::FluidParameters         &fluid_parameters,
+                   const CouplingParameters             &parameters,
+                   fluid::NestedGrids<dim>              &levels,
+                   MPI_Comm                              comm,
+                   dealii::ConditionalOStream           &log);
+      ~ImmersedPart();
 
-      /** The part, the forces, the fluid; the initial state; the checks of the
-       * time step. */
-      void
-      setup();
-      bool
-      finished() const
+      const std::string &
+      name() const
       {
-        return fluid.finished();
+        return part_name;
       }
-      /** One FSI step of the fluid's time step. */
+      /** The volumetric stability estimate of explicit coupling,
+       * C h sqrt(rho / Beta) with the part's largest Beta (s). */
+      double
+      stable_time_step() const;
+      /** Refuse @p dt above stable_time_step(), naming the parameters. */
       void
-      advance();
+      check_time_step(const double dt) const;
+      /** Before the fluid's set-up: the density check, the mesh, the forces
+       * and the owned nodes. */
+      void
+      setup_structure();
+      /** After the fluid's set-up: the transfer, the vectors, the initial
+       * state, the first series row and output. */
+      void
+      setup_coupling();
+
+      /** The momentum at the start of the step (the last step's end). */
+      Tensor<1, dim>
+      start_momentum() const;
+      /** u* = u^n + dt/2 U^n, and the ghosts of u* and U^n. */
+      void
+      predict_midpoint(const double dt);
+      /** The nodal load b at u*, t + dt/2 (and the excess mass's), and its
+       * net force. */
+      void
+      compute_forces(const double t, const double dt);
+      /** Route the points at u* and add the spread load into @p f. */
+      void
+      spread_forces(std::array<std::vector<double>, 3> &f);
+      /** sum_i b_i of the last load (over the ranks). */
+      const Tensor<1, dim> &
+      net_force() const
+      {
+        return last_total_force;
+      }
+      /** sum_i |b_i| of the last load (over the ranks). */
+      double
+      load_magnitude() const
+      {
+        return load_size;
+      }
+      /** U^{n+1/2} = J[u*] @p mean_velocity, u^{n+1} = u^n + dt U^{n+1/2}, and
+       * the points routed to X + u^{n+1}. */
+      void
+      correct(const std::array<std::vector<double>, 3> &mean_velocity,
+              const double                              dt);
+      /** U^{n+1} = J[u^{n+1}] @p v. */
+      void
+      update_velocity(const std::array<std::vector<double>, 3> &v);
+      /** The fluid's force on the part over the step and the outputs due. */
+      void
+      finish_step(const Tensor<1, dim> &momentum_at_start,
+                  const double          t,
+                  const double          dt);
       void
       finish();
+      unsigned int
+      steps() const
+      {
+        return n_steps;
+      }
+      /** The part's summary keys (structure_*, its probes, ...). */
       void
       fill_summary(Summary &summary) const;
-      /** This rank's state after a step (the fluid's with it) in raw bytes, for
-       * checkpoints. */
+      /** The wall seconds of forces, spread, interpolation, routing and mass
+       * solves on this rank. */
+      std::array<double, 5>
+      seconds() const
+      {
+        return {{force_seconds,
+                 spread_seconds,
+                 interpolation_seconds,
+                 routing_seconds,
+                 mass_solve_seconds}};
+      }
+      /** This rank's state after a step in raw bytes, for checkpoints;
+       * @p spread_error: the scene's largest spread error, kept in the
+       * record. */
       void
-      save_state(std::ostream &out) const;
+      save_state(std::ostream &out, const double spread_error) const;
       /** Restore the state of save_state() after setup(), without
-       * communication. */
-      void
+       * communication; returns the spread error. */
+      double
       load_state(std::istream &in);
       /** A hash of every rank's displacement and velocity, to compare runs bit
        * for bit. Collective. */
       std::string
       state_checksum() const;
+      /** For a failure message: the cause of a likely explicit-coupling
+       * instability and its remedy, or empty. */
+      std::string
+      instability_diagnosis() const;
+      /** Rewrite the series file with the rows so far (rank 0). */
+      void
+      flush_series() const;
 
       /** Area (2D) or volume (3D) of the structure, int J dX; its centroid and
        * smallest J if asked. */
@@ -192,7 +267,7 @@ namespace ifed
       /** Spread the force density of the nodal load (and, split, the boundary
        * tractions) from the prepared points. */
       void
-      spread_elemental();
+      spread_elemental(std::array<std::vector<double>, 3> &f);
       /**
        * Split forces: the boundary faces of the owned cells with their face
        * rules (shape values and reference gradients, normals, JxW), once.
@@ -210,10 +285,6 @@ namespace ifed
       interpolate_elemental(const std::array<std::vector<double>, 3> &v,
                             dealii::TrilinosWrappers::MPI::Vector    &U,
                             SolveHistory                             &history);
-      /** The largest |sum_x f h^dim - sum_i b_i| / sum_i |b_i| so far, with @p
-       * f the spread force. */
-      void
-      record_spread_error(const std::array<std::vector<double>, 3> &f);
       void
       record();
       /** momentum_weights: int phi_i dX of each DoF on the reference
@@ -224,14 +295,6 @@ namespace ifed
        * plus the excess mass's. */
       double
       kinetic_energy() const;
-      /**
-       * For a failure message: when the structure's kinetic energy grew by more
-       * than 100 times over the last 16 steps (1e6 times within the first 48)
-       * or exponential_growth(), a sentence naming the explicit coupling's
-       * instability and its remedy; otherwise empty.
-       */
-      std::string
-      instability_diagnosis() const;
       /** Whether the kinetic energy grew tenfold over the last 8 steps without
        * slowing (as an instability does; a start from rest grows like a power
        * of t, ever slower per step). */
@@ -249,6 +312,15 @@ namespace ifed
        * density); refuses what cannot run. */
       bool
       check_excess_mass() const;
+      /** The largest Beta of the part's materials (Pa). */
+      double
+      largest_beta() const;
+      /** "structure", or "part <name>" in a scene of several parts. */
+      std::string
+      described() const
+      {
+        return named ? "part " + part_name : std::string("structure");
+      }
       /** The structure's momentum rho int U dX (U owned; rho the fluid's: a
        * neutrally buoyant structure). */
       Tensor<1, dim>
@@ -260,10 +332,6 @@ namespace ifed
       void
       write_structure(unsigned int index);
 
-      // the stages of setup()
-      /** Refuse a Time step above the volumetric stability estimate. */
-      void
-      check_time_step_stability() const;
       /** The serial mesh, checked against the parameters, into the part. */
       void
       setup_part();
@@ -286,27 +354,15 @@ namespace ifed
       void
       setup_series();
 
-      // the stages of advance()
-      /** Step 2: the load at the midpoint (ghosted_u, ghosted_v, t + dt/2)
-       * and the excess mass's. */
+      // the stages of a step
+      /** The load at the midpoint (ghosted_u, ghosted_v, t + dt/2) and the
+       * excess mass's. */
       void
-      compute_midpoint_forces(const dealii::TrilinosWrappers::MPI::Vector &half,
-                              const double                                 t,
-                              const double                                 dt,
-                              dealii::Timer &timer);
+      compute_midpoint_forces(const double t, const double dt);
       /** last_total_force and load_size from the owned load values @p b (over
        * the ranks), their maxima and the averaged force integral. */
       void
       sum_net_force(const double *b, const double t, const double dt);
-      /** Step 3: route the points at @p half and spread the load @p b into the
-       * fluid's body force. */
-      void
-      spread_midpoint_load(const dealii::TrilinosWrappers::MPI::Vector &half,
-                           const double                                *b,
-                           dealii::Timer                               &timer);
-      /** Step 4; the fluid's InputError stops the run. */
-      void
-      advance_fluid(const double dt, dealii::Timer &timer);
       /** last_traction and its integral from the step's momentum balance. */
       void
       update_traction(const Tensor<1, dim> &momentum_start,
@@ -316,17 +372,18 @@ namespace ifed
       void
       write_step_outputs();
 
+      const std::string                    part_name;
+      const bool                           named;
       const structure::StructureParameters sp;
       const fluid::FluidParameters         fp;
       const CouplingParameters             prm;
       const MPI_Comm                       comm;
       dealii::ConditionalOStream          &log;
-      std::ostringstream                   quiet;
 
       structure::Part<dim>       part;
       structure::PartOutput<dim> output;
       structure::ForceSet<dim>   forces;
-      fluid::NestedGrids<dim>    levels; ///< the fluid's grids: their time loop
+      fluid::NestedGrids<dim>   &levels; ///< the scene's fluid
       fluid::NavierStokes<dim>
         &fluid; ///< the grid the structure couples to (the finest)
       std::unique_ptr<MacTransfer<dim>> transfer;
@@ -341,12 +398,13 @@ namespace ifed
       std::vector<std::array<int, dim>> node_owned_lids, node_reference_lids;
       dealii::TrilinosWrappers::MPI::Vector displacement, velocity; ///< owned
       dealii::TrilinosWrappers::MPI::Vector ghosted_u, ghosted_v, load;
+      /** u^n + dt/2 U^n of the current step. */
+      dealii::TrilinosWrappers::MPI::Vector midpoint_displacement;
       /** elemental: scratch on the ghosted layout (positions, force density).
        */
       dealii::TrilinosWrappers::MPI::Vector ghosted_work, load_scratch;
       unsigned int                          n_cell_nodes = 0;
-      std::unique_ptr<Epetra_Vector>     ghost_sums; ///< on the ghosted layout
-      std::array<std::vector<double>, 3> mean_velocity;
+      std::unique_ptr<Epetra_Vector> ghost_sums; ///< on the ghosted layout
       std::map<unsigned int, std::unique_ptr<dealii::FEValues<dim>>>
         element_rules; ///< by points per direction
       std::map<unsigned int, std::vector<double>>
@@ -398,9 +456,10 @@ namespace ifed
       std::vector<Tensor<1, dim>>
         point_values; ///< scratch: values at the prepared points
 
-      unsigned int n_steps         = 0;
+      bool         denser_than_fluid = false;
+      unsigned int n_steps           = 0;
       double       initial_measure = 0, initial_enclosed = 0;
-      double       max_total_force = 0, max_load = 0, max_spread_error = 0;
+      double       max_total_force = 0, max_load = 0;
       Tensor<1, dim>
              force_integral; ///< of the net force over the averaged steps (N s)
       double averaged_time     = 0; ///< s
@@ -408,8 +467,7 @@ namespace ifed
       double max_measure_drift = 0, max_enclosed_drift = 0,
              min_J         = std::numeric_limits<double>::max();
       double force_seconds = 0, routing_seconds = 0, spread_seconds = 0,
-             fluid_seconds = 0, mass_solve_seconds = 0,
-             interpolation_seconds = 0;
+             mass_solve_seconds = 0, interpolation_seconds = 0;
       Tensor<1, dim> last_total_force;
       /** The fluid's force on the structure over the last step, (P^{n+1} - P^n)
        * / dt - F^{n+1/2}, and its integral. */

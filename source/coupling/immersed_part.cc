@@ -5,7 +5,7 @@
 
 #include <ifed/base/exceptions.h>
 #include <ifed/base/strings.h>
-#include <ifed/coupling/fsi_integrator.h>
+#include <ifed/coupling/immersed_part.h>
 #include <ifed/coupling/interaction_rules.h>
 #include <ifed/structure/mesh.h>
 
@@ -22,23 +22,25 @@ namespace ifed
     using namespace dealii;
 
     template <int dim>
-    FsiIntegrator<dim>::FsiIntegrator(
+    ImmersedPart<dim>::ImmersedPart(
+      const std::string                    &name,
+      const bool                            named,
       const structure::StructureParameters &structure_parameters,
       const fluid::FluidParameters         &fluid_parameters,
       const CouplingParameters             &parameters,
+      fluid::NestedGrids<dim>              &levels,
       const MPI_Comm                        comm,
       ConditionalOStream                   &log)
-        : sp(structure_parameters)
+        : part_name(name)
+        , named(named)
+        , sp(structure_parameters)
         , fp(fluid_parameters)
         , prm(parameters)
         , comm(comm)
         , log(log)
         , part(sp, comm)
-        , output(part, sp.output_directory)
-        , levels(fp,
-                 comm,
-                 Utilities::MPI::this_mpi_process(comm) == 0 ? log.get_stream()
-                                                             : quiet)
+        , output(part, sp.output_directory, named ? name : "structure")
+        , levels(levels)
         , fluid(levels.finest())
     {
       require(prm.interaction != "elemental" || prm.consistent_mass ||
@@ -67,15 +69,13 @@ namespace ifed
     }
 
     template <int dim>
-    FsiIntegrator<dim>::~FsiIntegrator() = default;
+    ImmersedPart<dim>::~ImmersedPart() = default;
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup()
+    ImmersedPart<dim>::setup_structure()
     {
-      check_time_step_stability();
-
-      const bool denser_than_fluid = check_excess_mass();
+      denser_than_fluid = check_excess_mass();
       setup_part();
       add_forces();
       require(sp.dirichlet.empty(),
@@ -84,13 +84,14 @@ namespace ifed
               "Tethers or Normal springs instead)");
 
       find_owned_nodes();
+    }
 
-      levels.setup();
-      levels.start_run(true);
+    template <int dim>
+    void
+    ImmersedPart<dim>::setup_coupling()
+    {
       setup_transfer();
       warn_if_kernel_unstable_at_walls();
-      for (unsigned int c = 0; c < dim; ++c)
-        mean_velocity[c].assign(fluid.layout().size, 0.0);
 
       if (prm.interaction == "elemental" && prm.consistent_mass)
         mass_solver.initialize(part, sp.degree + 1);
@@ -126,25 +127,43 @@ namespace ifed
 
       record();
       write_structure(vtu_count++);
-      log << "Coupling: " << Utilities::MPI::sum(nodes.size(), comm)
-          << " nodes, " << prm.interaction << " coupling, kernel " << prm.kernel
+      log << "Coupling: " << (named ? "part " + part_name + ", " : "")
+          << Utilities::MPI::sum(nodes.size(), comm) << " nodes, "
+          << prm.interaction << " coupling, kernel " << prm.kernel
           << ", dt = " << fp.time_step << "\n";
     }
 
     template <int dim>
-    void
-    FsiIntegrator<dim>::check_time_step_stability() const
+    double
+    ImmersedPart<dim>::largest_beta() const
     {
-      // explicit coupling is stable only below the volumetric estimate
       double beta = 0;
       for (const auto &m : sp.materials)
         beta = std::max(beta, m.second.beta);
-      const double limit = prm.stability_constant * fluid.cell_size() *
-                           std::sqrt(fp.density / beta);
-      if (fp.time_step > limit)
+      return beta;
+    }
+
+    template <int dim>
+    double
+    ImmersedPart<dim>::stable_time_step() const
+    {
+      return prm.stability_constant * fluid.cell_size() *
+             std::sqrt(fp.density / largest_beta());
+    }
+
+    template <int dim>
+    void
+    ImmersedPart<dim>::check_time_step(const double dt) const
+    {
+      // explicit coupling is stable only below the volumetric estimate
+      const double beta  = largest_beta();
+      const double limit = stable_time_step();
+      if (dt > limit)
         {
           std::ostringstream s;
-          s << "Fluid/Time/Time step = " << fp.time_step
+          if (named)
+            s << "Structure/" << part_name << ": ";
+          s << "Fluid/Time/Time step = " << dt
             << " is above the volumetric stability estimate of explicit "
             << "coupling, Coupling/Stability constant * h * sqrt(rho / Beta) = "
             << prm.stability_constant << " * " << fluid.cell_size()
@@ -156,7 +175,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup_part()
+    ImmersedPart<dim>::setup_part()
     {
       Triangulation<dim> serial;
       structure::build_serial_mesh(sp, sp.output_directory, comm, serial);
@@ -167,7 +186,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::add_forces()
+    ImmersedPart<dim>::add_forces()
     {
       forces.add(std::make_unique<structure::ElasticForce<dim>>(
         part, sp.active_tension, sp.mean_dilatation, false));
@@ -189,7 +208,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::find_owned_nodes()
+    ImmersedPart<dim>::find_owned_nodes()
     {
       std::vector<types::global_dof_index> ind(part.fe->n_dofs_per_cell());
       std::set<types::global_dof_index>    seen;
@@ -231,7 +250,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup_transfer()
+    ImmersedPart<dim>::setup_transfer()
     {
       MacGrid grid{fluid.layout(), fluid.lower_corner(), fluid.cell_size()};
       for (unsigned int side = 0; side < 6; ++side)
@@ -256,7 +275,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::warn_if_kernel_unstable_at_walls()
+    ImmersedPart<dim>::warn_if_kernel_unstable_at_walls()
     {
       const bool touches_wall =
         std::find(prm.wall_contact.begin(), prm.wall_contact.end(), true) !=
@@ -278,7 +297,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::reinit_vectors()
+    ImmersedPart<dim>::reinit_vectors()
     {
       displacement.reinit(part.owned, comm);
       velocity.reinit(part.owned, comm);
@@ -294,7 +313,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::interpolate_initial_displacement()
+    ImmersedPart<dim>::interpolate_initial_displacement()
     {
       FunctionParser<dim> u0(dim);
       try
@@ -318,7 +337,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup_series()
+    ImmersedPart<dim>::setup_series()
     {
       std::vector<std::string> columns{"step",
                                        "t",
@@ -343,13 +362,15 @@ namespace ifed
         for (unsigned int d = 0; d < dim; ++d)
           columns.push_back(probe.name + "_u" + std::string(1, "xyz"[d]));
       if (Utilities::MPI::this_mpi_process(comm) == 0)
-        series =
-          CsvSeries(sp.output_directory + "/structure_series.csv", columns);
+        series = CsvSeries(sp.output_directory + "/" +
+                             (named ? part_name : std::string("structure")) +
+                             "_series.csv",
+                           columns);
     }
 
     template <int dim>
     bool
-    FsiIntegrator<dim>::check_excess_mass() const
+    ImmersedPart<dim>::check_excess_mass() const
     {
       bool denser = false;
       for (const auto &d : prm.structure_density)
@@ -388,63 +409,39 @@ namespace ifed
     }
 
     template <int dim>
-    void
-    FsiIntegrator<dim>::advance()
+    Tensor<1, dim>
+    ImmersedPart<dim>::start_momentum() const
     {
-      const double         dt = levels.next_time_step();
-      const double         t  = fluid.time();
-      const Tensor<1, dim> momentum_start =
-        end_momentum_known ? end_momentum : momentum(velocity);
-      // 1. predictor: chi^{n+1/2} = X + u^n + dt/2 U^n
-      TrilinosWrappers::MPI::Vector half(displacement);
-      half.add(0.5 * dt, velocity);
-      part.import_ghosts(half, ghosted_u);
-      part.import_ghosts(velocity, ghosted_v);
-      // 2. the forces at the midpoint
-      Timer timer;
-      compute_midpoint_forces(half, t, dt, timer);
-      // the net force of the structure on the fluid (0 for internal forces)
-      load_size = 0;
-      for (unsigned int c = 0; c < dim; ++c)
-        last_total_force[c] = 0;
-      const double *b = load.trilinos_vector()[0];
-      sum_net_force(b, t, dt);
-      // 3. spread the nodal loads from the midpoint positions (their
-      // routing and stencils also serve the corrector's interpolation)
-      spread_midpoint_load(half, b, timer);
-      // 4. the fluid
-      advance_fluid(dt, timer);
-      // 5. U^{n+1/2} at the midpoint, the corrector
-      const auto &v0 = fluid.start_of_step_velocity();
-      const auto &v1 = fluid.state().u;
-      for (unsigned int c = 0; c < dim; ++c)
-        for (std::size_t m = 0; m < v1[c].size(); ++m)
-          mean_velocity[c][m] = 0.5 * (v0[c][m] + v1[c][m]);
-      interpolate_velocity(mean_velocity, half_velocity, half_velocity_history);
-      displacement.add(dt, half_velocity);
-      ++n_steps;
-      std::vector<Point<dim>> end_positions =
-        checked_node_positions(displacement);
-      // 6. U^{n+1} at the new positions
-      timer.restart();
-      prepare_points(displacement, false, std::move(end_positions));
-      routing_seconds += timer.wall_time();
-      interpolate_velocity(v1, velocity, velocity_history);
-      recent_kinetic_energy.push_back(kinetic_energy());
-      if (recent_kinetic_energy.size() > 16)
-        recent_kinetic_energy.pop_front();
-      update_traction(momentum_start, t, dt);
-      write_step_outputs();
+      return end_momentum_known ? end_momentum : momentum(velocity);
     }
 
     template <int dim>
     void
-    FsiIntegrator<dim>::compute_midpoint_forces(
-      const TrilinosWrappers::MPI::Vector &half,
-      const double                         t,
-      const double                         dt,
-      Timer                               &timer)
+    ImmersedPart<dim>::predict_midpoint(const double dt)
     {
+      midpoint_displacement = displacement;
+      midpoint_displacement.add(0.5 * dt, velocity);
+      part.import_ghosts(midpoint_displacement, ghosted_u);
+      part.import_ghosts(velocity, ghosted_v);
+    }
+
+    template <int dim>
+    void
+    ImmersedPart<dim>::compute_forces(const double t, const double dt)
+    {
+      compute_midpoint_forces(t, dt);
+      // the net force of the part on the fluid (0 for internal forces)
+      load_size = 0;
+      for (unsigned int c = 0; c < dim; ++c)
+        last_total_force[c] = 0;
+      sum_net_force(load.trilinos_vector()[0], t, dt);
+    }
+
+    template <int dim>
+    void
+    ImmersedPart<dim>::compute_midpoint_forces(const double t, const double dt)
+    {
+      Timer timer;
       part.set_time(t + 0.5 * dt);
       try
         {
@@ -456,21 +453,21 @@ namespace ifed
       catch (const structure::NonPhysicalDeformation &e)
         {
           stop_run("Coupling: at step " + std::to_string(n_steps) +
-                   " (t = " + std::to_string(t) +
-                   ") the structure is inverted (" + e.what() +
+                   " (t = " + std::to_string(t) + ") the " + described() +
+                   " is inverted (" + e.what() +
                    "); reduce Fluid/Time/Time step or raise the resolution "
                    "(the series so far is kept)");
         }
       if (excess_mass)
-        excess_mass->step(half, dt, load);
+        excess_mass->step(midpoint_displacement, dt, load);
       force_seconds += timer.wall_time();
     }
 
     template <int dim>
     void
-    FsiIntegrator<dim>::sum_net_force(const double *b,
-                                      const double  t,
-                                      const double  dt)
+    ImmersedPart<dim>::sum_net_force(const double *b,
+                                     const double  t,
+                                     const double  dt)
     {
       for (const auto &node : node_owned_lids)
         for (unsigned int c = 0; c < dim; ++c)
@@ -492,22 +489,19 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::spread_midpoint_load(
-      const TrilinosWrappers::MPI::Vector &half,
-      const double                        *b,
-      Timer                               &timer)
+    ImmersedPart<dim>::spread_forces(std::array<std::vector<double>, 3> &f)
     {
-      timer.restart();
-      prepare_points(half, prm.split_forces);
+      // the routing and stencils of the midpoint also serve the corrector's
+      // interpolation
+      Timer timer;
+      prepare_points(midpoint_displacement, prm.split_forces);
       routing_seconds += timer.wall_time();
       timer.restart();
-      auto &f = fluid.body_force();
-      for (unsigned int c = 0; c < dim; ++c)
-        std::fill(f[c].begin(), f[c].end(), 0.0);
       if (prm.interaction == "elemental")
-        spread_elemental();
+        spread_elemental(f);
       else
         {
+          const double               *b = load.trilinos_vector()[0];
           std::vector<Tensor<1, dim>> V(nodes.size());
           for (std::size_t q = 0; q < nodes.size(); ++q)
             for (unsigned int c = 0; c < dim; ++c)
@@ -515,30 +509,50 @@ namespace ifed
           transfer->spread(V, f);
         }
       spread_seconds += timer.wall_time();
-      record_spread_error(f);
     }
 
     template <int dim>
     void
-    FsiIntegrator<dim>::advance_fluid(const double dt, Timer &timer)
+    ImmersedPart<dim>::correct(
+      const std::array<std::vector<double>, 3> &mean_velocity,
+      const double                              dt)
     {
-      timer.restart();
-      try
-        {
-          levels.advance(dt);
-        }
-      catch (const InputError &e)
-        {
-          stop_run(e.what());
-        }
-      fluid_seconds += timer.wall_time();
+      interpolate_velocity(mean_velocity, half_velocity, half_velocity_history);
+      displacement.add(dt, half_velocity);
+      ++n_steps;
+      std::vector<Point<dim>> end_positions =
+        checked_node_positions(displacement);
+      Timer timer;
+      prepare_points(displacement, false, std::move(end_positions));
+      routing_seconds += timer.wall_time();
     }
 
     template <int dim>
     void
-    FsiIntegrator<dim>::update_traction(const Tensor<1, dim> &momentum_start,
-                                        const double          t,
-                                        const double          dt)
+    ImmersedPart<dim>::update_velocity(
+      const std::array<std::vector<double>, 3> &v)
+    {
+      interpolate_velocity(v, velocity, velocity_history);
+      recent_kinetic_energy.push_back(kinetic_energy());
+      if (recent_kinetic_energy.size() > 16)
+        recent_kinetic_energy.pop_front();
+    }
+
+    template <int dim>
+    void
+    ImmersedPart<dim>::finish_step(const Tensor<1, dim> &momentum_at_start,
+                                   const double          t,
+                                   const double          dt)
+    {
+      update_traction(momentum_at_start, t, dt);
+      write_step_outputs();
+    }
+
+    template <int dim>
+    void
+    ImmersedPart<dim>::update_traction(const Tensor<1, dim> &momentum_start,
+                                       const double          t,
+                                       const double          dt)
     {
       // the structure's momentum balance over the step: the fluid's force on it
       // is its momentum rate less the net force it exerts on the fluid
@@ -552,7 +566,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::write_step_outputs()
+    ImmersedPart<dim>::write_step_outputs()
     {
       if (n_steps % prm.series_interval == 0 || levels.finished())
         record();
@@ -564,8 +578,8 @@ namespace ifed
         catch (const structure::NonPhysicalDeformation &e)
           {
             stop_run("Coupling: at step " + std::to_string(n_steps) +
-                     " (t = " + std::to_string(fluid.time()) +
-                     ") the structure is inverted (" + e.what() +
+                     " (t = " + std::to_string(fluid.time()) + ") the " +
+                     described() + " is inverted (" + e.what() +
                      "); reduce Fluid/Time/Time step or raise the resolution "
                      "(the series so far is kept)");
           }
@@ -573,27 +587,33 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::stop_run(const std::string &message,
-                                 const bool         diagnose) const
+    ImmersedPart<dim>::flush_series() const
     {
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         series.flush();
+    }
+
+    template <int dim>
+    void
+    ImmersedPart<dim>::stop_run(const std::string &message,
+                                const bool         diagnose) const
+    {
+      flush_series();
       throw InputError(message +
                        (diagnose ? instability_diagnosis() : std::string()));
     }
 
     template <int dim>
     void
-    FsiIntegrator<dim>::finish()
+    ImmersedPart<dim>::finish()
     {
-      levels.finish_run();
       if (Utilities::MPI::this_mpi_process(comm) == 0)
         series.flush();
       if (fp.vtu_interval == 0 || n_steps % fp.vtu_interval != 0)
         write_structure(vtu_count++);
     }
 
-    template class FsiIntegrator<2>;
-    template class FsiIntegrator<3>;
+    template class ImmersedPart<2>;
+    template class ImmersedPart<3>;
   } // namespace coupling
 } // namespace ifed

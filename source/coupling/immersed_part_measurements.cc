@@ -1,6 +1,6 @@
 #include <deal.II/fe/fe_values.h>
 
-#include <ifed/coupling/fsi_integrator.h>
+#include <ifed/coupling/immersed_part.h>
 
 #include <cmath>
 #include <sstream>
@@ -15,8 +15,8 @@ namespace ifed
 
     template <int dim>
     double
-    FsiIntegrator<dim>::structure_measure(Point<dim> *centroid,
-                                          double     *smallest_J) const
+    ImmersedPart<dim>::structure_measure(Point<dim> *centroid,
+                                         double     *smallest_J) const
     {
       TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm);
       u            = displacement;
@@ -30,7 +30,7 @@ namespace ifed
 
     template <int dim>
     double
-    FsiIntegrator<dim>::enclosed_measure() const
+    ImmersedPart<dim>::enclosed_measure() const
     {
       if (prm.enclosed_boundary_id < 0)
         return 0;
@@ -73,7 +73,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup_momentum_weights()
+    ImmersedPart<dim>::setup_momentum_weights()
     {
       // int phi_i dX on the reference configuration, so that int U_h dX = sum_i
       // w_i U_i exactly
@@ -90,7 +90,7 @@ namespace ifed
 
     template <int dim>
     double
-    FsiIntegrator<dim>::kinetic_energy() const
+    ImmersedPart<dim>::kinetic_energy() const
     {
       // with the fluid's density (a neutrally buoyant structure)
       const double *m = part.lumped_mass.trilinos_vector()[0],
@@ -105,7 +105,7 @@ namespace ifed
 
     template <int dim>
     std::string
-    FsiIntegrator<dim>::instability_diagnosis() const
+    ImmersedPart<dim>::instability_diagnosis() const
     {
       // a start from rest grows like a power of t, whose growth per step slows:
       // within the first steps only a growth no start has (1e6 in 16 steps, a
@@ -130,7 +130,7 @@ namespace ifed
 
     template <int dim>
     bool
-    FsiIntegrator<dim>::exponential_growth() const
+    ImmersedPart<dim>::exponential_growth() const
     {
       // tenfold over the last 8 steps, and not slower than over the 8 steps
       // before (spans of even length, so that an energy alternating from step
@@ -147,7 +147,7 @@ namespace ifed
 
     template <int dim>
     std::string
-    FsiIntegrator<dim>::instability_remedy() const
+    ImmersedPart<dim>::instability_remedy() const
     {
       std::ostringstream s;
       s << "the explicit coupling went unstable, the structure is too stiff "
@@ -163,7 +163,7 @@ namespace ifed
 
     template <int dim>
     Tensor<1, dim>
-    FsiIntegrator<dim>::momentum(const TrilinosWrappers::MPI::Vector &U) const
+    ImmersedPart<dim>::momentum(const TrilinosWrappers::MPI::Vector &U) const
     {
       const double *w = momentum_weights.trilinos_vector()[0],
                    *u = U.trilinos_vector()[0];
@@ -176,7 +176,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::record()
+    ImmersedPart<dim>::record()
     {
       Point<dim>   centroid;
       double       J_min    = 0;
@@ -223,7 +223,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::write_structure(const unsigned int index)
+    ImmersedPart<dim>::write_structure(const unsigned int index)
     {
       if (!sp.write_vtu || !fp.write_vtu)
         return;
@@ -242,7 +242,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::add_oscillation_statistics(Summary &s) const
+    ImmersedPart<dim>::add_oscillation_statistics(Summary &s) const
     {
       // the summary key and the series column of the net force and of each
       // probe's displacement
@@ -265,7 +265,7 @@ namespace ifed
             const int time = series.column_index("t"),
                       c    = series.column_index(column.second);
             AssertThrow(time >= 0 && c >= 0,
-                        ExcMessage("structure_series.csv has no column " +
+                        ExcMessage("the series has no column " +
                                    column.second));
             std::vector<double> t, y;
             for (const auto &row : series.all_rows())
@@ -289,11 +289,9 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::fill_summary(Summary &s) const
+    ImmersedPart<dim>::fill_summary(Summary &s) const
     {
-      levels.fill_summary(s);
       const std::string measure = dim == 2 ? "area" : "volume";
-      s.set("fsi_steps", double(n_steps));
       if (!warning.empty())
         s.set("coupling_warning", warning);
       s.set("structure_nodes", double(Utilities::MPI::sum(nodes.size(), comm)));
@@ -361,44 +359,25 @@ namespace ifed
       // nodal load (0 for internal forces: momentum is conserved)
       s.set("structure_net_force_relative_max",
             max_load > 0 ? max_total_force / max_load : 0.0);
-      // |sum_x f h^dim - sum_i b_i| / sum_i |b_i|, the largest over the steps
-      s.set("spread_force_error_max", max_spread_error);
-      double t[6] = {force_seconds,
-                     spread_seconds,
-                     fluid_seconds,
-                     interpolation_seconds,
-                     routing_seconds,
-                     mass_solve_seconds};
-      MPI_Allreduce(MPI_IN_PLACE, t, 6, MPI_DOUBLE, MPI_MAX, comm);
-      const double n = std::max(1u, n_steps);
-      s.set("fsi_force_seconds_per_step", t[0] / n);
-      s.set("fsi_spread_seconds_per_step", t[1] / n);
-      s.set("fsi_fluid_seconds_per_step", t[2] / n);
-      s.set("fsi_interpolation_seconds_per_step", t[3] / n);
-      // the interaction points, their routing and their stencils (twice per
-      // step)
-      s.set("fsi_routing_seconds_per_step", t[4] / n);
-      // elemental: the mass solves (within spread and interpolation)
-      s.set("fsi_mass_solve_seconds_per_step", t[5] / n);
     }
 
-#define IFED_INSTANTIATE(dim)                                                   \
-  template double FsiIntegrator<dim>::structure_measure(Point<dim> *centroid,   \
-                                                        double     *smallest_J) \
-    const;                                                                      \
-  template double         FsiIntegrator<dim>::enclosed_measure() const;         \
-  template void           FsiIntegrator<dim>::setup_momentum_weights();         \
-  template double         FsiIntegrator<dim>::kinetic_energy() const;           \
-  template std::string    FsiIntegrator<dim>::instability_diagnosis() const;    \
-  template bool           FsiIntegrator<dim>::exponential_growth() const;       \
-  template std::string    FsiIntegrator<dim>::instability_remedy() const;       \
-  template Tensor<1, dim> FsiIntegrator<dim>::momentum(                         \
-    const TrilinosWrappers::MPI::Vector &U) const;                              \
-  template void FsiIntegrator<dim>::record();                                   \
-  template void FsiIntegrator<dim>::write_structure(const unsigned int index);  \
-  template void FsiIntegrator<dim>::add_oscillation_statistics(Summary &s)      \
-    const;                                                                      \
-  template void FsiIntegrator<dim>::fill_summary(Summary &s) const;
+#define IFED_INSTANTIATE(dim)                                                  \
+  template double ImmersedPart<dim>::structure_measure(Point<dim> *centroid,   \
+                                                       double     *smallest_J) \
+    const;                                                                     \
+  template double         ImmersedPart<dim>::enclosed_measure() const;         \
+  template void           ImmersedPart<dim>::setup_momentum_weights();         \
+  template double         ImmersedPart<dim>::kinetic_energy() const;           \
+  template std::string    ImmersedPart<dim>::instability_diagnosis() const;    \
+  template bool           ImmersedPart<dim>::exponential_growth() const;       \
+  template std::string    ImmersedPart<dim>::instability_remedy() const;       \
+  template Tensor<1, dim> ImmersedPart<dim>::momentum(                         \
+    const TrilinosWrappers::MPI::Vector &U) const;                             \
+  template void ImmersedPart<dim>::record();                                   \
+  template void ImmersedPart<dim>::write_structure(const unsigned int index);  \
+  template void ImmersedPart<dim>::add_oscillation_statistics(Summary &s)      \
+    const;                                                                     \
+  template void ImmersedPart<dim>::fill_summary(Summary &s) const;
 
     IFED_INSTANTIATE(2)
     IFED_INSTANTIATE(3)

@@ -1,6 +1,6 @@
 #include <deal.II/base/timer.h>
 
-#include <ifed/coupling/fsi_integrator.h>
+#include <ifed/coupling/immersed_part.h>
 
 #include <cmath>
 #include <sstream>
@@ -15,7 +15,7 @@ namespace ifed
 
     template <int dim>
     std::vector<Point<dim>>
-    FsiIntegrator<dim>::node_positions(
+    ImmersedPart<dim>::node_positions(
       const TrilinosWrappers::MPI::Vector &u) const
     {
       AssertThrow(!u.has_ghost_elements() &&
@@ -32,7 +32,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::prepare_points(
+    ImmersedPart<dim>::prepare_points(
       const TrilinosWrappers::MPI::Vector &u,
       const bool                           with_surface,
       std::vector<Point<dim>>            &&node_positions_known)
@@ -53,7 +53,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::interpolate_velocity(
+    ImmersedPart<dim>::interpolate_velocity(
       const std::array<std::vector<double>, 3> &v,
       TrilinosWrappers::MPI::Vector            &U,
       SolveHistory                             &history)
@@ -75,7 +75,7 @@ namespace ifed
 
     template <int dim>
     std::vector<Point<dim>>
-    FsiIntegrator<dim>::checked_node_positions(
+    ImmersedPart<dim>::checked_node_positions(
       const TrilinosWrappers::MPI::Vector &u)
     {
       std::vector<Point<dim>> X        = node_positions(u);
@@ -119,18 +119,18 @@ namespace ifed
       return X;
     }
 
-#define IFED_INSTANTIATE(dim)                                                  \
-  template std::vector<Point<dim>> FsiIntegrator<dim>::node_positions(         \
-    const TrilinosWrappers::MPI::Vector &u) const;                             \
-  template void FsiIntegrator<dim>::prepare_points(                            \
-    const TrilinosWrappers::MPI::Vector &u,                                    \
-    const bool                           with_surface,                         \
-    std::vector<Point<dim>>            &&node_positions_known);                           \
-  template void FsiIntegrator<dim>::interpolate_velocity(                      \
-    const std::array<std::vector<double>, 3> &v,                               \
-    TrilinosWrappers::MPI::Vector            &U,                               \
-    SolveHistory                             &history);                                                    \
-  template std::vector<Point<dim>> FsiIntegrator<dim>::checked_node_positions( \
+#define IFED_INSTANTIATE(dim)                                                 \
+  template std::vector<Point<dim>> ImmersedPart<dim>::node_positions(         \
+    const TrilinosWrappers::MPI::Vector &u) const;                            \
+  template void ImmersedPart<dim>::prepare_points(                            \
+    const TrilinosWrappers::MPI::Vector &u,                                   \
+    const bool                           with_surface,                        \
+    std::vector<Point<dim>>            &&node_positions_known);                          \
+  template void ImmersedPart<dim>::interpolate_velocity(                      \
+    const std::array<std::vector<double>, 3> &v,                              \
+    TrilinosWrappers::MPI::Vector            &U,                              \
+    SolveHistory                             &history);                                                   \
+  template std::vector<Point<dim>> ImmersedPart<dim>::checked_node_positions( \
     const TrilinosWrappers::MPI::Vector &u);
 
     IFED_INSTANTIATE(2)

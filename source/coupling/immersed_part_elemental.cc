@@ -3,7 +3,7 @@
 
 #include <deal.II/fe/fe_values.h>
 
-#include <ifed/coupling/fsi_integrator.h>
+#include <ifed/coupling/immersed_part.h>
 #include <ifed/coupling/interaction_rules.h>
 #include <ifed/structure/mesh.h>
 
@@ -58,8 +58,8 @@ namespace ifed
     } // namespace
 
     template <int dim>
-    typename FsiIntegrator<dim>::ElementRule
-    FsiIntegrator<dim>::element_rule(
+    typename ImmersedPart<dim>::ElementRule
+    ImmersedPart<dim>::element_rule(
       const typename DoFHandler<dim>::active_cell_iterator &cell,
       const double                                          size_in_cells)
     {
@@ -97,7 +97,7 @@ namespace ifed
 
     template <int dim>
     double
-    FsiIntegrator<dim>::deformed_size(const double *x) const
+    ImmersedPart<dim>::deformed_size(const double *x) const
     {
       // the largest vertex distance (vertex nodes come first in FE_SimplexP)
       double size = 0;
@@ -115,7 +115,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup_elemental()
+    ImmersedPart<dim>::setup_elemental()
     {
       n_cell_nodes = part.fe->n_dofs_per_cell() / dim;
       ghost_sums   = std::make_unique<Epetra_Vector>(
@@ -125,7 +125,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::elemental_points(const TrilinosWrappers::MPI::Vector &u)
+    ImmersedPart<dim>::elemental_points(const TrilinosWrappers::MPI::Vector &u)
     {
       points.X.clear();
       points.first.resize(part.local.cells.size());
@@ -166,9 +166,9 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::mass_solve(const TrilinosWrappers::MPI::Vector &b,
-                                   TrilinosWrappers::MPI::Vector       &x,
-                                   SolveHistory                        &history)
+    ImmersedPart<dim>::mass_solve(const TrilinosWrappers::MPI::Vector &b,
+                                  TrilinosWrappers::MPI::Vector       &x,
+                                  SolveHistory                        &history)
     {
       Timer timer;
       if (!prm.consistent_mass)
@@ -200,7 +200,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::setup_boundary_faces()
+    ImmersedPart<dim>::setup_boundary_faces()
     {
       boundary_faces.clear();
       std::map<unsigned int, std::unique_ptr<FEFaceValues<dim>>>
@@ -251,7 +251,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::split_boundary_forces(
+    ImmersedPart<dim>::split_boundary_forces(
       const TrilinosWrappers::MPI::Vector &u)
     {
       // b = int (div P) phi - int_boundary (P N) phi: the interior load adds
@@ -322,7 +322,7 @@ namespace ifed
 
     template <int dim>
     void
-    FsiIntegrator<dim>::spread_elemental()
+    ImmersedPart<dim>::spread_elemental(std::array<std::vector<double>, 3> &f)
     {
       // F = M^-1 b, evaluated at the points, times their JxW (split: b
       // without its boundary term, and the boundary points' tractions)
@@ -355,12 +355,12 @@ namespace ifed
         std::copy(surface.V.begin(),
                   surface.V.end(),
                   V.end() - surface.V.size());
-      transfer->spread(V, fluid.body_force());
+      transfer->spread(V, f);
     }
 
     template <int dim>
     void
-    FsiIntegrator<dim>::interpolate_elemental(
+    ImmersedPart<dim>::interpolate_elemental(
       const std::array<std::vector<double>, 3> &v,
       TrilinosWrappers::MPI::Vector            &U,
       SolveHistory                             &history)
@@ -401,55 +401,29 @@ namespace ifed
       mass_solve(rhs, U, history);
     }
 
-    template <int dim>
-    void
-    FsiIntegrator<dim>::record_spread_error(
-      const std::array<std::vector<double>, 3> &f)
-    {
-      // the total force on the grid against the total nodal load (equal for
-      // nodal coupling and for the consistent elemental projection)
-      double grid_total[3] = {0, 0, 0};
-      for (unsigned int c = 0; c < dim; ++c)
-        {
-          fluid::Index3 b, e;
-          fluid.layout().owned_range(int(c), b, e);
-          for (int k = b[2]; k < e[2]; ++k)
-            for (int j = b[1]; j < e[1]; ++j)
-              for (int i = b[0]; i < e[0]; ++i)
-                grid_total[c] += f[c][fluid.layout().index(i, j, k)];
-          grid_total[c] *= std::pow(fluid.cell_size(), dim);
-        }
-      MPI_Allreduce(MPI_IN_PLACE, grid_total, 3, MPI_DOUBLE, MPI_SUM, comm);
-      double d = 0;
-      for (unsigned int c = 0; c < dim; ++c)
-        d = std::max(d, std::abs(grid_total[c] - last_total_force[c]));
-      if (load_size > 0)
-        max_spread_error = std::max(max_spread_error, d / load_size);
-    }
+#define IFED_INSTANTIATE(dim)                                              \
+  template typename ImmersedPart<dim>::ElementRule                         \
+  ImmersedPart<dim>::element_rule(                                         \
+    const typename DoFHandler<dim>::active_cell_iterator &cell,            \
+    const double                                          size_in_cells);                                           \
+  template double ImmersedPart<dim>::deformed_size(const double *x) const; \
+  template void   ImmersedPart<dim>::setup_elemental();                    \
+  template void   ImmersedPart<dim>::elemental_points(                     \
+    const TrilinosWrappers::MPI::Vector &u);                             \
+  template void ImmersedPart<dim>::mass_solve(                             \
+    const TrilinosWrappers::MPI::Vector &b,                                \
+    TrilinosWrappers::MPI::Vector       &x,                                \
+    SolveHistory                        &history);                                                \
+  template void ImmersedPart<dim>::setup_boundary_faces();                 \
+  template void ImmersedPart<dim>::split_boundary_forces(                  \
+    const TrilinosWrappers::MPI::Vector &u);                               \
+  template void ImmersedPart<dim>::spread_elemental(                       \
+    std::array<std::vector<double>, 3> &f);                                \
+  template void ImmersedPart<dim>::interpolate_elemental(                  \
+    const std::array<std::vector<double>, 3> &v,                           \
+    TrilinosWrappers::MPI::Vector            &U,                           \
+    SolveHistory                             &history);
 
-#define IFED_INSTANTIATE(dim)                                               \
-  template typename FsiIntegrator<dim>::ElementRule                         \
-  FsiIntegrator<dim>::element_rule(                                         \
-    const typename DoFHandler<dim>::active_cell_iterator &cell,             \
-    const double                                          size_in_cells);                                            \
-  template double FsiIntegrator<dim>::deformed_size(const double *x) const; \
-  template void   FsiIntegrator<dim>::setup_elemental();                    \
-  template void   FsiIntegrator<dim>::elemental_points(                     \
-    const TrilinosWrappers::MPI::Vector &u);                              \
-  template void FsiIntegrator<dim>::mass_solve(                             \
-    const TrilinosWrappers::MPI::Vector &b,                                 \
-    TrilinosWrappers::MPI::Vector       &x,                                 \
-    SolveHistory                        &history);                                                 \
-  template void FsiIntegrator<dim>::setup_boundary_faces();                 \
-  template void FsiIntegrator<dim>::split_boundary_forces(                  \
-    const TrilinosWrappers::MPI::Vector &u);                                \
-  template void FsiIntegrator<dim>::spread_elemental();                     \
-  template void FsiIntegrator<dim>::interpolate_elemental(                  \
-    const std::array<std::vector<double>, 3> &v,                            \
-    TrilinosWrappers::MPI::Vector            &U,                            \
-    SolveHistory                             &history);                                                 \
-  template void FsiIntegrator<dim>::record_spread_error(                    \
-    const std::array<std::vector<double>, 3> &f);
 
     IFED_INSTANTIATE(2)
     IFED_INSTANTIATE(3)
