@@ -63,3 +63,7 @@ ADD_TEST(NAME structure/volume_control_agrees.ranks=2
     ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/structure/volume_control_agrees.ranks=2)
 SET_TESTS_PROPERTIES(structure/volume_control_agrees.ranks=2 PROPERTIES
   PASS_REGULAR_EXPRESSION "^PASS|\nPASS" FAIL_REGULAR_EXPRESSION "FAIL" PROCESSORS 2 TIMEOUT 600)
+# Several immersed parts: two disks as two parts = one part of both, mixed
+# kernels and couplings the same on 1, 2 and 3 ranks, and the refusals
+IFED_SCRIPT_TEST(coupling/two_parts.ranks=3 3 coupling/two_parts.ranks=3
+  python3 coupling/two_parts.py)

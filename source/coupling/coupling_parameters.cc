@@ -10,12 +10,30 @@ namespace ifed
     using namespace dealii;
 
     void
-    CouplingParameters::declare_parameters(ParameterHandler &prm)
+    CouplingParameters::declare_parameters(
+      ParameterHandler               &prm,
+      const std::vector<std::string> &parts)
     {
       prm.enter_subsection("Coupling");
-      declare_interaction_parameters(prm);
-      declare_structure_and_recording_parameters(prm);
+      declare_scheme_parameters(prm);
+      if (parts.empty())
+        {
+          declare_interaction_parameters(prm);
+          declare_part_state_parameters(prm);
+        }
       prm.leave_subsection();
+      // a scene of several parts: each part's coupling in its subsection
+      for (const std::string &part : parts)
+        {
+          prm.enter_subsection("Structure");
+          prm.enter_subsection(part);
+          prm.enter_subsection("Coupling");
+          declare_interaction_parameters(prm);
+          declare_part_state_parameters(prm);
+          prm.leave_subsection();
+          prm.leave_subsection();
+          prm.leave_subsection();
+        }
     }
 
     void
@@ -95,17 +113,8 @@ namespace ifed
     }
 
     void
-    CouplingParameters::declare_structure_and_recording_parameters(
-      ParameterHandler &prm)
+    CouplingParameters::declare_scheme_parameters(ParameterHandler &prm)
     {
-      prm.declare_entry("Initial displacement",
-                        "",
-                        Patterns::Anything(),
-                        "The structure's initial displacement u(x, y[, z]) in "
-                        "m (dim expressions separated by "
-                        "';', of the reference position); empty: none. E.g. an "
-                        "ellipse from a circle: "
-                        "0; 0.15*(y-0.5)");
       prm.declare_entry("Series interval",
                         "1",
                         Patterns::Integer(1),
@@ -117,19 +126,6 @@ namespace ifed
                         "sqrt(rho / Beta) of explicit "
                         "coupling (the paper's 1.25); a Time step above it is "
                         "refused before any work.");
-      prm.declare_entry("Wall contact",
-                        "",
-                        Patterns::Anything(),
-                        "Wall sides of the fluid box the structure may touch "
-                        "(e.g. 'y-, y+' for a band "
-                        "clamped between two walls): its nodes may lie on such "
-                        "a wall or up to a quarter "
-                        "cell beyond it; the force spread beyond the wall is "
-                        "taken by the wall and the "
-                        "velocity beyond it is the fluid's ghost values (the "
-                        "reflection of the wall's "
-                        "velocity). Elsewhere a node must keep the kernel's "
-                        "support inside the box.");
       prm.declare_entry(
         "Averages from",
         "-1",
@@ -151,6 +147,32 @@ namespace ifed
         "& Hron's "
         "mean +- amplitude [frequency]: structure_traction_y_amplitude, "
         "A_uy_frequency, ...");
+    }
+
+    void
+    CouplingParameters::declare_part_state_parameters(ParameterHandler &prm)
+    {
+      prm.declare_entry("Initial displacement",
+                        "",
+                        Patterns::Anything(),
+                        "The structure's initial displacement u(x, y[, z]) in "
+                        "m (dim expressions separated by "
+                        "';', of the reference position); empty: none. E.g. an "
+                        "ellipse from a circle: "
+                        "0; 0.15*(y-0.5)");
+      prm.declare_entry("Wall contact",
+                        "",
+                        Patterns::Anything(),
+                        "Wall sides of the fluid box the structure may touch "
+                        "(e.g. 'y-, y+' for a band "
+                        "clamped between two walls): its nodes may lie on such "
+                        "a wall or up to a quarter "
+                        "cell beyond it; the force spread beyond the wall is "
+                        "taken by the wall and the "
+                        "velocity beyond it is the fluid's ghost values (the "
+                        "reflection of the wall's "
+                        "velocity). Elsewhere a node must keep the kernel's "
+                        "support inside the box.");
       prm.declare_entry(
         "Structure density",
         "",
@@ -186,6 +208,45 @@ namespace ifed
     CouplingParameters::parse_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("Coupling");
+      parse_scheme_parameters(prm);
+      parse_part_entries(prm);
+      prm.leave_subsection();
+    }
+
+    void
+    CouplingParameters::parse_part_parameters(ParameterHandler  &prm,
+                                              const std::string &part)
+    {
+      prm.enter_subsection("Coupling");
+      parse_scheme_parameters(prm);
+      prm.leave_subsection();
+      prm.enter_subsection("Structure");
+      prm.enter_subsection(part);
+      prm.enter_subsection("Coupling");
+      try
+        {
+          parse_part_entries(prm);
+        }
+      catch (const InputError &e)
+        {
+          throw InputError("Structure/" + part + "/" + e.what());
+        }
+      prm.leave_subsection();
+      prm.leave_subsection();
+      prm.leave_subsection();
+    }
+
+    void
+    CouplingParameters::parse_scheme_parameters(ParameterHandler &prm)
+    {
+      series_interval    = prm.get_integer("Series interval");
+      stability_constant = prm.get_double("Stability constant");
+      average_from       = prm.get_double("Averages from");
+    }
+
+    void
+    CouplingParameters::parse_part_entries(ParameterHandler &prm)
+    {
       kernel            = prm.get("Kernel");
       interaction       = prm.get("Interaction");
       point_density     = prm.get_double("Point density");
@@ -197,10 +258,7 @@ namespace ifed
               "elemental (nodal coupling spreads the nodal "
               "loads, boundary terms included)");
       initial_displacement = prm.get("Initial displacement");
-      series_interval      = prm.get_integer("Series interval");
-      stability_constant   = prm.get_double("Stability constant");
       enclosed_boundary_id = prm.get_integer("Enclosed boundary id");
-      average_from         = prm.get_double("Averages from");
       for (const auto &kv : split_map(prm.get("Structure density"),
                                       "Coupling/Structure density"))
         {
@@ -221,7 +279,6 @@ namespace ifed
                     "> is not a side (x-, x+, y-, y+, z-, z+)");
           wall_contact[side] = true;
         }
-      prm.leave_subsection();
     }
   } // namespace coupling
 } // namespace ifed

@@ -599,7 +599,8 @@ namespace ifed
                                 const bool         diagnose) const
     {
       flush_series();
-      throw InputError(message +
+      throw InputError((named ? "part " + part_name + ": " : std::string()) +
+                       message +
                        (diagnose ? instability_diagnosis() : std::string()));
     }
 

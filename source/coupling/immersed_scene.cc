@@ -43,10 +43,36 @@ namespace ifed
       scheme->check_time_step(fp.time_step, parts);
       for (const auto &part : parts)
         part->setup_structure();
+      check_parts_disjoint();
       levels.setup();
       levels.start_run(true);
       for (const auto &part : parts)
         part->setup_coupling();
+    }
+
+    template <int dim>
+    void
+    ImmersedScene<dim>::check_parts_disjoint() const
+    {
+      for (std::size_t a = 0; a < parts.size(); ++a)
+        {
+          if (parts.size() < 2)
+            break;
+          const auto nodes = parts[a]->all_reference_nodes();
+          for (std::size_t b = 0; b < parts.size(); ++b)
+            if (b != a)
+              {
+                const auto n = parts[b]->count_points_inside(nodes);
+                require(n == 0,
+                        "Structure/Parts: the parts " + parts[a]->name() +
+                          " and " + parts[b]->name() +
+                          " overlap at the start: " + std::to_string(n) +
+                          " nodes of " + parts[a]->name() +
+                          " lie inside cells of " + parts[b]->name() +
+                          " (reference meshes); immersed parts must be "
+                          "disjoint");
+              }
+        }
     }
 
     template <int dim>

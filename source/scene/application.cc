@@ -25,8 +25,9 @@ namespace ifed
       "ifed-heart 0.1 (deal.II " DEAL_II_PACKAGE_VERSION ")";
 
     void
-    declare_scene_parameters(dealii::ParameterHandler        &prm,
-                             const std::vector<unsigned int> &material_ids)
+    declare_scene_parameters(
+      dealii::ParameterHandler                     &prm,
+      const structure::StructureParameters::Layout &layout)
     {
       std::string names, doc;
       for (const auto &kind : component_kinds())
@@ -102,7 +103,7 @@ namespace ifed
                         "step; 0: never. A resumed run ignores it.");
       prm.leave_subsection();
       for (const auto &kind : component_kinds())
-        kind.declare(prm, material_ids);
+        kind.declare(prm, layout);
     }
   } // namespace internal
 
@@ -112,7 +113,7 @@ namespace ifed
   print_parameters(std::ostream &out, const std::string &format)
   {
     dealii::ParameterHandler prm;
-    declare_scene_parameters(prm, {0});
+    declare_scene_parameters(prm, structure::StructureParameters::Layout());
     prm.print_parameters(out,
                          format == "json" ? dealii::ParameterHandler::JSON
                                           : dealii::ParameterHandler::PRM);

@@ -189,36 +189,70 @@ namespace ifed
       bool                         started = false;
     };
 
+    /** The structure and coupling of each part: Structure and Coupling, or
+     * with Structure/Parts those of each Structure/<part>. */
+    std::vector<coupling::PartSpecification>
+    part_specifications(dealii::ParameterHandler &prm,
+                        const SceneContext       &context,
+                        const unsigned int        fluid_dim)
+    {
+      const auto names = structure::StructureParameters::part_names_from(prm);
+      std::vector<coupling::PartSpecification> parts;
+      for (const std::string &name :
+           names.empty() ? std::vector<std::string>{"structure"} : names)
+        {
+          coupling::PartSpecification p{name, {}, {}};
+          if (names.empty())
+            {
+              p.structure.parse_parameters(prm, context.input_directory);
+              p.coupling.parse_parameters(prm);
+            }
+          else
+            {
+              p.structure.parse_part_parameters(prm,
+                                                name,
+                                                context.input_directory);
+              p.coupling.parse_part_parameters(prm, name);
+            }
+          p.structure.output_directory = context.output_directory;
+          const std::string where =
+            names.empty() ? "Structure" : "Structure/" + name;
+          require(p.structure.dimension() == fluid_dim,
+                  "Components = structure, fluid, coupling: a " +
+                    std::to_string(p.structure.dimension()) + "D structure (" +
+                    where + "/Mesh/Source = " + p.structure.mesh_source +
+                    ") cannot be immersed in a " + std::to_string(fluid_dim) +
+                    "D fluid (Fluid/Dimension = " + std::to_string(fluid_dim) +
+                    ")");
+          parts.push_back(std::move(p));
+        }
+      return parts;
+    }
+
     std::unique_ptr<Component>
     create_coupling(dealii::ParameterHandler &prm, const SceneContext &context)
     {
-      structure::StructureParameters sp;
-      sp.parse_parameters(prm, context.input_directory);
-      sp.output_directory = context.output_directory;
       fluid::FluidParameters fp;
       fp.parse_parameters(prm, context.input_directory);
       fp.output_directory = context.output_directory;
-      coupling::CouplingParameters cp;
-      cp.parse_parameters(prm);
-      require(sp.dimension() == fp.dim,
-              "Components = structure, fluid, coupling: a " +
-                std::to_string(sp.dimension()) +
-                "D structure (Structure/Mesh/Source = " + sp.mesh_source +
-                ") cannot be immersed in a " + std::to_string(fp.dim) +
-                "D fluid (Fluid/Dimension = " + std::to_string(fp.dim) + ")");
-      const std::vector<coupling::PartSpecification> parts{
-        {"structure", sp, cp}};
+      const auto parts    = part_specifications(prm, context, fp.dim);
+      const bool named =
+        !structure::StructureParameters::part_names_from(prm).empty();
       if (fp.dim == 2)
         return std::make_unique<ImmersedStructure<2>>(parts,
-                                                      false,
+                                                      named,
                                                       fp,
                                                       context);
-      return std::make_unique<ImmersedStructure<3>>(parts, false, fp, context);
+      return std::make_unique<ImmersedStructure<3>>(parts, named, fp, context);
     }
 
     std::unique_ptr<Component>
     create_structure(dealii::ParameterHandler &prm, const SceneContext &context)
     {
+      require(structure::StructureParameters::part_names_from(prm).empty(),
+              "Structure/Parts: several parts are immersed parts: set "
+              "Components = structure, fluid, coupling (the quasi-static "
+              "solver takes one structure)");
       structure::StructureParameters sp;
       sp.parse_parameters(prm, context.input_directory);
       sp.output_directory = context.output_directory;
@@ -249,14 +283,16 @@ namespace ifed
        "load levels; with coupling, the immersed part; 2D plane strain for the "
        "mesh sources rectangle, "
        "annulus, ring and disk",
-       [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &ids) {
-         structure::StructureParameters::declare_parameters(prm, ids);
+       [](dealii::ParameterHandler                     &prm,
+          const structure::StructureParameters::Layout &layout) {
+         structure::StructureParameters::declare_parameters(prm, layout);
        },
        create_structure},
       {"fluid",
        "incompressible Navier-Stokes on a staggered Cartesian grid (subsection "
        "Fluid)",
-       [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &) {
+       [](dealii::ParameterHandler &prm,
+          const structure::StructureParameters::Layout &) {
          fluid::FluidParameters::declare_parameters(prm);
        },
        create_fluid},
@@ -266,8 +302,9 @@ namespace ifed
        "too): the structure moves with the fluid, its forces spread onto the "
        "grid, one explicit-midpoint "
        "step per fluid time step",
-       [](dealii::ParameterHandler &prm, const std::vector<unsigned int> &) {
-         coupling::CouplingParameters::declare_parameters(prm);
+       [](dealii::ParameterHandler                     &prm,
+          const structure::StructureParameters::Layout &layout) {
+         coupling::CouplingParameters::declare_parameters(prm, layout.parts);
        },
        create_coupling}};
     return kinds;

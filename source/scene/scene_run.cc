@@ -200,17 +200,18 @@ namespace ifed
     {
       SceneText scene;
       flatten(file, scene);
-      // First pass: which material ids are there? Unknown subsections are
-      // skipped here; the second pass is strict.
-      std::vector<unsigned int> ids{0};
-      {
+      // First passes: which parts and material ids are there? Unknown
+      // subsections are skipped here; the last pass is strict.
+      using Structure = structure::StructureParameters;
+      Structure::Layout layout;
+      const auto        first_pass = [&](const auto &read) {
         dealii::ParameterHandler pre;
-        declare_scene_parameters(pre, ids);
+        declare_scene_parameters(pre, layout);
         try
           {
             std::istringstream text(scene.text);
             pre.parse_input(text, file, "", true);
-            ids = structure::StructureParameters::material_ids_from(pre);
+            read(pre);
           }
         catch (const InputError &)
           {
@@ -220,8 +221,18 @@ namespace ifed
           {
             // The strict pass below reports the error properly.
           }
-      }
-      declare_scene_parameters(prm, ids);
+      };
+      first_pass([&](dealii::ParameterHandler &pre) {
+        layout.material_ids = Structure::material_ids_from(pre);
+        layout.parts        = Structure::part_names_from(pre);
+      });
+      if (!layout.parts.empty())
+        first_pass([&](dealii::ParameterHandler &pre) {
+          for (const auto &part : layout.parts)
+            layout.part_material_ids.push_back(
+              Structure::material_ids_from(pre, part));
+        });
+      declare_scene_parameters(prm, layout);
       try
         {
           std::istringstream text(scene.text);

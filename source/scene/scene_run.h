@@ -23,11 +23,12 @@ namespace ifed
     /** The version line of ifed (defined in application.cc). */
     extern const char *version;
 
-    /** Declares every parameter of a scene whose mesh has the material ids
-     * @p material_ids (defined in application.cc). */
+    /** Declares every parameter of a scene with the material ids and parts
+     * of @p layout (defined in application.cc). */
     void
-    declare_scene_parameters(dealii::ParameterHandler        &prm,
-                             const std::vector<unsigned int> &material_ids);
+    declare_scene_parameters(
+      dealii::ParameterHandler                     &prm,
+      const structure::StructureParameters::Layout &layout);
 
     /**
      * One run of a scene: the phases of run_scene(), in the order it calls

@@ -6,6 +6,8 @@
 #include <ifed/base/units.h>
 #include <ifed/structure/structure_parameters.h>
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <sstream>
 
@@ -50,20 +52,77 @@ namespace ifed
     } // namespace
 
     std::vector<unsigned int>
-    StructureParameters::material_ids_from(ParameterHandler &prm)
+    StructureParameters::material_ids_from(ParameterHandler  &prm,
+                                           const std::string &part)
     {
       prm.enter_subsection("Structure");
+      if (!part.empty())
+        prm.enter_subsection(part);
       const auto ids = material_ids_from_current(prm);
+      if (!part.empty())
+        prm.leave_subsection();
       prm.leave_subsection();
       return ids;
     }
 
+    std::vector<std::string>
+    StructureParameters::part_names_from(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Structure");
+      const auto names = Utilities::split_string_list(prm.get("Parts"), ',');
+      prm.leave_subsection();
+      for (std::size_t k = 0; k < names.size(); ++k)
+        {
+          const std::string &n = names[k];
+          const bool word = !n.empty() && std::isalpha((unsigned char)n[0]) &&
+                            std::all_of(n.begin(), n.end(), [](char c) {
+                              return std::isalnum((unsigned char)c) || c == '_';
+                            });
+          require(word,
+                  "Structure/Parts: <" + n +
+                    "> is not a part name (a letter, then letters, digits "
+                    "or _)");
+          require(std::find(names.begin(), names.begin() + k, n) ==
+                    names.begin() + k,
+                  "Structure/Parts: the part name " + n + " is used twice");
+        }
+      return names;
+    }
+
     void
-    StructureParameters::declare_parameters(
+    StructureParameters::declare_parameters(ParameterHandler &prm,
+                                            const Layout     &layout)
+    {
+      prm.enter_subsection("Structure");
+      prm.declare_entry(
+        "Parts",
+        "",
+        Patterns::Anything(),
+        "Names of several immersed parts (e.g. 'myocardium, mitral, "
+        "chordae'), each with a subsection of that name inside Structure "
+        "holding what Structure holds for one part (Mesh, Materials, ...) "
+        "and its own subsection Coupling (Kernel, Interaction, ...); their "
+        "series, VTU files and summary keys carry the part's name. Empty: "
+        "one structure, described by Structure itself.");
+      if (layout.parts.empty())
+        declare_content(prm, layout.material_ids);
+      for (std::size_t k = 0; k < layout.parts.size(); ++k)
+        {
+          prm.enter_subsection(layout.parts[k]);
+          declare_content(prm,
+                          k < layout.part_material_ids.size()
+                            ? layout.part_material_ids[k]
+                            : std::vector<unsigned int>{0});
+          prm.leave_subsection();
+        }
+      prm.leave_subsection();
+    }
+
+    void
+    StructureParameters::declare_content(
       ParameterHandler                &prm,
       const std::vector<unsigned int> &material_ids)
     {
-      prm.enter_subsection("Structure");
       {
         declare_mesh_parameters(prm);
         declare_discretisation_parameters(prm);
@@ -80,7 +139,6 @@ namespace ifed
                           "Write the displacement at each load level as "
                           "VTU/PVTU with a PVD record.");
       }
-      prm.leave_subsection();
     }
 
     void
@@ -421,20 +479,44 @@ namespace ifed
                                           const std::string &input_directory)
     {
       prm.enter_subsection("Structure");
-      {
-        parse_mesh_parameters(prm, input_directory);
-        parse_discretisation_parameters(prm);
-        parse_material_parameters(prm);
-        parse_fibre_parameters(prm, input_directory);
-        parse_boundary_condition_parameters(prm);
-        parse_active_contraction_parameters(prm);
-        parse_nonlinear_solver_parameters(prm);
-        parse_measurement_parameters(prm);
-
-        write_vtu = prm.get_bool("Write VTU");
-      }
+      parse_content(prm, input_directory);
       prm.leave_subsection();
+    }
 
+    void
+    StructureParameters::parse_part_parameters(
+      ParameterHandler  &prm,
+      const std::string &part,
+      const std::string &input_directory)
+    {
+      prm.enter_subsection("Structure");
+      prm.enter_subsection(part);
+      try
+        {
+          parse_content(prm, input_directory);
+        }
+      catch (const InputError &e)
+        {
+          throw InputError("Structure/" + part + ": " + e.what());
+        }
+      prm.leave_subsection();
+      prm.leave_subsection();
+    }
+
+    void
+    StructureParameters::parse_content(ParameterHandler  &prm,
+                                       const std::string &input_directory)
+    {
+      parse_mesh_parameters(prm, input_directory);
+      parse_discretisation_parameters(prm);
+      parse_material_parameters(prm);
+      parse_fibre_parameters(prm, input_directory);
+      parse_boundary_condition_parameters(prm);
+      parse_active_contraction_parameters(prm);
+      parse_nonlinear_solver_parameters(prm);
+      parse_measurement_parameters(prm);
+
+      write_vtu = prm.get_bool("Write VTU");
       require(!materials.empty(), "Structure: no material is defined");
     }
 

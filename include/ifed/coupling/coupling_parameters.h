@@ -6,6 +6,7 @@
 #include <array>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace ifed
 {
@@ -39,10 +40,20 @@ namespace ifed
       double excess_mass_frequency =
         0; ///< Hz, of the springs that hold the excess mass
 
+      /** Subsection Coupling; with @p parts (Structure/Parts) the part's
+       * entries in each Structure/<part>/Coupling and only the scheme's
+       * (Series interval, Stability constant, Averages from) in Coupling. */
       static void
-      declare_parameters(dealii::ParameterHandler &prm);
+      declare_parameters(dealii::ParameterHandler       &prm,
+                         const std::vector<std::string> &parts = {});
+      /** The one structure's coupling, from subsection Coupling. */
       void
       parse_parameters(dealii::ParameterHandler &prm);
+      /** The coupling of part @p part: the scheme's entries of Coupling, the
+       * part's of Structure/<part>/Coupling. */
+      void
+      parse_part_parameters(dealii::ParameterHandler &prm,
+                            const std::string        &part);
 
     private:
       /** Kernel to Split forces: how forces are spread and velocities
@@ -50,11 +61,20 @@ namespace ifed
       static void
       declare_interaction_parameters(dealii::ParameterHandler &prm);
 
-      /** Initial displacement to Enclosed boundary id: the structure's
-       * initial state, density and walls, the time-step bound and what is
-       * recorded. */
+      /** Initial displacement, Wall contact, Structure density, Excess mass
+       * frequency, Enclosed boundary id: the part's initial state, density,
+       * walls and recorded enclosure. */
       static void
-      declare_structure_and_recording_parameters(dealii::ParameterHandler &prm);
+      declare_part_state_parameters(dealii::ParameterHandler &prm);
+      /** Series interval, Stability constant, Averages from: the time-step
+       * bound and the recording, common to every part. */
+      static void
+      declare_scheme_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_scheme_parameters(dealii::ParameterHandler &prm);
+      /** The part's entries, in the current subsection. */
+      void
+      parse_part_entries(dealii::ParameterHandler &prm);
     };
   } // namespace coupling
 } // namespace ifed

@@ -170,6 +170,14 @@ namespace ifed
        * instability and its remedy, or empty. */
       std::string
       instability_diagnosis() const;
+      /** The reference positions of all the part's nodes (every rank's), on
+       * every rank. Collective; after setup_structure(). */
+      std::vector<Point<dim>>
+      all_reference_nodes() const;
+      /** How many of @p points lie strictly inside a reference cell of the
+       * part, over the ranks. Collective; after setup_structure(). */
+      unsigned long long
+      count_points_inside(const std::vector<Point<dim>> &points) const;
       /** Rewrite the series file with the rows so far (rank 0). */
       void
       flush_series() const;

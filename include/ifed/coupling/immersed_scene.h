@@ -73,6 +73,10 @@ namespace ifed
       load_state(std::istream &in);
 
     private:
+      /** Refuse parts whose reference meshes overlap (a node of one strictly
+       * inside a cell of another). */
+      void
+      check_parts_disjoint() const;
       /** The summary key of the part @p p for its key @p key. */
       std::string
       part_key(const ImmersedPart<dim> &p, const std::string &key) const;

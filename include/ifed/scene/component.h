@@ -7,6 +7,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <ifed/base/summary.h>
+#include <ifed/structure/structure_parameters.h>
 
 #include <functional>
 #include <iosfwd>
@@ -90,10 +91,10 @@ namespace ifed
   {
     std::string name;
     std::string description;
-    /** Declare the component's subsection (material ids: see
-     * StructureParameters). */
+    /** Declare the component's subsection (the material ids and parts read
+     * in a first pass: see StructureParameters::Layout). */
     std::function<void(dealii::ParameterHandler &,
-                       const std::vector<unsigned int> &)>
+                       const structure::StructureParameters::Layout &)>
       declare;
     /** Parse its subsection (throws InputError naming the parameter) and
      * construct it. */

@@ -135,10 +135,26 @@ namespace ifed
                  : 3;
       }
 
-      /** Declare subsection "Structure" for the given material ids. */
+      /** What the declaration depends on, read in a first pass: the
+       * material ids, and the parts of a scene of several immersed parts
+       * (Structure/Parts) with the material ids of each. */
+      struct Layout
+      {
+        std::vector<unsigned int>              material_ids{0};
+        std::vector<std::string>               parts;
+        std::vector<std::vector<unsigned int>> part_material_ids;
+      };
+
+      /** Declare subsection "Structure": with no parts its content for the
+       * material ids, else the entry Parts and one subsection per part
+       * holding that content. */
       static void
-      declare_parameters(ParameterHandler                &prm,
-                         const std::vector<unsigned int> &material_ids);
+      declare_parameters(ParameterHandler &prm, const Layout &layout);
+      /** Declare the content of subsection "Structure" in the current
+       * subsection. */
+      static void
+      declare_content(ParameterHandler                &prm,
+                      const std::vector<unsigned int> &material_ids);
 
       /**
        * Read subsection "Structure". Relative file names are resolved
@@ -148,11 +164,24 @@ namespace ifed
       parse_parameters(ParameterHandler  &prm,
                        const std::string &input_directory);
 
-      /** The "Material ids" entry, read before the full declaration. */
+      /** Read Structure/<@p part>, the content of one part of several. */
+      void
+      parse_part_parameters(ParameterHandler  &prm,
+                            const std::string &part,
+                            const std::string &input_directory);
+
+      /** The "Material ids" entry (of Structure/<@p part> if given), read
+       * before the full declaration. */
       static std::vector<unsigned int>
-      material_ids_from(ParameterHandler &prm);
+      material_ids_from(ParameterHandler &prm, const std::string &part = "");
+      /** The names of Structure/Parts, checked (empty: one structure). */
+      static std::vector<std::string>
+      part_names_from(ParameterHandler &prm);
 
     private:
+      /** The content of subsection Structure, in the current subsection. */
+      void
+      parse_content(ParameterHandler &prm, const std::string &input_directory);
       static void
       declare_mesh_parameters(ParameterHandler &prm);
 
