@@ -86,12 +86,19 @@ namespace ifed
           part->predict_midpoint(dt);
           part->compute_forces(t, dt);
         }
-      // 3: every part's load into the one body force
-      auto &f = fluid.body_force();
+      // 3: every part's load into the one widened box, its ghost bands summed
+      // once into the body force
+      auto                &f    = fluid.body_force();
+      const fluid::Layout &wide = parts[0]->spread_layout();
       for (unsigned int c = 0; c < dim; ++c)
-        std::fill(f[c].begin(), f[c].end(), 0.0);
+        {
+          std::fill(f[c].begin(), f[c].end(), 0.0);
+          if (wide_force[c].size() != wide.size)
+            wide_force[c].assign(wide.size, 0.0);
+        }
       for (const auto &part : parts)
-        part->spread_forces(f);
+        part->spread_forces(wide_force);
+      add_spread_to_grid(wide, fluid.layout(), dim, wide_force, f);
       this->record_spread_error(f, parts, fluid);
       // 4
       advance_fluid(dt, parts, levels);

@@ -88,9 +88,9 @@ namespace ifed
 
     template <int dim>
     void
-    ImmersedPart<dim>::setup_coupling()
+    ImmersedPart<dim>::setup_coupling(const int reach)
     {
-      setup_transfer();
+      setup_transfer(reach);
       warn_if_kernel_unstable_at_walls();
 
       if (prm.interaction == "elemental" && prm.consistent_mass)
@@ -249,8 +249,15 @@ namespace ifed
     }
 
     template <int dim>
+    int
+    ImmersedPart<dim>::kernel_reach() const
+    {
+      return Kernel(prm.kernel).reach();
+    }
+
+    template <int dim>
     void
-    ImmersedPart<dim>::setup_transfer()
+    ImmersedPart<dim>::setup_transfer(const int reach)
     {
       MacGrid grid{fluid.layout(), fluid.lower_corner(), fluid.cell_size()};
       for (unsigned int side = 0; side < 6; ++side)
@@ -270,7 +277,8 @@ namespace ifed
                       fluid::side_name(side));
             grid.contact[side] = true;
           }
-      transfer = std::make_unique<MacTransfer<dim>>(grid, Kernel(prm.kernel));
+      transfer =
+        std::make_unique<MacTransfer<dim>>(grid, Kernel(prm.kernel), reach);
     }
 
     template <int dim>
@@ -489,7 +497,7 @@ namespace ifed
 
     template <int dim>
     void
-    ImmersedPart<dim>::spread_forces(std::array<std::vector<double>, 3> &f)
+    ImmersedPart<dim>::spread_forces(std::array<std::vector<double>, 3> &w)
     {
       // the routing and stencils of the midpoint also serve the corrector's
       // interpolation
@@ -498,7 +506,7 @@ namespace ifed
       routing_seconds += timer.wall_time();
       timer.restart();
       if (prm.interaction == "elemental")
-        spread_elemental(f);
+        spread_elemental(w);
       else
         {
           const double               *b = load.trilinos_vector()[0];
@@ -506,7 +514,7 @@ namespace ifed
           for (std::size_t q = 0; q < nodes.size(); ++q)
             for (unsigned int c = 0; c < dim; ++c)
               V[q][c] = b[node_owned_lids[q][c]];
-          transfer->spread(V, f);
+          transfer->spread_into_wide(V, w);
         }
       spread_seconds += timer.wall_time();
     }

@@ -322,7 +322,7 @@ namespace ifed
 
     template <int dim>
     void
-    ImmersedPart<dim>::spread_elemental(std::array<std::vector<double>, 3> &f)
+    ImmersedPart<dim>::spread_elemental(std::array<std::vector<double>, 3> &w)
     {
       // F = M^-1 b, evaluated at the points, times their JxW (split: b
       // without its boundary term, and the boundary points' tractions)
@@ -355,7 +355,7 @@ namespace ifed
         std::copy(surface.V.begin(),
                   surface.V.end(),
                   V.end() - surface.V.size());
-      transfer->spread(V, f);
+      transfer->spread_into_wide(V, w);
     }
 
     template <int dim>

@@ -46,8 +46,13 @@ namespace ifed
       check_parts_disjoint();
       levels.setup();
       levels.start_run(true);
+      // every part spreads into the box widened by the widest kernel's
+      // reach: one accumulation of the ghost bands for all
+      int reach = 0;
       for (const auto &part : parts)
-        part->setup_coupling();
+        reach = std::max(reach, part->kernel_reach());
+      for (const auto &part : parts)
+        part->setup_coupling(reach);
     }
 
     template <int dim>

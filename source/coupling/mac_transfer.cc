@@ -51,12 +51,15 @@ namespace ifed
     } // namespace
 
     template <int dim>
-    MacTransfer<dim>::MacTransfer(const MacGrid &grid_, const Kernel &kernel)
+    MacTransfer<dim>::MacTransfer(const MacGrid &grid_,
+                                  const Kernel  &kernel,
+                                  const int      reach)
         : grid(grid_)
         , delta(kernel)
-        , wide(grid_.layout.with_ghost(kernel.reach()))
+        , wide(grid_.layout.with_ghost(reach < 0 ? kernel.reach() : reach))
         , local_only(n_ranks_of(grid_.layout.comm) == 1)
     {
+      AssertThrow(wide.ghost >= kernel.reach(), dealii::ExcInternalError());
       const bool any_contact =
         std::find(grid.contact.begin(), grid.contact.end(), true) !=
         grid.contact.end();
@@ -90,13 +93,14 @@ namespace ifed
           for (unsigned int d = 0; d < dim; ++d)
             {
               coords[d] = box_of_cell[d][boxes[r][0][d]];
-              require(boxes[r][1][d] - boxes[r][0][d] >= kernel.reach(),
+              require(boxes[r][1][d] - boxes[r][0][d] >= wide.ghost,
                       "Coupling/Kernel = " + kernel.name() +
                         ": a fluid box of " +
                         std::to_string(boxes[r][1][d] - boxes[r][0][d]) +
                         " cells is thinner than the kernel's reach of " +
-                        std::to_string(kernel.reach()) +
-                        " cells; use fewer MPI ranks or more fluid cells");
+                        std::to_string(wide.ghost) +
+                        " cells (the widest of the parts' kernels); use "
+                        "fewer MPI ranks or more fluid cells");
             }
           rank_of[(std::size_t(coords[2]) * n_boxes[1] + coords[1]) *
                     n_boxes[0] +
@@ -407,10 +411,41 @@ namespace ifed
       }
     } // namespace
 
+    void
+    add_spread_to_grid(const fluid::Layout                &wide,
+                       const fluid::Layout                &layout,
+                       const unsigned int                  dim,
+                       std::array<std::vector<double>, 3> &w,
+                       std::array<std::vector<double>, 3> &f)
+    {
+      for (unsigned int c = 0; c < dim; ++c)
+        {
+          wide.accumulate_ghosts(w[c]);
+          fluid::Index3 b, e;
+          layout.owned_range(int(c), b, e);
+          for (int k = b[2]; k < e[2]; ++k)
+            for (int j = b[1]; j < e[1]; ++j)
+              for (int i = b[0]; i < e[0]; ++i)
+                f[c][layout.index(i, j, k)] += w[c][wide.index(i, j, k)];
+          std::fill(w[c].begin(), w[c].end(), 0.0);
+        }
+    }
+
     template <int dim>
     void
     MacTransfer<dim>::spread(const std::vector<Tensor<1, dim>>  &V,
                              std::array<std::vector<double>, 3> &f)
+    {
+      for (unsigned int c = 0; c < dim; ++c)
+        std::fill(work[c].begin(), work[c].end(), 0.0);
+      spread_into_wide(V, work);
+      add_spread_to_grid(wide, grid.layout, dim, work, f);
+    }
+
+    template <int dim>
+    void
+    MacTransfer<dim>::spread_into_wide(const std::vector<Tensor<1, dim>>  &V,
+                                       std::array<std::vector<double>, 3> &w)
     {
       static_assert(sizeof(Tensor<1, dim>) == dim * sizeof(double),
                     "a Tensor<1, dim> is dim doubles");
@@ -425,7 +460,7 @@ namespace ifed
                   dealii::ExcInternalError());
       for (unsigned int c = 0; c < dim; ++c)
         {
-          std::fill(work[c].begin(), work[c].end(), 0.0);
+          AssertThrow(w[c].size() == wide.size, dealii::ExcInternalError());
           if (n_received > 0)
             with_support(delta.support(), [&](auto S) {
               spread_points<dim, decltype(S)::value>(n_received,
@@ -438,16 +473,8 @@ namespace ifed
                                                      scale,
                                                      wide.stride[1],
                                                      wide.stride[2],
-                                                     work[c].data());
+                                                     w[c].data());
             });
-          wide.accumulate_ghosts(work[c]);
-          fluid::Index3 b, e;
-          grid.layout.owned_range(int(c), b, e);
-          for (int k = b[2]; k < e[2]; ++k)
-            for (int j = b[1]; j < e[1]; ++j)
-              for (int i = b[0]; i < e[0]; ++i)
-                f[c][grid.layout.index(i, j, k)] +=
-                  work[c][wide.index(i, j, k)];
         }
     }
 

@@ -75,7 +75,9 @@ namespace ifed
      * velocity and v the fluid velocity, for every part:
      *   1. u* = u^n + dt/2 U^n (chi^{n+1/2} = X + u*);
      *   2. b = forces at chi^{n+1/2}, t^{n+1/2};
-     *   3. f = sum over the parts of S[chi^{n+1/2}] b: the fluid's body force;
+     *   3. f = sum over the parts of S[chi^{n+1/2}] b: the fluid's body force,
+     *      every part spreading into one widened box whose ghost bands are
+     *      summed into their owners once;
      *   4. the fluid step: v^{n+1}, p^{n+1/2};
      *   5. U^{n+1/2} = J[chi^{n+1/2}] (v^n + v^{n+1})/2,
      *      u^{n+1} = u^n + dt U^{n+1/2};
@@ -105,6 +107,9 @@ namespace ifed
                     fluid::NestedGrids<dim> &levels);
 
       std::array<std::vector<double>, 3> mean_velocity;
+      /** The parts' spread forces on the widened box, before their one
+       * accumulation into the fluid's body force. */
+      std::array<std::vector<double>, 3> wide_force;
     };
   } // namespace coupling
 } // namespace ifed

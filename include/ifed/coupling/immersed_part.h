@@ -89,10 +89,20 @@ namespace ifed
        * and the owned nodes. */
       void
       setup_structure();
-      /** After the fluid's set-up: the transfer, the vectors, the initial
-       * state, the first series row and output. */
+      /** After the fluid's set-up: the transfer (spreading into the fluid's
+       * box widened by @p reach cells, at least the kernel's), the vectors,
+       * the initial state, the first series row and output. */
       void
-      setup_coupling();
+      setup_coupling(const int reach);
+      /** The reach of the part's kernel in cells. */
+      int
+      kernel_reach() const;
+      /** The widened box spread_forces() adds into. */
+      const fluid::Layout &
+      spread_layout() const
+      {
+        return transfer->wide_layout();
+      }
 
       /** The momentum at the start of the step (the last step's end). */
       Tensor<1, dim>
@@ -104,9 +114,11 @@ namespace ifed
        * net force. */
       void
       compute_forces(const double t, const double dt);
-      /** Route the points at u* and add the spread load into @p f. */
+      /** Route the points at u* and add the spread load into @p w, arrays
+       * on spread_layout() (add_spread_to_grid() sums them into the fluid).
+       */
       void
-      spread_forces(std::array<std::vector<double>, 3> &f);
+      spread_forces(std::array<std::vector<double>, 3> &w);
       /** sum_i b_i of the last load (over the ranks). */
       const Tensor<1, dim> &
       net_force() const
@@ -275,7 +287,7 @@ namespace ifed
       /** Spread the force density of the nodal load (and, split, the boundary
        * tractions) from the prepared points. */
       void
-      spread_elemental(std::array<std::vector<double>, 3> &f);
+      spread_elemental(std::array<std::vector<double>, 3> &w);
       /**
        * Split forces: the boundary faces of the owned cells with their face
        * rules (shape values and reference gradients, normals, JxW), once.
@@ -348,9 +360,10 @@ namespace ifed
       /** nodes, node_owned_lids and node_reference_lids. */
       void
       find_owned_nodes();
-      /** The MacTransfer on the fluid's grid, with the Wall contact sides. */
+      /** The MacTransfer on the fluid's grid, with the Wall contact sides,
+       * spreading into the box widened by @p reach. */
       void
-      setup_transfer();
+      setup_transfer(const int reach);
       void
       warn_if_kernel_unstable_at_walls();
       /** The vectors on the part's layouts, and the momentum weights. */

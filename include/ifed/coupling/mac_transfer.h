@@ -53,11 +53,26 @@ namespace ifed
      * (the reflection of its boundary conditions), which interpolate() reads
      * from the arrays it is given.
      */
+    /**
+     * Sum the ghost bands of @p w (on @p wide, what spread_into_wide() wrote)
+     * into their owners, add the owned entries of the first @p dim components
+     * into @p f (on @p layout) and zero @p w. Collective.
+     */
+    void
+    add_spread_to_grid(const fluid::Layout                &wide,
+                       const fluid::Layout                &layout,
+                       const unsigned int                  dim,
+                       std::array<std::vector<double>, 3> &w,
+                       std::array<std::vector<double>, 3> &f);
+
     template <int dim>
     class MacTransfer
     {
     public:
-      MacTransfer(const MacGrid &grid, const Kernel &kernel);
+      /** @p reach: the ghost width of the widened box the points spread into
+       * (-1: the kernel's reach; several parts' transfers share the widest,
+       * so that one accumulation serves all). */
+      MacTransfer(const MacGrid &grid, const Kernel &kernel, int reach = -1);
 
       /**
        * Route this rank's points @p X to the ranks whose boxes hold them and
@@ -76,6 +91,20 @@ namespace ifed
       void
       spread(const std::vector<Tensor<1, dim>>  &V,
              std::array<std::vector<double>, 3> &f);
+
+      /** Add the spread values @p V of the prepared points into @p w, arrays
+       * on wide_layout() (ghosts included): add_spread_to_grid() then sums
+       * them into the grid's layout, for any number of transfers on the
+       * same wide layout at once. */
+      void
+      spread_into_wide(const std::vector<Tensor<1, dim>>  &V,
+                       std::array<std::vector<double>, 3> &w);
+      /** The grid's box widened by the reach. */
+      const fluid::Layout &
+      wide_layout() const
+      {
+        return wide;
+      }
 
       /** U at the prepared points from @p u on the grid's layout (owned entries
        * read). */
