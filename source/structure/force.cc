@@ -472,6 +472,7 @@ namespace ifed
       state.velocity.reinit(n);
       state.time = t;
       state.load = load;
+      prepare(part, u, &v, t);
       // the same choice on every rank, so that all take the same path
       // through the collective calls below: the fast path (vectors of the
       // part's layout)

@@ -41,6 +41,7 @@ namespace ifed
       std::string failure;
       try
         {
+          forces.prepare(part, u, nullptr, 0.0);
           assemble_cells(u, p_field, load, cavity_p, with_matrix, amg_blocks);
         }
       catch (const NonPhysicalDeformation &e)

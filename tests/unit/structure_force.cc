@@ -20,7 +20,10 @@
 //    -eta U V;
 //  - the nodal-quadrature lumped mass sums to the volume per component;
 //  - with a reference gradient G (Structure/Mesh/Reference gradient) the
-//    same identities hold for the energy sum int W(F G) / det G dX.
+//    same identities hold for the energy sum int W(F G) / det G dX;
+//  - a contribution is set up before each evaluation (prepare() with the
+//    evaluation's time and velocity): one that adds its prepared time t to
+//    one entry per cell sums to n_cells t at two times.
 // Tolerances: finite differences with e = 1e-6 have a truncation error of
 // O(e^2 |u'''|) ~ 1e-12 and a round-off error of ~ 1e-16 |E| / e ~ 1e-10
 // relative, so 1e-6 relative is a safe bound that a wrong derivative (an
@@ -498,6 +501,63 @@ namespace
            err,
            1e-15);
   }
+  /** A force set up per evaluation: prepare() keeps the time, add_cell()
+   * adds it to the cell's first DoF. */
+  template <int dim>
+  class TimedPull : public ForceContribution<dim>
+  {
+  public:
+    void
+    prepare(const Part<dim> &,
+            const TrilinosWrappers::MPI::Vector &,
+            const TrilinosWrappers::MPI::Vector *v,
+            const double                         t) override
+    {
+      time         = t;
+      saw_velocity = v != nullptr;
+      ++calls;
+    }
+    void
+    add_cell(const CellState<dim> &,
+             Vector<double> &b,
+             FullMatrix<double> *) override
+    {
+      b[0] += time;
+    }
+    double       time         = -1;
+    bool         saw_velocity = false;
+    unsigned int calls        = 0;
+  };
+
+  template <int dim>
+  void
+  check_prepare()
+  {
+    const MPI_Comm      comm = MPI_COMM_WORLD;
+    StructureParameters prm  = parameters<dim>(1, "neo_hookean");
+    prm.length_unit          = 1.0;
+    Part<dim>                part(prm, comm);
+    const Triangulation<dim> mesh = box_mesh<dim>();
+    const double             n    = mesh.n_active_cells();
+    part.setup(mesh);
+    ForceSet<dim> forces;
+    auto          pull = std::make_unique<TimedPull<dim>>();
+    const auto   *seen = pull.get();
+    forces.add(std::move(pull));
+    TrilinosWrappers::MPI::Vector u(part.owned, part.relevant, comm),
+      v(part.owned, part.relevant, comm), b(part.owned, comm);
+    double error = 0;
+    for (const double t : {0.25, 0.5})
+      {
+        forces.compute_force(part, u, v, t, 1.0, b);
+        error = std::max(error, std::abs(b.l1_norm() - n * t) / (n * t));
+      }
+    const bool called = seen->calls == 2 && seen->saw_velocity;
+    report(std::to_string(dim) + "D a force prepared per evaluation sums to "
+                                 "n_cells t at two times",
+           called ? error : 1.0,
+           1e-12);
+  }
 } // namespace
 
 int
@@ -530,4 +590,6 @@ main(int argc, char **argv)
       check_homogeneous<2>(degree);
       check_homogeneous<3>(degree);
     }
+  check_prepare<2>();
+  check_prepare<3>();
 }

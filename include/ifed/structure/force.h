@@ -70,6 +70,26 @@ namespace ifed
     public:
       virtual ~ForceContribution() = default;
 
+      /**
+       * Set the contribution up for one evaluation, before its add_cell()
+       * calls: the part, its ghosted displacement @p u and velocity @p v
+       * (null: at rest, the quasi-static driver), the time @p t (what a
+       * force that depends on the whole current configuration needs: a
+       * surface's current normals, an activation field, a moving meter).
+       * Collective over the part's ranks; by default nothing.
+       */
+      virtual void
+      prepare(const Part<dim>                     &part,
+              const TrilinosWrappers::MPI::Vector &u,
+              const TrilinosWrappers::MPI::Vector *v,
+              const double                         t)
+      {
+        (void)part;
+        (void)u;
+        (void)v;
+        (void)t;
+      }
+
       /** Add this cell's terms to @p b and, if @p K is not null, -db/du to @p
        * K. */
       virtual void
@@ -293,6 +313,18 @@ namespace ifed
                     double                               t,
                     double                               load,
                     TrilinosWrappers::MPI::Vector       &b);
+
+      /** Every contribution's prepare() (compute_force() calls it; the
+       * Newton driver's own assembly calls it before its cell loop). */
+      void
+      prepare(const Part<dim>                     &part,
+              const TrilinosWrappers::MPI::Vector &u,
+              const TrilinosWrappers::MPI::Vector *v,
+              const double                         t)
+      {
+        for (auto &c : contributions)
+          c->prepare(part, u, v, t);
+      }
 
       /** Add every contribution's terms on one cell (for the Newton driver's
        * own assembly). */
