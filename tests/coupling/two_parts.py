@@ -18,7 +18,10 @@
    each disk's area to the bound of the one-disk scene (4.1e-5 over 0.5 s at
    this h; here 0.125 s) and spread the sum of the loads onto the grid
    (spread_force_error_max below 1e-12, round-off).
-3. Refusals, each before any step with a message naming the parameter: a part
+3. A run of several parts killed after step 40 and resumed from its
+   checkpoint of step 32 ends with both parts' and the fluid's state
+   checksums and series bit for bit those of the uninterrupted run.
+4. Refusals, each before any step with a message naming the parameter: a part
    name used twice, two parts that overlap at the start, a part outside the
    fluid box.
 Usage: two_parts.py <ifed> <ranks> <source dir> <work dir>
@@ -121,7 +124,7 @@ end
 """
 
 
-def scene(name, parts, one_part_mesh=None):
+def scene(name, parts, one_part_mesh=None, extra=""):
     """The prm text: @parts maps a part name to (mesh lines, coupling lines)."""
     text = "set Components = structure, fluid, coupling\nset Output directory = output\n"
     if one_part_mesh:
@@ -131,7 +134,7 @@ def scene(name, parts, one_part_mesh=None):
         for n, (mesh, coupling) in parts:
             text += "  subsection %s\n%s  end\n" % (n, structure(mesh, coupling))
         text += "end\n"
-    text += FLUID
+    text += FLUID + extra
     folder = os.path.join(work, name)
     os.makedirs(folder)
     with open(os.path.join(folder, "scene.prm"), "w") as f:
@@ -205,7 +208,29 @@ for ranks in range(1, max_ranks + 1):
     print("mixed kernels on %d rank(s): %s" %
           (ranks, ", ".join("%s %.15g" % (k, s[k]) for k in KEYS)))
 
-# 3. refusals
+# 3. a checkpoint of several parts: killed after step 40, resumed from the
+# checkpoint of step 32, the same bits as the uninterrupted run
+killed = scene("restart", mixed, extra="subsection Checkpoint\n  set Interval steps = 32\n"
+               "  set Kill after step = 40\nend\n")
+run(killed, 1, expect_failure=True)
+p = subprocess.run(ifed_command(ifed, 1, "--resume") + ["output"], cwd=killed,
+                   capture_output=True, text=True)
+if p.returncode != 0:
+    fail("the resumed run failed:\n%s%s" % (p.stdout[-2000:], p.stderr[-2000:]))
+with open(os.path.join(killed, "output", "summary.json")) as f:
+    resumed = json.load(f)
+uninterrupted = os.path.join(work, "mixed.ranks=1", "output")
+for key in ("left_state_checksum", "right_state_checksum", "fluid_state_checksum"):
+    if resumed[key] != first[key]:
+        fail("resumed %s %s, uninterrupted %s" % (key, resumed[key], first[key]))
+for series in ("left_series.csv", "right_series.csv"):
+    with open(os.path.join(killed, "output", series)) as a, \
+            open(os.path.join(uninterrupted, series)) as b:
+        if a.read() != b.read():
+            fail("resumed %s differs from the uninterrupted run's" % series)
+print("resumed after a kill: both parts' and the fluid's state and series bit for bit")
+
+# 4. refusals
 for name, parts, message in [
         ("twice", [("left", (disk_mesh(CENTRES["left"]), "")),
                    ("left", (disk_mesh(CENTRES["right"]), ""))],
