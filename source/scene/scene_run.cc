@@ -394,9 +394,18 @@ namespace ifed
       names           = components_to_build(names);
       scene_directory = resuming ? resumed.scene_directory : directory_of(file);
       context         = SceneContext{comm, &log, out_dir, scene_directory};
+      std::vector<std::string> built;
+      context.find = [this, &built](const std::string &name) -> Component * {
+        const auto k = std::find(built.begin(), built.end(), name);
+        return k == built.end() ? nullptr : parts[k - built.begin()].get();
+      };
       for (const auto &kind : component_kinds())
         if (std::find(names.begin(), names.end(), kind.name) != names.end())
-          parts.push_back(kind.create(prm, context));
+          {
+            parts.push_back(kind.create(prm, context));
+            built.push_back(kind.name);
+          }
+      context.find = {};
     }
 
     void

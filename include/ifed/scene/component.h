@@ -19,6 +19,8 @@
 
 namespace ifed
 {
+  class Component;
+
   /** What a component's factory gets. */
   struct SceneContext
   {
@@ -26,6 +28,9 @@ namespace ifed
     dealii::ConditionalOStream *log; ///< rank 0 only
     std::string output_directory;    ///< the scene's Output directory
     std::string input_directory;     ///< the .prm file's folder
+    /** The components built before this one, by kind name (null: not built
+     * in this scene): how a component reaches what it needs. */
+    std::function<Component *(const std::string &)> find = {};
   };
 
   /**
@@ -101,9 +106,18 @@ namespace ifed
     std::function<std::unique_ptr<Component>(dealii::ParameterHandler &,
                                              const SceneContext &)>
       create;
+    /** The kinds this one needs named in the same scene, and why (the
+     * refusal's words: "<name> <needs_reason>"). */
+    std::vector<std::string> needs        = {};
+    std::string              needs_reason = {};
+    /** Whether it constructs what it needs itself (the coupling owns the
+     * structure parts and the fluid): those kinds are then not built. */
+    bool builds_needs = false;
   };
 
-  /** The registered kinds, in the order a scene builds and advances them. */
+  /** The registered kinds, in the order a scene builds and advances them: a
+   * new kind is one file in source/scene/components/ and one line in
+   * component_kinds(). */
   const std::vector<ComponentKind> &
   component_kinds();
 
@@ -114,8 +128,8 @@ namespace ifed
   void
   check_component_combination(const std::vector<std::string> &names);
 
-  /** The kinds a scene constructs for the names it gives (the coupling builds
-   * structure and fluid itself). */
+  /** The kinds a scene constructs for the names it gives (without those a
+   * named kind builds itself). */
   std::vector<std::string>
   components_to_build(const std::vector<std::string> &names);
 } // namespace ifed
