@@ -257,18 +257,11 @@ namespace ifed
               "Coupling/Split forces = true needs Coupling/Interaction = "
               "elemental (nodal coupling spreads the nodal "
               "loads, boundary terms included)");
-      initial_displacement = prm.get("Initial displacement");
-      enclosed_boundary_id = prm.get_integer("Enclosed boundary id");
-      for (const auto &kv : split_map(prm.get("Structure density"),
-                                      "Coupling/Structure density"))
-        {
-          const double rho = to_double(kv.second, "Coupling/Structure density");
-          require(rho > 0,
-                  "Coupling/Structure density: the density of material " +
-                    kv.first + " must be > 0");
-          structure_density[to_id(kv.first, "Coupling/Structure density")] =
-            rho;
-        }
+      initial_displacement  = prm.get("Initial displacement");
+      enclosed_boundary_id  = prm.get_integer("Enclosed boundary id");
+      structure_density     = values_per_id(prm.get("Structure density"),
+                                        "Coupling/Structure density",
+                                        true);
       excess_mass_frequency = prm.get_double("Excess mass frequency");
       for (const std::string &name :
            Utilities::split_string_list(prm.get("Wall contact")))

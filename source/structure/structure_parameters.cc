@@ -634,20 +634,9 @@ namespace ifed
         }
       // per material id, >= 0, in kPa / <Length unit>^2 (times s)
       const auto per_material = [&](const std::string &name) {
-        std::map<unsigned int, double> values;
-        for (const auto &kv : split_map(prm.get(name), where + name))
-          {
-            require(kv.second.find(':') == std::string::npos,
-                    where + name + ": <" + kv.first + ": " + kv.second +
-                      "> holds two entries: separate them by ';', e.g. '1: "
-                      "1e6; 2: 1e6'");
-            const double v = to_double(kv.second, where + name);
-            require(v >= 0,
-                    where + name + ": the value of material " + kv.first +
-                      " must be >= 0");
-            values[to_id(kv.first, where + name)] =
-              v * units::kPa / (length_unit * length_unit);
-          }
+        auto values = values_per_id(prm.get(name), where + name, false);
+        for (auto &v : values)
+          v.second = v.second * units::kPa / (length_unit * length_unit);
         return values;
       };
       tethers                = per_material("Tethers");

@@ -5,6 +5,7 @@
 #include <ifed/base/exceptions.h>
 
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -91,6 +92,32 @@ namespace ifed
       }
     throw InputError(where + ": <" + s +
                      "> is not a boundary/material id in [0, 254]");
+  }
+
+  /**
+   * 'id: value; id: value' (material ids) as a map; a value must be > 0
+   * (@p strictly_positive) or >= 0, and an item holding two entries (a
+   * comma instead of ';') is refused with a hint; messages name @p where.
+   */
+  inline std::map<unsigned int, double>
+  values_per_id(const std::string &text,
+                const std::string &where,
+                const bool         strictly_positive)
+  {
+    std::map<unsigned int, double> values;
+    for (const auto &kv : split_map(text, where))
+      {
+        require(kv.second.find(':') == std::string::npos,
+                where + ": <" + kv.first + ": " + kv.second +
+                  "> holds two entries: separate them by ';', e.g. '1: "
+                  "1e6; 2: 1e6'");
+        const double v = to_double(kv.second, where);
+        require(strictly_positive ? v > 0 : v >= 0,
+                where + ": the value of material " + kv.first +
+                  (strictly_positive ? " must be > 0" : " must be >= 0"));
+        values[to_id(kv.first, where)] = v;
+      }
+    return values;
   }
 } // namespace ifed
 
