@@ -85,6 +85,10 @@ namespace ifed
           require(std::find(names.begin(), names.begin() + k, n) ==
                     names.begin() + k,
                   "Structure/Parts: the part name " + n + " is used twice");
+          // its summary keys would be the fluid's (fluid_state_checksum)
+          require(n != "fluid",
+                  "Structure/Parts: a part cannot be called fluid (its "
+                  "summary keys would be the fluid's)");
         }
       return names;
     }

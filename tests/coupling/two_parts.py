@@ -22,8 +22,8 @@
    checkpoint of step 32 ends with both parts' and the fluid's state
    checksums and series bit for bit those of the uninterrupted run.
 4. Refusals, each before any step with a message naming the parameter: a part
-   name used twice, two parts that overlap at the start, a part outside the
-   fluid box.
+   name used twice, a part called fluid (its keys would be the fluid's), two
+   parts that overlap at the start, a part outside the fluid box.
 Usage: two_parts.py <ifed> <ranks> <source dir> <work dir>
 """
 import json
@@ -235,6 +235,9 @@ for name, parts, message in [
         ("twice", [("left", (disk_mesh(CENTRES["left"]), "")),
                    ("left", (disk_mesh(CENTRES["right"]), ""))],
          "the part name left is used twice"),
+        ("fluid", [("left", (disk_mesh(CENTRES["left"]), "")),
+                   ("fluid", (disk_mesh(CENTRES["right"]), ""))],
+         "a part cannot be called fluid"),
         ("overlap", [("left", (disk_mesh(CENTRES["left"]), "")),
                      ("right", (disk_mesh((0.35, 0.5)), ""))],
          "overlap at the start"),
