@@ -29,8 +29,32 @@ namespace ifed
         , scheme(std::make_unique<ExplicitMidpoint<dim>>())
     {
       for (const auto &s : specifications)
-        parts.push_back(std::make_unique<ImmersedPart<dim>>(
-          s.name, named, s.structure, fp, s.coupling, levels, comm, log));
+        naming_the_part(s.name, [&]() {
+          parts.push_back(std::make_unique<ImmersedPart<dim>>(
+            s.name, named, s.structure, fp, s.coupling, levels, comm, log));
+        });
+    }
+
+    template <int dim>
+    template <typename F>
+    void
+    ImmersedScene<dim>::naming_the_part(const std::string &name,
+                                        const F           &f) const
+    {
+      if (!named)
+        return f();
+      try
+        {
+          f();
+        }
+      catch (const InputError &e)
+        {
+          const std::string message = e.what();
+          for (const std::string &own : {"part " + name, "Structure/" + name})
+            if (message.compare(0, own.size(), own) == 0)
+              throw;
+          throw InputError("Structure/" + name + ": " + message);
+        }
     }
 
     template <int dim>
@@ -42,7 +66,7 @@ namespace ifed
     {
       scheme->check_time_step(fp.time_step, parts);
       for (const auto &part : parts)
-        part->setup_structure();
+        naming_the_part(part->name(), [&]() { part->setup_structure(); });
       check_parts_disjoint();
       levels.setup();
       levels.start_run(true);

@@ -22,7 +22,8 @@
    checkpoint of step 32 ends with both parts' and the fluid's state
    checksums and series bit for bit those of the uninterrupted run.
 4. Refusals, each before any step with a message naming the parameter: a part
-   name used twice, a part called fluid (its keys would be the fluid's), two
+   name used twice, a part called fluid (its keys would be the fluid's), a
+   part's own coupling that cannot run (the message names the part), two
    parts that overlap at the start, a part outside the fluid box.
 Usage: two_parts.py <ifed> <ranks> <source dir> <work dir>
 """
@@ -238,6 +239,13 @@ for name, parts, message in [
         ("fluid", [("left", (disk_mesh(CENTRES["left"]), "")),
                    ("fluid", (disk_mesh(CENTRES["right"]), ""))],
          "a part cannot be called fluid"),
+        ("lumped", [("left", (disk_mesh(CENTRES["left"]), "")),
+                    ("right", (disk_mesh(CENTRES["right"]),
+                               "      set Interaction = elemental\n"
+                               "      set Mass matrix = lumped\n"
+                               "    end\n    set Element degree = 2\n"
+                               "    subsection Coupling\n"))],
+         "Structure/right: Coupling/Mass matrix = lumped"),
         ("overlap", [("left", (disk_mesh(CENTRES["left"]), "")),
                      ("right", (disk_mesh((0.35, 0.5)), ""))],
          "overlap at the start"),

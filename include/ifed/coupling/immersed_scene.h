@@ -73,6 +73,11 @@ namespace ifed
       load_state(std::istream &in);
 
     private:
+      /** Run @p f; in a scene of named parts an InputError it throws is
+       * rethrown as "Structure/<@p name>: ..." (unless it names the part). */
+      template <typename F>
+      void
+      naming_the_part(const std::string &name, const F &f) const;
       /** Refuse parts whose reference meshes overlap (a node of one strictly
        * inside a cell of another). */
       void
