@@ -93,8 +93,7 @@ namespace ifed
       for (unsigned int c = 0; c < dim; ++c)
         {
           std::fill(f[c].begin(), f[c].end(), 0.0);
-          if (wide_force[c].size() != wide.size)
-            wide_force[c].assign(wide.size, 0.0);
+          wide_force[c].assign(wide.size, 0.0);
         }
       for (const auto &part : parts)
         part->spread_forces(wide_force);

@@ -427,7 +427,6 @@ namespace ifed
             for (int j = b[1]; j < e[1]; ++j)
               for (int i = b[0]; i < e[0]; ++i)
                 f[c][layout.index(i, j, k)] += w[c][wide.index(i, j, k)];
-          std::fill(w[c].begin(), w[c].end(), 0.0);
         }
     }
 

@@ -55,8 +55,9 @@ namespace ifed
      */
     /**
      * Sum the ghost bands of @p w (on @p wide, what spread_into_wide() wrote)
-     * into their owners, add the owned entries of the first @p dim components
-     * into @p f (on @p layout) and zero @p w. Collective.
+     * into their owners and add the owned entries of the first @p dim
+     * components into @p f (on @p layout); @p w must be zeroed again before
+     * the next spread. Collective.
      */
     void
     add_spread_to_grid(const fluid::Layout                &wide,

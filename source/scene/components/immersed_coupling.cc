@@ -76,13 +76,13 @@ namespace ifed
     };
 
     /** The structure and coupling of each part: Structure and Coupling, or
-     * with Structure/Parts those of each Structure/<part>. */
+     * with the Structure/Parts @p names those of each Structure/<part>. */
     std::vector<coupling::PartSpecification>
-    part_specifications(dealii::ParameterHandler &prm,
-                        const SceneContext       &context,
-                        const unsigned int        fluid_dim)
+    part_specifications(dealii::ParameterHandler       &prm,
+                        const std::vector<std::string> &names,
+                        const SceneContext             &context,
+                        const unsigned int              fluid_dim)
     {
-      const auto names = structure::StructureParameters::part_names_from(prm);
       std::vector<coupling::PartSpecification> parts;
       for (const std::string &name :
            names.empty() ? std::vector<std::string>{"structure"} : names)
@@ -121,9 +121,9 @@ namespace ifed
       fluid::FluidParameters fp;
       fp.parse_parameters(prm, context.input_directory);
       fp.output_directory = context.output_directory;
-      const auto parts    = part_specifications(prm, context, fp.dim);
-      const bool named =
-        !structure::StructureParameters::part_names_from(prm).empty();
+      const auto names = structure::StructureParameters::part_names_from(prm);
+      const auto parts = part_specifications(prm, names, context, fp.dim);
+      const bool named = !names.empty();
       if (fp.dim == 2)
         return std::make_unique<ImmersedStructure<2>>(parts,
                                                       named,
